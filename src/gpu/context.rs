@@ -1,0 +1,176 @@
+//! The wgpu instance, adapter, device and queue. Honours `WGPU_BACKEND` and `WGPU_ADAPTER_NAME`; a missing adapter
+//! is an error with the install hint, never a silent fallback.
+
+use std::sync::{Arc, Mutex};
+
+/// Errors of the GPU layer.
+#[derive(Debug, thiserror::Error)]
+pub enum GpuError {
+    /// No adapter (or none matching `WGPU_ADAPTER_NAME`).
+    #[error("{message}")]
+    NoAdapter {
+        /// What was looked for and what was found.
+        message: String,
+    },
+    /// The device could not be created.
+    #[error("cannot create a device on {adapter}: {reason}")]
+    Device {
+        /// Adapter name.
+        adapter: String,
+        /// wgpu's reason.
+        reason: String,
+    },
+    /// wgpu validation rejected an object the plan asked for.
+    #[error("GPU validation failed while creating {what}: {reason}")]
+    Validation {
+        /// Which object (its label).
+        what: String,
+        /// wgpu's message.
+        reason: String,
+    },
+    /// Something the plan needs that this device cannot do.
+    #[error("{0}")]
+    Unsupported(String),
+    /// Reading a texture back failed.
+    #[error("readback of `{texture}` failed: {reason}")]
+    Readback {
+        /// Texture label.
+        texture: String,
+        /// Why.
+        reason: String,
+    },
+}
+
+/// The install hint printed with a missing adapter.
+pub const INSTALL_HINT: &str = "no GPU adapter: install a Vulkan driver. Without a GPU, Mesa's lavapipe runs Vulkan on the CPU: \
+`sudo apt-get install mesa-vulkan-drivers libvulkan1` (Debian/Ubuntu), then pin it with \
+`WGPU_BACKEND=vulkan WGPU_ADAPTER_NAME=llvmpipe`";
+
+/// A device ready to run plans.
+pub struct Gpu {
+    /// The instance (kept for surfaces in live mode).
+    pub instance: wgpu::Instance,
+    /// The adapter.
+    pub adapter: wgpu::Adapter,
+    /// The device.
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+    /// What the adapter says it is.
+    pub info: wgpu::AdapterInfo,
+    /// Whether per-pass GPU timestamps are available.
+    pub timestamps: bool,
+    /// Validation errors that escaped every error scope (logged, kept for the next check).
+    pub uncaptured: Arc<Mutex<Vec<String>>>,
+}
+
+impl Gpu {
+    /// A headless device on the adapter the environment picks.
+    pub fn new() -> Result<Self, GpuError> {
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        Self::with_instance(instance, None)
+    }
+
+    /// A device on `instance`, compatible with `surface` when one is given.
+    pub fn with_instance(instance: wgpu::Instance, surface: Option<&wgpu::Surface<'_>>) -> Result<Self, GpuError> {
+        let adapter = pollster::block_on(pick_adapter(&instance, surface))?;
+        let info = adapter.get_info();
+        let timestamp_features = wgpu::Features::TIMESTAMP_QUERY;
+        let timestamps = adapter.features().contains(timestamp_features);
+        let mut required_features = wgpu::Features::empty();
+        if timestamps {
+            required_features |= timestamp_features;
+        }
+        let adapter_limits = adapter.limits();
+        let required_limits = wgpu::Limits {
+            max_texture_dimension_2d: adapter_limits.max_texture_dimension_2d,
+            max_bind_groups: adapter_limits.max_bind_groups,
+            ..wgpu::Limits::default()
+        };
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("pipewright"),
+            required_features,
+            required_limits,
+            experimental_features: wgpu::ExperimentalFeatures::default(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            trace: wgpu::Trace::Off,
+        }))
+        .map_err(|e| GpuError::Device { adapter: info.name.clone(), reason: e.to_string() })?;
+        // wgpu's default handler panics; every creation runs in an error scope, so anything landing here is a bug
+        // worth a log line, not an abort.
+        let uncaptured = Arc::new(Mutex::new(Vec::new()));
+        let sink = uncaptured.clone();
+        device.on_uncaptured_error(Arc::new(move |error: wgpu::Error| {
+            log::error!("uncaptured wgpu error: {error}");
+            if let Ok(mut list) = sink.lock() {
+                list.push(error.to_string());
+            }
+        }));
+        Ok(Self { instance, adapter, device, queue, info, timestamps, uncaptured })
+    }
+
+    /// One line naming the adapter, driver and backend (logged with every image made or checked).
+    pub fn describe(&self) -> String {
+        let info = &self.info;
+        format!(
+            "{} ({:?}, {:?}, driver {} {})",
+            info.name, info.device_type, info.backend, info.driver, info.driver_info
+        )
+    }
+
+    /// Runs `create` inside a validation error scope; a validation failure becomes [`GpuError::Validation`].
+    pub fn scoped<T>(&self, what: &str, create: impl FnOnce(&wgpu::Device) -> T) -> Result<T, GpuError> {
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let value = create(&self.device);
+        match pollster::block_on(scope.pop()) {
+            None => Ok(value),
+            Some(error) => Err(GpuError::Validation { what: what.to_owned(), reason: error_text(&error) }),
+        }
+    }
+}
+
+fn error_text(error: &wgpu::Error) -> String {
+    // wgpu's Display gives the top line; the source chain says which binding or format was wrong.
+    let mut text = error.to_string();
+    let mut source = std::error::Error::source(error);
+    while let Some(next) = source {
+        let line = next.to_string();
+        if !text.contains(&line) {
+            text.push_str(": ");
+            text.push_str(&line);
+        }
+        source = next.source();
+    }
+    text
+}
+
+async fn pick_adapter(
+    instance: &wgpu::Instance,
+    surface: Option<&wgpu::Surface<'_>>,
+) -> Result<wgpu::Adapter, GpuError> {
+    let adapters = instance.enumerate_adapters(wgpu::Backends::all()).await;
+    let found: Vec<String> =
+        adapters.iter().map(|a| format!("{} ({:?})", a.get_info().name, a.get_info().backend)).collect();
+    let usable = |a: &wgpu::Adapter| surface.is_none_or(|s| a.is_surface_supported(s));
+    if let Ok(wanted) = std::env::var("WGPU_ADAPTER_NAME") {
+        let wanted_lower = wanted.to_lowercase();
+        return adapters
+            .into_iter()
+            .find(|a| a.get_info().name.to_lowercase().contains(&wanted_lower) && usable(a))
+            .ok_or_else(|| GpuError::NoAdapter {
+                message: format!(
+                    "WGPU_ADAPTER_NAME={wanted} matches no adapter (found: {}). {INSTALL_HINT}",
+                    if found.is_empty() { "none".to_owned() } else { found.join(", ") }
+                ),
+            });
+    }
+    instance
+        .request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::from_env().unwrap_or(wgpu::PowerPreference::HighPerformance),
+            force_fallback_adapter: false,
+            compatible_surface: surface,
+            apply_limit_buckets: false,
+        })
+        .await
+        .map_err(|e| GpuError::NoAdapter { message: format!("{e}. {INSTALL_HINT}") })
+}

@@ -1,0 +1,864 @@
+//! Runs a [`Plan`] on a device: allocates its textures, builds pipelines and bind groups once, writes uniform buffers
+//! only when their bytes change, encodes one frame, times passes with timestamp queries, reads textures back.
+
+use std::borrow::Cow;
+use std::collections::{BTreeMap, HashMap};
+use std::num::NonZeroU64;
+use std::sync::Arc;
+use std::time::Instant;
+
+use super::context::{Gpu, GpuError};
+use super::formats::{encode_texels, init_texels, wgpu_format};
+use super::readback::{TextureData, read_texture};
+use super::uniforms::{CopyValues, FrameValues, fill_block};
+use crate::graph::{Attribute, Builtin, FieldSource, PhysicalId, Plan, PlannedPassKind, TextureId};
+use crate::scene::{Camera, Scene};
+use crate::shader::TextureKind;
+use crate::spec::{AddressMode, Cull, Filter, TextureInit, UniformSpec};
+
+/// The vertex stage of every fullscreen pass: one triangle covering the target; `uv` is (0,0) top-left.
+const FULLSCREEN_VS: &str = r#"
+struct FullscreenOut {
+    @builtin(position) position: vec4<f32>,
+    @location(0) uv: vec2<f32>,
+}
+@vertex
+fn fullscreen_vs(@builtin(vertex_index) index: u32) -> FullscreenOut {
+    let uv = vec2<f32>(f32((index << 1u) & 2u), f32(index & 2u));
+    var out: FullscreenOut;
+    out.position = vec4<f32>(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, 0.0, 1.0);
+    out.uv = uv;
+    return out;
+}
+"#;
+
+/// GPU time of one pass in one frame.
+#[derive(Clone, Debug)]
+pub struct PassTiming {
+    /// Pass name.
+    pub name: String,
+    /// Milliseconds (all iterations together).
+    pub ms: f64,
+}
+
+/// Where timings came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TimingSource {
+    /// GPU timestamp queries.
+    GpuTimestamps,
+    /// Wall clock around a submit-and-wait per pass (adapters without timestamps); includes submission overhead.
+    CpuFallback,
+}
+
+/// Timings of one frame.
+#[derive(Clone, Debug)]
+pub struct FrameTimings {
+    /// Per pass, in execution order.
+    pub passes: Vec<PassTiming>,
+    /// How they were measured.
+    pub source: TimingSource,
+}
+
+impl FrameTimings {
+    /// Sum over passes, milliseconds.
+    pub fn total_ms(&self) -> f64 {
+        self.passes.iter().map(|p| p.ms).sum()
+    }
+}
+
+struct GpuMesh {
+    vertex_buffers: HashMap<Attribute, wgpu::Buffer>,
+    index_buffer: wgpu::Buffer,
+    index_count: u32,
+}
+
+struct GpuBlock {
+    plan_index: usize,
+    buffer: wgpu::Buffer,
+    stride: u64,
+    per_object: bool,
+    per_iteration: bool,
+    last_written: Vec<u8>,
+}
+
+struct GpuPass {
+    pipeline: wgpu::RenderPipeline,
+    blocks: Vec<GpuBlock>,
+    /// For each iteration target set: (group index, bind group, blocks in dynamic-offset order).
+    bind_groups: Vec<Vec<(u32, wgpu::BindGroup, Vec<usize>)>>,
+    /// Vertex buffer slot order.
+    attributes: Vec<Attribute>,
+}
+
+struct Timer {
+    queries: wgpu::QuerySet,
+    resolve: wgpu::Buffer,
+    readback: wgpu::Buffer,
+    period_ns: f64,
+}
+
+/// A plan made real on one device.
+pub struct Executor {
+    plan: Plan,
+    textures: Vec<wgpu::Texture>,
+    views: Vec<wgpu::TextureView>,
+    passes: Vec<GpuPass>,
+    meshes: Vec<GpuMesh>,
+    scene: Option<Scene>,
+    uniform_values: Vec<UniformSpec>,
+    timer: Option<Timer>,
+    frame: u32,
+    /// Seconds, for the `time` built-in.
+    pub time: f32,
+    camera: Camera,
+}
+
+fn default_camera() -> Camera {
+    Camera {
+        eye: glam::Vec3::new(0.0, 0.0, 5.0),
+        target: glam::Vec3::ZERO,
+        up: glam::Vec3::Y,
+        fov_y: 0.8,
+        near: 0.1,
+        far: 100.0,
+    }
+}
+
+impl Executor {
+    /// Allocates and builds everything `plan` needs. `scene` must be given when the plan draws it.
+    pub fn new(gpu: &Gpu, plan: Plan, scene: Option<Scene>) -> Result<Self, GpuError> {
+        let limits = gpu.device.limits();
+        for physical in &plan.physical {
+            let side = physical.size.0.max(physical.size.1);
+            if side > limits.max_texture_dimension_2d {
+                return Err(GpuError::Unsupported(format!(
+                    "texture `{}` is {}×{}, above this device's limit of {} pixels per side",
+                    physical.label, physical.size.0, physical.size.1, limits.max_texture_dimension_2d
+                )));
+            }
+        }
+        if plan.draws_scene && scene.is_none() {
+            return Err(GpuError::Unsupported("the plan draws a scene but none was loaded".into()));
+        }
+        let (textures, views) = create_textures(gpu, &plan)?;
+        let samplers = create_samplers(gpu, &plan);
+        let meshes = match &scene {
+            Some(scene) if plan.draws_scene => upload_meshes(gpu, scene, &plan.attributes),
+            _ => Vec::new(),
+        };
+        let object_count = scene.as_ref().map_or(1, |s| s.objects.len().max(1)) as u64;
+        // Parsed by naga here like every other shader: wgpu is built without its own WGSL front end.
+        let fullscreen_module = naga::front::wgsl::parse_str(FULLSCREEN_VS)
+            .map_err(|e| GpuError::Unsupported(format!("built-in fullscreen shader: {e}")))?;
+        let fullscreen_vs = gpu.scoped("fullscreen vertex shader", |d| {
+            d.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("fullscreen_vs"),
+                source: wgpu::ShaderSource::Naga(Cow::Owned(fullscreen_module)),
+            })
+        })?;
+        let mut modules: HashMap<*const crate::shader::Shader, wgpu::ShaderModule> = HashMap::new();
+        let align = u64::from(limits.min_uniform_buffer_offset_alignment);
+        let mut passes = Vec::new();
+        for pass in &plan.passes {
+            let key = Arc::as_ptr(&pass.shader);
+            if !modules.contains_key(&key) {
+                let label = pass.shader.path.display().to_string();
+                let module = gpu.scoped(&label, |d| {
+                    d.create_shader_module(wgpu::ShaderModuleDescriptor {
+                        label: Some(&label),
+                        source: wgpu::ShaderSource::Naga(Cow::Owned(pass.shader.module.clone())),
+                    })
+                })?;
+                modules.insert(key, module);
+            }
+            let module = &modules[&key];
+
+            // Bind group layouts, one per group index the shader uses.
+            let mut entries: BTreeMap<u32, Vec<wgpu::BindGroupLayoutEntry>> = BTreeMap::new();
+            let visibility = wgpu::ShaderStages::VERTEX_FRAGMENT;
+            for t in &pass.textures {
+                let sample_type = match t.kind {
+                    TextureKind::Float => wgpu::TextureSampleType::Float { filterable: t.filterable },
+                    TextureKind::Depth => wgpu::TextureSampleType::Depth,
+                    TextureKind::Uint => wgpu::TextureSampleType::Uint,
+                    TextureKind::Sint => wgpu::TextureSampleType::Sint,
+                };
+                entries.entry(t.slot.group).or_default().push(wgpu::BindGroupLayoutEntry {
+                    binding: t.slot.binding,
+                    visibility,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type,
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                });
+            }
+            for s in &pass.samplers {
+                let ty = if s.filtering {
+                    wgpu::SamplerBindingType::Filtering
+                } else {
+                    wgpu::SamplerBindingType::NonFiltering
+                };
+                entries.entry(s.slot.group).or_default().push(wgpu::BindGroupLayoutEntry {
+                    binding: s.slot.binding,
+                    visibility,
+                    ty: wgpu::BindingType::Sampler(ty),
+                    count: None,
+                });
+            }
+            let mut blocks = Vec::new();
+            for (index, block) in pass.uniforms.iter().enumerate() {
+                entries.entry(block.slot.group).or_default().push(wgpu::BindGroupLayoutEntry {
+                    binding: block.slot.binding,
+                    visibility,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: true,
+                        min_binding_size: NonZeroU64::new(u64::from(block.size)),
+                    },
+                    count: None,
+                });
+                let per_iteration = block.fields.iter().any(|f| f.source == FieldSource::Builtin(Builtin::Iteration))
+                    && pass.repeat > 1;
+                let copies = (if block.per_object { object_count } else { 1 })
+                    * (if per_iteration { u64::from(pass.repeat) } else { 1 });
+                let stride = u64::from(block.size).div_ceil(align) * align;
+                let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some(&format!("{}.{}", pass.name, block.name)),
+                    size: stride * copies,
+                    usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                });
+                blocks.push(GpuBlock {
+                    plan_index: index,
+                    buffer,
+                    stride,
+                    per_object: block.per_object,
+                    per_iteration,
+                    last_written: Vec::new(),
+                });
+            }
+            let max_group = entries.keys().copied().max();
+            let layouts: BTreeMap<u32, wgpu::BindGroupLayout> = entries
+                .iter_mut()
+                .map(|(group, list)| {
+                    list.sort_by_key(|e| e.binding);
+                    let layout = gpu.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                        label: Some(&format!("{} group {group}", pass.name)),
+                        entries: list,
+                    });
+                    (*group, layout)
+                })
+                .collect();
+            let empty = gpu
+                .device
+                .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("empty"), entries: &[] });
+            let layout_refs: Vec<Option<&wgpu::BindGroupLayout>> = match max_group {
+                Some(max) => (0..=max).map(|g| Some(layouts.get(&g).unwrap_or(&empty))).collect(),
+                None => Vec::new(),
+            };
+            let pipeline_layout = gpu.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(&pass.name),
+                bind_group_layouts: &layout_refs,
+                immediate_size: 0,
+            });
+
+            // The pipeline.
+            let color_targets: Vec<Option<wgpu::ColorTargetState>> = pass
+                .writes
+                .iter()
+                .map(|t| {
+                    Some(wgpu::ColorTargetState {
+                        format: wgpu_format(plan.textures[t.0].format),
+                        blend: None,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })
+                })
+                .collect();
+            let vertex_layouts_storage: Vec<(Attribute, [wgpu::VertexAttribute; 1])> = match &pass.kind {
+                PlannedPassKind::Scene { attributes, .. } => attributes
+                    .iter()
+                    .map(|(location, attribute)| {
+                        let format = match attribute {
+                            Attribute::Uv => wgpu::VertexFormat::Float32x2,
+                            _ => wgpu::VertexFormat::Float32x3,
+                        };
+                        (*attribute, [wgpu::VertexAttribute { format, offset: 0, shader_location: *location }])
+                    })
+                    .collect(),
+                PlannedPassKind::Fullscreen => Vec::new(),
+            };
+            let vertex_layouts: Vec<Option<wgpu::VertexBufferLayout>> = vertex_layouts_storage
+                .iter()
+                .map(|(attribute, attrs)| {
+                    Some(wgpu::VertexBufferLayout {
+                        array_stride: if *attribute == Attribute::Uv { 8 } else { 12 },
+                        step_mode: wgpu::VertexStepMode::Vertex,
+                        attributes: attrs,
+                    })
+                })
+                .collect();
+            let fragment_entry = pass
+                .shader
+                .interface
+                .entry(naga::ShaderStage::Fragment)
+                .first()
+                .map(|e| e.name.clone())
+                .unwrap_or_default();
+            let (vertex_module, vertex_entry, primitive, depth_stencil) = match &pass.kind {
+                PlannedPassKind::Scene { depth, cull, .. } => {
+                    let vertex_entry = pass
+                        .shader
+                        .interface
+                        .entry(naga::ShaderStage::Vertex)
+                        .first()
+                        .map(|e| e.name.clone())
+                        .unwrap_or_default();
+                    let cull_mode = match cull {
+                        Cull::Back => Some(wgpu::Face::Back),
+                        Cull::Front => Some(wgpu::Face::Front),
+                        Cull::None => None,
+                    };
+                    let depth_stencil = depth.map(|p| wgpu::DepthStencilState {
+                        format: wgpu_format(plan.physical[p.0].format),
+                        depth_write_enabled: Some(true),
+                        // Reversed-Z: nearer is larger.
+                        depth_compare: Some(wgpu::CompareFunction::Greater),
+                        stencil: wgpu::StencilState::default(),
+                        bias: wgpu::DepthBiasState::default(),
+                    });
+                    (module, vertex_entry, wgpu::PrimitiveState { cull_mode, ..Default::default() }, depth_stencil)
+                }
+                PlannedPassKind::Fullscreen => {
+                    (&fullscreen_vs, "fullscreen_vs".to_owned(), wgpu::PrimitiveState::default(), None)
+                }
+            };
+            let pipeline = gpu.scoped(&format!("render pipeline of pass `{}`", pass.name), |d| {
+                d.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some(&pass.name),
+                    layout: Some(&pipeline_layout),
+                    vertex: wgpu::VertexState {
+                        module: vertex_module,
+                        entry_point: Some(&vertex_entry),
+                        compilation_options: Default::default(),
+                        buffers: &vertex_layouts,
+                    },
+                    primitive,
+                    depth_stencil,
+                    multisample: wgpu::MultisampleState::default(),
+                    fragment: Some(wgpu::FragmentState {
+                        module,
+                        entry_point: Some(&fragment_entry),
+                        compilation_options: Default::default(),
+                        targets: &color_targets,
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                })
+            })?;
+
+            // Bind groups per iteration target set.
+            let mut bind_groups = Vec::new();
+            for targets in &pass.targets {
+                let mut groups = Vec::new();
+                for (group, layout) in &layouts {
+                    let mut bind_entries = Vec::new();
+                    let mut dynamic: Vec<(u32, usize)> = Vec::new();
+                    for (i, t) in pass.textures.iter().enumerate() {
+                        if t.slot.group == *group {
+                            bind_entries.push(wgpu::BindGroupEntry {
+                                binding: t.slot.binding,
+                                resource: wgpu::BindingResource::TextureView(&views[targets.reads[i].0]),
+                            });
+                        }
+                    }
+                    for s in &pass.samplers {
+                        if s.slot.group == *group {
+                            bind_entries.push(wgpu::BindGroupEntry {
+                                binding: s.slot.binding,
+                                resource: wgpu::BindingResource::Sampler(&samplers[s.sampler.0]),
+                            });
+                        }
+                    }
+                    for (b, block) in pass.uniforms.iter().enumerate() {
+                        if block.slot.group == *group {
+                            bind_entries.push(wgpu::BindGroupEntry {
+                                binding: block.slot.binding,
+                                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                                    buffer: &blocks[b].buffer,
+                                    offset: 0,
+                                    size: NonZeroU64::new(u64::from(block.size)),
+                                }),
+                            });
+                            dynamic.push((block.slot.binding, b));
+                        }
+                    }
+                    dynamic.sort_by_key(|(binding, _)| *binding);
+                    let bind_group = gpu.scoped(&format!("bind group {group} of pass `{}`", pass.name), |d| {
+                        d.create_bind_group(&wgpu::BindGroupDescriptor {
+                            label: Some(&format!("{} group {group}", pass.name)),
+                            layout,
+                            entries: &bind_entries,
+                        })
+                    })?;
+                    groups.push((*group, bind_group, dynamic.into_iter().map(|(_, b)| b).collect()));
+                }
+                bind_groups.push(groups);
+            }
+            let attributes = vertex_layouts_storage.iter().map(|(a, _)| *a).collect();
+            passes.push(GpuPass { pipeline, blocks, bind_groups, attributes });
+        }
+        upload_init_content(gpu, &plan, &textures)?;
+        let timer = (gpu.timestamps && !plan.passes.is_empty()).then(|| {
+            let count = 2 * plan.passes.len() as u32;
+            Timer {
+                queries: gpu.device.create_query_set(&wgpu::QuerySetDescriptor {
+                    label: Some("pass timestamps"),
+                    ty: wgpu::QueryType::Timestamp,
+                    count,
+                }),
+                resolve: gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("timestamp resolve"),
+                    size: u64::from(count) * 8,
+                    usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                    mapped_at_creation: false,
+                }),
+                readback: gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("timestamp readback"),
+                    size: u64::from(count) * 8,
+                    usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+                    mapped_at_creation: false,
+                }),
+                period_ns: f64::from(gpu.queue.get_timestamp_period()),
+            }
+        });
+        let uniform_values = plan.uniforms.iter().map(|u| u.spec.clone()).collect();
+        let camera = scene.as_ref().map_or_else(default_camera, |s| s.camera);
+        Ok(Self { plan, textures, views, passes, meshes, scene, uniform_values, timer, frame: 0, time: 0.0, camera })
+    }
+
+    /// The plan this executor runs.
+    pub fn plan(&self) -> &Plan {
+        &self.plan
+    }
+
+    /// The scene, if the plan draws one.
+    pub fn scene(&self) -> Option<&Scene> {
+        self.scene.as_ref()
+    }
+
+    /// The camera used for the next frame.
+    pub fn camera(&self) -> Camera {
+        self.camera
+    }
+
+    /// Replaces the camera (live orbit).
+    pub fn set_camera(&mut self, camera: Camera) {
+        self.camera = camera;
+    }
+
+    /// Current uniform values, in plan order.
+    pub fn uniform_values(&self) -> &[UniformSpec] {
+        &self.uniform_values
+    }
+
+    /// Sets a uniform's value; takes effect next frame (its buffer is rewritten only because the bytes change).
+    pub fn set_uniform(&mut self, name: &str, value: UniformSpec) -> bool {
+        match self.plan.uniform_by_name(name) {
+            Some(id) => {
+                self.uniform_values[id.0] = value;
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// The texture view holding the output's final version (what live mode blits).
+    pub fn output_view(&self) -> &wgpu::TextureView {
+        &self.views[self.plan.output.1.0]
+    }
+
+    /// View of a GPU texture.
+    pub fn view(&self, physical: PhysicalId) -> &wgpu::TextureView {
+        &self.views[physical.0]
+    }
+
+    /// Runs one frame. With `timed`, waits for the GPU and returns per-pass times.
+    pub fn render(&mut self, gpu: &Gpu, timed: bool) -> Result<Option<FrameTimings>, GpuError> {
+        let frame_values = FrameValues {
+            time: self.time,
+            frame: self.frame,
+            output_size: self.plan.output_size,
+            camera: self.camera,
+            towards_light: self.scene.as_ref().map_or(glam::Vec3::Y, |s| s.towards_light),
+            light_color: self.scene.as_ref().map_or(glam::Vec3::ONE, |s| s.light_color),
+        };
+        self.write_uniforms(gpu, &frame_values);
+        let use_timestamps = timed && self.timer.is_some();
+        let cpu_fallback = timed && self.timer.is_none();
+        let mut cpu_times = Vec::new();
+        let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+        for (p, pass) in self.plan.passes.iter().enumerate() {
+            let started = Instant::now();
+            let gpu_pass = &self.passes[p];
+            for iteration in 0..pass.repeat {
+                let targets = pass.iteration(iteration);
+                let clear = match &pass.kind {
+                    PlannedPassKind::Scene { clear, .. } => {
+                        wgpu::Color { r: clear[0], g: clear[1], b: clear[2], a: clear[3] }
+                    }
+                    PlannedPassKind::Fullscreen => wgpu::Color::TRANSPARENT,
+                };
+                let attachments: Vec<Option<wgpu::RenderPassColorAttachment>> = targets
+                    .writes
+                    .iter()
+                    .map(|w| {
+                        Some(wgpu::RenderPassColorAttachment {
+                            view: &self.views[w.0],
+                            depth_slice: None,
+                            resolve_target: None,
+                            ops: wgpu::Operations { load: wgpu::LoadOp::Clear(clear), store: wgpu::StoreOp::Store },
+                        })
+                    })
+                    .collect();
+                let depth_attachment = match &pass.kind {
+                    PlannedPassKind::Scene { depth: Some(d), .. } => Some(wgpu::RenderPassDepthStencilAttachment {
+                        view: &self.views[d.0],
+                        depth_ops: Some(wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(0.0),
+                            store: wgpu::StoreOp::Store,
+                        }),
+                        stencil_ops: None,
+                    }),
+                    _ => None,
+                };
+                let first = iteration == 0;
+                let last = iteration + 1 == pass.repeat;
+                let timestamp_writes = match (&self.timer, use_timestamps) {
+                    // wgpu refuses a timestamp write with neither index: middle iterations get none.
+                    (Some(timer), true) if first || last => Some(wgpu::RenderPassTimestampWrites {
+                        query_set: &timer.queries,
+                        beginning_of_pass_write_index: first.then_some(2 * p as u32),
+                        end_of_pass_write_index: last.then_some(2 * p as u32 + 1),
+                    }),
+                    _ => None,
+                };
+                let label = if pass.repeat > 1 { format!("{} #{iteration}", pass.name) } else { pass.name.clone() };
+                let mut render_pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some(&label),
+                    color_attachments: &attachments,
+                    depth_stencil_attachment: depth_attachment,
+                    timestamp_writes,
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                });
+                render_pass.set_pipeline(&gpu_pass.pipeline);
+                let set = iteration as usize % gpu_pass.bind_groups.len().max(1);
+                let offsets = |object: u64| -> Vec<Vec<u32>> {
+                    gpu_pass.bind_groups[set]
+                        .iter()
+                        .map(|(_, _, blocks)| {
+                            blocks
+                                .iter()
+                                .map(|b| {
+                                    let block = &gpu_pass.blocks[*b];
+                                    (block.stride * copy_index(block, object, iteration, self.object_count())) as u32
+                                })
+                                .collect()
+                        })
+                        .collect()
+                };
+                match &pass.kind {
+                    PlannedPassKind::Fullscreen => {
+                        let offsets = offsets(0);
+                        for ((group, bind_group, _), offsets) in gpu_pass.bind_groups[set].iter().zip(&offsets) {
+                            render_pass.set_bind_group(*group, bind_group, offsets);
+                        }
+                        render_pass.draw(0..3, 0..1);
+                    }
+                    PlannedPassKind::Scene { .. } => {
+                        let Some(scene) = &self.scene else { continue };
+                        for (o, object) in scene.objects.iter().enumerate() {
+                            let offsets = offsets(o as u64);
+                            for ((group, bind_group, _), offsets) in gpu_pass.bind_groups[set].iter().zip(&offsets) {
+                                render_pass.set_bind_group(*group, bind_group, offsets);
+                            }
+                            let mesh = &self.meshes[object.mesh.0];
+                            for (slot, attribute) in gpu_pass.attributes.iter().enumerate() {
+                                if let Some(buffer) = mesh.vertex_buffers.get(attribute) {
+                                    render_pass.set_vertex_buffer(slot as u32, buffer.slice(..));
+                                }
+                            }
+                            render_pass.set_index_buffer(mesh.index_buffer.slice(..), wgpu::IndexFormat::Uint32);
+                            render_pass.draw_indexed(0..mesh.index_count, 0, 0..1);
+                        }
+                    }
+                }
+            }
+            if cpu_fallback {
+                // Without timestamps, time each pass by submitting it alone and waiting.
+                let finished = std::mem::replace(
+                    &mut encoder,
+                    gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") }),
+                );
+                gpu.queue.submit([finished.finish()]);
+                let _ = gpu.device.poll(wgpu::PollType::wait_indefinitely());
+                cpu_times.push(started.elapsed().as_secs_f64() * 1e3);
+            }
+        }
+        for copy in &self.plan.frame_end_copies {
+            let size = self.plan.physical[copy.from.0].size;
+            encoder.copy_texture_to_texture(
+                self.textures[copy.from.0].as_image_copy(),
+                self.textures[copy.to.0].as_image_copy(),
+                wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
+            );
+        }
+        if let (Some(timer), true) = (&self.timer, use_timestamps) {
+            let count = 2 * self.plan.passes.len() as u32;
+            encoder.resolve_query_set(&timer.queries, 0..count, &timer.resolve, 0);
+            encoder.copy_buffer_to_buffer(&timer.resolve, 0, &timer.readback, 0, u64::from(count) * 8);
+        }
+        gpu.queue.submit([encoder.finish()]);
+        if let Some(error) = pollster::block_on(scope.pop()) {
+            return Err(GpuError::Validation { what: "a frame".into(), reason: error.to_string() });
+        }
+        self.frame = self.frame.wrapping_add(1);
+        if use_timestamps {
+            return self.read_timestamps(gpu).map(Some);
+        }
+        if cpu_fallback {
+            let passes = self
+                .plan
+                .passes
+                .iter()
+                .zip(cpu_times)
+                .map(|(pass, ms)| PassTiming { name: pass.name.clone(), ms })
+                .collect();
+            return Ok(Some(FrameTimings { passes, source: TimingSource::CpuFallback }));
+        }
+        Ok(None)
+    }
+
+    fn object_count(&self) -> u64 {
+        self.scene.as_ref().map_or(1, |s| s.objects.len().max(1)) as u64
+    }
+
+    fn write_uniforms(&mut self, gpu: &Gpu, frame: &FrameValues) {
+        let objects = self.object_count();
+        for (p, pass) in self.plan.passes.iter().enumerate() {
+            for block in &mut self.passes[p].blocks {
+                let plan_block = &pass.uniforms[block.plan_index];
+                let object_copies = if block.per_object { objects } else { 1 };
+                let iteration_copies = if block.per_iteration { u64::from(pass.repeat) } else { 1 };
+                let mut bytes = vec![0u8; (block.stride * object_copies * iteration_copies) as usize];
+                for object in 0..object_copies {
+                    for iteration in 0..iteration_copies as u32 {
+                        let scene_object = if block.per_object {
+                            self.scene.as_ref().and_then(|s| s.objects.get(object as usize)).map(|o| (object as u32, o))
+                        } else {
+                            None
+                        };
+                        let copy = CopyValues { target_size: pass.target_size, iteration, object: scene_object };
+                        let start = (block.stride * copy_index(block, object, iteration, objects)) as usize;
+                        fill_block(
+                            plan_block,
+                            &self.uniform_values,
+                            frame,
+                            &copy,
+                            &mut bytes[start..start + plan_block.size as usize],
+                        );
+                    }
+                }
+                // Only changed bytes reach the queue: a static frame writes nothing.
+                if bytes != block.last_written {
+                    gpu.queue.write_buffer(&block.buffer, 0, &bytes);
+                    block.last_written = bytes;
+                }
+            }
+        }
+    }
+
+    fn read_timestamps(&self, gpu: &Gpu) -> Result<FrameTimings, GpuError> {
+        let Some(timer) = &self.timer else {
+            return Ok(FrameTimings { passes: Vec::new(), source: TimingSource::GpuTimestamps });
+        };
+        let (sender, receiver) = std::sync::mpsc::channel();
+        timer.readback.map_async(wgpu::MapMode::Read, .., move |r| {
+            let _ = sender.send(r);
+        });
+        gpu.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| GpuError::Readback { texture: "timestamps".into(), reason: e.to_string() })?;
+        match receiver.recv() {
+            Ok(Ok(())) => {}
+            _ => return Err(GpuError::Readback { texture: "timestamps".into(), reason: "map failed".into() }),
+        }
+        let ticks: Vec<u64> = {
+            let mapped = timer
+                .readback
+                .slice(..)
+                .get_mapped_range()
+                .map_err(|e| GpuError::Readback { texture: "timestamps".into(), reason: e.to_string() })?;
+            mapped
+                .chunks_exact(8)
+                .map(|c| u64::from_le_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]))
+                .collect()
+        };
+        timer.readback.unmap();
+        let passes = self
+            .plan
+            .passes
+            .iter()
+            .enumerate()
+            .map(|(p, pass)| {
+                let delta = ticks[2 * p + 1].saturating_sub(ticks[2 * p]);
+                PassTiming { name: pass.name.clone(), ms: delta as f64 * timer.period_ns / 1e6 }
+            })
+            .collect();
+        Ok(FrameTimings { passes, source: TimingSource::GpuTimestamps })
+    }
+
+    /// Reads the final version of a logical texture back (render at least one frame first).
+    pub fn read(&self, gpu: &Gpu, texture: TextureId) -> Result<TextureData, GpuError> {
+        let logical = &self.plan.textures[texture.0];
+        let Some(physical) = logical.last else {
+            return Err(GpuError::Unsupported(format!("texture `{}` is not allocated by this plan", logical.name)));
+        };
+        self.read_physical(gpu, physical)
+    }
+
+    /// Reads the output back.
+    pub fn read_output(&self, gpu: &Gpu) -> Result<TextureData, GpuError> {
+        self.read_physical(gpu, self.plan.output.1)
+    }
+
+    /// Reads a GPU texture back.
+    pub fn read_physical(&self, gpu: &Gpu, physical: PhysicalId) -> Result<TextureData, GpuError> {
+        let p = &self.plan.physical[physical.0];
+        read_texture(gpu, &self.textures[physical.0], p.format, p.size, &p.label)
+    }
+}
+
+fn copy_index(block: &GpuBlock, object: u64, iteration: u32, objects: u64) -> u64 {
+    let object_part = if block.per_object { object.min(objects.saturating_sub(1)) } else { 0 };
+    let iteration_part = if block.per_iteration { u64::from(iteration) } else { 0 };
+    let object_copies = if block.per_object { objects } else { 1 };
+    iteration_part * object_copies + object_part
+}
+
+fn create_textures(gpu: &Gpu, plan: &Plan) -> Result<(Vec<wgpu::Texture>, Vec<wgpu::TextureView>), GpuError> {
+    let mut textures = Vec::new();
+    let mut views = Vec::new();
+    for physical in &plan.physical {
+        let mut usage =
+            wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC | wgpu::TextureUsages::COPY_DST;
+        if physical.format.is_color_renderable() || physical.format.is_depth() {
+            usage |= wgpu::TextureUsages::RENDER_ATTACHMENT;
+        }
+        let texture = gpu.scoped(&format!("texture `{}`", physical.label), |d| {
+            d.create_texture(&wgpu::TextureDescriptor {
+                label: Some(&physical.label),
+                size: wgpu::Extent3d { width: physical.size.0, height: physical.size.1, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu_format(physical.format),
+                usage,
+                view_formats: &[],
+            })
+        })?;
+        views.push(
+            texture.create_view(&wgpu::TextureViewDescriptor { label: Some(&physical.label), ..Default::default() }),
+        );
+        textures.push(texture);
+    }
+    Ok((textures, views))
+}
+
+fn create_samplers(gpu: &Gpu, plan: &Plan) -> Vec<wgpu::Sampler> {
+    plan.samplers
+        .iter()
+        .map(|(name, spec)| {
+            let filter = match spec.filter {
+                Filter::Linear => wgpu::FilterMode::Linear,
+                Filter::Nearest => wgpu::FilterMode::Nearest,
+            };
+            let address = match spec.address {
+                AddressMode::ClampToEdge => wgpu::AddressMode::ClampToEdge,
+                AddressMode::Repeat => wgpu::AddressMode::Repeat,
+                AddressMode::MirrorRepeat => wgpu::AddressMode::MirrorRepeat,
+            };
+            gpu.device.create_sampler(&wgpu::SamplerDescriptor {
+                label: Some(name),
+                address_mode_u: address,
+                address_mode_v: address,
+                address_mode_w: address,
+                mag_filter: filter,
+                min_filter: filter,
+                ..Default::default()
+            })
+        })
+        .collect()
+}
+
+fn upload_init_content(gpu: &Gpu, plan: &Plan, textures: &[wgpu::Texture]) -> Result<(), GpuError> {
+    for (index, physical) in plan.physical.iter().enumerate() {
+        let Some(init) = &physical.init else { continue };
+        let texels = init_texels(init, physical.size.0, physical.size.1);
+        let signed = matches!(init, TextureInit::RandomVectors { .. });
+        let bytes = encode_texels(physical.format, &texels, signed)
+            .map_err(|reason| GpuError::Unsupported(format!("texture `{}`: {reason}", physical.label)))?;
+        gpu.queue.write_texture(
+            textures[index].as_image_copy(),
+            &bytes,
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(physical.size.0 * physical.format.bytes_per_texel()),
+                rows_per_image: Some(physical.size.1),
+            },
+            wgpu::Extent3d { width: physical.size.0, height: physical.size.1, depth_or_array_layers: 1 },
+        );
+    }
+    Ok(())
+}
+
+fn upload_meshes(gpu: &Gpu, scene: &Scene, attributes: &[Attribute]) -> Vec<GpuMesh> {
+    use wgpu::util::DeviceExt;
+    scene
+        .meshes
+        .iter()
+        .map(|mesh| {
+            let mut vertex_buffers = HashMap::new();
+            for attribute in attributes {
+                let bytes: Vec<u8> = match attribute {
+                    Attribute::Position => bytemuck::cast_slice(&mesh.positions).to_vec(),
+                    Attribute::Normal if mesh.normals.len() == mesh.positions.len() => {
+                        bytemuck::cast_slice(&mesh.normals).to_vec()
+                    }
+                    // A shader that reads an attribute the mesh lacks gets zeros (the loader was asked for it, so
+                    // this only happens for UVs of a mesh that has none).
+                    Attribute::Normal => vec![0u8; mesh.positions.len() * 12],
+                    Attribute::Uv => match &mesh.uvs {
+                        Some(uvs) if uvs.len() == mesh.positions.len() => bytemuck::cast_slice(uvs).to_vec(),
+                        _ => vec![0u8; mesh.positions.len() * 8],
+                    },
+                };
+                let buffer = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some(&format!("{} {}", mesh.name, attribute.name())),
+                    contents: &bytes,
+                    usage: wgpu::BufferUsages::VERTEX,
+                });
+                vertex_buffers.insert(*attribute, buffer);
+            }
+            let index_buffer = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(&format!("{} indices", mesh.name)),
+                contents: bytemuck::cast_slice(&mesh.indices),
+                usage: wgpu::BufferUsages::INDEX,
+            });
+            GpuMesh { vertex_buffers, index_buffer, index_count: mesh.indices.len() as u32 }
+        })
+        .collect()
+}

@@ -1,0 +1,102 @@
+//! Spec formats → wgpu formats, and initial texture content encoded for upload.
+
+use half::f16;
+
+use crate::spec::{Format, TextureInit};
+
+/// The wgpu format of a spec format.
+pub fn wgpu_format(format: Format) -> wgpu::TextureFormat {
+    use wgpu::TextureFormat as W;
+    match format {
+        Format::R8Unorm => W::R8Unorm,
+        Format::Rg8Unorm => W::Rg8Unorm,
+        Format::Rgba8Unorm => W::Rgba8Unorm,
+        Format::Rgba8UnormSrgb => W::Rgba8UnormSrgb,
+        Format::Bgra8Unorm => W::Bgra8Unorm,
+        Format::R16Float => W::R16Float,
+        Format::Rg16Float => W::Rg16Float,
+        Format::Rgba16Float => W::Rgba16Float,
+        Format::R32Float => W::R32Float,
+        Format::Rg32Float => W::Rg32Float,
+        Format::Rgba32Float => W::Rgba32Float,
+        Format::R32Uint => W::R32Uint,
+        Format::Rgba32Uint => W::Rgba32Uint,
+        Format::Rgb10a2Unorm => W::Rgb10a2Unorm,
+        Format::Rg11b10Ufloat => W::Rg11b10Ufloat,
+        Format::Rgb9e5Ufloat => W::Rgb9e5Ufloat,
+        Format::Depth32Float => W::Depth32Float,
+        Format::Depth24Plus => W::Depth24Plus,
+        Format::Depth16Unorm => W::Depth16Unorm,
+    }
+}
+
+/// SplitMix64: tiny, deterministic, good enough for noise textures, and the same on every platform.
+struct SplitMix64(u64);
+
+impl SplitMix64 {
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [0, 1).
+    fn next_f32(&mut self) -> f32 {
+        (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32
+    }
+}
+
+/// RGBA texels (row-major, top row first) of an initial content.
+pub fn init_texels(init: &TextureInit, width: u32, height: u32) -> Vec<[f32; 4]> {
+    let count = width as usize * height as usize;
+    match init {
+        TextureInit::Constant(value) => vec![*value; count],
+        TextureInit::RandomVectors { seed } => {
+            let mut rng = SplitMix64(u64::from(*seed) ^ 0x5EED_0000_0000_0000);
+            (0..count)
+                .map(|_| {
+                    // Uniform on the sphere: z uniform in [-1, 1], angle uniform (Archimedes).
+                    let z = rng.next_f32() * 2.0 - 1.0;
+                    let phi = rng.next_f32() * std::f32::consts::TAU;
+                    let r = (1.0 - z * z).max(0.0).sqrt();
+                    [r * phi.cos(), r * phi.sin(), z, 1.0]
+                })
+                .collect()
+        }
+    }
+}
+
+/// Encodes RGBA f32 texels into `format`'s bytes, or says why it cannot. `signed` content (random vectors) is stored
+/// as v·0.5 + 0.5 in unorm formats, the usual encoding.
+pub fn encode_texels(format: Format, texels: &[[f32; 4]], signed: bool) -> Result<Vec<u8>, String> {
+    let channels = format.channels() as usize;
+    let mut out = Vec::with_capacity(texels.len() * format.bytes_per_texel() as usize);
+    for texel in texels {
+        match format {
+            Format::R16Float | Format::Rg16Float | Format::Rgba16Float => {
+                for c in &texel[..channels] {
+                    out.extend_from_slice(&f16::from_f32(*c).to_le_bytes());
+                }
+            }
+            Format::R32Float | Format::Rg32Float | Format::Rgba32Float => {
+                for c in &texel[..channels] {
+                    out.extend_from_slice(&c.to_le_bytes());
+                }
+            }
+            Format::R8Unorm | Format::Rg8Unorm | Format::Rgba8Unorm | Format::Rgba8UnormSrgb => {
+                for c in &texel[..channels] {
+                    let v = if signed { c * 0.5 + 0.5 } else { *c };
+                    out.push((v.clamp(0.0, 1.0) * 255.0).round() as u8);
+                }
+            }
+            Format::R32Uint | Format::Rgba32Uint => {
+                for c in &texel[..channels] {
+                    out.extend_from_slice(&(c.max(0.0) as u32).to_le_bytes());
+                }
+            }
+            other => return Err(format!("initial content is not supported for {other:?} textures")),
+        }
+    }
+    Ok(out)
+}

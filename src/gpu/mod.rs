@@ -1,0 +1,14 @@
+//! The only module that talks to wgpu: device, textures, pipelines, bind groups, uniform buffers, per-pass
+//! timestamps, readback.
+//!
+//! May use: `graph` (plans), `scene`, `spec` (formats), `shader` (modules to hand to wgpu).
+
+pub mod context;
+pub mod executor;
+pub mod formats;
+pub mod readback;
+pub mod uniforms;
+
+pub use context::{Gpu, GpuError, INSTALL_HINT};
+pub use executor::{Executor, FrameTimings, PassTiming, TimingSource};
+pub use readback::TextureData;

@@ -1,0 +1,118 @@
+//! Filling uniform-buffer bytes at naga's offsets from built-ins and pipeline uniforms.
+
+use glam::{Mat4, Vec2, Vec3, Vec4};
+
+use crate::graph::{Builtin, FieldSource, UniformBlockPlan};
+use crate::scene::{Camera, SceneObject};
+use crate::spec::UniformSpec;
+
+/// Per-frame values built-ins are computed from.
+#[derive(Clone, Copy, Debug)]
+pub struct FrameValues {
+    /// Seconds since start.
+    pub time: f32,
+    /// Frame index.
+    pub frame: u32,
+    /// Output size in pixels.
+    pub output_size: (u32, u32),
+    /// Camera (a default one when the pipeline has no scene).
+    pub camera: Camera,
+    /// Unit vector towards the light, world space.
+    pub towards_light: Vec3,
+    /// Light colour.
+    pub light_color: Vec3,
+}
+
+/// What differs between copies of one block within a frame.
+#[derive(Clone, Copy, Debug)]
+pub struct CopyValues<'a> {
+    /// Size of the pass's targets.
+    pub target_size: (u32, u32),
+    /// Repeat index.
+    pub iteration: u32,
+    /// The object drawn (scene passes).
+    pub object: Option<(u32, &'a SceneObject)>,
+}
+
+/// Writes one copy of `block` into `out` (`block.size` bytes).
+pub fn fill_block(
+    block: &UniformBlockPlan,
+    uniforms: &[UniformSpec],
+    frame: &FrameValues,
+    copy: &CopyValues,
+    out: &mut [u8],
+) {
+    let aspect = frame.output_size.0 as f32 / frame.output_size.1.max(1) as f32;
+    let view = frame.camera.view();
+    let proj = frame.camera.proj(aspect);
+    for field in &block.fields {
+        let at = field.offset as usize;
+        match field.source {
+            FieldSource::Uniform(id) => match &uniforms[id.0] {
+                UniformSpec::F32 { value, .. } => put(out, at, bytemuck::bytes_of(value)),
+                UniformSpec::I32 { value, .. } => put(out, at, bytemuck::bytes_of(value)),
+                UniformSpec::U32 { value, .. } => put(out, at, bytemuck::bytes_of(value)),
+                UniformSpec::Bool { value } => put(out, at, bytemuck::bytes_of(&u32::from(*value))),
+                UniformSpec::Vec2 { value } => put(out, at, bytemuck::cast_slice(value)),
+                UniformSpec::Vec3 { value } => put(out, at, bytemuck::cast_slice(value)),
+                UniformSpec::Vec4 { value } | UniformSpec::Color { value } => put(out, at, bytemuck::cast_slice(value)),
+            },
+            FieldSource::Builtin(builtin) => {
+                let size = Vec2::new(copy.target_size.0 as f32, copy.target_size.1 as f32);
+                let object_model = copy.object.map_or(Mat4::IDENTITY, |(_, o)| o.model);
+                match builtin {
+                    Builtin::Resolution => vec2(out, at, size),
+                    Builtin::InvResolution => vec2(out, at, Vec2::ONE / size.max(Vec2::ONE)),
+                    Builtin::OutputResolution => {
+                        vec2(out, at, Vec2::new(frame.output_size.0 as f32, frame.output_size.1 as f32))
+                    }
+                    Builtin::Time => put(out, at, bytemuck::bytes_of(&frame.time)),
+                    Builtin::Frame => put(out, at, bytemuck::bytes_of(&frame.frame)),
+                    Builtin::Iteration => put(out, at, bytemuck::bytes_of(&copy.iteration)),
+                    Builtin::View => mat(out, at, view),
+                    Builtin::Proj => mat(out, at, proj),
+                    Builtin::ViewProj => mat(out, at, proj * view),
+                    Builtin::InvView => mat(out, at, view.inverse()),
+                    Builtin::InvProj => mat(out, at, proj.inverse()),
+                    Builtin::InvViewProj => mat(out, at, (proj * view).inverse()),
+                    Builtin::Near => put(out, at, bytemuck::bytes_of(&frame.camera.near)),
+                    Builtin::Far => put(out, at, bytemuck::bytes_of(&frame.camera.far)),
+                    Builtin::FovY => put(out, at, bytemuck::bytes_of(&frame.camera.fov_y)),
+                    Builtin::CameraPosition => vec3(out, at, frame.camera.eye),
+                    Builtin::LightDirection => vec3(out, at, frame.towards_light),
+                    Builtin::LightDirectionView => {
+                        vec3(out, at, view.transform_vector3(frame.towards_light).normalize_or_zero())
+                    }
+                    Builtin::LightColor => vec3(out, at, frame.light_color),
+                    Builtin::Model => mat(out, at, object_model),
+                    Builtin::NormalMatrix => mat(out, at, object_model.inverse().transpose()),
+                    Builtin::ModelView => mat(out, at, view * object_model),
+                    Builtin::NormalView => mat(out, at, (view * object_model).inverse().transpose()),
+                    Builtin::BaseColor => {
+                        let color = copy.object.map_or(Vec4::ONE, |(_, o)| o.color);
+                        put(out, at, bytemuck::cast_slice(&color.to_array()))
+                    }
+                    Builtin::ObjectIndex => put(out, at, bytemuck::bytes_of(&copy.object.map_or(0, |(i, _)| i))),
+                }
+            }
+        }
+    }
+}
+
+fn put(out: &mut [u8], at: usize, bytes: &[u8]) {
+    if let Some(slot) = out.get_mut(at..at + bytes.len()) {
+        slot.copy_from_slice(bytes);
+    }
+}
+
+fn vec2(out: &mut [u8], at: usize, v: Vec2) {
+    put(out, at, bytemuck::cast_slice(&v.to_array()));
+}
+
+fn vec3(out: &mut [u8], at: usize, v: Vec3) {
+    put(out, at, bytemuck::cast_slice(&v.to_array()));
+}
+
+fn mat(out: &mut [u8], at: usize, m: Mat4) {
+    put(out, at, bytemuck::cast_slice(&m.to_cols_array()));
+}

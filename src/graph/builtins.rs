@@ -1,0 +1,176 @@
+//! Uniform names the runner fills itself (documented in docs/pipeline-format.md, "Built-in uniform names").
+
+use crate::shader::ValueType;
+
+/// A value the runner computes: per frame and pass, or per object in scene passes.
+#[allow(missing_docs)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Builtin {
+    Resolution,
+    InvResolution,
+    OutputResolution,
+    Time,
+    Frame,
+    Iteration,
+    View,
+    Proj,
+    ViewProj,
+    InvView,
+    InvProj,
+    InvViewProj,
+    Near,
+    Far,
+    FovY,
+    CameraPosition,
+    LightDirection,
+    LightDirectionView,
+    LightColor,
+    // Per object (scene passes only):
+    Model,
+    NormalMatrix,
+    ModelView,
+    NormalView,
+    BaseColor,
+    ObjectIndex,
+}
+
+impl Builtin {
+    /// Every built-in, in documentation order.
+    pub const ALL: [Builtin; 25] = [
+        Builtin::Resolution,
+        Builtin::InvResolution,
+        Builtin::OutputResolution,
+        Builtin::Time,
+        Builtin::Frame,
+        Builtin::Iteration,
+        Builtin::View,
+        Builtin::Proj,
+        Builtin::ViewProj,
+        Builtin::InvView,
+        Builtin::InvProj,
+        Builtin::InvViewProj,
+        Builtin::Near,
+        Builtin::Far,
+        Builtin::FovY,
+        Builtin::CameraPosition,
+        Builtin::LightDirection,
+        Builtin::LightDirectionView,
+        Builtin::LightColor,
+        Builtin::Model,
+        Builtin::NormalMatrix,
+        Builtin::ModelView,
+        Builtin::NormalView,
+        Builtin::BaseColor,
+        Builtin::ObjectIndex,
+    ];
+
+    /// The WGSL member name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Builtin::Resolution => "resolution",
+            Builtin::InvResolution => "inv_resolution",
+            Builtin::OutputResolution => "output_resolution",
+            Builtin::Time => "time",
+            Builtin::Frame => "frame",
+            Builtin::Iteration => "iteration",
+            Builtin::View => "view",
+            Builtin::Proj => "proj",
+            Builtin::ViewProj => "view_proj",
+            Builtin::InvView => "inv_view",
+            Builtin::InvProj => "inv_proj",
+            Builtin::InvViewProj => "inv_view_proj",
+            Builtin::Near => "near",
+            Builtin::Far => "far",
+            Builtin::FovY => "fov_y",
+            Builtin::CameraPosition => "camera_position",
+            Builtin::LightDirection => "light_direction",
+            Builtin::LightDirectionView => "light_direction_view",
+            Builtin::LightColor => "light_color",
+            Builtin::Model => "model",
+            Builtin::NormalMatrix => "normal_matrix",
+            Builtin::ModelView => "model_view",
+            Builtin::NormalView => "normal_view",
+            Builtin::BaseColor => "base_color",
+            Builtin::ObjectIndex => "object_index",
+        }
+    }
+
+    /// The WGSL type the member must have.
+    pub fn ty(self) -> ValueType {
+        match self {
+            Builtin::Resolution | Builtin::InvResolution | Builtin::OutputResolution => ValueType::Vec2F,
+            Builtin::Time | Builtin::Near | Builtin::Far | Builtin::FovY => ValueType::F32,
+            Builtin::Frame | Builtin::Iteration | Builtin::ObjectIndex => ValueType::U32,
+            Builtin::CameraPosition | Builtin::LightDirection | Builtin::LightDirectionView | Builtin::LightColor => {
+                ValueType::Vec3F
+            }
+            Builtin::BaseColor => ValueType::Vec4F,
+            Builtin::View
+            | Builtin::Proj
+            | Builtin::ViewProj
+            | Builtin::InvView
+            | Builtin::InvProj
+            | Builtin::InvViewProj
+            | Builtin::Model
+            | Builtin::NormalMatrix
+            | Builtin::ModelView
+            | Builtin::NormalView => ValueType::Mat4F,
+        }
+    }
+
+    /// Whether the value differs per object (only scene passes have these).
+    pub fn per_object(self) -> bool {
+        matches!(
+            self,
+            Builtin::Model
+                | Builtin::NormalMatrix
+                | Builtin::ModelView
+                | Builtin::NormalView
+                | Builtin::BaseColor
+                | Builtin::ObjectIndex
+        )
+    }
+
+    /// The built-in of this name.
+    pub fn from_name(name: &str) -> Option<Builtin> {
+        Builtin::ALL.into_iter().find(|b| b.name() == name)
+    }
+}
+
+/// Vertex attributes a scene shader may declare, by input name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Attribute {
+    /// `position: vec3<f32>`, object space.
+    Position,
+    /// `normal: vec3<f32>`, object space, unit length.
+    Normal,
+    /// `uv: vec2<f32>`.
+    Uv,
+}
+
+impl Attribute {
+    /// Every attribute.
+    pub const ALL: [Attribute; 3] = [Attribute::Position, Attribute::Normal, Attribute::Uv];
+
+    /// The WGSL input name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Attribute::Position => "position",
+            Attribute::Normal => "normal",
+            Attribute::Uv => "uv",
+        }
+    }
+
+    /// The WGSL type.
+    pub fn ty(self) -> ValueType {
+        match self {
+            Attribute::Position | Attribute::Normal => ValueType::Vec3F,
+            Attribute::Uv => ValueType::Vec2F,
+        }
+    }
+
+    /// The attribute of this name.
+    pub fn from_name(name: &str) -> Option<Attribute> {
+        Attribute::ALL.into_iter().find(|a| a.name() == name)
+    }
+}

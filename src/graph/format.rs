@@ -1,0 +1,111 @@
+//! Properties of texel formats the compiler checks against (no GPU needed).
+
+use crate::shader::TextureKind;
+use crate::spec::Format;
+
+/// How a format's texels read back to the CPU.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TexelKind {
+    /// Normalised unsigned 8/10-bit channels.
+    Unorm,
+    /// Half floats.
+    F16,
+    /// 32-bit floats.
+    F32,
+    /// 32-bit unsigned integers.
+    U32,
+    /// Packed float formats (11/11/10, 9/9/9/5).
+    PackedFloat,
+    /// Depth.
+    Depth,
+}
+
+impl Format {
+    /// Bytes per texel.
+    pub fn bytes_per_texel(self) -> u32 {
+        use Format::*;
+        match self {
+            R8Unorm => 1,
+            Rg8Unorm | R16Float | Depth16Unorm => 2,
+            Rgba8Unorm | Rgba8UnormSrgb | Bgra8Unorm | Rg16Float | R32Float | R32Uint | Rgb10a2Unorm
+            | Rg11b10Ufloat | Rgb9e5Ufloat | Depth32Float | Depth24Plus => 4,
+            Rgba16Float | Rg32Float => 8,
+            Rgba32Float | Rgba32Uint => 16,
+        }
+    }
+
+    /// Number of channels.
+    pub fn channels(self) -> u32 {
+        use Format::*;
+        match self {
+            R8Unorm | R16Float | R32Float | R32Uint | Depth32Float | Depth24Plus | Depth16Unorm => 1,
+            Rg8Unorm | Rg16Float | Rg32Float => 2,
+            Rg11b10Ufloat | Rgb9e5Ufloat => 3,
+            Rgba8Unorm | Rgba8UnormSrgb | Bgra8Unorm | Rgba16Float | Rgba32Float | Rgba32Uint | Rgb10a2Unorm => 4,
+        }
+    }
+
+    /// A depth format (a depth attachment, read as `texture_depth_2d`).
+    pub fn is_depth(self) -> bool {
+        matches!(self, Format::Depth32Float | Format::Depth24Plus | Format::Depth16Unorm)
+    }
+
+    /// Can be a colour render target.
+    pub fn is_color_renderable(self) -> bool {
+        !self.is_depth() && self != Format::Rgb9e5Ufloat
+    }
+
+    /// Can be sampled with a filtering sampler without optional device features.
+    pub fn is_filterable(self) -> bool {
+        !matches!(
+            self,
+            Format::R32Float
+                | Format::Rg32Float
+                | Format::Rgba32Float
+                | Format::R32Uint
+                | Format::Rgba32Uint
+                | Format::Depth32Float
+                | Format::Depth24Plus
+                | Format::Depth16Unorm
+        )
+    }
+
+    /// Whether a shader binding of `kind` may read this format.
+    pub fn readable_as(self, kind: TextureKind) -> bool {
+        match kind {
+            TextureKind::Depth => self.is_depth(),
+            TextureKind::Float => !matches!(self, Format::R32Uint | Format::Rgba32Uint | Format::Depth24Plus),
+            TextureKind::Uint => matches!(self, Format::R32Uint | Format::Rgba32Uint),
+            TextureKind::Sint => false,
+        }
+    }
+
+    /// The sampled type a shader should declare to read this format.
+    pub fn natural_kind(self) -> TextureKind {
+        if self.is_depth() {
+            TextureKind::Depth
+        } else if matches!(self, Format::R32Uint | Format::Rgba32Uint) {
+            TextureKind::Uint
+        } else {
+            TextureKind::Float
+        }
+    }
+
+    /// Readback texel layout.
+    pub fn texel_kind(self) -> TexelKind {
+        use Format::*;
+        match self {
+            R8Unorm | Rg8Unorm | Rgba8Unorm | Rgba8UnormSrgb | Bgra8Unorm | Rgb10a2Unorm => TexelKind::Unorm,
+            R16Float | Rg16Float | Rgba16Float => TexelKind::F16,
+            R32Float | Rg32Float | Rgba32Float => TexelKind::F32,
+            R32Uint | Rgba32Uint => TexelKind::U32,
+            Rg11b10Ufloat | Rgb9e5Ufloat => TexelKind::PackedFloat,
+            Depth32Float | Depth24Plus | Depth16Unorm => TexelKind::Depth,
+        }
+    }
+
+    /// Whether the fragment output for this target is an unsigned integer vector rather than a float one.
+    pub fn is_uint(self) -> bool {
+        matches!(self, Format::R32Uint | Format::Rgba32Uint)
+    }
+}

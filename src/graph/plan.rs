@@ -1,0 +1,350 @@
+//! The compiled plan: a pure value with typed handles, printable, no GPU needed.
+
+use std::fmt;
+use std::sync::Arc;
+
+use crate::graph::builtins::{Attribute, Builtin};
+use crate::shader::{Shader, Slot, TextureKind};
+use crate::spec::{Cull, Format, SamplerSpec, TextureInit, UniformSpec};
+
+/// A logical texture of the pipeline file (what the RON names).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct TextureId(pub usize);
+
+/// A GPU texture the executor allocates; a logical texture that ping-pongs has two.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct PhysicalId(pub usize);
+
+/// A uniform of the pipeline file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct UniformId(pub usize);
+
+/// A sampler (the default set first, then the file's).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct SamplerId(pub usize);
+
+/// A logical texture.
+#[derive(Clone, Debug)]
+pub struct LogicalTexture {
+    /// Its RON name.
+    pub name: String,
+    /// Format.
+    pub format: Format,
+    /// Size in pixels (width, height).
+    pub size: (u32, u32),
+    /// Initial content.
+    pub init: Option<TextureInit>,
+    /// Survives across frames.
+    pub persistent: bool,
+    /// The GPU textures holding its versions (one, or two when it ping-pongs).
+    pub physical: Vec<PhysicalId>,
+    /// The GPU texture holding its content at the end of the frame (`None` when not allocated).
+    pub last: Option<PhysicalId>,
+}
+
+/// A GPU texture.
+#[derive(Clone, Debug)]
+pub struct PhysicalTexture {
+    /// Label for wgpu (the RON name, `#1` for the ping-pong partner).
+    pub label: String,
+    /// The logical texture it holds.
+    pub logical: TextureId,
+    /// Format.
+    pub format: Format,
+    /// Size in pixels.
+    pub size: (u32, u32),
+    /// Render target or depth attachment at some point.
+    pub render_target: bool,
+    /// Sampled by some pass.
+    pub sampled: bool,
+    /// Upload the initial content into it.
+    pub init: Option<TextureInit>,
+}
+
+impl PhysicalTexture {
+    /// Bytes of GPU memory (texels × bytes per texel; no driver padding counted).
+    pub fn bytes(&self) -> u64 {
+        u64::from(self.size.0) * u64::from(self.size.1) * u64::from(self.format.bytes_per_texel())
+    }
+}
+
+/// A uniform with its current value.
+#[derive(Clone, Debug)]
+pub struct PlannedUniform {
+    /// RON name.
+    pub name: String,
+    /// Type, value, range.
+    pub spec: UniformSpec,
+    /// Read by some surviving pass.
+    pub used: bool,
+}
+
+/// Where a uniform-struct member's value comes from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FieldSource {
+    /// A built-in the runner fills.
+    Builtin(Builtin),
+    /// A pipeline uniform.
+    Uniform(UniformId),
+}
+
+/// One member to write into a uniform buffer.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UniformField {
+    /// Byte offset (naga's layout).
+    pub offset: u32,
+    /// Value source.
+    pub source: FieldSource,
+}
+
+/// A uniform buffer a pass binds.
+#[derive(Clone, Debug)]
+pub struct UniformBlockPlan {
+    /// WGSL variable name (label).
+    pub name: String,
+    /// Where it binds.
+    pub slot: Slot,
+    /// Struct size in bytes.
+    pub size: u32,
+    /// What to write where.
+    pub fields: Vec<UniformField>,
+    /// Whether a member is per object (a scene pass then writes one copy per object).
+    pub per_object: bool,
+}
+
+/// A texture binding of a pass.
+#[derive(Clone, Debug)]
+pub struct TextureBindingPlan {
+    /// Where it binds.
+    pub slot: Slot,
+    /// The logical texture.
+    pub texture: TextureId,
+    /// The sample type the shader declares.
+    pub kind: TextureKind,
+    /// Whether the layout may say filterable (format allows it).
+    pub filterable: bool,
+}
+
+/// A sampler binding of a pass.
+#[derive(Clone, Debug)]
+pub struct SamplerBindingPlan {
+    /// Where it binds.
+    pub slot: Slot,
+    /// Which sampler.
+    pub sampler: SamplerId,
+    /// Whether it filters (a non-filtering binding type otherwise).
+    pub filtering: bool,
+}
+
+/// Which GPU textures one iteration of a pass reads and writes.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct IterationTargets {
+    /// For each texture binding (same order as [`PlannedPass::textures`]), the GPU texture read.
+    pub reads: Vec<PhysicalId>,
+    /// For each colour target, the GPU texture written.
+    pub writes: Vec<PhysicalId>,
+}
+
+/// Kind-specific fields of a planned pass.
+#[derive(Clone, Debug)]
+pub enum PlannedPassKind {
+    /// Draws the scene.
+    Scene {
+        /// Depth attachment.
+        depth: Option<PhysicalId>,
+        /// Colour clear value.
+        clear: [f64; 4],
+        /// Culling.
+        cull: Cull,
+        /// Vertex attributes by location.
+        attributes: Vec<(u32, Attribute)>,
+    },
+    /// A full-screen triangle.
+    Fullscreen,
+}
+
+/// A pass that survived culling.
+#[derive(Clone, Debug)]
+pub struct PlannedPass {
+    /// RON name.
+    pub name: String,
+    /// Index in the file's `passes`.
+    pub index: usize,
+    /// Kind.
+    pub kind: PlannedPassKind,
+    /// The shader.
+    pub shader: Arc<Shader>,
+    /// Logical textures written (colour targets, location order).
+    pub writes: Vec<TextureId>,
+    /// Texture bindings.
+    pub textures: Vec<TextureBindingPlan>,
+    /// Sampler bindings.
+    pub samplers: Vec<SamplerBindingPlan>,
+    /// Uniform buffers.
+    pub uniforms: Vec<UniformBlockPlan>,
+    /// Iterations to run.
+    pub repeat: u32,
+    /// Targets per iteration: iteration `i` uses `targets[i % targets.len()]` (one entry, or two when ping-ponging).
+    pub targets: Vec<IterationTargets>,
+    /// Size of the colour targets in pixels.
+    pub target_size: (u32, u32),
+}
+
+impl PlannedPass {
+    /// Targets of iteration `i` (0-based).
+    pub fn iteration(&self, i: u32) -> &IterationTargets {
+        &self.targets[i as usize % self.targets.len()]
+    }
+}
+
+/// Why a pass is not in the plan.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum CullReason {
+    /// `enabled: false`.
+    Disabled,
+    /// Nothing that reaches the output reads what it writes.
+    NotNeeded,
+    /// The plan stops earlier (a texture was requested as of an earlier pass).
+    AfterRequestedPoint,
+}
+
+impl fmt::Display for CullReason {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            CullReason::Disabled => "disabled",
+            CullReason::NotNeeded => "nothing that reaches the output reads what it writes",
+            CullReason::AfterRequestedPoint => "after the requested pass",
+        })
+    }
+}
+
+/// A pass that was dropped, and why.
+#[derive(Clone, Debug)]
+pub struct CulledPass {
+    /// RON name.
+    pub name: String,
+    /// Why.
+    pub reason: CullReason,
+}
+
+/// A copy at the end of the frame, so a persistent texture's next frame starts from its first GPU texture.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FrameEndCopy {
+    /// Source.
+    pub from: PhysicalId,
+    /// Destination.
+    pub to: PhysicalId,
+}
+
+/// The compiled pipeline.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    /// Output size in pixels.
+    pub output_size: (u32, u32),
+    /// Logical textures of the file, allocated or not (`physical` empty when unused).
+    pub textures: Vec<LogicalTexture>,
+    /// GPU textures to allocate.
+    pub physical: Vec<PhysicalTexture>,
+    /// Samplers (default set first).
+    pub samplers: Vec<(String, SamplerSpec)>,
+    /// Uniforms of the file.
+    pub uniforms: Vec<PlannedUniform>,
+    /// Surviving passes, in execution order.
+    pub passes: Vec<PlannedPass>,
+    /// Dropped passes.
+    pub culled: Vec<CulledPass>,
+    /// The texture shown or saved, and the GPU texture holding its final version.
+    pub output: (TextureId, PhysicalId),
+    /// Copies after the last pass (persistent ping-pong).
+    pub frame_end_copies: Vec<FrameEndCopy>,
+    /// Vertex attributes any scene pass reads (what the mesh loader must produce).
+    pub attributes: Vec<Attribute>,
+    /// Whether any pass draws the scene.
+    pub draws_scene: bool,
+}
+
+impl Plan {
+    /// The logical texture of this name.
+    pub fn texture_by_name(&self, name: &str) -> Option<TextureId> {
+        self.textures.iter().position(|t| t.name == name).map(TextureId)
+    }
+
+    /// GPU memory of every allocated texture, in bytes.
+    pub fn total_bytes(&self) -> u64 {
+        self.physical.iter().map(PhysicalTexture::bytes).sum()
+    }
+
+    /// The uniform of this name.
+    pub fn uniform_by_name(&self, name: &str) -> Option<UniformId> {
+        self.uniforms.iter().position(|u| u.name == name).map(UniformId)
+    }
+}
+
+/// Bytes as KiB/MiB for humans.
+pub fn human_bytes(bytes: u64) -> String {
+    if bytes >= 1 << 20 {
+        format!("{:.2} MiB", bytes as f64 / f64::from(1u32 << 20))
+    } else {
+        format!("{:.1} KiB", bytes as f64 / 1024.0)
+    }
+}
+
+impl fmt::Display for Plan {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(
+            f,
+            "output: {} at {}×{}",
+            self.textures[self.output.0.0].name, self.output_size.0, self.output_size.1
+        )?;
+        writeln!(f, "passes:")?;
+        for pass in &self.passes {
+            let kind = match pass.kind {
+                PlannedPassKind::Scene { .. } => "scene",
+                PlannedPassKind::Fullscreen => "fullscreen",
+            };
+            let reads: Vec<&str> = pass.textures.iter().map(|t| self.textures[t.texture.0].name.as_str()).collect();
+            let writes: Vec<&str> = pass.writes.iter().map(|t| self.textures[t.0].name.as_str()).collect();
+            let repeat = if pass.repeat > 1 { format!(" ×{}", pass.repeat) } else { String::new() };
+            writeln!(
+                f,
+                "  {:>2}. {:<16} {:<10}{:<5} reads [{}] writes [{}]  {}",
+                pass.index + 1,
+                pass.name,
+                kind,
+                repeat,
+                reads.join(", "),
+                writes.join(", "),
+                pass.shader.path.display()
+            )?;
+        }
+        for culled in &self.culled {
+            writeln!(f, "  --  {:<16} culled: {}", culled.name, culled.reason)?;
+        }
+        writeln!(f, "textures:")?;
+        for texture in &self.textures {
+            if texture.physical.is_empty() {
+                writeln!(f, "  {:<16} {:<14} unused: not allocated", texture.name, format!("{:?}", texture.format))?;
+                continue;
+            }
+            let bytes: u64 = texture.physical.iter().map(|p| self.physical[p.0].bytes()).sum();
+            let copies = if texture.physical.len() > 1 { " (ping-pong ×2)" } else { "" };
+            let persistent = if texture.persistent { " persistent" } else { "" };
+            writeln!(
+                f,
+                "  {:<16} {:<14} {:>5}×{:<5} {:>12}{}{}",
+                texture.name,
+                format!("{:?}", texture.format),
+                texture.size.0,
+                texture.size.1,
+                human_bytes(bytes),
+                copies,
+                persistent
+            )?;
+        }
+        let unused: Vec<&str> = self.uniforms.iter().filter(|u| !u.used).map(|u| u.name.as_str()).collect();
+        if !unused.is_empty() {
+            writeln!(f, "unused uniforms: {}", unused.join(", "))?;
+        }
+        write!(f, "total GPU texture memory: {} ({} bytes)", human_bytes(self.total_bytes()), self.total_bytes())
+    }
+}

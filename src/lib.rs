@@ -1,0 +1,123 @@
+//! pipewright runs shader pipelines described as data: a RON file names textures, uniforms, a scene and a chain of
+//! passes; WGSL shaders bind to them by name. The data flows one way:
+//!
+//! [`spec`] (RON → typed values with spans) → [`shader`] (naga parse, validate, reflect) → [`graph`] (checked
+//! [`graph::Plan`], no GPU) → [`gpu`] (wgpu executor) → front ends (CLI, tests).
+//!
+//! The library entry points are [`load`], [`Pipeline::compile`] and [`Renderer`].
+
+#![warn(missing_docs)]
+
+pub mod diag;
+pub mod gpu;
+pub mod graph;
+
+pub mod mesh;
+pub mod output;
+pub mod scene;
+pub mod shader;
+pub mod spec;
+
+use std::path::Path;
+
+pub use diag::Report;
+use gpu::{Executor, FrameTimings, Gpu, GpuError, TextureData};
+use graph::{CompileOptions, Compiled, Plan, ShaderCache};
+use mesh::AttributeNeeds;
+
+/// Any failure of the library: a user-file problem (rendered with file, line and column) or a GPU one.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A problem in a pipeline, scene, shader or mesh file.
+    #[error("{0}")]
+    File(#[from] Report),
+    /// The GPU could not do what the plan asked.
+    #[error("{0}")]
+    Gpu(#[from] GpuError),
+    /// A bad command-line value (`--set`, `--size`...).
+    #[error("{0}")]
+    Usage(String),
+}
+
+/// A pipeline file loaded with its scene; compile it for a size.
+#[derive(Clone, Debug)]
+pub struct Pipeline {
+    /// The files as loaded.
+    pub loaded: spec::LoadedPipeline,
+}
+
+/// Loads a pipeline file (and its scene file). Shaders are read when compiling.
+pub fn load(path: &Path) -> Result<Pipeline, Error> {
+    Ok(Pipeline { loaded: spec::load_pipeline(path)? })
+}
+
+impl Pipeline {
+    /// Overrides a uniform value (`--set name=value`).
+    pub fn set_uniform(&mut self, name: &str, value: &str) -> Result<(), Error> {
+        spec::overrides::set_uniform(&mut self.loaded.doc.value, name, value).map_err(Error::Usage)
+    }
+
+    /// Checks the file against its shaders and plans it.
+    pub fn compile(&self, options: &CompileOptions) -> Result<Compiled, Error> {
+        Ok(graph::compile(&self.loaded, options)?)
+    }
+
+    /// [`Pipeline::compile`] reusing parsed shaders.
+    pub fn compile_with_cache(&self, options: &CompileOptions, cache: &mut ShaderCache) -> Result<Compiled, Error> {
+        Ok(graph::compile_with_cache(&self.loaded, options, cache)?)
+    }
+
+    /// Loads the scene with only the attributes `plan`'s scene passes read; `None` when no pass draws it.
+    pub fn load_scene(&self, plan: &Plan) -> Result<Option<scene::Scene>, Error> {
+        if !plan.draws_scene {
+            return Ok(None);
+        }
+        let Some(source) = &self.loaded.scene else { return Ok(None) };
+        let needs = AttributeNeeds {
+            normals: plan.attributes.contains(&graph::Attribute::Normal),
+            uvs: plan.attributes.contains(&graph::Attribute::Uv),
+        };
+        Ok(Some(scene::build_scene(source, needs, &self.loaded.sources)?))
+    }
+}
+
+/// A compiled pipeline running on a device.
+pub struct Renderer {
+    /// The executor.
+    pub executor: Executor,
+}
+
+impl Renderer {
+    /// Builds the GPU side of `plan`, loading the scene it needs.
+    pub fn new(gpu: &Gpu, pipeline: &Pipeline, plan: Plan) -> Result<Self, Error> {
+        let scene = pipeline.load_scene(&plan)?;
+        Ok(Self { executor: Executor::new(gpu, plan, scene)? })
+    }
+
+    /// Renders `frames` frames (at least one) and returns the last frame's timings when `timed`.
+    pub fn render(&mut self, gpu: &Gpu, frames: u32, timed: bool) -> Result<Option<FrameTimings>, Error> {
+        let mut timings = None;
+        for _ in 0..frames.max(1) {
+            timings = self.executor.render(gpu, timed)?;
+        }
+        Ok(timings)
+    }
+
+    /// Reads the output back.
+    pub fn read_output(&self, gpu: &Gpu) -> Result<TextureData, Error> {
+        Ok(self.executor.read_output(gpu)?)
+    }
+}
+
+/// Loads, compiles and renders `path` at `size` headless, returning the output texture (one-shot convenience for
+/// tests and scripts).
+pub fn render_file(gpu: &Gpu, path: &Path, size: (u32, u32), sets: &[(&str, &str)]) -> Result<TextureData, Error> {
+    let mut pipeline = load(path)?;
+    for (name, value) in sets {
+        pipeline.set_uniform(name, value)?;
+    }
+    let compiled = pipeline.compile(&CompileOptions::new(size.0, size.1))?;
+    let mut renderer = Renderer::new(gpu, &pipeline, compiled.plan)?;
+    renderer.render(gpu, 1, false)?;
+    renderer.read_output(gpu)
+}

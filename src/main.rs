@@ -1,0 +1,244 @@
+//! The `pipewright` command line: render, check and plan pipeline files.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::{Parser, Subcommand};
+use pipewright::gpu::Gpu;
+use pipewright::graph::CompileOptions;
+use pipewright::{Error, Pipeline, Renderer, output};
+
+/// The pipeline `cargo run --release` runs with no arguments.
+const DEFAULT_PIPELINE: &str = "pipelines/ssao_toon.ron";
+
+#[derive(Parser)]
+#[command(name = "pipewright", version, about = "Runs shader pipelines described as data (RON + WGSL) on wgpu")]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a pipeline headless and save its output (or any texture) as PNG.
+    Render {
+        /// The pipeline file.
+        pipeline: PathBuf,
+        /// Where to write the PNG.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Output size, WIDTHxHEIGHT in pixels.
+        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+        size: (u32, u32),
+        /// Save this texture instead of the output; `NAME@PASS` takes it as it is right after pass PASS.
+        #[arg(long)]
+        texture: Option<String>,
+        /// Override a uniform: NAME=VALUE (repeatable).
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        sets: Vec<String>,
+        /// Frames to render before reading back (persistent textures accumulate).
+        #[arg(long, default_value_t = 1)]
+        frames: u32,
+        /// Print per-pass GPU times of the last frame.
+        #[arg(long)]
+        timings: bool,
+    },
+    /// Validate pipeline files and their shaders without a GPU; exit 0 when every file is clean of errors.
+    Check {
+        /// Pipeline files.
+        #[arg(required = true)]
+        pipelines: Vec<PathBuf>,
+        /// Print a JSON report instead of rendered diagnostics.
+        #[arg(long)]
+        json: bool,
+        /// Size to plan for, WIDTHxHEIGHT.
+        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+        size: (u32, u32),
+    },
+    /// Print the compiled plan: passes in order (culled ones with why), textures with format, size and bytes.
+    Plan {
+        /// The pipeline file.
+        pipeline: PathBuf,
+        /// Output size, WIDTHxHEIGHT.
+        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+        size: (u32, u32),
+    },
+}
+
+fn parse_size(text: &str) -> Result<(u32, u32), String> {
+    let (w, h) = text.split_once(['x', 'X', '×']).ok_or_else(|| format!("expected WIDTHxHEIGHT, got `{text}`"))?;
+    let w: u32 = w.trim().parse().map_err(|_| format!("bad width in `{text}`"))?;
+    let h: u32 = h.trim().parse().map_err(|_| format!("bad height in `{text}`"))?;
+    if w == 0 || h == 0 {
+        return Err("sizes must be at least 1×1".into());
+    }
+    Ok((w, h))
+}
+
+fn main() -> ExitCode {
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
+    let cli = Cli::parse();
+    let result = match cli.command {
+        None => run_default(),
+        Some(Command::Render { pipeline, output, size, texture, sets, frames, timings }) => {
+            render(&pipeline, &output, size, texture.as_deref(), &sets, frames, timings)
+        }
+        Some(Command::Check { pipelines, json, size }) => return check(&pipelines, json, size),
+        Some(Command::Plan { pipeline, size }) => plan(&pipeline, size),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) => {
+            report(&error);
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn report(error: &Error) {
+    match error {
+        Error::File(report) => report.eprint(),
+        other => eprintln!("error: {other}"),
+    }
+}
+
+fn run_default() -> Result<(), Error> {
+    let out = PathBuf::from("target/pipewright/ssao_toon.png");
+    println!("no command given: rendering {DEFAULT_PIPELINE} headless (see `pipewright --help`)");
+    render(Path::new(DEFAULT_PIPELINE), &out, (1280, 720), None, &[], 1, true)
+}
+
+fn load_with_sets(path: &Path, sets: &[String]) -> Result<Pipeline, Error> {
+    let mut pipeline = pipewright::load(path)?;
+    for set in sets {
+        let (name, value) = pipewright::spec::overrides::parse_assignment(set).map_err(Error::Usage)?;
+        pipeline.set_uniform(&name, &value)?;
+    }
+    Ok(pipeline)
+}
+
+fn render(
+    path: &Path,
+    out: &Path,
+    size: (u32, u32),
+    texture: Option<&str>,
+    sets: &[String],
+    frames: u32,
+    timings: bool,
+) -> Result<(), Error> {
+    let started = Instant::now();
+    let pipeline = load_with_sets(path, sets)?;
+    let mut options = CompileOptions::new(size.0, size.1);
+    if let Some(texture) = texture {
+        let (name, after) = match texture.split_once('@') {
+            Some((name, pass)) => (name, Some(pass.to_owned())),
+            None => (texture, None),
+        };
+        options.output = Some(name.to_owned());
+        options.stop_after = after;
+    }
+    let compiled = pipeline.compile(&options)?;
+    let gpu = Gpu::new()?;
+    eprintln!("adapter: {}", gpu.describe());
+    let mut renderer = Renderer::new(&gpu, &pipeline, compiled.plan)?;
+    let frame_timings = renderer.render(&gpu, frames, timings)?;
+    let data = renderer.read_output(&gpu)?;
+    let mapping = output::auto_mapping(&data);
+    output::save_png(&data, mapping, out).map_err(Error::Usage)?;
+    let plan = renderer.executor.plan();
+    let shown = &plan.textures[plan.output.0.0];
+    println!(
+        "wrote {} ({}, {:?} {}×{}, {}) in {:.0} ms",
+        out.display(),
+        shown.name,
+        shown.format,
+        data.width,
+        data.height,
+        mapping,
+        started.elapsed().as_secs_f64() * 1e3
+    );
+    if let Some(t) = frame_timings {
+        println!("per-pass time ({:?}):", t.source);
+        for pass in &t.passes {
+            println!("  {:<16} {:>9.3} ms", pass.name, pass.ms);
+        }
+        println!("  {:<16} {:>9.3} ms", "total", t.total_ms());
+    }
+    Ok(())
+}
+
+fn plan(path: &Path, size: (u32, u32)) -> Result<(), Error> {
+    let pipeline = pipewright::load(path)?;
+    let compiled = pipeline.compile(&CompileOptions::new(size.0, size.1))?;
+    println!("{}", compiled.plan);
+    Ok(())
+}
+
+fn check(paths: &[PathBuf], json: bool, size: (u32, u32)) -> ExitCode {
+    let mut failed = false;
+    let mut reports = Vec::new();
+    for path in paths {
+        let result =
+            pipewright::load(path).and_then(|p| p.compile(&CompileOptions::new(size.0, size.1)).map(|c| (p, c)));
+        match result {
+            Ok((pipeline, compiled)) => {
+                let warnings: Vec<_> = compiled.warnings.iter().map(|w| w.to_diagnostic()).collect();
+                if json {
+                    reports.push(json_entry(path, true, &pipeline.loaded.sources, &warnings));
+                } else {
+                    if !warnings.is_empty() {
+                        pipewright::Report { diagnostics: warnings, sources: pipeline.loaded.sources.clone() }.eprint();
+                    }
+                    println!("ok: {}", path.display());
+                }
+            }
+            Err(error) => {
+                failed = true;
+                if json {
+                    match &error {
+                        Error::File(report) => reports.push(json_entry(path, false, &report.sources, &report.diagnostics)),
+                        other => reports.push(serde_json::json!({"file": path, "ok": false, "diagnostics": [{"severity": "error", "message": other.to_string()}]})),
+                    }
+                } else {
+                    report(&error);
+                    println!("FAILED: {}", path.display());
+                }
+            }
+        }
+    }
+    if json {
+        println!("{}", serde_json::to_string_pretty(&reports).unwrap_or_default());
+    }
+    if failed { ExitCode::FAILURE } else { ExitCode::SUCCESS }
+}
+
+fn json_entry(
+    path: &Path,
+    ok: bool,
+    sources: &pipewright::diag::Sources,
+    diagnostics: &[codespan_reporting::diagnostic::Diagnostic<usize>],
+) -> serde_json::Value {
+    let items: Vec<serde_json::Value> = diagnostics
+        .iter()
+        .map(|d| {
+            let label = d.labels.first();
+            let (file, line, column) = match label {
+                Some(l) => {
+                    let (line, column) = sources.line_column(l.file_id, l.range.start);
+                    (Some(sources.path(l.file_id).display().to_string()), Some(line), Some(column))
+                }
+                None => (None, None, None),
+            };
+            serde_json::json!({
+                "severity": format!("{:?}", d.severity).to_lowercase(),
+                "message": d.message,
+                "file": file,
+                "line": line,
+                "column": column,
+                "notes": d.notes,
+            })
+        })
+        .collect();
+    serde_json::json!({"file": path, "ok": ok, "diagnostics": items})
+}

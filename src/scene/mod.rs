@@ -1,0 +1,214 @@
+//! The scene as the executor draws it: camera matrices, light, objects with their meshes (loaded once, shared).
+//!
+//! May use: `diag`, `spec`, `mesh`. Loads only the vertex attributes the plan's scene shaders read.
+
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use codespan_reporting::diagnostic::Diagnostic;
+use glam::{EulerRot, Mat4, Quat, Vec3, Vec4};
+
+use crate::diag::{self, Report, Sources};
+use crate::mesh::{AttributeNeeds, MeshData, ObjOptions};
+use crate::spec::{CameraSpec, MeshSpec, SceneSource, SpecPath};
+
+/// A perspective camera; a plain value so live mode can orbit it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    /// Position, world space.
+    pub eye: Vec3,
+    /// Point looked at, world space.
+    pub target: Vec3,
+    /// Up, world space.
+    pub up: Vec3,
+    /// Vertical field of view, radians.
+    pub fov_y: f32,
+    /// Near clip distance, world units.
+    pub near: f32,
+    /// Far clip distance, world units.
+    pub far: f32,
+}
+
+impl Camera {
+    /// From the scene file's camera.
+    pub fn from_spec(spec: &CameraSpec) -> Self {
+        Self {
+            eye: Vec3::from(spec.eye),
+            target: Vec3::from(spec.target),
+            up: Vec3::from(spec.up),
+            fov_y: spec.fov_y_degrees.to_radians(),
+            near: spec.near,
+            far: spec.far,
+        }
+    }
+
+    /// World → view (right-handed, looking down −Z).
+    pub fn view(&self) -> Mat4 {
+        Mat4::look_at_rh(self.eye, self.target, self.up)
+    }
+
+    /// View → clip, reversed-Z: `near` maps to depth 1 and `far` to 0, which spreads float depth precision evenly
+    /// over distance. (glam's right-handed perspective with near and far swapped.)
+    pub fn proj(&self, aspect: f32) -> Mat4 {
+        Mat4::perspective_rh(self.fov_y, aspect, self.far, self.near)
+    }
+}
+
+/// Index of a mesh in [`Scene::meshes`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct MeshId(pub usize);
+
+/// One drawable: a mesh placed in the world.
+#[derive(Clone, Debug)]
+pub struct SceneObject {
+    /// Label.
+    pub name: String,
+    /// The geometry (shared between objects that use the same file or primitive).
+    pub mesh: MeshId,
+    /// Object → world.
+    pub model: Mat4,
+    /// Linear RGBA.
+    pub color: Vec4,
+}
+
+/// A loaded scene.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// Camera.
+    pub camera: Camera,
+    /// Unit vector towards the light, world space.
+    pub towards_light: Vec3,
+    /// Linear RGB.
+    pub light_color: Vec3,
+    /// Meshes, each loaded once.
+    pub meshes: Vec<Arc<MeshData>>,
+    /// Objects in draw order.
+    pub objects: Vec<SceneObject>,
+    /// Mesh files read (what live mode watches).
+    pub mesh_files: Vec<PathBuf>,
+    /// Non-fatal notes from loading (degenerate triangles dropped...).
+    pub warnings: Vec<String>,
+}
+
+/// Default colour of objects that name none and whose mesh has no material.
+pub const DEFAULT_COLOR: [f32; 3] = [0.8, 0.8, 0.8];
+
+/// Builds the scene, loading meshes with only the attributes in `needs`.
+pub fn build_scene(source: &SceneSource, needs: AttributeNeeds, sources: &Sources) -> Result<Scene, Report> {
+    let spec = &source.spec;
+    let root = SpecPath::root();
+    let error = |path: SpecPath, message: String, label: &str| {
+        Report::single(
+            sources,
+            Diagnostic::error().with_message(message).with_labels(vec![diag::primary(&source.span(&path), label)]),
+        )
+    };
+    let c = &spec.camera;
+    let finite = |v: &[f32]| v.iter().all(|x| x.is_finite());
+    if !finite(&c.eye) || !finite(&c.target) || !finite(&c.up) || !c.fov_y_degrees.is_finite() {
+        return Err(error(root.field("camera"), "camera values must be finite".into(), "here"));
+    }
+    if !(c.near > 0.0 && c.far > c.near && c.far.is_finite()) {
+        return Err(error(
+            root.field("camera").field("near"),
+            format!("camera clip range must satisfy 0 < near < far (near {}, far {})", c.near, c.far),
+            "here",
+        ));
+    }
+    if !(c.fov_y_degrees > 0.0 && c.fov_y_degrees < 180.0) {
+        return Err(error(
+            root.field("camera").field("fov_y_degrees"),
+            "fov_y_degrees must be in (0, 180)".into(),
+            "here",
+        ));
+    }
+    let forward = Vec3::from(c.target) - Vec3::from(c.eye);
+    if forward.length_squared() < 1e-20
+        || forward.cross(Vec3::from(c.up)).length_squared() < 1e-20 * forward.length_squared()
+    {
+        return Err(error(
+            root.field("camera"),
+            "camera `eye` and `target` must differ, and `up` must not be parallel to the view direction".into(),
+            "here",
+        ));
+    }
+    let towards_light = Vec3::from(spec.light.towards_light);
+    if !towards_light.is_finite() || towards_light.length_squared() < 1e-20 {
+        return Err(error(
+            root.field("light").field("towards_light"),
+            "light direction must be a non-zero vector".into(),
+            "here",
+        ));
+    }
+
+    let mut meshes: Vec<Arc<MeshData>> = Vec::new();
+    let mut cache: HashMap<String, Vec<MeshId>> = HashMap::new();
+    let mut objects = Vec::new();
+    let mut mesh_files = Vec::new();
+    let mut warnings = Vec::new();
+    for (index, object) in spec.objects.iter().enumerate() {
+        let at = root.field("objects").index(index);
+        let key = format!("{:?}", object.mesh);
+        let ids = match cache.get(&key) {
+            Some(ids) => ids.clone(),
+            None => {
+                let loaded: Vec<MeshData> = match &object.mesh {
+                    MeshSpec::Obj { path, crease_degrees } => {
+                        let full = source.dir.join(path);
+                        mesh_files.push(full.clone());
+                        let options = ObjOptions { needs, crease_degrees: *crease_degrees };
+                        let obj = crate::mesh::load_obj(&full, &options)
+                            .map_err(|e| error(at.field("mesh"), e.to_string(), "this mesh"))?;
+                        warnings.extend(obj.warnings.iter().map(|w| w.to_string()));
+                        obj.meshes
+                    }
+                    MeshSpec::Procedural(procedural) => {
+                        vec![procedural.build(needs).map_err(|e| error(at.field("mesh"), e.to_string(), "this mesh"))?]
+                    }
+                };
+                let ids: Vec<MeshId> = loaded
+                    .into_iter()
+                    .map(|mesh| {
+                        meshes.push(Arc::new(mesh));
+                        MeshId(meshes.len() - 1)
+                    })
+                    .collect();
+                cache.insert(key, ids.clone());
+                ids
+            }
+        };
+        let t = &object.transform;
+        if !finite(&t.translation) || !finite(&t.rotation_degrees) || !finite(&t.scale) || t.scale.contains(&0.0) {
+            return Err(error(
+                at.field("transform"),
+                "transform values must be finite and scales non-zero".into(),
+                "here",
+            ));
+        }
+        let rotation = Quat::from_euler(
+            EulerRot::XYZ,
+            t.rotation_degrees[0].to_radians(),
+            t.rotation_degrees[1].to_radians(),
+            t.rotation_degrees[2].to_radians(),
+        );
+        let model = Mat4::from_scale_rotation_translation(Vec3::from(t.scale), rotation, Vec3::from(t.translation));
+        for (part, id) in ids.iter().enumerate() {
+            let mesh = &meshes[id.0];
+            let rgb = object.color.or(mesh.material_color).unwrap_or(DEFAULT_COLOR);
+            let base = object.name.clone().unwrap_or_else(|| format!("object{index}"));
+            let name = if ids.len() > 1 { format!("{base}/{}", mesh.name) } else { base };
+            let _ = part;
+            objects.push(SceneObject { name, mesh: *id, model, color: Vec4::new(rgb[0], rgb[1], rgb[2], 1.0) });
+        }
+    }
+    Ok(Scene {
+        camera: Camera::from_spec(&spec.camera),
+        towards_light: towards_light.normalize(),
+        light_color: Vec3::from(spec.light.color),
+        meshes,
+        objects,
+        mesh_files,
+        warnings,
+    })
+}

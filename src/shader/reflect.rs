@@ -1,0 +1,347 @@
+//! What a validated naga module declares, in the terms the graph compiler binds by: textures, samplers and uniform
+//! members by name, vertex inputs and fragment outputs by name and location, and the WGSL span of each.
+
+use std::ops::Range;
+
+use naga::{AddressSpace, Binding, ImageClass, ScalarKind, ShaderStage, TypeInner, VectorSize};
+
+/// The type of a uniform-struct member or an inter-stage value, as far as binding by name cares.
+#[allow(missing_docs)]
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum ValueType {
+    F32,
+    I32,
+    U32,
+    Vec2F,
+    Vec3F,
+    Vec4F,
+    Vec4U,
+    Vec4I,
+    Mat4F,
+    /// Anything else, with its WGSL spelling for messages.
+    Other(String),
+}
+
+impl ValueType {
+    /// WGSL spelling.
+    pub fn wgsl(&self) -> &str {
+        match self {
+            ValueType::F32 => "f32",
+            ValueType::I32 => "i32",
+            ValueType::U32 => "u32",
+            ValueType::Vec2F => "vec2<f32>",
+            ValueType::Vec3F => "vec3<f32>",
+            ValueType::Vec4F => "vec4<f32>",
+            ValueType::Vec4U => "vec4<u32>",
+            ValueType::Vec4I => "vec4<i32>",
+            ValueType::Mat4F => "mat4x4<f32>",
+            ValueType::Other(name) => name,
+        }
+    }
+
+    /// Size in bytes of the value as written into a uniform buffer.
+    pub fn size(&self) -> usize {
+        match self {
+            ValueType::F32 | ValueType::I32 | ValueType::U32 => 4,
+            ValueType::Vec2F => 8,
+            ValueType::Vec3F => 12,
+            ValueType::Vec4F | ValueType::Vec4U | ValueType::Vec4I => 16,
+            ValueType::Mat4F => 64,
+            ValueType::Other(_) => 0,
+        }
+    }
+}
+
+/// What a texture binding samples.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TextureKind {
+    /// `texture_2d<f32>`.
+    Float,
+    /// `texture_2d<u32>`.
+    Uint,
+    /// `texture_2d<i32>`.
+    Sint,
+    /// `texture_depth_2d`.
+    Depth,
+}
+
+impl TextureKind {
+    /// WGSL spelling.
+    pub fn wgsl(self) -> &'static str {
+        match self {
+            TextureKind::Float => "texture_2d<f32>",
+            TextureKind::Uint => "texture_2d<u32>",
+            TextureKind::Sint => "texture_2d<i32>",
+            TextureKind::Depth => "texture_depth_2d",
+        }
+    }
+}
+
+/// A `@group(g) @binding(b)` slot.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct Slot {
+    /// The group index.
+    pub group: u32,
+    /// The binding index.
+    pub binding: u32,
+}
+
+/// A texture global.
+#[derive(Clone, Debug)]
+pub struct TextureBinding {
+    /// The WGSL variable name.
+    pub name: String,
+    /// Where it binds.
+    pub slot: Slot,
+    /// Sample type.
+    pub kind: TextureKind,
+    /// Byte range in the expanded source.
+    pub span: Range<usize>,
+}
+
+/// A sampler global.
+#[derive(Clone, Debug)]
+pub struct SamplerBinding {
+    /// The WGSL variable name.
+    pub name: String,
+    /// Where it binds.
+    pub slot: Slot,
+    /// `sampler_comparison`.
+    pub comparison: bool,
+    /// Byte range in the expanded source.
+    pub span: Range<usize>,
+}
+
+/// One member of a uniform struct.
+#[derive(Clone, Debug)]
+pub struct UniformMember {
+    /// Member name (what it binds to).
+    pub name: String,
+    /// Byte offset in the struct, as naga's layouter computed it.
+    pub offset: u32,
+    /// Its type.
+    pub ty: ValueType,
+    /// Byte range of the member's name in the expanded source (falls back to the struct).
+    pub span: Range<usize>,
+}
+
+/// A `var<uniform>` global of struct type.
+#[derive(Clone, Debug)]
+pub struct UniformBlock {
+    /// The WGSL variable name.
+    pub name: String,
+    /// Where it binds.
+    pub slot: Slot,
+    /// Struct size in bytes.
+    pub size: u32,
+    /// The members.
+    pub members: Vec<UniformMember>,
+    /// Byte range in the expanded source.
+    pub span: Range<usize>,
+}
+
+/// A `@location` input or output of an entry point.
+#[derive(Clone, Debug)]
+pub struct Interstage {
+    /// Argument or struct-member name.
+    pub name: String,
+    /// The location.
+    pub location: u32,
+    /// Its type.
+    pub ty: ValueType,
+}
+
+/// An entry point.
+#[derive(Clone, Debug)]
+pub struct EntryPoint {
+    /// Function name.
+    pub name: String,
+    /// Stage.
+    pub stage: ShaderStage,
+    /// `@location` inputs (vertex attributes for a vertex stage).
+    pub inputs: Vec<Interstage>,
+    /// `@location` outputs (colour targets for a fragment stage).
+    pub outputs: Vec<Interstage>,
+}
+
+/// Everything the graph compiler binds against.
+#[derive(Clone, Debug, Default)]
+pub struct Interface {
+    /// Entry points, in declaration order.
+    pub entry_points: Vec<EntryPoint>,
+    /// Texture globals.
+    pub textures: Vec<TextureBinding>,
+    /// Sampler globals.
+    pub samplers: Vec<SamplerBinding>,
+    /// Uniform struct globals.
+    pub uniforms: Vec<UniformBlock>,
+    /// Globals the runner cannot bind (storage buffers, storage textures, arrays...), with a reason.
+    pub unsupported: Vec<(String, String, Range<usize>)>,
+}
+
+impl Interface {
+    /// The one entry point of `stage`, if there is exactly one.
+    pub fn entry(&self, stage: ShaderStage) -> Vec<&EntryPoint> {
+        self.entry_points.iter().filter(|e| e.stage == stage).collect()
+    }
+}
+
+/// Reads the interface off a validated module. `text` is the expanded source the spans refer to.
+pub fn reflect(module: &naga::Module, text: &str) -> Interface {
+    let mut interface = Interface::default();
+    for (handle, global) in module.global_variables.iter() {
+        let name = global.name.clone().unwrap_or_default();
+        let span = module.global_variables.get_span(handle).to_range().unwrap_or(0..0);
+        let Some(binding) = &global.binding else { continue };
+        let slot = Slot { group: binding.group, binding: binding.binding };
+        let inner = &module.types[global.ty].inner;
+        match (global.space, inner) {
+            (AddressSpace::Handle, TypeInner::Image { dim, arrayed, class }) => {
+                let kind = match class {
+                    ImageClass::Sampled { kind: ScalarKind::Float, multi: false } => Some(TextureKind::Float),
+                    ImageClass::Sampled { kind: ScalarKind::Uint, multi: false } => Some(TextureKind::Uint),
+                    ImageClass::Sampled { kind: ScalarKind::Sint, multi: false } => Some(TextureKind::Sint),
+                    ImageClass::Depth { multi: false } => Some(TextureKind::Depth),
+                    _ => None,
+                };
+                match kind {
+                    Some(kind) if *dim == naga::ImageDimension::D2 && !arrayed => {
+                        interface.textures.push(TextureBinding { name, slot, kind, span });
+                    }
+                    _ => interface.unsupported.push((
+                        name,
+                        "only 2D, non-arrayed, single-sampled sampled or depth textures are bound".into(),
+                        span,
+                    )),
+                }
+            }
+            (AddressSpace::Handle, TypeInner::Sampler { comparison }) => {
+                interface.samplers.push(SamplerBinding { name, slot, comparison: *comparison, span });
+            }
+            (AddressSpace::Uniform, TypeInner::Struct { members, span: size }) => {
+                let struct_span = module.types.get_span(global.ty).to_range().unwrap_or(span.clone());
+                let members = members
+                    .iter()
+                    .map(|member| {
+                        let member_name = member.name.clone().unwrap_or_default();
+                        UniformMember {
+                            span: member_span(text, &struct_span, &member_name).unwrap_or(struct_span.clone()),
+                            name: member_name,
+                            offset: member.offset,
+                            ty: value_type(module, member.ty),
+                        }
+                    })
+                    .collect();
+                interface.uniforms.push(UniformBlock { name, slot, size: *size, members, span });
+            }
+            (AddressSpace::Uniform, _) => interface.unsupported.push((
+                name,
+                "a var<uniform> must be a struct whose members bind uniforms by name".into(),
+                span,
+            )),
+            _ => interface.unsupported.push((name, "storage bindings are not supported yet".into(), span)),
+        }
+    }
+    for entry in &module.entry_points {
+        let mut inputs = Vec::new();
+        for argument in &entry.function.arguments {
+            collect_locations(module, argument.name.as_deref(), argument.ty, argument.binding.as_ref(), &mut inputs);
+        }
+        let mut outputs = Vec::new();
+        if let Some(result) = &entry.function.result {
+            collect_locations(module, None, result.ty, result.binding.as_ref(), &mut outputs);
+        }
+        inputs.sort_by_key(|i| i.location);
+        outputs.sort_by_key(|o| o.location);
+        interface.entry_points.push(EntryPoint { name: entry.name.clone(), stage: entry.stage, inputs, outputs });
+    }
+    interface
+}
+
+fn collect_locations(
+    module: &naga::Module,
+    name: Option<&str>,
+    ty: naga::Handle<naga::Type>,
+    binding: Option<&Binding>,
+    out: &mut Vec<Interstage>,
+) {
+    match binding {
+        Some(Binding::Location { location, .. }) => out.push(Interstage {
+            name: name.unwrap_or("").to_owned(),
+            location: *location,
+            ty: value_type(module, ty),
+        }),
+        Some(Binding::BuiltIn(_)) => {}
+        None => {
+            if let TypeInner::Struct { members, .. } = &module.types[ty].inner {
+                for member in members {
+                    collect_locations(module, member.name.as_deref(), member.ty, member.binding.as_ref(), out);
+                }
+            }
+        }
+    }
+}
+
+fn value_type(module: &naga::Module, ty: naga::Handle<naga::Type>) -> ValueType {
+    use naga::Scalar;
+    match &module.types[ty].inner {
+        TypeInner::Scalar(Scalar::F32) => ValueType::F32,
+        TypeInner::Scalar(Scalar::I32) => ValueType::I32,
+        TypeInner::Scalar(Scalar::U32) => ValueType::U32,
+        TypeInner::Vector { size: VectorSize::Bi, scalar: Scalar::F32 } => ValueType::Vec2F,
+        TypeInner::Vector { size: VectorSize::Tri, scalar: Scalar::F32 } => ValueType::Vec3F,
+        TypeInner::Vector { size: VectorSize::Quad, scalar: Scalar::F32 } => ValueType::Vec4F,
+        TypeInner::Vector { size: VectorSize::Quad, scalar: Scalar::U32 } => ValueType::Vec4U,
+        TypeInner::Vector { size: VectorSize::Quad, scalar: Scalar::I32 } => ValueType::Vec4I,
+        TypeInner::Matrix { columns: VectorSize::Quad, rows: VectorSize::Quad, scalar: Scalar::F32 } => {
+            ValueType::Mat4F
+        }
+        other => ValueType::Other(wgsl_name(module, other)),
+    }
+}
+
+fn wgsl_name(module: &naga::Module, inner: &TypeInner) -> String {
+    match inner {
+        TypeInner::Scalar(s) => scalar_name(*s).to_owned(),
+        TypeInner::Vector { size, scalar } => format!("vec{}<{}>", *size as u8, scalar_name(*scalar)),
+        TypeInner::Matrix { columns, rows, scalar } => {
+            format!("mat{}x{}<{}>", *columns as u8, *rows as u8, scalar_name(*scalar))
+        }
+        TypeInner::Array { base, .. } => format!("array<{}>", wgsl_name(module, &module.types[*base].inner)),
+        TypeInner::Struct { .. } => "struct".to_owned(),
+        _ => "a non-value type".to_owned(),
+    }
+}
+
+fn scalar_name(scalar: naga::Scalar) -> &'static str {
+    match (scalar.kind, scalar.width) {
+        (ScalarKind::Float, 4) => "f32",
+        (ScalarKind::Float, 2) => "f16",
+        (ScalarKind::Float, 8) => "f64",
+        (ScalarKind::Sint, 4) => "i32",
+        (ScalarKind::Uint, 4) => "u32",
+        (ScalarKind::Bool, _) => "bool",
+        _ => "scalar",
+    }
+}
+
+/// naga keeps one span per struct, not per member: find `name :` inside the struct's text.
+fn member_span(text: &str, struct_span: &Range<usize>, name: &str) -> Option<Range<usize>> {
+    let body = text.get(struct_span.clone())?;
+    let mut search = 0;
+    while let Some(found) = body[search..].find(name) {
+        let start = search + found;
+        let end = start + name.len();
+        let before_ok = start == 0 || !is_ident(body.as_bytes()[start - 1]);
+        let after = body[end..].trim_start();
+        if before_ok && after.starts_with(':') && body.as_bytes().get(end).is_none_or(|c| !is_ident(*c)) {
+            return Some(struct_span.start + start..struct_span.start + end);
+        }
+        search = end;
+    }
+    None
+}
+
+fn is_ident(c: u8) -> bool {
+    c.is_ascii_alphanumeric() || c == b'_'
+}

@@ -1,0 +1,211 @@
+//! Pipeline and scene files: RON schema types, loading with spans, path resolution.
+//!
+//! May use: `diag`. Knows nothing of shaders, graphs or GPUs.
+
+pub mod overrides;
+pub mod ron_tree;
+pub mod scene;
+pub mod types;
+
+use std::path::{Path, PathBuf};
+
+use codespan_reporting::diagnostic::Diagnostic;
+pub use ron_tree::{Node, SpecPath};
+pub use scene::*;
+pub use types::*;
+
+use crate::diag::{self, FileId, Report, Sources, Span};
+
+/// Errors from reading a pipeline or scene file.
+#[derive(Debug, thiserror::Error)]
+pub enum SpecError {
+    /// The file could not be read.
+    #[error("cannot read {path}: {reason}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The OS error.
+        reason: String,
+        /// Where another file named it, if one did.
+        named_at: Option<Span>,
+    },
+    /// The text is not valid RON for the schema (syntax, unknown field, wrong type).
+    #[error("{message}")]
+    Ron {
+        /// What `ron` reported.
+        message: String,
+        /// Where.
+        at: Span,
+    },
+}
+
+impl SpecError {
+    /// This error as a rendered-ready diagnostic.
+    pub fn to_diagnostic(&self) -> Diagnostic<FileId> {
+        match self {
+            SpecError::Io { named_at, .. } => {
+                let diagnostic = Diagnostic::error().with_message(self.to_string());
+                match named_at {
+                    Some(span) => diagnostic.with_labels(vec![diag::primary(span, "named here")]),
+                    None => diagnostic,
+                }
+            }
+            SpecError::Ron { message, at } => Diagnostic::error()
+                .with_message(format!("invalid RON: {message}"))
+                .with_labels(vec![diag::primary(at, short_ron_label(message))]),
+        }
+    }
+
+    /// Wraps into a [`Report`] over `sources`.
+    pub fn into_report(self, sources: &Sources) -> Report {
+        Report::single(sources, self.to_diagnostic())
+    }
+}
+
+fn short_ron_label(message: &str) -> String {
+    if message.contains("Unexpected field") || message.contains("unknown field") {
+        "unknown field".into()
+    } else {
+        "here".into()
+    }
+}
+
+/// A RON document that was read: its typed value, its file and its span tree.
+#[derive(Clone, Debug)]
+pub struct Document<T> {
+    /// The deserialized value.
+    pub value: T,
+    /// Its file in the [`Sources`] registry.
+    pub file: FileId,
+    /// The file's path as opened.
+    pub path: PathBuf,
+    /// Span tree for pointing at values after deserialization.
+    pub tree: Node,
+}
+
+impl<T> Document<T> {
+    /// The span of the value at `path` in this document.
+    pub fn span(&self, path: &SpecPath) -> Span {
+        Span::new(self.file, self.tree.locate(path))
+    }
+
+    /// The directory relative paths in this document resolve against.
+    pub fn dir(&self) -> &Path {
+        self.path.parent().unwrap_or(Path::new("."))
+    }
+}
+
+/// Where the scene of a pipeline was written: its own file, or inline in the pipeline file.
+#[derive(Clone, Debug)]
+pub struct SceneSource {
+    /// The scene.
+    pub spec: SceneSpec,
+    /// The file the scene text lives in.
+    pub file: FileId,
+    /// Directory the scene's relative paths (meshes) resolve against.
+    pub dir: PathBuf,
+    /// The span tree of that file, and the path of the scene value inside it.
+    pub tree: Node,
+    /// Path of the scene value in `tree` (root for a scene file, `scene` inside a pipeline file).
+    pub base: SpecPath,
+}
+
+impl SceneSource {
+    /// The span of a value under the scene.
+    pub fn span(&self, path: &SpecPath) -> Span {
+        let mut full = self.base.clone();
+        full.0.extend(path.0.iter().cloned());
+        Span::new(self.file, self.tree.locate(&full))
+    }
+}
+
+/// A pipeline file with its scene, loaded but not yet checked against shaders.
+#[derive(Clone, Debug)]
+pub struct LoadedPipeline {
+    /// The pipeline document.
+    pub doc: Document<PipelineSpec>,
+    /// The scene, when the pipeline names one.
+    pub scene: Option<SceneSource>,
+    /// Every file read so far.
+    pub sources: Sources,
+}
+
+/// Upper bound on the size of any file the runner reads as text; guards against pointing it at a disk image.
+pub const MAX_TEXT_FILE_BYTES: u64 = 64 << 20;
+
+/// Reads a text file and registers it.
+pub fn read_source(sources: &Sources, path: &Path, named_at: Option<Span>) -> Result<(FileId, String), SpecError> {
+    let io = |reason: String| SpecError::Io { path: path.to_path_buf(), reason, named_at: named_at.clone() };
+    let metadata = std::fs::metadata(path).map_err(|e| io(e.to_string()))?;
+    if metadata.is_dir() {
+        return Err(io("it is a directory".into()));
+    }
+    if metadata.len() > MAX_TEXT_FILE_BYTES {
+        return Err(io(format!("{} bytes is more than the {} allowed", metadata.len(), MAX_TEXT_FILE_BYTES)));
+    }
+    let text = std::fs::read_to_string(path).map_err(|e| io(e.to_string()))?;
+    let file = sources.add(path, text.as_str());
+    Ok((file, text))
+}
+
+fn ron_options() -> ron::Options {
+    // `depth: "d"` reads as well as `depth: Some("d")`.
+    ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+}
+
+/// Parses the RON text of a registered file into `T`, with spans.
+pub fn parse_document<T: serde::de::DeserializeOwned>(
+    file: FileId,
+    path: &Path,
+    text: &str,
+) -> Result<Document<T>, SpecError> {
+    let value: T = ron_options().from_str(text).map_err(|error| {
+        let start = diag::offset_of(text, error.span.start.line, error.span.start.col);
+        let mut end = diag::offset_of(text, error.span.end.line, error.span.end.col);
+        if end <= start {
+            end = (start + 1).min(text.len());
+        }
+        SpecError::Ron { message: error.code.to_string(), at: Span::new(file, start..end) }
+    })?;
+    // `ron` accepted the text, so the span parser does too; an empty tree only costs precise locations.
+    let tree = Node::parse(text).unwrap_or_else(Node::empty);
+    Ok(Document { value, file, path: path.to_path_buf(), tree })
+}
+
+/// Loads a pipeline file and its scene file (if any). Shaders are loaded by the graph compiler.
+pub fn load_pipeline(path: &Path) -> Result<LoadedPipeline, Report> {
+    let sources = Sources::new();
+    load_pipeline_into(&sources, path)
+}
+
+/// [`load_pipeline`] into an existing registry.
+pub fn load_pipeline_into(sources: &Sources, path: &Path) -> Result<LoadedPipeline, Report> {
+    let (file, text) = read_source(sources, path, None).map_err(|e| e.into_report(sources))?;
+    let doc: Document<PipelineSpec> = parse_document(file, path, &text).map_err(|e| e.into_report(sources))?;
+    let scene = match &doc.value.scene {
+        None => None,
+        Some(SceneRef::Inline(spec)) => Some(SceneSource {
+            spec: spec.clone(),
+            file: doc.file,
+            dir: doc.dir().to_path_buf(),
+            tree: doc.tree.clone(),
+            base: SpecPath::root().field("scene"),
+        }),
+        Some(SceneRef::File(relative)) => {
+            let named_at = doc.span(&SpecPath::root().field("scene"));
+            let scene_path = doc.dir().join(relative);
+            let (scene_file, scene_text) =
+                read_source(sources, &scene_path, Some(named_at)).map_err(|e| e.into_report(sources))?;
+            let scene_doc: Document<SceneSpec> =
+                parse_document(scene_file, &scene_path, &scene_text).map_err(|e| e.into_report(sources))?;
+            Some(SceneSource {
+                dir: scene_doc.dir().to_path_buf(),
+                spec: scene_doc.value,
+                file: scene_doc.file,
+                tree: scene_doc.tree,
+                base: SpecPath::root(),
+            })
+        }
+    };
+    Ok(LoadedPipeline { doc, scene, sources: sources.clone() })
+}

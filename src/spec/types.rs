@@ -1,0 +1,316 @@
+//! The pipeline file's schema: plain serde types, exactly what the RON says. Names are still strings here; the graph
+//! compiler turns them into typed handles.
+
+use std::collections::BTreeMap;
+
+use serde::Deserialize;
+
+use super::scene::SceneSpec;
+
+/// A whole pipeline file.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PipelineSpec {
+    /// The scene that scene passes draw.
+    #[serde(default)]
+    pub scene: Option<SceneRef>,
+    /// Every texture the passes use, by name.
+    #[serde(default)]
+    pub textures: BTreeMap<String, TextureSpec>,
+    /// Named uniform values, bound to WGSL uniform-struct members of the same name.
+    #[serde(default)]
+    pub uniforms: BTreeMap<String, UniformSpec>,
+    /// Named samplers, in addition to the default set.
+    #[serde(default)]
+    pub samplers: BTreeMap<String, SamplerSpec>,
+    /// The pass chain, executed in this order.
+    pub passes: Vec<PassSpec>,
+    /// The texture shown or saved.
+    pub output: String,
+}
+
+/// Where the scene comes from.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+pub enum SceneRef {
+    /// A scene RON file, relative to the pipeline file.
+    File(String),
+    /// A scene written in the pipeline file itself.
+    Inline(SceneSpec),
+}
+
+/// A texture: format, size class, initial content, persistence.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TextureSpec {
+    /// Texel format.
+    pub format: Format,
+    /// Size, relative to the output or absolute.
+    #[serde(default)]
+    pub size: SizeSpec,
+    /// Content uploaded once at creation.
+    #[serde(default)]
+    pub init: Option<TextureInit>,
+    /// Keep content across frames (history); may then be read before it is written in a frame.
+    #[serde(default)]
+    pub persistent: bool,
+}
+
+/// Size class of a texture.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+pub enum SizeSpec {
+    /// The output size times this factor, rounded to the nearest pixel and at least 1.
+    Relative(f32),
+    /// Width and height in pixels.
+    Absolute(u32, u32),
+}
+
+impl Default for SizeSpec {
+    fn default() -> Self {
+        SizeSpec::Relative(1.0)
+    }
+}
+
+/// Initial content of a texture.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub enum TextureInit {
+    /// Unit vectors uniformly distributed on the sphere in rgb, a = 1; deterministic for the seed.
+    RandomVectors {
+        /// Seed of the generator.
+        seed: u32,
+    },
+    /// Every texel set to this RGBA value.
+    Constant([f32; 4]),
+}
+
+/// Texel formats a pipeline may declare (a subset of wgpu's, named as wgpu names them).
+#[allow(missing_docs)]
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Hash)]
+pub enum Format {
+    R8Unorm,
+    Rg8Unorm,
+    Rgba8Unorm,
+    Rgba8UnormSrgb,
+    Bgra8Unorm,
+    R16Float,
+    Rg16Float,
+    Rgba16Float,
+    R32Float,
+    Rg32Float,
+    Rgba32Float,
+    R32Uint,
+    Rgba32Uint,
+    Rgb10a2Unorm,
+    Rg11b10Ufloat,
+    Rgb9e5Ufloat,
+    Depth32Float,
+    Depth24Plus,
+    Depth16Unorm,
+}
+
+/// A typed uniform value with an optional range and step (the live panel's slider).
+#[allow(missing_docs)]
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub enum UniformSpec {
+    F32 {
+        value: f32,
+        #[serde(default)]
+        min: Option<f32>,
+        #[serde(default)]
+        max: Option<f32>,
+        #[serde(default)]
+        step: Option<f32>,
+    },
+    I32 {
+        value: i32,
+        #[serde(default)]
+        min: Option<i32>,
+        #[serde(default)]
+        max: Option<i32>,
+    },
+    U32 {
+        value: u32,
+        #[serde(default)]
+        min: Option<u32>,
+        #[serde(default)]
+        max: Option<u32>,
+    },
+    Vec2 {
+        value: [f32; 2],
+    },
+    Vec3 {
+        value: [f32; 3],
+    },
+    Vec4 {
+        value: [f32; 4],
+    },
+    /// Linear RGBA; a `vec4<f32>` in WGSL.
+    Color {
+        value: [f32; 4],
+    },
+    /// A `u32` 0 or 1 in WGSL.
+    Bool {
+        value: bool,
+    },
+}
+
+/// A sampler.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(deny_unknown_fields)]
+pub struct SamplerSpec {
+    /// Minification and magnification filter.
+    #[serde(default)]
+    pub filter: Filter,
+    /// Address mode on both axes.
+    #[serde(default)]
+    pub address: AddressMode,
+}
+
+/// Texture filter.
+#[allow(missing_docs)]
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+pub enum Filter {
+    #[default]
+    Linear,
+    Nearest,
+}
+
+/// Texture address mode.
+#[allow(missing_docs)]
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+pub enum AddressMode {
+    #[default]
+    ClampToEdge,
+    Repeat,
+    MirrorRepeat,
+}
+
+/// Face culling of a scene pass.
+#[allow(missing_docs)]
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+pub enum Cull {
+    #[default]
+    Back,
+    Front,
+    None,
+}
+
+/// One pass of the chain, as the rest of the crate sees it.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(from = "RawPass")]
+pub struct PassSpec {
+    /// Fields every kind has.
+    pub common: PassCommon,
+    /// What kind of pass, with the kind's own fields.
+    pub kind: PassKind,
+}
+
+/// The kind of a pass.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PassKind {
+    /// Draws every scene object into colour targets (plus an optional depth target).
+    Scene {
+        /// A depth-format texture; reversed-Z (cleared to 0, compare Greater).
+        depth: Option<String>,
+        /// The value every colour target is cleared to.
+        clear: [f64; 4],
+        /// Face culling.
+        cull: Cull,
+    },
+    /// Runs a fragment shader over the written targets (the runner supplies the vertex stage).
+    Fullscreen,
+}
+
+/// Fields every pass kind has.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PassCommon {
+    /// Unique name, used for labels, timings and messages.
+    pub name: String,
+    /// WGSL file, relative to the pipeline file.
+    pub shader: String,
+    /// Textures this pass samples.
+    pub reads: Vec<String>,
+    /// Colour targets, in `@location` order.
+    pub writes: Vec<String>,
+    /// WGSL global name → texture name, for shaders reused on differently named textures.
+    pub bind: BTreeMap<String, String>,
+    /// How many times the pass runs in a row (ping-ponging what it reads and writes).
+    pub repeat: u32,
+    /// A disabled pass is skipped as if absent.
+    pub enabled: bool,
+}
+
+impl PassSpec {
+    /// The pass kind as written in RON.
+    pub fn kind_name(&self) -> &'static str {
+        match self.kind {
+            PassKind::Scene { .. } => "Scene",
+            PassKind::Fullscreen => "Fullscreen",
+        }
+    }
+}
+
+// The RON shape. serde cannot combine `flatten` with `deny_unknown_fields`, so each variant spells out the shared
+// fields and `From` folds them into `PassSpec`.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+enum RawPass {
+    Scene {
+        name: String,
+        shader: String,
+        #[serde(default)]
+        reads: Vec<String>,
+        #[serde(default)]
+        writes: Vec<String>,
+        #[serde(default)]
+        bind: BTreeMap<String, String>,
+        #[serde(default = "one")]
+        repeat: u32,
+        #[serde(default = "yes")]
+        enabled: bool,
+        #[serde(default)]
+        depth: Option<String>,
+        #[serde(default)]
+        clear: [f64; 4],
+        #[serde(default)]
+        cull: Cull,
+    },
+    Fullscreen {
+        name: String,
+        shader: String,
+        #[serde(default)]
+        reads: Vec<String>,
+        #[serde(default)]
+        writes: Vec<String>,
+        #[serde(default)]
+        bind: BTreeMap<String, String>,
+        #[serde(default = "one")]
+        repeat: u32,
+        #[serde(default = "yes")]
+        enabled: bool,
+    },
+}
+
+impl From<RawPass> for PassSpec {
+    fn from(raw: RawPass) -> Self {
+        match raw {
+            RawPass::Scene { name, shader, reads, writes, bind, repeat, enabled, depth, clear, cull } => PassSpec {
+                common: PassCommon { name, shader, reads, writes, bind, repeat, enabled },
+                kind: PassKind::Scene { depth, clear, cull },
+            },
+            RawPass::Fullscreen { name, shader, reads, writes, bind, repeat, enabled } => PassSpec {
+                common: PassCommon { name, shader, reads, writes, bind, repeat, enabled },
+                kind: PassKind::Fullscreen,
+            },
+        }
+    }
+}
+
+fn one() -> u32 {
+    1
+}
+
+fn yes() -> bool {
+    true
+}
