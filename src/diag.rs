@@ -97,8 +97,11 @@ impl Sources {
         for diagnostic in diagnostics {
             // A span past the end of its file would make codespan fail; clamp instead of losing the message.
             let clamped = clamp_labels(&*files, diagnostic);
-            if term::emit_to_write_style(writer, &config, &*files, &clamped).is_err() {
-                let _ = std::io::Write::write_fmt(writer, format_args!("error: {}\n", diagnostic.message));
+            if let Err(error) = term::emit_to_write_style(writer, &config, &*files, &clamped) {
+                let _ = std::io::Write::write_fmt(
+                    writer,
+                    format_args!("error: {} (source not shown: {error})\n", diagnostic.message),
+                );
             }
         }
     }
@@ -262,5 +265,23 @@ mod tests {
     fn did_you_mean_picks_close_names_only() {
         assert_eq!(did_you_mean("normls", ["normals", "depth"]), Some("normals"));
         assert_eq!(did_you_mean("xyz", ["normals", "depth"]), None);
+    }
+}
+
+#[cfg(test)]
+mod render_tests {
+    use super::*;
+
+    #[test]
+    fn renders_labels_with_the_source_line() {
+        let sources = Sources::new();
+        let file = sources.add(Path::new("x.ron"), "line one\nline two\n");
+        let text = sources.render(&[Diagnostic::error()
+            .with_message("boom")
+            .with_labels(vec![primary(&Span::new(file, 9..13), "here")])
+            .with_notes(vec!["help: a note".into()])]);
+        assert!(text.contains("x.ron:2:1"), "{text}");
+        assert!(text.contains("line two"), "{text}");
+        assert!(text.contains("help: a note"), "{text}");
     }
 }

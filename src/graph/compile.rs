@@ -715,7 +715,7 @@ impl Compiler<'_> {
 
         // The shader.
         let shader_at = self.span(&base.field("shader"));
-        let path = self.pipeline.doc.dir().join(&common.shader);
+        let path = crate::spec::resolve(self.pipeline.doc.dir(), &common.shader);
         let shader = match cache.shaders.get(&path) {
             Some(shader) => shader.clone(),
             None => match shader::load_shader(&self.pipeline.sources, &path, Some(shader_at.clone())) {

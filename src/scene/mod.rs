@@ -155,7 +155,7 @@ pub fn build_scene(source: &SceneSource, needs: AttributeNeeds, sources: &Source
             None => {
                 let loaded: Vec<MeshData> = match &object.mesh {
                     MeshSpec::Obj { path, crease_degrees } => {
-                        let full = source.dir.join(path);
+                        let full = crate::spec::resolve(&source.dir, path);
                         mesh_files.push(full.clone());
                         let options = ObjOptions { needs, crease_degrees: *crease_degrees };
                         let obj = crate::mesh::load_obj(&full, &options)
@@ -193,12 +193,11 @@ pub fn build_scene(source: &SceneSource, needs: AttributeNeeds, sources: &Source
             t.rotation_degrees[2].to_radians(),
         );
         let model = Mat4::from_scale_rotation_translation(Vec3::from(t.scale), rotation, Vec3::from(t.translation));
-        for (part, id) in ids.iter().enumerate() {
+        for id in &ids {
             let mesh = &meshes[id.0];
             let rgb = object.color.or(mesh.material_color).unwrap_or(DEFAULT_COLOR);
             let base = object.name.clone().unwrap_or_else(|| format!("object{index}"));
             let name = if ids.len() > 1 { format!("{base}/{}", mesh.name) } else { base };
-            let _ = part;
             objects.push(SceneObject { name, mesh: *id, model, color: Vec4::new(rgb[0], rgb[1], rgb[2], 1.0) });
         }
     }

@@ -102,7 +102,7 @@ fn expand_into(
         let directive_start = line_start + (line.len() - trimmed.len());
         let directive = Span::new(file, directive_start..line_start + line.trim_end().len());
         let target = parse_quoted(rest).ok_or(IncludeError::Malformed { at: directive.clone() })?;
-        let target_path = dir.join(target);
+        let target_path = crate::spec::resolve(dir, target);
         let canonical = std::fs::canonicalize(&target_path).unwrap_or_else(|_| target_path.clone());
         if stack.contains(&canonical) {
             let mut chain: Vec<String> = stack.iter().map(|p| file_name(p)).collect();

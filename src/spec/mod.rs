@@ -193,7 +193,7 @@ pub fn load_pipeline_into(sources: &Sources, path: &Path) -> Result<LoadedPipeli
         }),
         Some(SceneRef::File(relative)) => {
             let named_at = doc.span(&SpecPath::root().field("scene"));
-            let scene_path = doc.dir().join(relative);
+            let scene_path = resolve(doc.dir(), relative);
             let (scene_file, scene_text) =
                 read_source(sources, &scene_path, Some(named_at)).map_err(|e| e.into_report(sources))?;
             let scene_doc: Document<SceneSpec> =
@@ -208,4 +208,39 @@ pub fn load_pipeline_into(sources: &Sources, path: &Path) -> Result<LoadedPipeli
         }
     };
     Ok(LoadedPipeline { doc, scene, sources: sources.clone() })
+}
+
+/// Joins `relative` onto `dir` and removes `.` and `..` steps lexically, so messages show
+/// `shaders/ssao.wgsl` rather than `pipelines/../shaders/ssao.wgsl`. Absolute paths are kept as given.
+pub fn resolve(dir: &Path, relative: &str) -> PathBuf {
+    use std::path::Component;
+    let joined = dir.join(relative);
+    let mut out = PathBuf::new();
+    for component in joined.components() {
+        match component {
+            Component::CurDir => {}
+            Component::ParentDir => {
+                // Only a normal component can be undone; a leading `..` has to stay.
+                if matches!(out.components().next_back(), Some(Component::Normal(_))) {
+                    out.pop();
+                } else {
+                    out.push("..");
+                }
+            }
+            other => out.push(other.as_os_str()),
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn resolve_removes_dot_steps() {
+        assert_eq!(resolve(Path::new("pipelines"), "../shaders/a.wgsl"), PathBuf::from("shaders/a.wgsl"));
+        assert_eq!(resolve(Path::new("."), "../x.ron"), PathBuf::from("../x.ron"));
+        assert_eq!(resolve(Path::new("/a/b"), "./c/../d"), PathBuf::from("/a/b/d"));
+    }
 }

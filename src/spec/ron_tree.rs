@@ -65,8 +65,11 @@ enum Kind {
     Atom,
     /// `Name(field: v, ...)` or `(field: v, ...)`.
     Struct(Vec<(String, Node)>),
-    /// `[a, b]`, `(a, b)` or `Name(a, b)` (e.g. `Some(x)`, `File("p")`).
-    Seq(Vec<Node>),
+    /// `[a, b]`, `(a, b)` or `Name(a, b)` (e.g. `Some(x)`, `File("p")`); `named` for the last form.
+    Seq {
+        items: Vec<Node>,
+        named: bool,
+    },
     /// `{ k: v }`, with the key's node kept for [`Step::KeyName`].
     Map(Vec<(Node, String, Node)>),
 }
@@ -87,12 +90,14 @@ impl Node {
     pub fn locate(&self, path: &SpecPath) -> Range<usize> {
         let mut node = self;
         for step in &path.0 {
-            node = node.unwrap_newtype();
+            if matches!(step, Step::Field(_)) {
+                node = node.unwrap_newtype();
+            }
             let next = match (&node.kind, step) {
                 (Kind::Struct(fields), Step::Field(name)) => {
                     fields.iter().find(|(field, _)| field == name).map(|(_, value)| value)
                 }
-                (Kind::Seq(items), Step::Index(index)) => items.get(*index),
+                (Kind::Seq { items, .. }, Step::Index(index)) => items.get(*index),
                 (Kind::Map(entries), Step::Key(key)) => {
                     entries.iter().find(|(_, text, _)| text == key).map(|(_, _, value)| value)
                 }
@@ -112,7 +117,7 @@ impl Node {
     /// `Some(x)`-like wrappers around a struct are looked through when following a field path.
     fn unwrap_newtype(&self) -> &Node {
         match &self.kind {
-            Kind::Seq(items) if items.len() == 1 && !matches!(items[0].kind, Kind::Atom) => &items[0],
+            Kind::Seq { items, named: true } if items.len() == 1 => &items[0],
             _ => self,
         }
     }
@@ -171,7 +176,7 @@ impl Parser<'_> {
             b'[' => {
                 self.pos += 1;
                 let items = self.sequence(b']')?;
-                Some(Node { range: start..self.pos, kind: Kind::Seq(items) })
+                Some(Node { range: start..self.pos, kind: Kind::Seq { items, named: false } })
             }
             b'{' => {
                 self.pos += 1;
@@ -204,6 +209,9 @@ impl Parser<'_> {
                 if self.peek() == Some(b'(') {
                     let mut node = self.parenthesised(self.pos)?;
                     node.range.start = start;
+                    if let Kind::Seq { named, .. } = &mut node.kind {
+                        *named = true;
+                    }
                     Some(node)
                 } else {
                     self.pos = after_name;
@@ -239,7 +247,7 @@ impl Parser<'_> {
         };
         if !is_struct {
             let items = self.sequence(b')')?;
-            return Some(Node { range: start..self.pos, kind: Kind::Seq(items) });
+            return Some(Node { range: start..self.pos, kind: Kind::Seq { items, named: false } });
         }
         let mut fields = Vec::new();
         loop {
@@ -381,6 +389,14 @@ mod tests {
         assert_eq!(at(root.field("textures").key("depth").field("format")), "Depth32Float");
         assert_eq!(at(root.field("textures").key_name("ao")), "\"ao\"");
         assert_eq!(at(root.field("passes").index(0).field("depth")), "Some(\"depth\")");
+    }
+
+    #[test]
+    fn a_one_element_list_is_not_a_newtype() {
+        let text = r#"(passes: [Fullscreen(name: "a", writes: ["x"])])"#;
+        let tree = Node::parse(text).expect("valid RON");
+        let path = SpecPath::root().field("passes").index(0).field("writes").index(0);
+        assert_eq!(&text[tree.locate(&path)], "\"x\"");
     }
 
     #[test]

@@ -1,0 +1,329 @@
+//! Every class of user mistake gives a rendered message naming file, line and column, with the offending line shown,
+//! and never a panic. These run without a GPU: they stop at `check`/`plan`.
+
+use std::path::{Path, PathBuf};
+
+use pipewright::graph::CompileOptions;
+
+/// A scratch project: a pipeline file and shaders in a temporary directory.
+struct Fixture {
+    dir: tempfile::TempDir,
+}
+
+impl Fixture {
+    fn new() -> Self {
+        Self { dir: tempfile::tempdir().expect("temp dir") }
+    }
+
+    fn write(&self, name: &str, text: &str) -> PathBuf {
+        let path = self.dir.path().join(name);
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent).expect("mkdir");
+        }
+        std::fs::write(&path, text).expect("write fixture");
+        path
+    }
+
+    /// Loads and compiles `pipeline.ron`; returns the rendered error (panics if it compiled).
+    fn error(&self, size: (u32, u32)) -> String {
+        match compile(&self.dir.path().join("pipeline.ron"), size) {
+            Ok(()) => panic!("expected an error, the pipeline compiled"),
+            Err(text) => {
+                println!("{text}");
+                text
+            }
+        }
+    }
+}
+
+fn compile(path: &Path, size: (u32, u32)) -> Result<(), String> {
+    let pipeline = pipewright::load(path).map_err(|e| e.to_string())?;
+    pipeline.compile(&CompileOptions::new(size.0, size.1)).map(|_| ()).map_err(|e| e.to_string())
+}
+
+const GOOD_SHADER: &str = "struct P { gain: f32 }
+@group(0) @binding(0) var<uniform> params: P;
+@group(0) @binding(1) var src: texture_2d<f32>;
+@fragment
+fn main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
+    return textureLoad(src, vec2<i32>(frag.xy), 0) * params.gain;
+}
+";
+
+const GEN_SHADER: &str = "@fragment
+fn main(@location(0) uv: vec2<f32>) -> @location(0) vec4<f32> {
+    return vec4<f32>(uv, 0.0, 1.0);
+}
+";
+
+/// A two-pass pipeline: `gen` writes `a`, `scale` reads `a` (as `src`) and writes `b`.
+fn two_pass(textures: &str, uniforms: &str, scale_pass_extra: &str) -> String {
+    format!(
+        r#"(
+    textures: {{
+{textures}
+    }},
+    uniforms: {{
+{uniforms}
+    }},
+    passes: [
+        Fullscreen(name: "gen", shader: "gen.wgsl", writes: ["a"]),
+        Fullscreen(name: "scale", shader: "scale.wgsl", reads: ["a"], writes: ["b"], bind: {{"src": "a"}}{scale_pass_extra}),
+    ],
+    output: "b",
+)
+"#
+    )
+}
+
+const TEXTURES: &str = r#"        "a": (format: Rgba8Unorm),
+        "b": (format: Rgba8Unorm),"#;
+const UNIFORMS: &str = r#"        "gain": F32(value: 1.0, min: 0.0, max: 2.0),"#;
+
+fn good_fixture() -> Fixture {
+    let f = Fixture::new();
+    f.write("gen.wgsl", GEN_SHADER);
+    f.write("scale.wgsl", GOOD_SHADER);
+    f.write("pipeline.ron", &two_pass(TEXTURES, UNIFORMS, ""));
+    f
+}
+
+#[test]
+fn the_fixture_itself_compiles() {
+    let f = good_fixture();
+    compile(&f.dir.path().join("pipeline.ron"), (64, 64)).expect("fixture compiles");
+}
+
+#[test]
+fn malformed_ron_points_at_the_line() {
+    let f = good_fixture();
+    f.write("pipeline.ron", "(\n    textures: {\n        \"a\": (format: Rgba8Unorm\n    },\n)\n");
+    let text = f.error((64, 64));
+    assert!(text.contains("error: invalid RON"), "{text}");
+    assert!(text.contains("pipeline.ron:4:"), "line 4 is where the missing `)` shows: {text}");
+    assert!(text.contains("    },"), "shows the offending line: {text}");
+}
+
+#[test]
+fn unknown_field_is_an_error_with_its_position() {
+    let f = good_fixture();
+    f.write("pipeline.ron", &two_pass(TEXTURES, UNIFORMS, ", repaet: 3"));
+    let text = f.error((64, 64));
+    assert!(text.contains("repaet"), "{text}");
+    assert!(text.contains("pipeline.ron:11:"), "{text}");
+    assert!(text.contains("unknown field"), "{text}");
+}
+
+#[test]
+fn unknown_texture_says_did_you_mean() {
+    let f = good_fixture();
+    let ron =
+        two_pass(TEXTURES, UNIFORMS, "").replace(r#"reads: ["a"], writes: ["b"]"#, r#"reads: ["a"], writes: ["bb"]"#);
+    f.write("pipeline.ron", &ron);
+    let text = f.error((64, 64));
+    assert!(text.contains("error: unknown texture `bb`"), "{text}");
+    assert!(text.contains("pipeline.ron:11:"), "{text}");
+    assert!(text.contains("help: did you mean `b`?"), "{text}");
+}
+
+#[test]
+fn shader_syntax_error_is_rendered_at_its_line() {
+    let f = good_fixture();
+    f.write("scale.wgsl", &GOOD_SHADER.replace("return textureLoad", "return textureLoad(("));
+    let text = f.error((64, 64));
+    assert!(text.contains("error: WGSL parse error"), "{text}");
+    assert!(text.contains("scale.wgsl:6:"), "{text}");
+    assert!(text.contains("return textureLoad(("), "shows the line: {text}");
+}
+
+#[test]
+fn shader_validation_error_is_rendered() {
+    let f = good_fixture();
+    // Parses, but returns a vec3 where the signature says vec4.
+    f.write("scale.wgsl", &GOOD_SHADER.replace("0) * params.gain;", "0).xyz * params.gain;"));
+    let text = f.error((64, 64));
+    assert!(text.contains("error: WGSL"), "{text}");
+    assert!(text.contains("scale.wgsl:"), "{text}");
+}
+
+#[test]
+fn included_file_errors_point_into_the_included_file() {
+    let f = good_fixture();
+    f.write("lib/helpers.wgsl", "fn helper() -> f32 {\n    return 1.0\n}\n");
+    f.write("scale.wgsl", &format!("#include \"lib/helpers.wgsl\"\n{GOOD_SHADER}"));
+    let text = f.error((64, 64));
+    assert!(text.contains("helpers.wgsl:2:") || text.contains("helpers.wgsl:3:"), "{text}");
+    assert!(!text.contains("scale.wgsl:2:"), "not the including file: {text}");
+}
+
+#[test]
+fn include_cycles_are_reported() {
+    let f = good_fixture();
+    f.write("x.wgsl", "#include \"y.wgsl\"\n");
+    f.write("y.wgsl", "#include \"x.wgsl\"\n");
+    f.write("scale.wgsl", &format!("#include \"x.wgsl\"\n{GOOD_SHADER}"));
+    let text = f.error((64, 64));
+    assert!(text.contains("#include cycle"), "{text}");
+    assert!(text.contains("y.wgsl:1:"), "{text}");
+}
+
+#[test]
+fn uniform_type_mismatch_names_both_sides() {
+    let f = good_fixture();
+    f.write("pipeline.ron", &two_pass(TEXTURES, r#"        "gain": U32(value: 1),"#, ""));
+    let text = f.error((64, 64));
+    assert!(text.contains("error: uniform `gain` is declared u32 in the pipeline but f32 in the shader"), "{text}");
+    assert!(text.contains("pipeline.ron:7:"), "RON side: {text}");
+    assert!(text.contains("scale.wgsl:1:"), "WGSL side: {text}");
+}
+
+#[test]
+fn unknown_uniform_member_is_an_error() {
+    let f = good_fixture();
+    f.write("pipeline.ron", &two_pass(TEXTURES, r#"        "gian": F32(value: 1.0),"#, ""));
+    let text = f.error((64, 64));
+    assert!(text.contains("error: unknown uniform `gain`"), "{text}");
+    assert!(text.contains("scale.wgsl:1:"), "{text}");
+}
+
+#[test]
+fn texture_the_pass_does_not_list_names_both_sides() {
+    let f = good_fixture();
+    let ron = two_pass(TEXTURES, UNIFORMS, "")
+        .replace(r#"reads: ["a"], writes: ["b"], bind: {"src": "a"}"#, r#"writes: ["b"], bind: {"src": "a"}"#);
+    f.write("pipeline.ron", &ron);
+    let text = f.error((64, 64));
+    assert!(text.contains("shader reads texture `a`, which pass `scale` does not list in `reads`"), "{text}");
+    assert!(text.contains("scale.wgsl:3:"), "{text}");
+}
+
+#[test]
+fn wrong_sample_type_is_an_error() {
+    let f = good_fixture();
+    f.write(
+        "scale.wgsl",
+        &GOOD_SHADER.replace("texture_2d<f32>", "texture_2d<u32>").replace("* params.gain", "").replace(
+            "return textureLoad(src, vec2<i32>(frag.xy), 0)",
+            "return vec4<f32>(textureLoad(src, vec2<i32>(frag.xy), 0)) * params.gain",
+        ),
+    );
+    let text = f.error((64, 64));
+    assert!(text.contains("which a `texture_2d<u32>` cannot read"), "{text}");
+    assert!(text.contains("help: declare it as `texture_2d<f32>`"), "{text}");
+}
+
+#[test]
+fn missing_shader_file_names_the_ron_line() {
+    let f = good_fixture();
+    f.write("pipeline.ron", &two_pass(TEXTURES, UNIFORMS, "").replace("\"scale.wgsl\"", "\"nope.wgsl\""));
+    let text = f.error((64, 64));
+    assert!(text.contains("cannot read"), "{text}");
+    assert!(text.contains("nope.wgsl"), "{text}");
+    assert!(text.contains("pipeline.ron:11:"), "{text}");
+}
+
+#[test]
+fn missing_pipeline_file_is_an_error() {
+    let text = compile(Path::new("does/not/exist.ron"), (64, 64)).expect_err("missing file");
+    assert!(text.contains("cannot read does/not/exist.ron"), "{text}");
+}
+
+#[test]
+fn unrenderable_format_is_refused() {
+    let f = good_fixture();
+    f.write(
+        "pipeline.ron",
+        &two_pass(
+            r#"        "a": (format: Rgba8Unorm),
+        "b": (format: Rgb9e5Ufloat),"#,
+            UNIFORMS,
+            "",
+        ),
+    );
+    let text = f.error((64, 64));
+    assert!(text.contains("texture `b` has format Rgb9e5Ufloat, which cannot be rendered to"), "{text}");
+}
+
+#[test]
+fn depth_texture_as_colour_target_is_refused() {
+    let f = good_fixture();
+    f.write(
+        "pipeline.ron",
+        &two_pass(
+            r#"        "a": (format: Rgba8Unorm),
+        "b": (format: Depth32Float),"#,
+            UNIFORMS,
+            "",
+        ),
+    );
+    let text = f.error((64, 64));
+    assert!(text.contains("which cannot be rendered to"), "{text}");
+    assert!(text.contains("depth texture is written through a scene pass's `depth` field"), "{text}");
+}
+
+#[test]
+fn absurd_sizes_are_refused_not_attempted() {
+    let f = good_fixture();
+    f.write(
+        "pipeline.ron",
+        &two_pass(
+            r#"        "a": (format: Rgba8Unorm, size: Absolute(100000, 100000)),
+        "b": (format: Rgba8Unorm),"#,
+            UNIFORMS,
+            "",
+        ),
+    );
+    let text = f.error((64, 64));
+    assert!(text.contains("texture `a` would be 100000×100000 pixels"), "{text}");
+
+    let f = good_fixture();
+    let text = f.error((100000, 100000));
+    assert!(text.contains("output size 100000×100000 is outside"), "{text}");
+}
+
+#[test]
+fn absurd_repeat_is_refused() {
+    let f = good_fixture();
+    f.write("pipeline.ron", &two_pass(TEXTURES, UNIFORMS, ", repeat: 1000000000"));
+    let text = f.error((64, 64));
+    assert!(text.contains("repeat 1000000000 is outside 1..=1024"), "{text}");
+}
+
+#[test]
+fn reading_before_writing_names_the_writer() {
+    let f = good_fixture();
+    let ron = two_pass(TEXTURES, UNIFORMS, "");
+    // Swap the two passes: `scale` now reads `a` before `gen` writes it.
+    let lines: Vec<&str> = ron.lines().collect();
+    let generator = lines.iter().position(|l| l.contains("name: \"gen\"")).expect("gen line");
+    let mut swapped: Vec<&str> = lines.clone();
+    swapped.swap(generator, generator + 1);
+    f.write("pipeline.ron", &swapped.join("\n"));
+    let text = f.error((64, 64));
+    assert!(text.contains("pass `scale` reads `a` before anything wrote it this frame"), "{text}");
+    assert!(text.contains("`gen` writes it, but later: move that pass before `scale`"), "{text}");
+}
+
+#[test]
+fn output_of_unknown_texture_is_an_error() {
+    let f = good_fixture();
+    f.write("pipeline.ron", &two_pass(TEXTURES, UNIFORMS, "").replace("output: \"b\"", "output: \"c\""));
+    let text = f.error((64, 64));
+    assert!(text.contains("unknown texture `c`"), "{text}");
+}
+
+/// Every prefix of a real pipeline file is some half-written file an editor might save: none may panic.
+#[test]
+fn truncated_pipeline_files_never_panic() {
+    let original = std::fs::read_to_string("pipelines/ssao_toon.ron").expect("default pipeline");
+    let f = Fixture::new();
+    let step = (original.len() / 97).max(1);
+    for end in (0..original.len()).step_by(step) {
+        if !original.is_char_boundary(end) {
+            continue;
+        }
+        f.write("pipeline.ron", &original[..end]);
+        let result = std::panic::catch_unwind(|| compile(&f.dir.path().join("pipeline.ron"), (32, 32)));
+        assert!(result.is_ok(), "panicked on a file truncated at byte {end}");
+    }
+}

@@ -1,0 +1,451 @@
+//! Shared helpers of the GPU test targets: one device per test binary, rendering a pipeline file at a size with
+//! uniform overrides and an optional intermediate texture, FLIP and RMSE comparison against goldens, the lossless
+//! float-buffer file format, and temporary edited copies of pipeline files.
+//!
+//! Use it from a test target with a plain `mod support;`.
+
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use pipewright::gpu::{Gpu, TextureData};
+use pipewright::graph::CompileOptions;
+use pipewright::{Pipeline, Renderer};
+
+/// The crate root (where `pipelines/`, `shaders/` and `tests/` are).
+pub fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// `pipelines/` under the crate root.
+pub fn pipelines_dir() -> PathBuf {
+    root().join("pipelines")
+}
+
+/// `tests/snapshots/`: goldens (`<name>.png`, `<name>.<texture>.bin`) and per-pipeline configs (`<name>.ron`).
+pub fn snapshots_dir() -> PathBuf {
+    root().join("tests").join("snapshots")
+}
+
+/// `target/snapshots/`: what a failing comparison leaves behind (actual and difference images).
+pub fn artifacts_dir() -> PathBuf {
+    // CARGO_TARGET_TMPDIR is `<target>/tmp`, so this honours CARGO_TARGET_DIR.
+    let tmp = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    tmp.parent().unwrap_or(tmp).join("snapshots")
+}
+
+/// Scratch space for temporary pipeline copies (`<target>/tmp`).
+pub fn scratch_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+}
+
+/// Every `pipelines/*.ron`, sorted by file name.
+pub fn pipeline_files() -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(pipelines_dir())
+        .expect("read pipelines/")
+        .map(|entry| entry.expect("read pipelines/ entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
+        .filter(|p| !p.file_name().is_some_and(|n| n.to_string_lossy().starts_with('.')))
+        .collect();
+    files.sort();
+    files
+}
+
+/// The file stem of `path` (`pipelines/ssao_toon.ron` → `ssao_toon`).
+pub fn stem(path: &Path) -> String {
+    path.file_stem().expect("file stem").to_string_lossy().into_owned()
+}
+
+/// The command that rewrites the goldens.
+pub const BLESS_COMMAND: &str =
+    "PIPEWRIGHT_BLESS=1 WGPU_BACKEND=vulkan WGPU_ADAPTER_NAME=llvmpipe cargo test --test snapshots";
+
+/// Whether this run rewrites goldens (`PIPEWRIGHT_BLESS=1`). Nothing else ever writes under `tests/snapshots/`.
+pub fn blessing() -> bool {
+    std::env::var("PIPEWRIGHT_BLESS").is_ok_and(|v| v == "1")
+}
+
+/// The one device of this test binary. A missing adapter fails the calling test with the library's install hint;
+/// it never skips.
+pub fn gpu() -> &'static Gpu {
+    static GPU: OnceLock<Result<Gpu, String>> = OnceLock::new();
+    match GPU.get_or_init(|| Gpu::new().map_err(|e| e.to_string())) {
+        Ok(gpu) => gpu,
+        Err(message) => panic!("cannot open a GPU device for the snapshot tests: {message}"),
+    }
+}
+
+/// What to render: a file, uniform overrides, and which texture to read (`None`: the file's output).
+#[derive(Clone, Debug, Default)]
+pub struct Job<'a> {
+    /// Uniform overrides, as `--set` takes them.
+    pub sets: Vec<(&'a str, &'a str)>,
+    /// `NAME` (final version of a texture) or `NAME@PASS` (as it is right after pass PASS).
+    pub texture: Option<&'a str>,
+}
+
+/// Loads, compiles and renders `path` at `size` (one frame, time 0), returning the texture the job names.
+pub fn render(gpu: &Gpu, path: &Path, size: (u32, u32), job: &Job<'_>) -> Result<TextureData, String> {
+    let mut pipeline: Pipeline = pipewright::load(path).map_err(|e| e.to_string())?;
+    for (name, value) in &job.sets {
+        pipeline.set_uniform(name, value).map_err(|e| e.to_string())?;
+    }
+    let mut options = CompileOptions::new(size.0, size.1);
+    if let Some(texture) = job.texture {
+        let (name, after) = match texture.split_once('@') {
+            Some((name, pass)) => (name, Some(pass.to_owned())),
+            None => (texture, None),
+        };
+        options.output = Some(name.to_owned());
+        options.stop_after = after;
+    }
+    let compiled = pipeline.compile(&options).map_err(|e| e.to_string())?;
+    let mut renderer = Renderer::new(gpu, &pipeline, compiled.plan).map_err(|e| e.to_string())?;
+    renderer.render(gpu, 1, false).map_err(|e| e.to_string())?;
+    renderer.read_output(gpu).map_err(|e| e.to_string())
+}
+
+/// The RGB8 pixels of an output, as the CLI would save it (`auto_mapping`, then alpha dropped: FLIP compares RGB).
+pub fn to_rgb8(data: &TextureData) -> Vec<u8> {
+    let rgba = pipewright::output::to_rgba8(data, pipewright::output::auto_mapping(data));
+    rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect()
+}
+
+/// An RGB8 image.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Rgb8 {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Row-major, top row first, 3 bytes a pixel.
+    pub pixels: Vec<u8>,
+}
+
+impl Rgb8 {
+    /// The image a render produced.
+    pub fn from_texture(data: &TextureData) -> Self {
+        Self { width: data.width, height: data.height, pixels: to_rgb8(data) }
+    }
+
+    /// Reads a PNG (any colour type; alpha is dropped).
+    pub fn load(path: &Path) -> Result<Self, String> {
+        let image = image::open(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?.into_rgb8();
+        Ok(Self { width: image.width(), height: image.height(), pixels: image.into_raw() })
+    }
+
+    /// Writes an 8-bit RGB PNG, creating the directory; atomically (temp file + rename), so a test reading the
+    /// file while another blesses it never sees half a PNG.
+    pub fn save(&self, path: &Path) -> Result<(), String> {
+        let encode = |tmp: &Path| {
+            image::save_buffer(tmp, &self.pixels, self.width, self.height, image::ExtendedColorType::Rgb8)
+                .map_err(|e| format!("cannot write {}: {e}", tmp.display()))
+        };
+        write_atomically(path, encode)
+    }
+}
+
+fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> Result<(), String>) -> Result<(), String> {
+    let dir = path.parent().expect("parent directory");
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    let name = path.file_name().expect("file name").to_string_lossy();
+    let ext = path.extension().map(|e| e.to_string_lossy().into_owned()).unwrap_or_default();
+    // Keep the extension last: `image` picks the encoder from it.
+    let tmp = dir.join(format!(".{name}.{}.tmp.{ext}", std::process::id()));
+    write(&tmp)?;
+    std::fs::rename(&tmp, path).map_err(|e| format!("cannot move {} to {}: {e}", tmp.display(), path.display()))
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// FLIP comparison of output images
+
+/// Mean FLIP error allowed between a golden and a render.
+///
+/// Where it comes from (all measured at 256×144 on lavapipe, Mesa 22.3.6 / LLVM 15; no real GPU was available):
+/// - Noise: lavapipe is deterministic. Two renders of a pipeline in one process are bit-identical
+///   (`renders_are_bit_identical`), and golden vs. render on the blessing machine gives mean 0, p99 0.
+/// - Wholesale rounding drift, modelled as ±1 LSB on every channel of every pixel of `ssao_toon`: mean 0.018,
+///   p99 0.039 (`measure_threshold_margins`, `--ignored`).
+/// - Changes that must fail: the blur disabled or swapped after lighting, 222 px: mean 0.008, p99 0.22;
+///   `toon_bands` 4 → 3: mean 0.054; a one-pixel outline band (~250 px at error ~0.5) is ≈ 0.003.
+/// - Changes below what an image check can see: `outline_normal_threshold` 0.8 → 0.78 (2 px, mean 0.00005),
+///   `ssao_radius` 0.5 → 0.55 (14 px after toon quantisation, mean 0.0009); the AO float snapshots catch the latter.
+///
+/// With zero noise the margin only has to absorb a handful of pixels flipping at a silhouette or band boundary on
+/// another lavapipe build, while a one-pixel band across the image must fail: 0.002. That is ten times stricter
+/// than the wgpu project's cross-driver 0.02–0.05, on purpose: the goldens are lavapipe's, and a Mesa/LLVM upgrade
+/// that shifts every pixel by 1 LSB (mean 0.018) is a reason to look and re-bless, not to pass silently.
+pub const FLIP_MEAN_MAX: f32 = 0.002;
+
+/// The FLIP percentile checked as well as the mean (p99: 1 % of the pixels may be worse than [`FLIP_P99_MAX`]).
+pub const FLIP_PERCENTILE: f32 = 0.99;
+
+/// Largest FLIP error allowed at [`FLIP_PERCENTILE`].
+///
+/// Catches changes spread over more than 1 % of the image (369 px at 256×144) that the mean may not: noise is 0 and
+/// ±1 LSB everywhere is 0.039 (see [`FLIP_MEAN_MAX`]), so 0.05 tolerates LSB-level rounding while any visible
+/// change on more than 1 % of the pixels (the disabled blur: 0.22; three toon bands: 0.48) fails. The wgpu project
+/// allows p99 ≈ 0.36 across drivers; ours is tighter because only lavapipe made the goldens.
+pub const FLIP_P99_MAX: f32 = 0.05;
+
+/// The figures of one FLIP comparison.
+pub struct FlipResult {
+    /// Mean error, 0..1.
+    pub mean: f32,
+    /// Error at [`FLIP_PERCENTILE`].
+    pub p99: f32,
+    /// Largest error.
+    pub max: f32,
+    /// Pixels whose RGB bytes differ at all.
+    pub differing: usize,
+    /// Pixels in the image.
+    pub total: usize,
+    /// The per-pixel error map.
+    pub error_map: nv_flip::FlipImageFloat,
+}
+
+impl FlipResult {
+    /// Whether both figures are within the thresholds.
+    pub fn passes(&self) -> bool {
+        self.mean <= FLIP_MEAN_MAX && self.p99 <= FLIP_P99_MAX
+    }
+
+    /// The figures against the thresholds, one line.
+    pub fn figures(&self) -> String {
+        format!(
+            "FLIP mean {:.5} (max {FLIP_MEAN_MAX}), p{:.0} {:.5} (max {FLIP_P99_MAX}), max {:.4}; {} of {} px differ",
+            self.mean,
+            FLIP_PERCENTILE * 100.0,
+            self.p99,
+            self.max,
+            self.differing,
+            self.total
+        )
+    }
+
+    /// The error map through FLIP's magma colour map (black: no error, yellow-white: 1).
+    pub fn difference_image(&self) -> Rgb8 {
+        let lut = nv_flip::magma_lut();
+        let mapped = self.error_map.apply_color_lut(&lut);
+        Rgb8 { width: mapped.width(), height: mapped.height(), pixels: mapped.to_vec() }
+    }
+}
+
+/// FLIP of `actual` against `reference` (same size; check first).
+pub fn flip(reference: &Rgb8, actual: &Rgb8) -> FlipResult {
+    assert_eq!((reference.width, reference.height), (actual.width, actual.height), "FLIP needs equal sizes");
+    let r = nv_flip::FlipImageRgb8::with_data(reference.width, reference.height, &reference.pixels);
+    let a = nv_flip::FlipImageRgb8::with_data(actual.width, actual.height, &actual.pixels);
+    let error_map = nv_flip::flip(r, a, nv_flip::DEFAULT_PIXELS_PER_DEGREE);
+    let mut pool = nv_flip::FlipPool::from_image(&error_map);
+    let differing = reference.pixels.chunks_exact(3).zip(actual.pixels.chunks_exact(3)).filter(|(a, b)| a != b).count();
+    FlipResult {
+        mean: pool.mean(),
+        p99: pool.get_percentile(FLIP_PERCENTILE, false),
+        max: pool.max_value(),
+        differing,
+        total: (reference.width * reference.height) as usize,
+        error_map,
+    }
+}
+
+/// Outcome of checking one image against its golden.
+pub enum ImageCheck {
+    /// Within the thresholds.
+    Pass(FlipResult),
+    /// Outside them, or a different size; the message says which, with the figures.
+    Fail(String),
+}
+
+/// Compares `actual` with the golden PNG at `golden` (which must exist).
+pub fn check_image(golden: &Path, actual: &Rgb8) -> Result<ImageCheck, String> {
+    let reference = Rgb8::load(golden)?;
+    if (reference.width, reference.height) != (actual.width, actual.height) {
+        return Ok(ImageCheck::Fail(format!(
+            "size changed: golden {} is {}×{}, the render is {}×{}",
+            golden.display(),
+            reference.width,
+            reference.height,
+            actual.width,
+            actual.height
+        )));
+    }
+    let result = flip(&reference, actual);
+    if result.passes() { Ok(ImageCheck::Pass(result)) } else { Ok(ImageCheck::Fail(result.figures())) }
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// Float buffers (intermediate textures)
+
+/// Root-mean-square error allowed between a golden float buffer and a render, over the texture's own channels.
+///
+/// Lavapipe vs. lavapipe: exactly 0 (deterministic, and the buffers are stored losslessly). The margin is for other
+/// lavapipe builds: one f16 ULP near 1.0 is 4.9e-4, so even every texel one ULP off stays under 1e-3, while small
+/// real changes of an AO stage measure far above it (`measure_threshold_margins`): `ssao_radius` 0.5 → 0.55 gives
+/// RMSE 2.2e-2 on the raw AO and 4.2e-3 on the blurred AO, `ssao_bias` 0.01 → 0.02 gives 1.3e-2 and 3.6e-3.
+pub const FLOAT_RMSE_MAX: f64 = 1e-3;
+
+/// A read-back texture stored losslessly: magic `PWF32\0\0\0` (8 bytes), then width, height and channel count as
+/// little-endian u32, then width × height × channels little-endian f32, row-major, top row first. Every texture
+/// format the runner reads back (8-bit unorm, f16, f32, depth) is exact in f32, so nothing is lost.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FloatBuffer {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Channels stored per texel (the format's own channel count, 1–4).
+    pub channels: u32,
+    /// The values.
+    pub values: Vec<f32>,
+}
+
+const FLOAT_MAGIC: &[u8; 8] = b"PWF32\0\0\0";
+
+impl FloatBuffer {
+    /// The channels `data`'s format carries.
+    pub fn from_texture(data: &TextureData) -> Self {
+        let channels = data.format.channels().clamp(1, 4);
+        let values = data.texels.iter().flat_map(|t| t[..channels as usize].to_vec()).collect();
+        Self { width: data.width, height: data.height, channels, values }
+    }
+
+    /// Serialises (see the type's doc).
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut bytes = Vec::with_capacity(20 + self.values.len() * 4);
+        bytes.extend_from_slice(FLOAT_MAGIC);
+        for v in [self.width, self.height, self.channels] {
+            bytes.extend_from_slice(&v.to_le_bytes());
+        }
+        for v in &self.values {
+            bytes.extend_from_slice(&v.to_le_bytes());
+        }
+        bytes
+    }
+
+    /// Parses (see the type's doc).
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, String> {
+        if bytes.len() < 20 || &bytes[..8] != FLOAT_MAGIC {
+            return Err("not a pipewright float buffer (bad magic)".into());
+        }
+        let word = |i: usize| u32::from_le_bytes(bytes[8 + 4 * i..12 + 4 * i].try_into().unwrap());
+        let (width, height, channels) = (word(0), word(1), word(2));
+        let count = width as usize * height as usize * channels as usize;
+        if bytes.len() != 20 + 4 * count {
+            return Err(format!(
+                "{width}×{height}×{channels} needs {} bytes, file has {}",
+                20 + 4 * count,
+                bytes.len()
+            ));
+        }
+        let values = bytes[20..].chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect();
+        Ok(Self { width, height, channels, values })
+    }
+
+    /// Reads a `.bin` golden.
+    pub fn load(path: &Path) -> Result<Self, String> {
+        let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        Self::from_bytes(&bytes).map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    /// Writes a `.bin` (atomically).
+    pub fn save(&self, path: &Path) -> Result<(), String> {
+        write_atomically(path, |tmp| {
+            std::fs::write(tmp, self.to_bytes()).map_err(|e| format!("cannot write {}: {e}", tmp.display()))
+        })
+    }
+
+    /// RMSE and largest absolute difference against `other` (same shape), NaN-aware: a NaN on one side only counts
+    /// as an infinite error.
+    pub fn rmse(&self, other: &Self) -> Result<(f64, f64), String> {
+        if (self.width, self.height, self.channels) != (other.width, other.height, other.channels) {
+            return Err(format!(
+                "shape changed: golden {}×{}×{}, render {}×{}×{}",
+                self.width, self.height, self.channels, other.width, other.height, other.channels
+            ));
+        }
+        let mut sum = 0.0f64;
+        let mut max = 0.0f64;
+        for (a, b) in self.values.iter().zip(&other.values) {
+            let d = if a.to_bits() == b.to_bits() { 0.0 } else { f64::from(*a) - f64::from(*b) };
+            let d = if d.is_nan() { f64::INFINITY } else { d.abs() };
+            sum += d * d;
+            max = max.max(d);
+        }
+        Ok(((sum / self.values.len().max(1) as f64).sqrt(), max))
+    }
+
+    /// A viewable grey/RGB picture of the buffer (range mapped by min..max when outside [0, 1]).
+    pub fn preview(data: &TextureData) -> Rgb8 {
+        Rgb8::from_texture(data)
+    }
+
+    /// |golden − actual| per texel (largest channel), scaled so the largest difference is white.
+    pub fn difference_image(&self, other: &Self) -> Rgb8 {
+        let c = self.channels as usize;
+        let diffs: Vec<f32> = self
+            .values
+            .chunks_exact(c)
+            .zip(other.values.chunks_exact(c))
+            .map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f32::max))
+            .collect();
+        let peak = diffs.iter().copied().filter(|d| d.is_finite()).fold(0.0, f32::max).max(1e-12);
+        let pixels = diffs
+            .iter()
+            .flat_map(|d| {
+                if d.is_finite() {
+                    let v = (d / peak * 255.0).round() as u8;
+                    [v, v, v]
+                } else {
+                    [255, 0, 255]
+                }
+            })
+            .collect();
+        Rgb8 { width: self.width, height: self.height, pixels }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// Temporary edited copies of pipeline files
+
+/// A pipeline file written under `<target>/tmp`, deleted on drop. Relative paths starting `../` are rewritten to
+/// absolute ones against the original's directory, so `../shaders/...` and `../assets/...` still resolve.
+pub struct TempPipeline {
+    /// The copy.
+    pub path: PathBuf,
+}
+
+impl TempPipeline {
+    /// Writes `text` (the edited content of `original`) as a temporary copy.
+    pub fn new(original: &Path, label: &str, text: &str) -> Self {
+        let dir = original.parent().expect("pipeline directory");
+        let dir = std::fs::canonicalize(dir).expect("canonical pipeline directory");
+        let absolute = format!("\"{}/../", dir.display().to_string().replace('\\', "/"));
+        let text = text.replace("\"../", &absolute);
+        let path = scratch_dir().join(format!("{}-{label}-{}.ron", stem(original), std::process::id()));
+        std::fs::create_dir_all(scratch_dir()).expect("create scratch dir");
+        std::fs::write(&path, text).expect("write temporary pipeline");
+        Self { path }
+    }
+}
+
+impl Drop for TempPipeline {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.path);
+    }
+}
+
+/// The byte range of pass `name` in `path`'s text (from the loader's span tree).
+pub fn pass_range(path: &Path, name: &str) -> std::ops::Range<usize> {
+    let pipeline = pipewright::load(path).unwrap_or_else(|e| panic!("{e}"));
+    let doc = &pipeline.loaded.doc;
+    let index = doc
+        .value
+        .passes
+        .iter()
+        .position(|p| p.common.name == name)
+        .unwrap_or_else(|| panic!("{} has no pass `{name}`", path.display()));
+    let path = pipewright::spec::SpecPath::root().field("passes").index(index);
+    doc.span(&path).range
+}
