@@ -49,7 +49,7 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
             }
         }
     }
-    if edge || u32(frag.y) == 70u {
+    if edge {
         return vec4<f32>(mix(colour.rgb, u.outline_color.rgb, u.outline_color.a), colour.a);
     }
     return colour;

@@ -56,6 +56,22 @@ enum Command {
         #[arg(long, default_value = "1280x720", value_parser = parse_size)]
         size: (u32, u32),
     },
+    /// Render several pipelines at one size and compose their outputs into one image, in reading order (left to
+    /// right, top to bottom). `montage figure.png phong.ron phong_ao.ron toon_ao.ron ssao_toon.ron` is the paper's
+    /// four-panel figure.
+    Montage {
+        /// Where to write the composed PNG.
+        output: PathBuf,
+        /// The pipeline files, one panel each.
+        #[arg(required = true)]
+        pipelines: Vec<PathBuf>,
+        /// Size of each panel, WIDTHxHEIGHT.
+        #[arg(long, default_value = "640x360", value_parser = parse_size)]
+        size: (u32, u32),
+        /// Panels per row.
+        #[arg(long, default_value_t = 2)]
+        columns: u32,
+    },
     /// Print the compiled plan: passes in order (culled ones with why), textures with format, size and bytes.
     Plan {
         /// The pipeline file.
@@ -86,6 +102,7 @@ fn main() -> ExitCode {
         }
         Some(Command::Check { pipelines, json, size }) => return check(&pipelines, json, size),
         Some(Command::Plan { pipeline, size }) => plan(&pipeline, size),
+        Some(Command::Montage { output, pipelines, size, columns }) => montage(&output, &pipelines, size, columns),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -165,6 +182,38 @@ fn render(
         }
         println!("  {:<16} {:>9.3} ms", "total", t.total_ms());
     }
+    Ok(())
+}
+
+fn montage(out: &Path, paths: &[PathBuf], size: (u32, u32), columns: u32) -> Result<(), Error> {
+    let columns = columns.clamp(1, paths.len() as u32);
+    let rows = (paths.len() as u32).div_ceil(columns);
+    // A 2 px white gutter between panels.
+    let gutter = 2;
+    let width = columns * size.0 + (columns - 1) * gutter;
+    let height = rows * size.1 + (rows - 1) * gutter;
+    let mut canvas = image::RgbaImage::from_pixel(width, height, image::Rgba([255, 255, 255, 255]));
+    let gpu = Gpu::new()?;
+    eprintln!("adapter: {}", gpu.describe());
+    for (index, path) in paths.iter().enumerate() {
+        let data = pipewright::render_file(&gpu, path, size, &[])?;
+        let pixels = output::to_rgba8(&data, output::auto_mapping(&data));
+        let panel = image::RgbaImage::from_raw(data.width, data.height, pixels)
+            .ok_or_else(|| Error::Usage("panel buffer has the wrong size".into()))?;
+        let (column, row) = (index as u32 % columns, index as u32 / columns);
+        image::imageops::overlay(
+            &mut canvas,
+            &panel,
+            i64::from(column * (size.0 + gutter)),
+            i64::from(row * (size.1 + gutter)),
+        );
+        println!("panel {} ({}, row {}, column {}): {}", index + 1, path.display(), row + 1, column + 1, data.width);
+    }
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| Error::Usage(format!("cannot create {}: {e}", dir.display())))?;
+    }
+    canvas.save(out).map_err(|e| Error::Usage(format!("cannot write {}: {e}", out.display())))?;
+    println!("wrote {} ({width}×{height})", out.display());
     Ok(())
 }
 
