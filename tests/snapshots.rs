@@ -205,6 +205,8 @@ fn orphans(names: &BTreeSet<String>, intermediates: &BTreeSet<String>) -> Vec<St
 fn every_pipeline_matches_its_golden() {
     let gpu = support::gpu();
     println!("adapter: {}", gpu.describe());
+    // target/snapshots/ holds only what this run found wrong.
+    let _ = std::fs::remove_dir_all(support::artifacts_dir());
     let files = support::pipeline_files();
     assert!(!files.is_empty(), "no pipelines/*.ron found");
     let mut failures = Vec::new();

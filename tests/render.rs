@@ -1,0 +1,233 @@
+//! Headless renders on the adapter the environment pins (lavapipe in CI): the CLI end to end, ping-pong, culling,
+//! the separable blur against ten 3×3 passes, real meshes.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use pipewright::gpu::{Gpu, TextureData};
+use pipewright::graph::{CompileOptions, CullReason};
+
+fn gpu() -> Gpu {
+    // A missing adapter fails the test with the install hint; it never skips.
+    let gpu = Gpu::new().unwrap_or_else(|e| panic!("{e}"));
+    println!("adapter: {}", gpu.describe());
+    gpu
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// A copy of a pipeline file in `dir`, with its `../shaders` and `../assets` paths made absolute and `edits`
+/// (`from`, `to`) applied, so a test can vary one thing without touching the committed file.
+fn variant(dir: &Path, pipeline: &str, edits: &[(&str, &str)]) -> PathBuf {
+    let original = std::fs::read_to_string(root().join("pipelines").join(pipeline)).expect("pipeline file");
+    let mut text = original
+        .replace("\"../shaders/", &format!("\"{}/shaders/", root().display()))
+        .replace("\"../assets/", &format!("\"{}/assets/", root().display()));
+    for (from, to) in edits {
+        assert!(text.contains(from), "`{from}` is not in {pipeline}");
+        text = text.replace(from, to);
+    }
+    let path = dir.join(pipeline);
+    std::fs::write(&path, text).expect("write variant");
+    path
+}
+
+fn render_texture(gpu: &Gpu, path: &Path, size: (u32, u32), texture: &str) -> TextureData {
+    let pipeline = pipewright::load(path).unwrap_or_else(|e| panic!("{e}"));
+    let mut options = CompileOptions::new(size.0, size.1);
+    options.output = Some(texture.to_owned());
+    let compiled = pipeline.compile(&options).unwrap_or_else(|e| panic!("{e}"));
+    let mut renderer = pipewright::Renderer::new(gpu, &pipeline, compiled.plan).unwrap_or_else(|e| panic!("{e}"));
+    renderer.render(gpu, 1, false).unwrap_or_else(|e| panic!("{e}"));
+    renderer.read_output(gpu).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn cli_renders_every_intermediate_of_the_default_pipeline() {
+    let out = tempfile::tempdir().expect("temp dir");
+    for texture in ["view_depth", "normals", "albedo", "ao@ssao", "ao", "lit", "final"] {
+        let png = out.path().join(format!("{}.png", texture.replace('@', "_")));
+        let result = Command::new(env!("CARGO_BIN_EXE_pipewright"))
+            .current_dir(root())
+            .args(["render", "pipelines/ssao_toon.ron", "--size", "96x54", "--texture", texture, "-o"])
+            .arg(&png)
+            .output()
+            .expect("run pipewright");
+        let stdout = String::from_utf8_lossy(&result.stdout);
+        assert!(result.status.success(), "{texture}: {}", String::from_utf8_lossy(&result.stderr));
+        assert!(stdout.contains("wrote"), "{stdout}");
+        let image = image::open(&png).expect("a PNG").to_rgba8();
+        assert_eq!(image.dimensions(), (96, 54), "{texture}");
+    }
+}
+
+#[test]
+fn cli_reports_user_errors_without_a_panic() {
+    let result = Command::new(env!("CARGO_BIN_EXE_pipewright"))
+        .current_dir(root())
+        .args(["render", "pipelines/ssao_toon.ron", "-o", "/dev/null", "--set", "toon_bands=lots"])
+        .output()
+        .expect("run pipewright");
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert_eq!(result.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("`lots` is not an f32 for `toon_bands`"), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
+
+#[test]
+fn repeated_blur_ping_pongs_between_two_textures_and_culls_what_the_output_skips() {
+    let pipeline = pipewright::load(&root().join("pipelines/ssao_toon.ron")).expect("load");
+    let compiled = pipeline.compile(&CompileOptions::new(64, 36)).expect("compile");
+    let plan = &compiled.plan;
+    let ao = plan.texture_by_name("ao").expect("ao");
+    assert_eq!(plan.textures[ao.0].physical.len(), 2, "repeat: 10 uses two textures, not eleven");
+    let blur = plan.passes.iter().find(|p| p.name == "blur").expect("blur pass");
+    assert_eq!(blur.repeat, 10);
+    assert_eq!(blur.targets.len(), 2, "two bind-group sets, however large the repeat");
+    assert_ne!(blur.targets[0].reads, blur.targets[1].reads);
+    assert_eq!(blur.targets[0].writes, blur.targets[1].reads);
+
+    // Asking for the raw AO culls everything after `ssao`; asking for normals culls all but the scene pass.
+    let mut options = CompileOptions::new(64, 36);
+    options.output = Some("normals".into());
+    let normals_only = pipeline.compile(&options).expect("compile");
+    let kept: Vec<&str> = normals_only.plan.passes.iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(kept, ["gbuffer"]);
+    assert!(normals_only.plan.culled.iter().all(|c| c.reason == CullReason::NotNeeded));
+    let lit = normals_only.plan.texture_by_name("lit").expect("lit");
+    assert!(normals_only.plan.textures[lit.0].physical.is_empty(), "culled passes' textures are not allocated");
+    assert!(normals_only.plan.total_bytes() < plan.total_bytes());
+}
+
+#[test]
+fn a_disabled_pass_is_skipped_and_reported() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = variant(
+        dir.path(),
+        "ssao_toon.ron",
+        &[("writes: [\"ao\"], repeat: 10", "writes: [\"ao\"], repeat: 10, enabled: false")],
+    );
+    let compiled = pipewright::load(&path).expect("load").compile(&CompileOptions::new(64, 36)).expect("compile");
+    assert!(compiled.plan.culled.iter().any(|c| c.name == "blur" && c.reason == CullReason::Disabled));
+    let ao = compiled.plan.texture_by_name("ao").expect("ao");
+    assert_eq!(compiled.plan.textures[ao.0].physical.len(), 1, "no ping-pong partner without the blur");
+}
+
+/// Ten 3×3 binomial passes equal one 21-tap binomial per axis away from the image border (clamp-to-edge differs
+/// within 10 px of it). Both run on an R32Float `ao` so that f16 rounding between passes does not blur the check.
+#[test]
+fn separable_binomial_matches_ten_3x3_passes_in_the_interior() {
+    let gpu = gpu();
+    let dir = tempfile::tempdir().expect("temp dir");
+    let f32_ao = [("\"ao\":         (format: R16Float)", "\"ao\":         (format: R32Float)")];
+    let ten = variant(dir.path(), "ssao_toon.ron", &f32_ao);
+    let separable_dir = dir.path().join("separable");
+    std::fs::create_dir_all(&separable_dir).expect("mkdir");
+    let separable = variant(&separable_dir, "blur_separable.ron", &f32_ao);
+    let size = (160, 90);
+    let a = render_texture(&gpu, &ten, size, "ao");
+    let b = render_texture(&gpu, &separable, size, "ao");
+    let margin = 10;
+    let mut worst = 0.0f32;
+    let mut raw_spread = 0.0f32;
+    for y in margin..size.1 - margin {
+        for x in margin..size.0 - margin {
+            worst = worst.max((a.at(x, y)[0] - b.at(x, y)[0]).abs());
+            raw_spread = raw_spread.max(1.0 - a.at(x, y)[0]);
+        }
+    }
+    println!("max |10×3×3 − 21-tap separable| in the interior: {worst:e} (AO spread {raw_spread})");
+    assert!(raw_spread > 0.05, "the scene must have some AO to blur, or this test proves nothing");
+    assert!(worst <= 1e-3, "max difference {worst} > 1e-3");
+}
+
+fn models() -> PathBuf {
+    let dir = std::env::var_os("PIPEWRIGHT_MODELS")
+        .map(PathBuf::from)
+        .expect("PIPEWRIGHT_MODELS must point at the shared models folder (../shared/models) for this test");
+    assert!(dir.is_dir(), "PIPEWRIGHT_MODELS={} is not a folder", dir.display());
+    dir
+}
+
+fn mesh_scene(dir: &Path, obj: &Path, scale: f32, translate: [f32; 3], eye: &str) -> PathBuf {
+    let scene = format!(
+        r#"(
+    camera: (eye: {eye}, target: (0.0, 0.5, 0.0), fov_y_degrees: 45.0),
+    light: (towards_light: (0.5, 1.0, 0.4)),
+    objects: [
+        (mesh: Plane(size: (8.0, 8.0)), color: Some((0.75, 0.75, 0.72))),
+        (mesh: Obj(path: "{}", crease_degrees: Some(30.0)),
+         transform: (translation: ({}, {}, {}), scale: ({scale}, {scale}, {scale})),
+         color: Some((0.8, 0.5, 0.3))),
+    ],
+)"#,
+        obj.display(),
+        translate[0],
+        translate[1],
+        translate[2],
+    );
+    let path = dir.join("scene.ron");
+    std::fs::write(&path, scene).expect("write scene");
+    path
+}
+
+fn render_real_mesh(file: &str, scale: f32, translate: [f32; 3], eye: &str) -> TextureData {
+    let gpu = gpu();
+    let dir = tempfile::tempdir().expect("temp dir");
+    let scene = mesh_scene(dir.path(), &models().join(file), scale, translate, eye);
+    let scene_ref = format!("scene: File(\"{}\")", scene.display());
+    let pipeline = variant(dir.path(), "ssao_toon.ron", &[("scene: File(\"", "scene_was: File(\"")]);
+    // Point the copy at the test scene (the edit above keeps the original line out of the way of a plain replace).
+    let text = std::fs::read_to_string(&pipeline)
+        .expect("read")
+        .replace(&format!("scene_was: File(\"{}/assets/scenes/default.ron\")", root().display()), &scene_ref);
+    std::fs::write(&pipeline, text).expect("write");
+    let data = render_texture(&gpu, &pipeline, (160, 120), "final");
+    let lit = data.texels.iter().filter(|t| t[0] + t[1] + t[2] > 0.05 && t[0] > t[2] + 0.1).count();
+    println!("{file}: {lit} mesh-coloured pixels of {}", data.texels.len());
+    assert!(lit > 500, "the mesh should cover part of the image");
+    assert!(data.texels.iter().all(|t| t.iter().all(|c| c.is_finite())));
+    if let Some(out) = std::env::var_os("PIPEWRIGHT_TEST_OUT") {
+        let png = PathBuf::from(out).join(file.replace(".obj", ".png"));
+        pipewright::output::save_png(&data, pipewright::output::Mapping::Unit, &png).expect("save");
+    }
+    data
+}
+
+#[test]
+#[ignore = "reads ../shared/models: set PIPEWRIGHT_MODELS (CI does) and run with --include-ignored"]
+fn fandisk_renders_through_the_paper_pipeline() {
+    // fandisk spans x 0..4.8, y 12.6..17.9, z −2.7..0 in its own units: scale and move it onto the floor.
+    render_real_mesh("fandisk.obj", 0.3, [-0.72, -3.78, 0.4], "(2.2, 2.0, 2.8)");
+}
+
+#[test]
+#[ignore = "reads ../shared/models: set PIPEWRIGHT_MODELS (CI does) and run with --include-ignored"]
+fn stanford_bunny_renders_through_the_paper_pipeline() {
+    // The bunny is ~0.15 units tall with its base near y = 0.03: scale ×8.
+    render_real_mesh("stanford-bunny.obj", 8.0, [0.0, -0.26, 0.0], "(1.6, 1.4, 2.2)");
+}
+
+#[test]
+#[ignore = "reads ../shared/models: set PIPEWRIGHT_MODELS (CI does) and run with --include-ignored"]
+fn a_broken_obj_gives_a_clear_error() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let scene = mesh_scene(dir.path(), &models().join("invalid_index.obj"), 1.0, [0.0; 3], "(2.0, 2.0, 2.0)");
+    let pipeline = variant(dir.path(), "ssao_toon.ron", &[]);
+    let text = std::fs::read_to_string(&pipeline).expect("read").replace(
+        &format!("scene: File(\"{}/assets/scenes/default.ron\")", root().display()),
+        &format!("scene: File(\"{}\")", scene.display()),
+    );
+    std::fs::write(&pipeline, text).expect("write");
+    let loaded = pipewright::load(&pipeline).expect("load");
+    let compiled = loaded.compile(&CompileOptions::new(32, 32)).expect("compile");
+    let error = match loaded.load_scene(&compiled.plan) {
+        Ok(_) => panic!("invalid_index.obj must not load"),
+        Err(e) => e.to_string(),
+    };
+    println!("{error}");
+    assert!(error.contains("invalid_index.obj:12:7: face index 7 is past the 6 vertices"), "{error}");
+    assert!(error.contains("scene.ron:"), "names the scene line too: {error}");
+}
