@@ -94,13 +94,17 @@ impl Renderer {
         Ok(Self { executor: Executor::new(gpu, plan, scene)? })
     }
 
-    /// Renders `frames` frames (at least one) and returns the last frame's timings when `timed`.
+    /// Renders `frames` frames (at least one). When `timed`, returns the per-pass median over the frames after the
+    /// first (the first pays for shader compilation and first-touch allocation; with one frame, that frame).
     pub fn render(&mut self, gpu: &Gpu, frames: u32, timed: bool) -> Result<Option<FrameTimings>, Error> {
-        let mut timings = None;
+        let mut timings = Vec::new();
         for _ in 0..frames.max(1) {
-            timings = self.executor.render(gpu, timed)?;
+            if let Some(t) = self.executor.render(gpu, timed)? {
+                timings.push(t);
+            }
         }
-        Ok(timings)
+        let steady = if timings.len() > 1 { &timings[1..] } else { &timings[..] };
+        Ok(FrameTimings::median(steady))
     }
 
     /// Reads the output back.

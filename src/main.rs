@@ -40,7 +40,7 @@ enum Command {
         /// Frames to render before reading back (persistent textures accumulate).
         #[arg(long, default_value_t = 1)]
         frames: u32,
-        /// Print per-pass GPU times of the last frame.
+        /// Print per-pass GPU times: the median over the frames after the first (use with --frames 6 or more).
         #[arg(long)]
         timings: bool,
     },
@@ -176,7 +176,9 @@ fn render(
         started.elapsed().as_secs_f64() * 1e3
     );
     if let Some(t) = frame_timings {
-        println!("per-pass time ({:?}):", t.source);
+        let over =
+            if frames > 1 { format!("median of {} frames after the first", frames - 1) } else { "one frame".into() };
+        println!("per-pass time ({:?}, {over}):", t.source);
         for pass in &t.passes {
             println!("  {:<16} {:>9.3} ms", pass.name, pass.ms);
         }

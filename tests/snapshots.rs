@@ -366,11 +366,11 @@ fn check_accepts_every_pipeline_file() {
 }
 
 /// Where the FLIP and RMSE thresholds came from: prints the figures of a ±1 LSB perturbation of every channel (a
-/// stand-in for another lavapipe build's rounding) and of small real changes. Not part of the suite; run with
-/// `cargo test --test snapshots -- --ignored --nocapture measure_threshold_margins`.
+/// stand-in for another lavapipe build's rounding) and of small real changes, and asserts that the thresholds sit
+/// between them: LSB-level rounding passes the p99 bound, a changed band count fails the mean bound. See the
+/// figures with `cargo test --test snapshots -- --nocapture thresholds_separate_rounding_from_real_changes`.
 #[test]
-#[ignore]
-fn measure_threshold_margins() {
+fn thresholds_separate_rounding_from_real_changes() {
     let gpu = support::gpu();
     println!("adapter: {}", gpu.describe());
     let path = support::pipelines_dir().join("ssao_toon.ron");
@@ -385,7 +385,9 @@ fn measure_threshold_margins() {
         state ^= state << 5;
         *byte = if state & 1 == 0 { byte.saturating_add(1) } else { byte.saturating_sub(1) };
     }
-    println!("±1 LSB everywhere: {}", support::flip(&reference, &noisy).figures());
+    let rounding = support::flip(&reference, &noisy);
+    println!("±1 LSB everywhere: {}", rounding.figures());
+    assert!(rounding.p99 <= support::FLIP_P99_MAX, "LSB rounding must stay under the p99 bound");
     for sets in [
         vec![("toon_bands", "3")],
         vec![("outline_width", "2")],
@@ -394,7 +396,11 @@ fn measure_threshold_margins() {
         vec![("ssao_radius", "0.55")],
     ] {
         let data = support::render(gpu, &path, SIZE, &Job { sets: sets.clone(), ..Job::default() }).unwrap();
-        println!("{sets:?}: {}", support::flip(&reference, &Rgb8::from_texture(&data)).figures());
+        let change = support::flip(&reference, &Rgb8::from_texture(&data));
+        println!("{sets:?}: {}", change.figures());
+        if sets[0].0 == "toon_bands" {
+            assert!(change.mean > support::FLIP_MEAN_MAX, "a changed band count must fail the mean bound");
+        }
     }
     for texture in ["ao@ssao", "ao"] {
         let job = Job { texture: Some(texture), ..Job::default() };

@@ -60,6 +60,29 @@ pub struct FrameTimings {
 }
 
 impl FrameTimings {
+    /// Per-pass median over several frames (same plan); `None` for no frames.
+    pub fn median(frames: &[FrameTimings]) -> Option<FrameTimings> {
+        let first = frames.first()?;
+        let passes = first
+            .passes
+            .iter()
+            .enumerate()
+            .map(|(index, pass)| {
+                let mut values: Vec<f64> = frames.iter().filter_map(|f| f.passes.get(index).map(|p| p.ms)).collect();
+                values.sort_by(f64::total_cmp);
+                let ms = if values.is_empty() {
+                    0.0
+                } else if values.len() % 2 == 1 {
+                    values[values.len() / 2]
+                } else {
+                    (values[values.len() / 2 - 1] + values[values.len() / 2]) / 2.0
+                };
+                PassTiming { name: pass.name.clone(), ms }
+            })
+            .collect();
+        Some(FrameTimings { passes, source: first.source })
+    }
+
     /// Sum over passes, milliseconds.
     pub fn total_ms(&self) -> f64 {
         self.passes.iter().map(|p| p.ms).sum()
