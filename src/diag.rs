@@ -96,7 +96,7 @@ impl Sources {
         let config = term::Config::default();
         for diagnostic in diagnostics {
             // A span past the end of its file would make codespan fail; clamp instead of losing the message.
-            let clamped = clamp_labels(&*files, diagnostic);
+            let clamped = clamp_labels(&files, diagnostic);
             if let Err(error) = term::emit_to_write_style(writer, &config, &*files, &clamped) {
                 let _ = std::io::Write::write_fmt(
                     writer,

@@ -184,7 +184,7 @@ impl Executor {
         let mut passes = Vec::new();
         for pass in &plan.passes {
             let key = Arc::as_ptr(&pass.shader);
-            if !modules.contains_key(&key) {
+            if let std::collections::hash_map::Entry::Vacant(e) = modules.entry(key) {
                 let label = pass.shader.path.display().to_string();
                 let module = gpu.scoped(&label, |d| {
                     d.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -192,7 +192,7 @@ impl Executor {
                         source: wgpu::ShaderSource::Naga(Cow::Owned(pass.shader.module.clone())),
                     })
                 })?;
-                modules.insert(key, module);
+                e.insert(module);
             }
             let module = &modules[&key];
 

@@ -818,7 +818,7 @@ impl Compiler<'_> {
                 });
             }
         }
-        for (wgsl_name, _) in &common.bind {
+        for wgsl_name in common.bind.keys() {
             if !interface.textures.iter().any(|t| &t.name == wgsl_name) {
                 self.errors.push(GraphError::Invalid {
                     message: format!("`bind` renames `{wgsl_name}`, but the shader declares no texture of that name"),

@@ -1,6 +1,6 @@
-//! Tests for the mesh module. OBJ tests read the shared test models from `$PIPEWRIGHT_MODELS`, else
-//! `../shared/models` beside the crate, else `/work/shared/models`; temporary OBJ files go to the system temp
-//! directory and are removed again.
+//! Tests for the mesh module. Tests of the shared test models read them from `$PIPEWRIGHT_MODELS` and are ignored
+//! unless asked for (`cargo test -- --include-ignored`, as CI runs), so they never pass without their data;
+//! temporary OBJ files go to the system temp directory and are removed again.
 
 use std::path::{Path, PathBuf};
 
@@ -9,11 +9,9 @@ use glam::Vec3;
 use super::*;
 
 fn models_dir() -> PathBuf {
-    if let Some(dir) = std::env::var_os("PIPEWRIGHT_MODELS") {
-        return PathBuf::from(dir);
-    }
-    let beside = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/models");
-    if beside.is_dir() { beside } else { PathBuf::from("/work/shared/models") }
+    std::env::var_os("PIPEWRIGHT_MODELS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| panic!("PIPEWRIGHT_MODELS must point at the shared models folder (../shared/models)"))
 }
 
 fn model(name: &str) -> PathBuf {
@@ -344,6 +342,7 @@ fn crease_split_keeps_sliver_with_its_neighbours() {
 const NEEDS_ALL: ObjOptions = ObjOptions { needs: AttributeNeeds::ALL, crease_degrees: None };
 
 #[test]
+#[ignore = "reads ../shared/models: set PIPEWRIGHT_MODELS and run with --include-ignored"]
 fn fandisk_keeps_its_creases() {
     let smooth = load("fandisk.obj", NEEDS_ALL);
     let creased = load("fandisk.obj", ObjOptions { crease_degrees: Some(30.0), ..NEEDS_ALL });
@@ -364,6 +363,7 @@ fn fandisk_keeps_its_creases() {
 }
 
 #[test]
+#[ignore = "reads ../shared/models: set PIPEWRIGHT_MODELS and run with --include-ignored"]
 fn bunny_loads_with_all_vertices() {
     let started = std::time::Instant::now();
     let loaded = load("stanford-bunny.obj", ObjOptions { crease_degrees: Some(45.0), ..NEEDS_ALL });
@@ -401,6 +401,7 @@ fn vertex_usage(path: &Path) -> (usize, usize) {
 }
 
 #[test]
+#[ignore = "reads ../shared/models: set PIPEWRIGHT_MODELS and run with --include-ignored"]
 fn other_shared_models_load() {
     for (name, vertices) in [("spot.obj", 2930), ("teapot.obj", 3644), ("suzanne.obj", 507)] {
         let loaded = load(name, NEEDS_ALL);
@@ -418,6 +419,7 @@ fn other_shared_models_load() {
 }
 
 #[test]
+#[ignore = "reads ../shared/models: set PIPEWRIGHT_MODELS and run with --include-ignored"]
 fn suzanne_uses_its_file_normals() {
     let path = model("suzanne.obj");
     let text = std::fs::read_to_string(&path).unwrap();
@@ -435,6 +437,7 @@ fn suzanne_uses_its_file_normals() {
 }
 
 #[test]
+#[ignore = "reads ../shared/models: set PIPEWRIGHT_MODELS and run with --include-ignored"]
 fn cornell_box_objects_materials_and_quads() {
     let loaded = load("cornell_box.obj", ObjOptions { needs: AttributeNeeds::ALL, crease_degrees: Some(30.0) });
     let names: Vec<&str> = loaded.meshes.iter().map(|m| m.name.as_str()).collect();
@@ -463,6 +466,7 @@ fn cornell_box_objects_materials_and_quads() {
 }
 
 #[test]
+#[ignore = "reads ../shared/models: set PIPEWRIGHT_MODELS and run with --include-ignored"]
 fn invalid_index_names_line_and_column() {
     let path = model("invalid_index.obj");
     let error = load_obj(&path, &NEEDS_ALL).unwrap_err();
@@ -494,7 +498,7 @@ fn error_and_warning_messages_render() {
         let message = load_obj(&file.0, &NEEDS_ALL).unwrap_err().to_string();
         assert_eq!(message, format!("{}:{expected}", file.0.display()));
     }
-    let missing = models_dir().join("no-such-file.obj");
+    let missing = std::env::temp_dir().join("pipewright-no-such-file.obj");
     let message = load_obj(&missing, &NEEDS_ALL).unwrap_err().to_string();
     assert!(message.starts_with(&format!("{}: ", missing.display())), "{message}");
     let empty = TempObj::new("empty", "# nothing\nv 0 0 0\n");
@@ -548,6 +552,7 @@ fn degenerate_triangle_is_dropped_with_a_warning() {
 }
 
 #[test]
+#[ignore = "reads ../shared/models: set PIPEWRIGHT_MODELS and run with --include-ignored"]
 fn attribute_needs_limit_what_is_loaded() {
     let spot =
         load("spot.obj", ObjOptions { needs: AttributeNeeds { normals: true, uvs: false }, crease_degrees: None });

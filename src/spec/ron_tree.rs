@@ -226,7 +226,7 @@ impl Parser<'_> {
                     }
                     self.pos += 1;
                 }
-                (self.pos > start).then(|| Node { range: start..self.pos, kind: Kind::Atom })
+                (self.pos > start).then_some(Node { range: start..self.pos, kind: Kind::Atom })
             }
         }
     }
