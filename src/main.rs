@@ -148,12 +148,7 @@ fn render(
     let pipeline = load_with_sets(path, sets)?;
     let mut options = CompileOptions::new(size.0, size.1);
     if let Some(texture) = texture {
-        let (name, after) = match texture.split_once('@') {
-            Some((name, pass)) => (name, Some(pass.to_owned())),
-            None => (texture, None),
-        };
-        options.output = Some(name.to_owned());
-        options.stop_after = after;
+        options = options.showing(texture);
     }
     let compiled = pipeline.compile(&options)?;
     let gpu = Gpu::new()?;

@@ -1,18 +1,13 @@
 //! Headless renders on the adapter the environment pins (lavapipe in CI): the CLI end to end, ping-pong, culling,
 //! the separable blur against ten 3×3 passes, real meshes.
 
+mod support;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use pipewright::gpu::{Gpu, TextureData};
 use pipewright::graph::{CompileOptions, CullReason};
-
-fn gpu() -> Gpu {
-    // A missing adapter fails the test with the install hint; it never skips.
-    let gpu = Gpu::new().unwrap_or_else(|e| panic!("{e}"));
-    println!("adapter: {}", gpu.describe());
-    gpu
-}
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -35,13 +30,8 @@ fn variant(dir: &Path, pipeline: &str, edits: &[(&str, &str)]) -> PathBuf {
 }
 
 fn render_texture(gpu: &Gpu, path: &Path, size: (u32, u32), texture: &str) -> TextureData {
-    let pipeline = pipewright::load(path).unwrap_or_else(|e| panic!("{e}"));
-    let mut options = CompileOptions::new(size.0, size.1);
-    options.output = Some(texture.to_owned());
-    let compiled = pipeline.compile(&options).unwrap_or_else(|e| panic!("{e}"));
-    let mut renderer = pipewright::Renderer::new(gpu, &pipeline, compiled.plan).unwrap_or_else(|e| panic!("{e}"));
-    renderer.render(gpu, 1, false).unwrap_or_else(|e| panic!("{e}"));
-    renderer.read_output(gpu).unwrap_or_else(|e| panic!("{e}"))
+    let job = support::Job { texture: Some(texture), ..support::Job::default() };
+    support::render(gpu, path, size, &job).unwrap_or_else(|e| panic!("{e}"))
 }
 
 #[test]
@@ -119,7 +109,7 @@ fn a_disabled_pass_is_skipped_and_reported() {
 /// within 10 px of it). Both run on an R32Float `ao` so that f16 rounding between passes does not blur the check.
 #[test]
 fn separable_binomial_matches_ten_3x3_passes_in_the_interior() {
-    let gpu = gpu();
+    let gpu = support::gpu();
     let dir = tempfile::tempdir().expect("temp dir");
     let f32_ao = [("\"ao\":         (format: R16Float)", "\"ao\":         (format: R32Float)")];
     let ten = variant(dir.path(), "ssao_toon.ron", &f32_ao);
@@ -127,8 +117,8 @@ fn separable_binomial_matches_ten_3x3_passes_in_the_interior() {
     std::fs::create_dir_all(&separable_dir).expect("mkdir");
     let separable = variant(&separable_dir, "blur_separable.ron", &f32_ao);
     let size = (160, 90);
-    let a = render_texture(&gpu, &ten, size, "ao");
-    let b = render_texture(&gpu, &separable, size, "ao");
+    let a = render_texture(gpu, &ten, size, "ao");
+    let b = render_texture(gpu, &separable, size, "ao");
     let margin = 10;
     let mut worst = 0.0f32;
     let mut raw_spread = 0.0f32;
@@ -174,7 +164,7 @@ fn mesh_scene(dir: &Path, obj: &Path, scale: f32, translate: [f32; 3], eye: &str
 }
 
 fn render_real_mesh(file: &str, scale: f32, translate: [f32; 3], eye: &str) -> TextureData {
-    let gpu = gpu();
+    let gpu = support::gpu();
     let dir = tempfile::tempdir().expect("temp dir");
     let scene = mesh_scene(dir.path(), &models().join(file), scale, translate, eye);
     let scene_ref = format!("scene: File(\"{}\")", scene.display());
@@ -184,7 +174,7 @@ fn render_real_mesh(file: &str, scale: f32, translate: [f32; 3], eye: &str) -> T
         .expect("read")
         .replace(&format!("scene_was: File(\"{}/assets/scenes/default.ron\")", root().display()), &scene_ref);
     std::fs::write(&pipeline, text).expect("write");
-    let data = render_texture(&gpu, &pipeline, (160, 120), "final");
+    let data = render_texture(gpu, &pipeline, (160, 120), "final");
     let lit = data.texels.iter().filter(|t| t[0] + t[1] + t[2] > 0.05 && t[0] > t[2] + 0.1).count();
     println!("{file}: {lit} mesh-coloured pixels of {}", data.texels.len());
     assert!(lit > 500, "the mesh should cover part of the image");

@@ -53,6 +53,18 @@ impl CompileOptions {
     pub fn new(width: u32, height: u32) -> Self {
         Self { output_size: (width, height), output: None, stop_after: None }
     }
+
+    /// Show texture `NAME`, or `NAME@PASS` — the texture as it is right after pass `PASS` (e.g. `ao@ssao`, the
+    /// raw AO before the blur), instead of the file's output.
+    pub fn showing(mut self, texture: &str) -> Self {
+        let (name, after) = match texture.split_once('@') {
+            Some((name, pass)) => (name, Some(pass.to_owned())),
+            None => (texture, None),
+        };
+        self.output = Some(name.to_owned());
+        self.stop_after = after;
+        self
+    }
 }
 
 /// A successful compile.

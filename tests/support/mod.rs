@@ -72,7 +72,7 @@ pub fn gpu() -> &'static Gpu {
     static GPU: OnceLock<Result<Gpu, String>> = OnceLock::new();
     match GPU.get_or_init(|| Gpu::new().map_err(|e| e.to_string())) {
         Ok(gpu) => gpu,
-        Err(message) => panic!("cannot open a GPU device for the snapshot tests: {message}"),
+        Err(message) => panic!("cannot open a GPU device for the tests: {message}"),
     }
 }
 
@@ -93,12 +93,7 @@ pub fn render(gpu: &Gpu, path: &Path, size: (u32, u32), job: &Job<'_>) -> Result
     }
     let mut options = CompileOptions::new(size.0, size.1);
     if let Some(texture) = job.texture {
-        let (name, after) = match texture.split_once('@') {
-            Some((name, pass)) => (name, Some(pass.to_owned())),
-            None => (texture, None),
-        };
-        options.output = Some(name.to_owned());
-        options.stop_after = after;
+        options = options.showing(texture);
     }
     let compiled = pipeline.compile(&options).map_err(|e| e.to_string())?;
     let mut renderer = Renderer::new(gpu, &pipeline, compiled.plan).map_err(|e| e.to_string())?;
