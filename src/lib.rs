@@ -11,6 +11,7 @@
 pub mod diag;
 pub mod gpu;
 pub mod graph;
+pub mod live;
 
 pub mod mesh;
 pub mod output;

@@ -21,6 +21,25 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Open a window with the pipeline and a live panel; shaders, the pipeline file, its scene and meshes
+    /// hot-reload on save.
+    Run {
+        /// The pipeline file.
+        #[arg(default_value = DEFAULT_PIPELINE)]
+        pipeline: PathBuf,
+        /// Size of the output view, WIDTHxHEIGHT (the panel is added beside it).
+        #[arg(long, default_value = "960x540", value_parser = parse_size)]
+        size: (u32, u32),
+        /// Close after this many frames.
+        #[arg(long)]
+        frames: Option<u32>,
+        /// With --frames: save the window (view + panel) as PNG before closing.
+        #[arg(long)]
+        screenshot: Option<PathBuf>,
+        /// Run the steps of this script file between frames (see `src/live/script.rs`).
+        #[arg(long)]
+        script: Option<PathBuf>,
+    },
     /// Render a pipeline headless and save its output (or any texture) as PNG.
     Render {
         /// The pipeline file.
@@ -97,6 +116,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         None => run_default(),
+        Some(Command::Run { pipeline, size, frames, screenshot, script }) => {
+            run_live(pipeline, size, frames, screenshot, script.as_deref())
+        }
         Some(Command::Render { pipeline, output, size, texture, sets, frames, timings }) => {
             render(&pipeline, &output, size, texture.as_deref(), &sets, frames, timings)
         }
@@ -120,9 +142,28 @@ fn report(error: &Error) {
     }
 }
 
+fn run_live(
+    pipeline: PathBuf,
+    size: (u32, u32),
+    frames: Option<u32>,
+    screenshot: Option<PathBuf>,
+    script: Option<&Path>,
+) -> Result<(), Error> {
+    let script = match script {
+        Some(path) => pipewright::live::app::read_script(path)?,
+        None => Vec::new(),
+    };
+    pipewright::live::run(pipewright::live::LiveOptions { pipeline, size, frames, screenshot, script })
+}
+
 fn run_default() -> Result<(), Error> {
+    // A window when there is a display to open it on; otherwise the headless render.
+    if std::env::var_os("DISPLAY").is_some() || std::env::var_os("WAYLAND_DISPLAY").is_some() {
+        println!("no command given: running {DEFAULT_PIPELINE} live (see `pipewright --help`)");
+        return run_live(PathBuf::from(DEFAULT_PIPELINE), (960, 540), None, None, None);
+    }
     let out = PathBuf::from("target/pipewright/ssao_toon.png");
-    println!("no command given: rendering {DEFAULT_PIPELINE} headless (see `pipewright --help`)");
+    println!("no command given and no display: rendering {DEFAULT_PIPELINE} headless (see `pipewright --help`)");
     render(Path::new(DEFAULT_PIPELINE), &out, (1280, 720), None, &[], 1, true)
 }
 

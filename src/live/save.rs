@@ -1,0 +1,154 @@
+//! Saving the panel's pass order, enabled flags, repeat counts and uniform values without destroying the user's
+//! file: the original text is edited in place of the values that changed — comments and layout kept — and written
+//! to a new file beside it (`NAME.edited-N.ron`, the first N not taken). The original is never written.
+
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+use crate::live::session::LiveSession;
+use crate::spec::{self, PassSpec, PipelineSpec, SpecPath, UniformSpec};
+
+/// Writes the edited copy; returns its path.
+pub fn save_beside(session: &LiveSession) -> Result<PathBuf, String> {
+    let loaded = &session.pipeline().loaded;
+    let text = loaded.sources.text(loaded.doc.file);
+    let values: Vec<(String, UniformSpec)> = session
+        .plan()
+        .uniforms
+        .iter()
+        .zip(session.executor().uniform_values())
+        .map(|(u, v)| (u.name.clone(), v.clone()))
+        .collect();
+    let edited = edit_text(&text, &loaded.doc.path, &loaded.doc.value.passes, &values)?;
+    let path = free_path(&loaded.doc.path);
+    std::fs::write(&path, edited).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    Ok(path)
+}
+
+fn free_path(original: &Path) -> PathBuf {
+    let stem = original.file_stem().map_or_else(|| "pipeline".into(), |s| s.to_string_lossy().into_owned());
+    let dir = original.parent().unwrap_or(Path::new("."));
+    (1..).map(|n| dir.join(format!("{stem}.edited-{n}.ron"))).find(|p| !p.exists()).unwrap_or_default()
+}
+
+/// The original `text` with its passes in the order of `passes` (matched by name) and its uniform values replaced
+/// by `values` where they differ.
+pub fn edit_text(
+    text: &str,
+    path: &Path,
+    passes: &[PassSpec],
+    values: &[(String, UniformSpec)],
+) -> Result<String, String> {
+    let original: spec::Document<PipelineSpec> =
+        spec::parse_document(0, path, text).map_err(|e| format!("the file on disk no longer parses: {e}"))?;
+    let root = SpecPath::root();
+    let mut edits: Vec<(Range<usize>, String)> = Vec::new();
+    if passes.len() != original.value.passes.len() {
+        return Err("the file on disk has a different number of passes; reload first".into());
+    }
+    for (slot, pass) in passes.iter().enumerate() {
+        let from = original
+            .value
+            .passes
+            .iter()
+            .position(|p| p.common.name == pass.common.name)
+            .ok_or_else(|| format!("pass `{}` is not in the file on disk; reload first", pass.common.name))?;
+        let base = root.field("passes").index(from);
+        let range = original.tree.locate(&base);
+        let mut pass_text = text[range.clone()].to_owned();
+        let before = &original.value.passes[from].common;
+        let offset = range.start;
+        // Field edits inside the pass, back to front so earlier offsets stay valid.
+        let mut inner: Vec<(Range<usize>, String)> = Vec::new();
+        for (field, changed, value) in [
+            ("repeat", before.repeat != pass.common.repeat, pass.common.repeat.to_string()),
+            ("enabled", before.enabled != pass.common.enabled, pass.common.enabled.to_string()),
+        ] {
+            if !changed {
+                continue;
+            }
+            let at = original.tree.locate(&base.field(field));
+            if at != range {
+                inner.push((at.start - offset..at.end - offset, value));
+            } else {
+                // Not written in the file: add it before the pass's closing parenthesis.
+                let close = pass_text.rfind(')').unwrap_or(pass_text.len());
+                let head = pass_text[..close].trim_end();
+                let comma = if head.ends_with(',') || head.ends_with('(') { "" } else { "," };
+                inner.push((head.len()..close, format!("{comma} {field}: {value}")));
+            }
+        }
+        inner.sort_by_key(|(r, _)| std::cmp::Reverse(r.start));
+        for (r, value) in inner {
+            pass_text.replace_range(r, &value);
+        }
+        let slot_range = original.tree.locate(&root.field("passes").index(slot));
+        edits.push((slot_range, pass_text));
+    }
+    for (name, value) in values {
+        let Some(before) = original.value.uniforms.get(name) else { continue };
+        if before == value {
+            continue;
+        }
+        let at = original.tree.locate(&root.field("uniforms").key(name).field("value"));
+        edits.push((at, format_value(value)));
+    }
+    edits.sort_by_key(|(r, _)| std::cmp::Reverse(r.start));
+    let mut out = text.to_owned();
+    for (range, value) in edits {
+        out.replace_range(range, &value);
+    }
+    Ok(out)
+}
+
+fn format_value(value: &UniformSpec) -> String {
+    let list = |v: &[f32]| format!("({})", v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(", "));
+    match value {
+        UniformSpec::F32 { value, .. } => format!("{value:?}"),
+        UniformSpec::I32 { value, .. } => value.to_string(),
+        UniformSpec::U32 { value, .. } => value.to_string(),
+        UniformSpec::Bool { value } => value.to_string(),
+        UniformSpec::Vec2 { value } => list(value),
+        UniformSpec::Vec3 { value } => list(value),
+        UniformSpec::Vec4 { value } | UniformSpec::Color { value } => list(value),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reorders_passes_and_changes_values_keeping_comments() {
+        let text = r#"// header comment
+(
+    uniforms: { "k": F32(value: 0.5, min: 0.0, max: 1.0) }, // a uniform
+    passes: [
+        Fullscreen(name: "a", shader: "a.wgsl", writes: ["x"]), // first
+        Fullscreen(name: "b", shader: "b.wgsl", writes: ["y"], repeat: 2),
+    ],
+    output: "y",
+)
+"#;
+        let doc: spec::Document<PipelineSpec> = spec::parse_document(0, Path::new("p.ron"), text).expect("parses");
+        let mut passes = doc.value.passes.clone();
+        passes.swap(0, 1);
+        passes[0].common.repeat = 5;
+        passes[1].common.enabled = false;
+        let values =
+            vec![("k".to_owned(), UniformSpec::F32 { value: 0.25, min: Some(0.0), max: Some(1.0), step: None })];
+        let edited = edit_text(text, Path::new("p.ron"), &passes, &values).expect("edits");
+        assert!(edited.starts_with("// header comment"), "{edited}");
+        assert!(edited.contains("// a uniform") && edited.contains("// first"), "{edited}");
+        assert!(edited.contains(r#""k": F32(value: 0.25,"#), "{edited}");
+        let b = edited.find(r#"name: "b""#).expect("b");
+        let a = edited.find(r#"name: "a""#).expect("a");
+        assert!(b < a, "order swapped: {edited}");
+        assert!(edited.contains("repeat: 5"), "{edited}");
+        assert!(edited.contains(r#"writes: ["x"], enabled: false)"#), "{edited}");
+        // And it still parses to what the panel had.
+        let reparsed: spec::Document<PipelineSpec> =
+            spec::parse_document(0, Path::new("p.ron"), &edited).expect("parses");
+        assert_eq!(reparsed.value.passes, passes);
+    }
+}

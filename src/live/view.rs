@@ -1,0 +1,194 @@
+//! Showing a texture of the plan on screen: a full-screen draw that maps the chosen channels and value range to
+//! display colours (the texture viewer), and the same draw used to present the composed frame.
+
+use std::borrow::Cow;
+
+use crate::gpu::{Gpu, GpuError};
+
+const VIEW_WGSL: &str = r#"
+struct View {
+    lo: f32,
+    hi: f32,
+    channel: i32,   // -1: rgb, 0..3: that channel as grey
+    show_alpha: u32,
+}
+@group(0) @binding(0) var<uniform> view: View;
+@group(0) @binding(1) var source: texture_2d<f32>;
+
+struct Out {
+    @builtin(position) position: vec4<f32>,
+    @location(0) uv: vec2<f32>,
+}
+@vertex
+fn vs(@builtin(vertex_index) index: u32) -> Out {
+    let uv = vec2<f32>(f32((index << 1u) & 2u), f32(index & 2u));
+    var out: Out;
+    out.position = vec4<f32>(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, 0.0, 1.0);
+    out.uv = uv;
+    return out;
+}
+fn map(v: vec4<f32>) -> vec4<f32> {
+    let range = max(view.hi - view.lo, 1e-20);
+    let m = clamp((v - vec4<f32>(view.lo)) / range, vec4<f32>(0.0), vec4<f32>(1.0));
+    var rgb = m.rgb;
+    if view.channel >= 0 {
+        rgb = vec3<f32>(m[view.channel]);
+    }
+    // NaN shows magenta so it cannot hide.
+    if any(v != v) {
+        rgb = vec3<f32>(1.0, 0.0, 1.0);
+    }
+    return vec4<f32>(rgb, 1.0);
+}
+@fragment
+fn fs(in: Out) -> @location(0) vec4<f32> {
+    let size = vec2<f32>(textureDimensions(source));
+    let texel = vec2<i32>(clamp(in.uv * size, vec2<f32>(0.0), size - vec2<f32>(1.0)));
+    return map(textureLoad(source, texel, 0));
+}
+"#;
+
+/// Channel and range of the texture viewer.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ViewMapping {
+    /// Value shown black.
+    pub lo: f32,
+    /// Value shown white.
+    pub hi: f32,
+    /// `None`: RGB; `Some(c)`: channel `c` as grey.
+    pub channel: Option<u8>,
+}
+
+impl Default for ViewMapping {
+    fn default() -> Self {
+        Self { lo: 0.0, hi: 1.0, channel: None }
+    }
+}
+
+/// A draw of one float texture into a target of one format.
+pub struct TextureView {
+    pipeline: wgpu::RenderPipeline,
+    layout: wgpu::BindGroupLayout,
+    uniforms: wgpu::Buffer,
+}
+
+impl TextureView {
+    /// A viewer that draws into targets of `format`.
+    pub fn new(gpu: &Gpu, format: wgpu::TextureFormat) -> Result<Self, GpuError> {
+        let module = naga::front::wgsl::parse_str(VIEW_WGSL)
+            .map_err(|e| GpuError::Unsupported(format!("built-in view shader: {e}")))?;
+        let shader = gpu.scoped("view shader", |d| {
+            d.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("texture view"),
+                source: wgpu::ShaderSource::Naga(Cow::Owned(module)),
+            })
+        })?;
+        let layout = gpu.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("texture view"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+            ],
+        });
+        let pipeline_layout = gpu.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("texture view"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = gpu.scoped("texture view pipeline", |d| {
+            d.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("texture view"),
+                layout: Some(&pipeline_layout),
+                vertex: wgpu::VertexState {
+                    module: &shader,
+                    entry_point: Some("vs"),
+                    compilation_options: Default::default(),
+                    buffers: &[],
+                },
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: None,
+                multisample: wgpu::MultisampleState::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &shader,
+                    entry_point: Some("fs"),
+                    compilation_options: Default::default(),
+                    targets: &[Some(format.into())],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        })?;
+        let uniforms = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("texture view mapping"),
+            size: 16,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        Ok(Self { pipeline, layout, uniforms })
+    }
+
+    /// Draws `source` over `target` (clearing it first) with `mapping`, inside `viewport` (x, y, w, h in pixels).
+    pub fn draw(
+        &self,
+        gpu: &Gpu,
+        encoder: &mut wgpu::CommandEncoder,
+        source: &wgpu::TextureView,
+        target: &wgpu::TextureView,
+        viewport: (f32, f32, f32, f32),
+        mapping: ViewMapping,
+    ) {
+        let channel: i32 = mapping.channel.map_or(-1, i32::from);
+        let mut bytes = Vec::with_capacity(16);
+        bytes.extend_from_slice(&mapping.lo.to_le_bytes());
+        bytes.extend_from_slice(&mapping.hi.to_le_bytes());
+        bytes.extend_from_slice(&channel.to_le_bytes());
+        bytes.extend_from_slice(&0u32.to_le_bytes());
+        gpu.queue.write_buffer(&self.uniforms, 0, &bytes);
+        let bind_group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("texture view"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: self.uniforms.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(source) },
+            ],
+        });
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("texture view"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: target,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color { r: 0.1, g: 0.1, b: 0.1, a: 1.0 }),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_viewport(viewport.0, viewport.1, viewport.2.max(1.0), viewport.3.max(1.0), 0.0, 1.0);
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, &bind_group, &[]);
+        pass.draw(0..3, 0..1);
+    }
+}
