@@ -55,6 +55,8 @@ impl PanelState {
 pub fn ui(root: &mut egui::Ui, width: f32, session: &LiveSession, state: &mut PanelState) -> Vec<Action> {
     let mut actions = Vec::new();
     egui::Panel::right("pipewright panel").exact_size(width).resizable(false).show(root, |ui| {
+        // Narrow sliders leave room for the name and the reset button in the fixed-width panel.
+        ui.spacing_mut().slider_width = 110.0;
         egui::ScrollArea::vertical().show(ui, |ui| {
             if let Some(error) = &session.error {
                 ui.colored_label(
@@ -132,6 +134,10 @@ fn uniforms(ui: &mut egui::Ui, session: &LiveSession, actions: &mut Vec<Action>)
     let values = session.executor().uniform_values();
     for (uniform, value) in plan.uniforms.iter().zip(values) {
         ui.horizontal(|ui| {
+            // The reset button leads, so long names run off the edge instead of the button.
+            if ui.small_button("reset").clicked() {
+                actions.push(Action::ResetUniform(uniform.name.clone()));
+            }
             let mut edited = value.clone();
             let changed = match &mut edited {
                 UniformSpec::F32 { value, min, max, step } => {
@@ -162,9 +168,6 @@ fn uniforms(ui: &mut egui::Ui, session: &LiveSession, actions: &mut Vec<Action>)
             };
             if changed {
                 actions.push(Action::SetUniform(uniform.name.clone(), edited));
-            }
-            if ui.small_button("reset").clicked() {
-                actions.push(Action::ResetUniform(uniform.name.clone()));
             }
         });
     }
