@@ -221,3 +221,42 @@ fn a_broken_obj_gives_a_clear_error() {
     assert!(error.contains("invalid_index.obj:12:7: face index 7 is past the 6 vertices"), "{error}");
     assert!(error.contains("scene.ron:"), "names the scene line too: {error}");
 }
+
+/// A persistent texture that a pass reads and writes accumulates across frames, whatever the parity of its
+/// ping-pong: with one iteration per frame the runner copies the result back at the end of the frame.
+#[test]
+fn persistent_textures_accumulate_across_frames() {
+    let gpu = support::gpu();
+    let dir = tempfile::tempdir().expect("temp dir");
+    std::fs::write(
+        dir.path().join("accumulate.wgsl"),
+        "@group(0) @binding(0) var history: texture_2d<f32>;
+@fragment
+fn main(@builtin(position) p: vec4<f32>) -> @location(0) vec4<f32> {
+    return textureLoad(history, vec2<i32>(p.xy), 0) + vec4<f32>(0.125);
+}
+",
+    )
+    .expect("write shader");
+    for (repeat, frames, expected) in [(1u32, 3u32, 0.375f32), (2, 3, 0.75), (3, 2, 0.75)] {
+        let path = dir.path().join(format!("accumulate-{repeat}.ron"));
+        std::fs::write(
+            &path,
+            format!(
+                r#"(
+    textures: {{ "history": (format: Rgba16Float, size: Absolute(8, 8), persistent: true) }},
+    passes: [Fullscreen(name: "acc", shader: "accumulate.wgsl", reads: ["history"], writes: ["history"], repeat: {repeat})],
+    output: "history",
+)"#
+            ),
+        )
+        .expect("write pipeline");
+        let pipeline = pipewright::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let compiled = pipeline.compile(&CompileOptions::new(8, 8)).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(compiled.plan.frame_end_copies.len(), (repeat % 2) as usize, "a copy only for odd repeats");
+        let mut renderer = pipewright::Renderer::new(gpu, &pipeline, compiled.plan).unwrap_or_else(|e| panic!("{e}"));
+        renderer.render(gpu, frames, false).unwrap_or_else(|e| panic!("{e}"));
+        let value = renderer.read_output(gpu).unwrap_or_else(|e| panic!("{e}")).at(3, 3)[0];
+        assert_eq!(value, expected, "repeat {repeat}, {frames} frames");
+    }
+}

@@ -499,11 +499,13 @@ impl Compiler<'_> {
         for (index, texture) in textures.iter_mut().enumerate() {
             texture.last = texture.physical.get(*current.get(&TextureId(index)).unwrap_or(&0)).copied();
         }
+        // A persistent texture that ends the frame in its second GPU texture is copied back, so every frame starts
+        // from the first.
         let frame_end_copies = textures
             .iter()
-            .filter(|t| t.persistent && t.physical.len() > 1)
-            .filter_map(|t| {
-                let index = textures.iter().position(|x| std::ptr::eq(x, t))?;
+            .enumerate()
+            .filter(|(_, t)| t.persistent && t.physical.len() > 1)
+            .filter_map(|(index, t)| {
                 let now = *current.get(&TextureId(index)).unwrap_or(&0);
                 (now != 0).then(|| FrameEndCopy { from: t.physical[now], to: t.physical[0] })
             })
