@@ -260,3 +260,60 @@ fn main(@builtin(position) p: vec4<f32>) -> @location(0) vec4<f32> {
         assert_eq!(value, expected, "repeat {repeat}, {frames} frames");
     }
 }
+
+/// Transient aliasing: a chain A → B → C → D lets A and C share one allocation (A is dead before C is born); the
+/// render is bit-identical with and without reuse, here and for every pipeline file.
+#[test]
+fn aliasing_saves_memory_and_never_changes_a_render() {
+    let gpu = support::gpu();
+    let dir = tempfile::tempdir().expect("temp dir");
+    std::fs::write(
+        dir.path().join("gen.wgsl"),
+        "@fragment\nfn main(@location(0) uv: vec2<f32>) -> @location(0) vec4<f32> { return vec4<f32>(uv, 0.25, 1.0); }\n",
+    )
+    .expect("write");
+    std::fs::write(
+        dir.path().join("step.wgsl"),
+        "@group(0) @binding(0) var src: texture_2d<f32>;
+@fragment
+fn main(@builtin(position) p: vec4<f32>) -> @location(0) vec4<f32> {
+    return textureLoad(src, vec2<i32>(p.xy), 0).gbra;
+}
+",
+    )
+    .expect("write");
+    let chain = dir.path().join("chain.ron");
+    std::fs::write(
+        &chain,
+        r#"(
+    textures: { "a": (format: Rgba8Unorm), "b": (format: Rgba8Unorm), "c": (format: Rgba8Unorm), "d": (format: Rgba8Unorm) },
+    passes: [
+        Fullscreen(name: "p1", shader: "gen.wgsl", writes: ["a"]),
+        Fullscreen(name: "p2", shader: "step.wgsl", reads: ["a"], writes: ["b"], bind: {"src": "a"}),
+        Fullscreen(name: "p3", shader: "step.wgsl", reads: ["b"], writes: ["c"], bind: {"src": "b"}),
+        Fullscreen(name: "p4", shader: "step.wgsl", reads: ["c"], writes: ["d"], bind: {"src": "c"}),
+    ],
+    output: "d",
+)"#,
+    )
+    .expect("write");
+    let render_with = |path: &Path, size: (u32, u32), reuse: bool| {
+        let pipeline = pipewright::load(path).unwrap_or_else(|e| panic!("{e}"));
+        let mut options = CompileOptions::new(size.0, size.1);
+        options.reuse = reuse;
+        let plan = pipeline.compile(&options).unwrap_or_else(|e| panic!("{e}")).plan;
+        let bytes = plan.total_bytes();
+        let mut renderer = pipewright::Renderer::new(gpu, &pipeline, plan).unwrap_or_else(|e| panic!("{e}"));
+        renderer.render(gpu, 1, false).unwrap_or_else(|e| panic!("{e}"));
+        (renderer.read_output(gpu).unwrap_or_else(|e| panic!("{e}")), bytes)
+    };
+    let (shared, shared_bytes) = render_with(&chain, (64, 32), true);
+    let (separate, separate_bytes) = render_with(&chain, (64, 32), false);
+    assert_eq!(shared_bytes * 4, separate_bytes * 3, "a and c share one of four textures");
+    assert_eq!(shared.texels, separate.texels);
+    for path in support::pipeline_files() {
+        let (a, _) = render_with(&path, (96, 54), true);
+        let (b, _) = render_with(&path, (96, 54), false);
+        assert_eq!(a.texels, b.texels, "{}", path.display());
+    }
+}

@@ -772,18 +772,35 @@ fn copy_index(block: &GpuBlock, object: u64, iteration: u32, objects: u64) -> u6
     iteration_part * object_copies + object_part
 }
 
+/// One wgpu texture per allocation; GPU textures that alias share its handle (wgpu handles are reference counted).
 fn create_textures(gpu: &Gpu, plan: &Plan) -> Result<(Vec<wgpu::Texture>, Vec<wgpu::TextureView>), GpuError> {
+    let mut allocations: HashMap<usize, (wgpu::Texture, wgpu::TextureView)> = HashMap::new();
     let mut textures = Vec::new();
     let mut views = Vec::new();
-    for physical in &plan.physical {
+    for (index, physical) in plan.physical.iter().enumerate() {
+        let allocation = plan.allocation.get(index).copied().unwrap_or(usize::MAX - index);
+        if let Some((texture, view)) = allocations.get(&allocation) {
+            textures.push(texture.clone());
+            views.push(view.clone());
+            continue;
+        }
+        let label = plan
+            .physical
+            .iter()
+            .zip(&plan.allocation)
+            .filter(|(_, a)| **a == allocation)
+            .map(|(p, _)| p.label.as_str())
+            .collect::<Vec<_>>()
+            .join("+");
+        let label = if label.is_empty() { physical.label.clone() } else { label };
         let mut usage =
             wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC | wgpu::TextureUsages::COPY_DST;
         if physical.format.is_color_renderable() || physical.format.is_depth() {
             usage |= wgpu::TextureUsages::RENDER_ATTACHMENT;
         }
-        let texture = gpu.scoped(&format!("texture `{}`", physical.label), |d| {
+        let texture = gpu.scoped(&format!("texture `{label}`"), |d| {
             d.create_texture(&wgpu::TextureDescriptor {
-                label: Some(&physical.label),
+                label: Some(&label),
                 size: wgpu::Extent3d { width: physical.size.0, height: physical.size.1, depth_or_array_layers: 1 },
                 mip_level_count: 1,
                 sample_count: 1,
@@ -793,9 +810,9 @@ fn create_textures(gpu: &Gpu, plan: &Plan) -> Result<(Vec<wgpu::Texture>, Vec<wg
                 view_formats: &[],
             })
         })?;
-        views.push(
-            texture.create_view(&wgpu::TextureViewDescriptor { label: Some(&physical.label), ..Default::default() }),
-        );
+        let view = texture.create_view(&wgpu::TextureViewDescriptor { label: Some(&label), ..Default::default() });
+        allocations.insert(allocation, (texture.clone(), view.clone()));
+        views.push(view);
         textures.push(texture);
     }
     Ok((textures, views))

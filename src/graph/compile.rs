@@ -46,12 +46,14 @@ pub struct CompileOptions {
     pub output: Option<String>,
     /// Stop after this pass: the texture is taken as it is right after it (e.g. raw AO before the blur).
     pub stop_after: Option<String>,
+    /// Let GPU textures with disjoint lifetimes share memory (transient aliasing). On by default.
+    pub reuse: bool,
 }
 
 impl CompileOptions {
     /// Compile at `width`×`height` for the file's own output.
     pub fn new(width: u32, height: u32) -> Self {
-        Self { output_size: (width, height), output: None, stop_after: None }
+        Self { output_size: (width, height), output: None, stop_after: None, reuse: true }
     }
 
     /// Show texture `NAME`, or `NAME@PASS` — the texture as it is right after pass `PASS` (e.g. `ao@ssao`, the
@@ -542,21 +544,6 @@ impl Compiler<'_> {
             }
         }
 
-        let plan_bytes: u64 = physical.iter().map(PhysicalTexture::bytes).sum();
-        if plan_bytes > MAX_PLAN_BYTES {
-            self.errors.push(GraphError::Invalid {
-                message: format!(
-                    "the plan needs {} of textures, more than the {} allowed",
-                    human_bytes(plan_bytes),
-                    human_bytes(MAX_PLAN_BYTES)
-                ),
-                at: self.span(&root.field("textures")),
-                label: "these textures".into(),
-                help: Some("render smaller (--size) or use smaller formats".into()),
-            });
-            return None;
-        }
-
         let attributes: Vec<Attribute> = passes
             .iter()
             .flat_map(|p| match &p.kind {
@@ -577,7 +564,7 @@ impl Compiler<'_> {
             return None;
         }
 
-        Some(Plan {
+        let mut plan = Plan {
             output_size: self.options.output_size,
             textures,
             physical,
@@ -589,7 +576,24 @@ impl Compiler<'_> {
             frame_end_copies,
             attributes,
             draws_scene,
-        })
+            allocation: Vec::new(),
+        };
+        plan.allocation = super::alias::assign(&plan, self.options.reuse);
+        let plan_bytes = plan.total_bytes();
+        if plan_bytes > MAX_PLAN_BYTES {
+            self.errors.push(GraphError::Invalid {
+                message: format!(
+                    "the plan needs {} of textures, more than the {} allowed",
+                    human_bytes(plan_bytes),
+                    human_bytes(MAX_PLAN_BYTES)
+                ),
+                at: self.span(&root.field("textures")),
+                label: "these textures".into(),
+                help: Some("render smaller (--size) or use smaller formats".into()),
+            });
+            return None;
+        }
+        Some(plan)
     }
 
     fn check_uniform_range(&mut self, name: &str, uniform: &UniformSpec) {

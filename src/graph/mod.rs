@@ -2,6 +2,7 @@
 //!
 //! May use: `diag`, `spec`, `shader`.
 
+pub mod alias;
 pub mod builtins;
 pub mod compile;
 pub mod error;

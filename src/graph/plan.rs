@@ -261,6 +261,8 @@ pub struct Plan {
     pub attributes: Vec<Attribute>,
     /// Whether any pass draws the scene.
     pub draws_scene: bool,
+    /// For each GPU texture, the allocation holding it: textures with disjoint lifetimes share one (see `alias`).
+    pub allocation: Vec<usize>,
 }
 
 impl Plan {
@@ -269,8 +271,14 @@ impl Plan {
         self.textures.iter().position(|t| t.name == name).map(TextureId)
     }
 
-    /// GPU memory of every allocated texture, in bytes.
+    /// GPU memory of the allocations, in bytes (after transient aliasing).
     pub fn total_bytes(&self) -> u64 {
+        let mut seen = std::collections::BTreeSet::new();
+        self.physical.iter().zip(&self.allocation).filter(|(_, a)| seen.insert(**a)).map(|(p, _)| p.bytes()).sum()
+    }
+
+    /// GPU memory if every GPU texture had its own allocation, in bytes.
+    pub fn unaliased_bytes(&self) -> u64 {
         self.physical.iter().map(PhysicalTexture::bytes).sum()
     }
 
@@ -345,6 +353,18 @@ impl fmt::Display for Plan {
         if !unused.is_empty() {
             writeln!(f, "unused uniforms: {}", unused.join(", "))?;
         }
+        let lifetimes = super::alias::lifetimes(self);
+        writeln!(f, "GPU textures (lifetime in surviving passes, allocation):")?;
+        for (index, physical) in self.physical.iter().enumerate() {
+            let span = lifetimes[index].map_or("unused".to_owned(), |(a, b)| format!("passes {}..={}", a + 1, b + 1));
+            writeln!(f, "  {:<18} {:<16} allocation {}", physical.label, span, self.allocation[index])?;
+        }
+        writeln!(
+            f,
+            "GPU texture memory without reuse: {} ({} bytes)",
+            human_bytes(self.unaliased_bytes()),
+            self.unaliased_bytes()
+        )?;
         write!(f, "total GPU texture memory: {} ({} bytes)", human_bytes(self.total_bytes()), self.total_bytes())
     }
 }

@@ -1,0 +1,59 @@
+//! Transient aliasing: GPU textures whose lifetimes within a frame do not overlap, and whose format and size match,
+//! share one allocation. Persistent textures, textures with initial content and the output are never shared: their
+//! content must outlive the frame (or be there before its first pass).
+
+use super::plan::{PhysicalId, Plan, PlannedPassKind};
+
+/// First and last pass (positions in `Plan::passes`) that touch a GPU texture; `None` when no pass does.
+pub fn lifetimes(plan: &Plan) -> Vec<Option<(usize, usize)>> {
+    let mut spans: Vec<Option<(usize, usize)>> = vec![None; plan.physical.len()];
+    let mut touch = |p: PhysicalId, at: usize| {
+        let span = &mut spans[p.0];
+        *span = Some(span.map_or((at, at), |(first, last)| (first.min(at), last.max(at))));
+    };
+    for (at, pass) in plan.passes.iter().enumerate() {
+        for targets in &pass.targets {
+            targets.reads.iter().chain(&targets.writes).for_each(|p| touch(*p, at));
+        }
+        if let PlannedPassKind::Scene { depth: Some(d), .. } = &pass.kind {
+            touch(*d, at);
+        }
+    }
+    spans
+}
+
+/// Assigns every GPU texture an allocation (greedy by first use). Without `reuse`, each gets its own.
+pub fn assign(plan: &Plan, reuse: bool) -> Vec<usize> {
+    let spans = lifetimes(plan);
+    let pinned = |p: usize| {
+        let physical = &plan.physical[p];
+        let logical = &plan.textures[physical.logical.0];
+        !reuse || logical.persistent || physical.init.is_some() || PhysicalId(p) == plan.output.1 || spans[p].is_none()
+    };
+    let mut order: Vec<usize> = (0..plan.physical.len()).collect();
+    order.sort_by_key(|p| spans[*p].map_or(usize::MAX, |(first, _)| first));
+    let mut allocation = vec![usize::MAX; plan.physical.len()];
+    // (representative physical, last use) per shareable allocation.
+    let mut open: Vec<(usize, usize, usize)> = Vec::new(); // (allocation, representative, last use)
+    let mut next = 0;
+    for p in order {
+        if !pinned(p)
+            && let Some((first, last)) = spans[p]
+        {
+            let fits = open.iter_mut().find(|(_, rep, free_after)| {
+                let r = &plan.physical[*rep];
+                let me = &plan.physical[p];
+                *free_after < first && r.format == me.format && r.size == me.size
+            });
+            if let Some((slot, _, free_after)) = fits {
+                allocation[p] = *slot;
+                *free_after = last;
+                continue;
+            }
+            open.push((next, p, last));
+        }
+        allocation[p] = next;
+        next += 1;
+    }
+    allocation
+}
