@@ -16,8 +16,9 @@ use crate::scene::{Camera, Scene};
 use crate::shader::TextureKind;
 use crate::spec::{AddressMode, Cull, Filter, TextureInit, UniformSpec};
 
-/// The vertex stage of every fullscreen pass: one triangle covering the target; `uv` is (0,0) top-left.
-const FULLSCREEN_VS: &str = r#"
+/// The vertex stage of every fullscreen pass (entry `fullscreen_vs`): one triangle covering the target; `uv` is
+/// (0,0) top-left. The live texture viewer draws with it too.
+pub const FULLSCREEN_VS: &str = r#"
 struct FullscreenOut {
     @builtin(position) position: vec4<f32>,
     @location(0) uv: vec2<f32>,

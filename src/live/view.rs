@@ -5,7 +5,8 @@ use std::borrow::Cow;
 
 use crate::gpu::{Gpu, GpuError};
 
-const VIEW_WGSL: &str = r#"
+/// The fragment stage of the viewer; the vertex stage is the executor's fullscreen triangle.
+const VIEW_FS: &str = r#"
 struct View {
     lo: f32,
     hi: f32,
@@ -15,18 +16,6 @@ struct View {
 @group(0) @binding(0) var<uniform> view: View;
 @group(0) @binding(1) var source: texture_2d<f32>;
 
-struct Out {
-    @builtin(position) position: vec4<f32>,
-    @location(0) uv: vec2<f32>,
-}
-@vertex
-fn vs(@builtin(vertex_index) index: u32) -> Out {
-    let uv = vec2<f32>(f32((index << 1u) & 2u), f32(index & 2u));
-    var out: Out;
-    out.position = vec4<f32>(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, 0.0, 1.0);
-    out.uv = uv;
-    return out;
-}
 fn map(v: vec4<f32>) -> vec4<f32> {
     let range = max(view.hi - view.lo, 1e-20);
     let m = clamp((v - vec4<f32>(view.lo)) / range, vec4<f32>(0.0), vec4<f32>(1.0));
@@ -41,7 +30,7 @@ fn map(v: vec4<f32>) -> vec4<f32> {
     return vec4<f32>(rgb, 1.0);
 }
 @fragment
-fn fs(in: Out) -> @location(0) vec4<f32> {
+fn fs(in: FullscreenOut) -> @location(0) vec4<f32> {
     let size = vec2<f32>(textureDimensions(source));
     let texel = vec2<i32>(clamp(in.uv * size, vec2<f32>(0.0), size - vec2<f32>(1.0)));
     return map(textureLoad(source, texel, 0));
@@ -75,7 +64,8 @@ pub struct TextureView {
 impl TextureView {
     /// A viewer that draws into targets of `format`.
     pub fn new(gpu: &Gpu, format: wgpu::TextureFormat) -> Result<Self, GpuError> {
-        let module = naga::front::wgsl::parse_str(VIEW_WGSL)
+        let source = format!("{}{VIEW_FS}", crate::gpu::executor::FULLSCREEN_VS);
+        let module = naga::front::wgsl::parse_str(&source)
             .map_err(|e| GpuError::Unsupported(format!("built-in view shader: {e}")))?;
         let shader = gpu.scoped("view shader", |d| {
             d.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -119,7 +109,7 @@ impl TextureView {
                 layout: Some(&pipeline_layout),
                 vertex: wgpu::VertexState {
                     module: &shader,
-                    entry_point: Some("vs"),
+                    entry_point: Some("fullscreen_vs"),
                     compilation_options: Default::default(),
                     buffers: &[],
                 },
