@@ -245,7 +245,7 @@ fn montage(out: &Path, paths: &[PathBuf], size: (u32, u32), columns: u32) -> Res
             i64::from(column * (size.0 + gutter)),
             i64::from(row * (size.1 + gutter)),
         );
-        println!("panel {} ({}, row {}, column {}): {}", index + 1, path.display(), row + 1, column + 1, data.width);
+        println!("panel {}: {} (row {}, column {})", index + 1, path.display(), row + 1, column + 1);
     }
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| Error::Usage(format!("cannot create {}: {e}", dir.display())))?;

@@ -10,7 +10,7 @@ use crate::gpu::TextureData;
 pub enum Mapping {
     /// Values in [0, 1] written as they are (clamped).
     Unit,
-    /// `lo..hi` mapped linearly to 0–1 (depth and float data outside [0, 1]); `channels` says which were shown.
+    /// `lo..hi` mapped linearly to 0–1 (depth and float data outside [0, 1]).
     Range {
         /// Value shown as black.
         lo: f32,
@@ -29,7 +29,7 @@ impl std::fmt::Display for Mapping {
 }
 
 /// Picks a mapping: colour formats and data already in [0, 1] as is; anything else by its finite min..max over the
-/// channels that carry data (depth: the red channel, skipping the background value 0).
+/// colour channels that carry data (alpha excluded).
 pub fn auto_mapping(data: &TextureData) -> Mapping {
     let channels = data.format.channels() as usize;
     let mut lo = f32::INFINITY;

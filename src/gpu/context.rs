@@ -118,6 +118,19 @@ impl Gpu {
         )
     }
 
+    /// A shader module from WGSL the runner itself ships (the fullscreen triangle, the live viewer). Parsed by naga,
+    /// like every user shader: wgpu is built without its own WGSL front end.
+    pub fn builtin_shader(&self, label: &str, wgsl: &str) -> Result<wgpu::ShaderModule, GpuError> {
+        let module = naga::front::wgsl::parse_str(wgsl)
+            .map_err(|e| GpuError::Unsupported(format!("built-in shader `{label}`: {e}")))?;
+        self.scoped(label, |d| {
+            d.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(label),
+                source: wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(module)),
+            })
+        })
+    }
+
     /// Runs `create` inside a validation error scope; a validation failure becomes [`GpuError::Validation`].
     pub fn scoped<T>(&self, what: &str, create: impl FnOnce(&wgpu::Device) -> T) -> Result<T, GpuError> {
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);

@@ -103,6 +103,8 @@ struct GpuBlock {
     per_object: bool,
     per_iteration: bool,
     last_written: Vec<u8>,
+    /// This frame's bytes, kept so the steady state allocates nothing.
+    scratch: Vec<u8>,
 }
 
 struct GpuPass {
@@ -171,15 +173,7 @@ impl Executor {
             _ => Vec::new(),
         };
         let object_count = scene.as_ref().map_or(1, |s| s.objects.len().max(1)) as u64;
-        // Parsed by naga here like every other shader: wgpu is built without its own WGSL front end.
-        let fullscreen_module = naga::front::wgsl::parse_str(FULLSCREEN_VS)
-            .map_err(|e| GpuError::Unsupported(format!("built-in fullscreen shader: {e}")))?;
-        let fullscreen_vs = gpu.scoped("fullscreen vertex shader", |d| {
-            d.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("fullscreen_vs"),
-                source: wgpu::ShaderSource::Naga(Cow::Owned(fullscreen_module)),
-            })
-        })?;
+        let fullscreen_vs = gpu.builtin_shader("fullscreen_vs", FULLSCREEN_VS)?;
         let mut modules: HashMap<*const crate::shader::Shader, wgpu::ShaderModule> = HashMap::new();
         let align = u64::from(limits.min_uniform_buffer_offset_alignment);
         let mut passes = Vec::new();
@@ -261,6 +255,7 @@ impl Executor {
                     per_object: block.per_object,
                     per_iteration,
                     last_written: Vec::new(),
+                    scratch: Vec::new(),
                 });
             }
             let max_group = entries.keys().copied().max();
@@ -677,7 +672,9 @@ impl Executor {
                 let plan_block = &pass.uniforms[block.plan_index];
                 let object_copies = if block.per_object { objects } else { 1 };
                 let iteration_copies = if block.per_iteration { u64::from(pass.repeat) } else { 1 };
-                let mut bytes = vec![0u8; (block.stride * object_copies * iteration_copies) as usize];
+                let mut bytes = std::mem::take(&mut block.scratch);
+                bytes.clear();
+                bytes.resize((block.stride * object_copies * iteration_copies) as usize, 0);
                 for object in 0..object_copies {
                     for iteration in 0..iteration_copies as u32 {
                         let scene_object = if block.per_object {
@@ -699,8 +696,9 @@ impl Executor {
                 // Only changed bytes reach the queue: a static frame writes nothing.
                 if bytes != block.last_written {
                     gpu.queue.write_buffer(&block.buffer, 0, &bytes);
-                    block.last_written = bytes;
+                    std::mem::swap(&mut block.last_written, &mut bytes);
                 }
+                block.scratch = bytes;
             }
         }
     }

@@ -1,8 +1,6 @@
 //! Showing a texture of the plan on screen: a full-screen draw that maps the chosen channels and value range to
 //! display colours (the texture viewer), and the same draw used to present the composed frame.
 
-use std::borrow::Cow;
-
 use crate::gpu::{Gpu, GpuError};
 
 /// The fragment stage of the viewer; the vertex stage is the executor's fullscreen triangle.
@@ -11,7 +9,7 @@ struct View {
     lo: f32,
     hi: f32,
     channel: i32,   // -1: rgb, 0..3: that channel as grey
-    show_alpha: u32,
+    _pad: u32,
 }
 @group(0) @binding(0) var<uniform> view: View;
 @group(0) @binding(1) var source: texture_2d<f32>;
@@ -54,25 +52,27 @@ impl Default for ViewMapping {
     }
 }
 
+/// The last source drawn with its bind group, and the last mapping written.
+#[derive(Default)]
+struct Cached {
+    source: Option<(wgpu::TextureView, wgpu::BindGroup)>,
+    mapping: Option<ViewMapping>,
+}
+
 /// A draw of one float texture into a target of one format.
 pub struct TextureView {
     pipeline: wgpu::RenderPipeline,
     layout: wgpu::BindGroupLayout,
     uniforms: wgpu::Buffer,
+    /// The bind group of the last source drawn, and the mapping last written: rebuilt or rewritten only on change.
+    cached: std::cell::RefCell<Cached>,
 }
 
 impl TextureView {
     /// A viewer that draws into targets of `format`.
     pub fn new(gpu: &Gpu, format: wgpu::TextureFormat) -> Result<Self, GpuError> {
-        let source = format!("{}{VIEW_FS}", crate::gpu::executor::FULLSCREEN_VS);
-        let module = naga::front::wgsl::parse_str(&source)
-            .map_err(|e| GpuError::Unsupported(format!("built-in view shader: {e}")))?;
-        let shader = gpu.scoped("view shader", |d| {
-            d.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("texture view"),
-                source: wgpu::ShaderSource::Naga(Cow::Owned(module)),
-            })
-        })?;
+        let shader =
+            gpu.builtin_shader("texture view", &format!("{}{VIEW_FS}", crate::gpu::executor::FULLSCREEN_VS))?;
         let layout = gpu.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("texture view"),
             entries: &[
@@ -132,7 +132,7 @@ impl TextureView {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        Ok(Self { pipeline, layout, uniforms })
+        Ok(Self { pipeline, layout, uniforms, cached: Default::default() })
     }
 
     /// Draws `source` over `target` (clearing it first) with `mapping`, inside `viewport` (x, y, w, h in pixels).
@@ -145,21 +145,28 @@ impl TextureView {
         viewport: (f32, f32, f32, f32),
         mapping: ViewMapping,
     ) {
-        let channel: i32 = mapping.channel.map_or(-1, i32::from);
-        let mut bytes = Vec::with_capacity(16);
-        bytes.extend_from_slice(&mapping.lo.to_le_bytes());
-        bytes.extend_from_slice(&mapping.hi.to_le_bytes());
-        bytes.extend_from_slice(&channel.to_le_bytes());
-        bytes.extend_from_slice(&0u32.to_le_bytes());
-        gpu.queue.write_buffer(&self.uniforms, 0, &bytes);
-        let bind_group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("texture view"),
-            layout: &self.layout,
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: self.uniforms.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(source) },
-            ],
-        });
+        let mut cached = self.cached.borrow_mut();
+        if cached.mapping != Some(mapping) {
+            let channel: i32 = mapping.channel.map_or(-1, i32::from);
+            let mut bytes = [0u8; 16];
+            bytes[0..4].copy_from_slice(&mapping.lo.to_le_bytes());
+            bytes[4..8].copy_from_slice(&mapping.hi.to_le_bytes());
+            bytes[8..12].copy_from_slice(&channel.to_le_bytes());
+            gpu.queue.write_buffer(&self.uniforms, 0, &bytes);
+            cached.mapping = Some(mapping);
+        }
+        if cached.source.as_ref().is_none_or(|(view, _)| view != source) {
+            let bind_group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("texture view"),
+                layout: &self.layout,
+                entries: &[
+                    wgpu::BindGroupEntry { binding: 0, resource: self.uniforms.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(source) },
+                ],
+            });
+            cached.source = Some((source.clone(), bind_group));
+        }
+        let Some((_, bind_group)) = &cached.source else { return };
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("texture view"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -178,7 +185,7 @@ impl TextureView {
         });
         pass.set_viewport(viewport.0, viewport.1, viewport.2.max(1.0), viewport.3.max(1.0), 0.0, 1.0);
         pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(0, &bind_group, &[]);
+        pass.set_bind_group(0, bind_group, &[]);
         pass.draw(0..3, 0..1);
     }
 }
