@@ -53,6 +53,13 @@ pub fn load(path: &Path) -> Result<Pipeline, Error> {
 }
 
 impl Pipeline {
+    /// Replaces the pipeline's scene with the scene file at `path` (`--scene`), as if the pipeline named it. A
+    /// pipeline that draws no scene ignores it.
+    pub fn replace_scene(&mut self, path: &Path) -> Result<(), Error> {
+        self.loaded.scene = Some(spec::load_scene_file(&self.loaded.sources, path, None)?);
+        Ok(())
+    }
+
     /// Overrides a uniform value (`--set name=value`).
     pub fn set_uniform(&mut self, name: &str, value: &str) -> Result<(), Error> {
         spec::overrides::set_uniform(&mut self.loaded.doc.value, name, value).map_err(Error::Usage)

@@ -56,6 +56,9 @@ enum Command {
         /// Override a uniform: NAME=VALUE (repeatable).
         #[arg(long = "set", value_name = "NAME=VALUE")]
         sets: Vec<String>,
+        /// Render this scene file instead of the one the pipeline names.
+        #[arg(long)]
+        scene: Option<PathBuf>,
         /// Frames to render before reading back (persistent textures accumulate).
         #[arg(long, default_value_t = 1)]
         frames: u32,
@@ -119,8 +122,9 @@ fn main() -> ExitCode {
         Some(Command::Run { pipeline, size, frames, screenshot, script }) => {
             run_live(pipeline, size, frames, screenshot, script.as_deref())
         }
-        Some(Command::Render { pipeline, output, size, texture, sets, frames, timings }) => {
-            render(&pipeline, &output, size, texture.as_deref(), &sets, frames, timings)
+        Some(Command::Render { pipeline, output, size, texture, sets, scene, frames, timings }) => {
+            let job = RenderJob { texture: texture.as_deref(), sets: &sets, scene: scene.as_deref(), frames, timings };
+            render(&pipeline, &output, size, &job)
         }
         Some(Command::Check { pipelines, json, size }) => return check(&pipelines, json, size),
         Some(Command::Plan { pipeline, size }) => plan(&pipeline, size),
@@ -164,11 +168,25 @@ fn run_default() -> Result<(), Error> {
     }
     let out = PathBuf::from("target/pipewright/ssao_toon.png");
     println!("no command given and no display: rendering {DEFAULT_PIPELINE} headless (see `pipewright --help`)");
-    render(Path::new(DEFAULT_PIPELINE), &out, (1280, 720), None, &[], 1, true)
+    let job = RenderJob { texture: None, sets: &[], scene: None, frames: 1, timings: true };
+    render(Path::new(DEFAULT_PIPELINE), &out, (1280, 720), &job)
 }
 
-fn load_with_sets(path: &Path, sets: &[String]) -> Result<Pipeline, Error> {
+/// What `render` does besides the pipeline, the output file and the size.
+#[derive(Clone, Copy)]
+struct RenderJob<'a> {
+    texture: Option<&'a str>,
+    sets: &'a [String],
+    scene: Option<&'a Path>,
+    frames: u32,
+    timings: bool,
+}
+
+fn load_with_sets(path: &Path, sets: &[String], scene: Option<&Path>) -> Result<Pipeline, Error> {
     let mut pipeline = pipewright::load(path)?;
+    if let Some(scene) = scene {
+        pipeline.replace_scene(scene)?;
+    }
     for set in sets {
         let (name, value) = pipewright::spec::overrides::parse_assignment(set).map_err(Error::Usage)?;
         pipeline.set_uniform(&name, &value)?;
@@ -176,17 +194,10 @@ fn load_with_sets(path: &Path, sets: &[String]) -> Result<Pipeline, Error> {
     Ok(pipeline)
 }
 
-fn render(
-    path: &Path,
-    out: &Path,
-    size: (u32, u32),
-    texture: Option<&str>,
-    sets: &[String],
-    frames: u32,
-    timings: bool,
-) -> Result<(), Error> {
+fn render(path: &Path, out: &Path, size: (u32, u32), job: &RenderJob) -> Result<(), Error> {
+    let RenderJob { texture, sets, scene, frames, timings } = *job;
     let started = Instant::now();
-    let pipeline = load_with_sets(path, sets)?;
+    let pipeline = load_with_sets(path, sets, scene)?;
     let mut options = CompileOptions::new(size.0, size.1);
     if let Some(texture) = texture {
         options = options.showing(texture);

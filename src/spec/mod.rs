@@ -193,21 +193,24 @@ pub fn load_pipeline_into(sources: &Sources, path: &Path) -> Result<LoadedPipeli
         }),
         Some(SceneRef::File(relative)) => {
             let named_at = doc.span(&SpecPath::root().field("scene"));
-            let scene_path = resolve(doc.dir(), relative);
-            let (scene_file, scene_text) =
-                read_source(sources, &scene_path, Some(named_at)).map_err(|e| e.into_report(sources))?;
-            let scene_doc: Document<SceneSpec> =
-                parse_document(scene_file, &scene_path, &scene_text).map_err(|e| e.into_report(sources))?;
-            Some(SceneSource {
-                dir: scene_doc.dir().to_path_buf(),
-                spec: scene_doc.value,
-                file: scene_doc.file,
-                tree: scene_doc.tree,
-                base: SpecPath::root(),
-            })
+            Some(load_scene_file(sources, &resolve(doc.dir(), relative), Some(named_at))?)
         }
     };
     Ok(LoadedPipeline { doc, scene, sources: sources.clone() })
+}
+
+/// Reads and parses a scene file; `named_at` is where a pipeline file names it (for a missing-file error).
+pub fn load_scene_file(sources: &Sources, path: &Path, named_at: Option<Span>) -> Result<SceneSource, Report> {
+    let (scene_file, scene_text) = read_source(sources, path, named_at).map_err(|e| e.into_report(sources))?;
+    let scene_doc: Document<SceneSpec> =
+        parse_document(scene_file, path, &scene_text).map_err(|e| e.into_report(sources))?;
+    Ok(SceneSource {
+        dir: scene_doc.dir().to_path_buf(),
+        spec: scene_doc.value,
+        file: scene_doc.file,
+        tree: scene_doc.tree,
+        base: SpecPath::root(),
+    })
 }
 
 /// Joins `relative` onto `dir` and removes `.` and `..` steps lexically, so messages show
