@@ -8,6 +8,7 @@
 
 #![warn(missing_docs)]
 
+pub mod bench;
 pub mod diag;
 pub mod gpu;
 pub mod graph;
@@ -15,6 +16,7 @@ pub mod live;
 
 pub mod mesh;
 pub mod output;
+pub mod reference;
 pub mod scene;
 pub mod shader;
 pub mod spec;

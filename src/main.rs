@@ -94,6 +94,85 @@ enum Command {
         #[arg(long, default_value_t = 2)]
         columns: u32,
     },
+    /// Measure what each pipeline costs: plan memory without reuse, with ping-pong and with aliasing, what the
+    /// driver allocated, buffers, CPU encode time and GPU time per pass, and that the steady state creates nothing.
+    Profile {
+        /// Pipeline files (default: every `pipelines/*.ron`).
+        pipelines: Vec<PathBuf>,
+        /// Output size, WIDTHxHEIGHT.
+        #[arg(long, default_value = "1920x1080", value_parser = parse_size)]
+        size: (u32, u32),
+        /// Timed frames per pipeline, after one warm-up frame.
+        #[arg(long, default_value_t = 10)]
+        frames: u32,
+        /// Also write the report (markdown) to this file.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Ray-trace ground-truth ambient occlusion of a scene file on the CPU, for exactly the pixels and camera the
+    /// GPU's scene passes see at that size. Writes the float file (AO, view depth, coverage, standard error; see
+    /// docs/speed-vs-error.md) and a PNG preview beside it.
+    Reference {
+        /// The scene file.
+        scene: PathBuf,
+        /// Where to write the float file (`.bin`); the preview goes to the same path with `.png`.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Image size, WIDTHxHEIGHT.
+        #[arg(long, default_value = "320x180", value_parser = parse_size)]
+        size: (u32, u32),
+        /// Samples per pixel (cosine-weighted, stratified).
+        #[arg(long, default_value_t = 256)]
+        spp: u32,
+        /// AO radius in world units: occluders further than this do not count.
+        #[arg(long, default_value_t = 0.5)]
+        radius: f32,
+        /// Seed of the sample sequence (the image is deterministic for a seed, whatever the thread count).
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Back-face culling of primary rays, as the scene pass does it: back or none.
+        #[arg(long, default_value = "back", value_parser = parse_cull)]
+        cull: pipewright::spec::Cull,
+    },
+    /// Measure speed against error: per-pass GPU time and the AO error to a ray-traced reference for every point of
+    /// the sweeps (crossed), and each final image against the same pipeline fed ground-truth AO. Writes a markdown
+    /// report, a CSV and an SVG plot of time against error with the Pareto front into --out.
+    Bench {
+        /// Pipeline files (variants as whole files). The first is the baseline (marked as the paper's) unless
+        /// --baseline says otherwise.
+        #[arg(required = true)]
+        pipelines: Vec<PathBuf>,
+        /// NAME=a,b,c: a uniform, PASS.repeat, or `scale` (resolution); repeatable, crossed.
+        #[arg(long = "sweep", value_name = "NAME=a,b,c")]
+        sweeps: Vec<String>,
+        /// Output size at scale 1, WIDTHxHEIGHT.
+        #[arg(long, default_value = "320x180", value_parser = parse_size)]
+        size: (u32, u32),
+        /// Timed frames per point (median), after one warm-up frame.
+        #[arg(long, default_value_t = 5)]
+        frames: u32,
+        /// The AO texture judged (its final version), or NAME@PASS.
+        #[arg(long, default_value = "ao")]
+        ao: String,
+        /// Also judge this AO texture, e.g. the raw AO before the blur: `ao@ssao`.
+        #[arg(long)]
+        raw_ao: Option<String>,
+        /// The configuration marked as the paper's (this file as written); default: the first pipeline.
+        #[arg(long)]
+        baseline: Option<PathBuf>,
+        /// Reference samples per pixel.
+        #[arg(long, default_value_t = 256)]
+        spp: u32,
+        /// Reference AO radius, world units.
+        #[arg(long, default_value_t = 0.5)]
+        radius: f32,
+        /// Reference seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Directory for the report, CSV, plot and reference images.
+        #[arg(long, default_value = "target/bench")]
+        out: PathBuf,
+    },
     /// Print the compiled plan: passes in order (culled ones with why), textures with format, size and bytes.
     Plan {
         /// The pipeline file.
@@ -102,6 +181,14 @@ enum Command {
         #[arg(long, default_value = "1280x720", value_parser = parse_size)]
         size: (u32, u32),
     },
+}
+
+fn parse_cull(text: &str) -> Result<pipewright::spec::Cull, String> {
+    match text {
+        "back" => Ok(pipewright::spec::Cull::Back),
+        "none" => Ok(pipewright::spec::Cull::None),
+        _ => Err(format!("expected `back` or `none`, got `{text}`")),
+    }
 }
 
 fn parse_size(text: &str) -> Result<(u32, u32), String> {
@@ -128,6 +215,37 @@ fn main() -> ExitCode {
         }
         Some(Command::Check { pipelines, json, size }) => return check(&pipelines, json, size),
         Some(Command::Plan { pipeline, size }) => plan(&pipeline, size),
+        Some(Command::Reference { scene, output, size, spp, radius, seed, cull }) => reference(
+            &scene,
+            &output,
+            size,
+            pipewright::reference::AoParams { samples_per_pixel: spp, radius, seed },
+            cull,
+        ),
+        Some(Command::Bench { pipelines, sweeps, size, frames, ao, raw_ao, baseline, spp, radius, seed, out }) => {
+            let parsed: Result<Vec<_>, _> = sweeps.iter().map(|s| pipewright::bench::sweep::parse_sweep(s)).collect();
+            match parsed {
+                Ok(parsed) => {
+                    let baseline = baseline.unwrap_or_else(|| pipelines[0].clone());
+                    let options = pipewright::bench::run::BenchOptions {
+                        pipelines,
+                        sweeps: parsed,
+                        size,
+                        frames,
+                        ao,
+                        raw_ao,
+                        baseline,
+                        spp,
+                        radius,
+                        seed,
+                        progress: true,
+                    };
+                    bench(&options, &out)
+                }
+                Err(e) => Err(Error::Usage(e)),
+            }
+        }
+        Some(Command::Profile { pipelines, size, frames, out }) => profile(pipelines, size, frames, out.as_deref()),
         Some(Command::Montage { output, pipelines, size, columns }) => montage(&output, &pipelines, size, columns),
     };
     match result {
@@ -263,6 +381,150 @@ fn montage(out: &Path, paths: &[PathBuf], size: (u32, u32), columns: u32) -> Res
     }
     canvas.save(out).map_err(|e| Error::Usage(format!("cannot write {}: {e}", out.display())))?;
     println!("wrote {} ({width}×{height})", out.display());
+    Ok(())
+}
+
+fn all_pipelines() -> Result<Vec<PathBuf>, Error> {
+    let dir = Path::new("pipelines");
+    let entries = std::fs::read_dir(dir).map_err(|e| Error::Usage(format!("cannot list {}: {e}", dir.display())))?;
+    let mut paths: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "ron"))
+        .collect();
+    paths.sort();
+    Ok(paths)
+}
+
+fn profile(pipelines: Vec<PathBuf>, size: (u32, u32), frames: u32, out: Option<&Path>) -> Result<(), Error> {
+    let pipelines = if pipelines.is_empty() { all_pipelines()? } else { pipelines };
+    let gpu = Gpu::new()?;
+    eprintln!("adapter: {}", gpu.describe());
+    let mut rows = Vec::new();
+    for path in &pipelines {
+        eprintln!("profiling {}", path.display());
+        rows.push(pipewright::bench::profile::profile_pipeline(&gpu, path, size, frames)?);
+    }
+    let mut command = format!("cargo run --release -- profile --size {}x{} --frames {frames}", size.0, size.1);
+    if let Some(out) = out {
+        command.push_str(&format!(" --out {}", out.display()));
+    }
+    let text = pipewright::bench::profile::markdown(&rows, &gpu.describe(), &command);
+    println!("{text}");
+    if let Some(out) = out {
+        std::fs::write(out, &text).map_err(|e| Error::Usage(format!("cannot write {}: {e}", out.display())))?;
+        eprintln!("wrote {}", out.display());
+    }
+    Ok(())
+}
+
+fn write_file(path: &Path, bytes: &[u8]) -> Result<(), Error> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| Error::Usage(format!("cannot create {}: {e}", dir.display())))?;
+    }
+    std::fs::write(path, bytes).map_err(|e| Error::Usage(format!("cannot write {}: {e}", path.display())))
+}
+
+/// Writes a reference's float file and its PNG preview (AO as grey; sky is 1, white).
+fn save_reference(image: &pipewright::reference::ReferenceImage, path: &Path) -> Result<PathBuf, Error> {
+    image.to_float_buffer().save(path).map_err(Error::Usage)?;
+    let preview = path.with_extension("png");
+    let data = pipewright::gpu::TextureData {
+        width: image.width,
+        height: image.height,
+        format: pipewright::spec::Format::R32Float,
+        texels: image.ao_texels(),
+    };
+    output::save_png(&data, output::Mapping::Unit, &preview).map_err(Error::Usage)?;
+    Ok(preview)
+}
+
+fn reference(
+    scene_path: &Path,
+    out: &Path,
+    size: (u32, u32),
+    params: pipewright::reference::AoParams,
+    cull: pipewright::spec::Cull,
+) -> Result<(), Error> {
+    let started = Instant::now();
+    let sources = pipewright::diag::Sources::new();
+    let source = pipewright::spec::load_scene_file(&sources, scene_path, None)?;
+    let needs = pipewright::mesh::AttributeNeeds { normals: false, uvs: false };
+    let scene = pipewright::scene::build_scene(&source, needs, &sources)?;
+    let traced = pipewright::reference::reference_scene(&scene);
+    let camera = pipewright::reference::reference_camera(&scene.camera, size, cull);
+    eprintln!(
+        "tracing {} triangles at {}×{}, {} spp, radius {}, seed {}",
+        traced.triangle_count(),
+        size.0,
+        size.1,
+        params.samples_per_pixel,
+        params.radius,
+        params.seed
+    );
+    let image = pipewright::reference::trace_ao(&traced, &camera, &params, true);
+    let preview = save_reference(&image, out)?;
+    let covered = image.coverage.iter().filter(|c| **c).count().max(1);
+    let mean_error: f64 = image.std_error.iter().map(|e| f64::from(*e)).sum::<f64>() / covered as f64;
+    println!(
+        "wrote {} and {} in {:.1} s ({covered} geometry pixels, mean standard error {mean_error:.4})",
+        out.display(),
+        preview.display(),
+        started.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+fn bench(options: &pipewright::bench::run::BenchOptions, out: &Path) -> Result<(), Error> {
+    use pipewright::bench::report;
+    let gpu = Gpu::new()?;
+    let adapter = gpu.describe();
+    eprintln!("adapter: {adapter}");
+    let result = pipewright::bench::run::run(&gpu, options)?;
+    for (size, image) in &result.references {
+        save_reference(image, &out.join(format!("reference-{}x{}.bin", size.0, size.1)))?;
+    }
+    let csv = out.join("bench.csv");
+    let plot = out.join("bench.svg");
+    report::write_csv(&result.points, &csv)
+        .map_err(|e| Error::Usage(format!("cannot write {}: {e}", csv.display())))?;
+    report::plot_svg(&result.points, &plot, "AO error against GPU time").map_err(Error::Usage)?;
+    let mut text = String::new();
+    text.push_str(&format!(
+        "Adapter: {adapter}.
+
+Reference: {} spp, radius {}, seed {}; error over geometry pixels; AO texture `{}`{}.
+
+",
+        options.spp,
+        options.radius,
+        options.seed,
+        options.ao,
+        options.raw_ao.as_ref().map(|r| format!(", raw `{r}`")).unwrap_or_default()
+    ));
+    text.push_str(&report::summary(&result.points));
+    text.push_str(
+        "
+
+",
+    );
+    text.push_str(&report::markdown_table(&result.points));
+    if !result.notes.is_empty() {
+        text.push_str(
+            "
+Notes:
+",
+        );
+        for note in &result.notes {
+            text.push_str(&format!(
+                "- {note}
+"
+            ));
+        }
+    }
+    let table = out.join("bench.md");
+    write_file(&table, text.as_bytes())?;
+    println!("{text}");
+    println!("wrote {}, {} and {}", table.display(), csv.display(), plot.display());
     Ok(())
 }
 

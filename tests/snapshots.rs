@@ -23,7 +23,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use serde::Deserialize;
-use support::{FloatBuffer, ImageCheck, Job, Rgb8};
+use support::{FloatBuffer, FloatBufferImages, ImageCheck, Job, Rgb8};
 
 /// Render size of every snapshot: small enough for lavapipe (the whole suite renders ~20 times), 16:9 like the
 /// default output, and large enough that one-pixel outlines and the 4×4 noise pattern of the SSAO are resolved.

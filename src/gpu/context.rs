@@ -46,6 +46,27 @@ pub const INSTALL_HINT: &str = "no GPU adapter: install a Vulkan driver. Without
 `sudo apt-get install mesa-vulkan-drivers libvulkan1` (Debian/Ubuntu), then pin it with \
 `WGPU_BACKEND=vulkan WGPU_ADAPTER_NAME=llvmpipe`";
 
+/// Live objects and memory on a device, as wgpu-hal counts them (see [`Gpu::counters`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct DeviceCounters {
+    /// Textures.
+    pub textures: isize,
+    /// Buffers.
+    pub buffers: isize,
+    /// Bind groups.
+    pub bind_groups: isize,
+    /// Render pipelines.
+    pub render_pipelines: isize,
+    /// Shader modules.
+    pub shader_modules: isize,
+    /// Bytes of device memory allocated for textures.
+    pub texture_memory: isize,
+    /// Bytes of device memory allocated for buffers.
+    pub buffer_memory: isize,
+    /// Device memory allocations (blocks of the allocator).
+    pub memory_allocations: isize,
+}
+
 /// A device ready to run plans.
 pub struct Gpu {
     /// The instance (kept for surfaces in live mode).
@@ -116,6 +137,23 @@ impl Gpu {
             "{} ({:?}, {:?}, driver {} {})",
             info.name, info.device_type, info.backend, info.driver, info.driver_info
         )
+    }
+
+    /// What the driver layer (wgpu-hal) counts as alive on this device now: objects by kind and the bytes of
+    /// memory it allocated for textures and buffers (with the driver's padding). wgpu is built with its `counters`
+    /// feature for this; the numbers are process-wide for this device, so compare before and after.
+    pub fn counters(&self) -> DeviceCounters {
+        let hal = self.device.get_internal_counters().hal;
+        DeviceCounters {
+            textures: hal.textures.read(),
+            buffers: hal.buffers.read(),
+            bind_groups: hal.bind_groups.read(),
+            render_pipelines: hal.render_pipelines.read(),
+            shader_modules: hal.shader_modules.read(),
+            texture_memory: hal.texture_memory.read(),
+            buffer_memory: hal.buffer_memory.read(),
+            memory_allocations: hal.memory_allocations.read(),
+        }
     }
 
     /// A shader module from WGSL the runner itself ships (the fullscreen triangle, the live viewer). Parsed by naga,

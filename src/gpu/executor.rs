@@ -11,7 +11,7 @@ use super::context::{Gpu, GpuError};
 use super::formats::{encode_texels, init_texels, wgpu_format};
 use super::readback::{TextureData, read_texture};
 use super::uniforms::{CopyValues, FrameValues, fill_block};
-use crate::graph::{Attribute, Builtin, FieldSource, PhysicalId, Plan, PlannedPassKind, TextureId};
+use crate::graph::{Attribute, Builtin, FieldSource, PhysicalId, PhysicalTexture, Plan, PlannedPassKind, TextureId};
 use crate::scene::{Camera, Scene};
 use crate::shader::TextureKind;
 use crate::spec::{AddressMode, Cull, Filter, TextureInit, UniformSpec};
@@ -32,6 +32,12 @@ fn fullscreen_vs(@builtin(vertex_index) index: u32) -> FullscreenOut {
     return out;
 }
 "#;
+
+/// wgpu's limit on colour attachments of a render pass.
+const MAX_COLOR_TARGETS: usize = 8;
+
+/// wgpu's default limit on dynamic uniform buffers per pipeline layout.
+const MAX_DYNAMIC_BLOCKS: usize = 8;
 
 /// GPU time of one pass in one frame.
 #[derive(Clone, Debug)]
@@ -58,6 +64,9 @@ pub struct FrameTimings {
     pub passes: Vec<PassTiming>,
     /// How they were measured.
     pub source: TimingSource,
+    /// CPU time to write the uniforms, record the frame's commands and submit them, milliseconds (wall clock; the
+    /// GPU's work is not in it). With the CPU fallback it includes the per-pass waits.
+    pub cpu_encode_ms: f64,
 }
 
 impl FrameTimings {
@@ -69,25 +78,64 @@ impl FrameTimings {
             .iter()
             .enumerate()
             .map(|(index, pass)| {
-                let mut values: Vec<f64> = frames.iter().filter_map(|f| f.passes.get(index).map(|p| p.ms)).collect();
-                values.sort_by(f64::total_cmp);
-                let ms = if values.is_empty() {
-                    0.0
-                } else if values.len() % 2 == 1 {
-                    values[values.len() / 2]
-                } else {
-                    (values[values.len() / 2 - 1] + values[values.len() / 2]) / 2.0
-                };
-                PassTiming { name: pass.name.clone(), ms }
+                let values = frames.iter().filter_map(|f| f.passes.get(index).map(|p| p.ms)).collect();
+                PassTiming { name: pass.name.clone(), ms: median(values) }
             })
             .collect();
-        Some(FrameTimings { passes, source: first.source })
+        let cpu_encode_ms = median(frames.iter().map(|f| f.cpu_encode_ms).collect());
+        Some(FrameTimings { passes, source: first.source, cpu_encode_ms })
     }
 
     /// Sum over passes, milliseconds.
     pub fn total_ms(&self) -> f64 {
         self.passes.iter().map(|p| p.ms).sum()
     }
+}
+
+/// The median of `values` (0 for none; the mean of the middle two for an even count).
+pub fn median(mut values: Vec<f64>) -> f64 {
+    values.sort_by(f64::total_cmp);
+    match values.len() {
+        0 => 0.0,
+        n if n % 2 == 1 => values[n / 2],
+        n => (values[n / 2 - 1] + values[n / 2]) / 2.0,
+    }
+}
+
+/// What an executor holds on the device, from its own records (bytes as requested; the driver may pad).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ResourceReport {
+    /// wgpu textures (one per allocation: aliased GPU textures share one).
+    pub textures: usize,
+    /// Their bytes.
+    pub texture_bytes: u64,
+    /// Vertex buffers (one per mesh and attribute the scene shaders read).
+    pub vertex_buffers: usize,
+    /// Their bytes.
+    pub vertex_bytes: u64,
+    /// Index buffers (one per mesh).
+    pub index_buffers: usize,
+    /// Their bytes.
+    pub index_bytes: u64,
+    /// Uniform buffers (one per uniform block of each pass).
+    pub uniform_buffers: usize,
+    /// Their bytes.
+    pub uniform_bytes: u64,
+    /// Render pipelines (one per surviving pass).
+    pub pipelines: usize,
+    /// Bind groups (per pass, group and ping-pong parity).
+    pub bind_groups: usize,
+}
+
+/// Work the executor did since it was built, for steady-state checks.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FrameStats {
+    /// Frames rendered.
+    pub frames: u64,
+    /// `write_buffer` calls for uniform blocks.
+    pub uniform_writes: u64,
+    /// Bytes those calls wrote.
+    pub uniform_bytes_written: u64,
 }
 
 struct GpuMesh {
@@ -137,6 +185,10 @@ pub struct Executor {
     /// Seconds, for the `time` built-in.
     pub time: f32,
     camera: Camera,
+    resources: ResourceReport,
+    stats: FrameStats,
+    /// Render-pass labels, per pass and iteration, made once so a frame formats nothing.
+    labels: Vec<Vec<String>>,
 }
 
 fn default_camera() -> Camera {
@@ -454,7 +506,62 @@ impl Executor {
         });
         let uniform_values = plan.uniforms.iter().map(|u| u.spec.clone()).collect();
         let camera = scene.as_ref().map_or_else(default_camera, |s| s.camera);
-        Ok(Self { plan, textures, views, passes, meshes, scene, uniform_values, timer, frame: 0, time: 0.0, camera })
+        let resources = resource_report(&plan, &textures, &passes, &meshes);
+        let labels = plan
+            .passes
+            .iter()
+            .map(|pass| match pass.repeat {
+                1 => vec![pass.name.clone()],
+                n => (0..n).map(|i| format!("{} #{i}", pass.name)).collect(),
+            })
+            .collect();
+        Ok(Self {
+            plan,
+            textures,
+            views,
+            passes,
+            meshes,
+            scene,
+            uniform_values,
+            timer,
+            frame: 0,
+            time: 0.0,
+            camera,
+            resources,
+            stats: FrameStats::default(),
+            labels,
+        })
+    }
+
+    /// What this executor holds on the device.
+    pub fn resources(&self) -> ResourceReport {
+        self.resources
+    }
+
+    /// Work done since it was built.
+    pub fn stats(&self) -> FrameStats {
+        self.stats
+    }
+
+    /// Replaces the content of a logical texture's GPU texture(s) with `texels` (row-major RGBA, `width × height` of
+    /// the texture), e.g. to feed a pass with data computed elsewhere. Only textures with initial content (never
+    /// aliased, never written before they are read) keep it across frames; others are overwritten by their writer.
+    pub fn upload(&self, gpu: &Gpu, texture: TextureId, texels: &[[f32; 4]]) -> Result<(), GpuError> {
+        let logical = &self.plan.textures[texture.0];
+        let expected = logical.size.0 as usize * logical.size.1 as usize;
+        if texels.len() != expected {
+            return Err(GpuError::Unsupported(format!(
+                "texture `{}` is {}×{} ({expected} texels), got {} texels",
+                logical.name,
+                logical.size.0,
+                logical.size.1,
+                texels.len()
+            )));
+        }
+        for physical in &logical.physical {
+            upload_texels(gpu, &self.plan.physical[physical.0], &self.textures[physical.0], texels, false)?;
+        }
+        Ok(())
     }
 
     /// The plan this executor runs.
@@ -505,6 +612,7 @@ impl Executor {
 
     /// Runs one frame. With `timed`, waits for the GPU and returns per-pass times.
     pub fn render(&mut self, gpu: &Gpu, timed: bool) -> Result<Option<FrameTimings>, GpuError> {
+        let encode_started = Instant::now();
         let frame_values = FrameValues {
             time: self.time,
             frame: self.frame,
@@ -530,18 +638,17 @@ impl Executor {
                     }
                     PlannedPassKind::Fullscreen => wgpu::Color::TRANSPARENT,
                 };
-                let attachments: Vec<Option<wgpu::RenderPassColorAttachment>> = targets
-                    .writes
-                    .iter()
-                    .map(|w| {
-                        Some(wgpu::RenderPassColorAttachment {
-                            view: &self.views[w.0],
-                            depth_slice: None,
-                            resolve_target: None,
-                            ops: wgpu::Operations { load: wgpu::LoadOp::Clear(clear), store: wgpu::StoreOp::Store },
-                        })
-                    })
-                    .collect();
+                // On the stack: wgpu allows at most 8 colour attachments (the compiler checks the count).
+                let mut attachments: [Option<wgpu::RenderPassColorAttachment>; MAX_COLOR_TARGETS] = Default::default();
+                for (slot, w) in attachments.iter_mut().zip(&targets.writes) {
+                    *slot = Some(wgpu::RenderPassColorAttachment {
+                        view: &self.views[w.0],
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: wgpu::Operations { load: wgpu::LoadOp::Clear(clear), store: wgpu::StoreOp::Store },
+                    });
+                }
+                let attachments = &attachments[..targets.writes.len().min(MAX_COLOR_TARGETS)];
                 let depth_attachment = match &pass.kind {
                     PlannedPassKind::Scene { depth: Some(d), .. } => Some(wgpu::RenderPassDepthStencilAttachment {
                         view: &self.views[d.0],
@@ -564,10 +671,9 @@ impl Executor {
                     }),
                     _ => None,
                 };
-                let label = if pass.repeat > 1 { format!("{} #{iteration}", pass.name) } else { pass.name.clone() };
                 let mut render_pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some(&label),
-                    color_attachments: &attachments,
+                    label: Some(&self.labels[p][iteration as usize]),
+                    color_attachments: attachments,
                     depth_stencil_attachment: depth_attachment,
                     timestamp_writes,
                     occlusion_query_set: None,
@@ -575,35 +681,32 @@ impl Executor {
                 });
                 render_pass.set_pipeline(&gpu_pass.pipeline);
                 let set = iteration as usize % gpu_pass.bind_groups.len().max(1);
-                let offsets = |object: u64| -> Vec<Vec<u32>> {
-                    gpu_pass.bind_groups[set]
-                        .iter()
-                        .map(|(_, _, blocks)| {
-                            blocks
-                                .iter()
-                                .map(|b| {
-                                    let block = &gpu_pass.blocks[*b];
-                                    (block.stride * copy_index(block, object, iteration, self.object_count())) as u32
-                                })
-                                .collect()
-                        })
-                        .collect()
+                let objects = self.object_count();
+                // Dynamic offsets of one group's blocks, on the stack (wgpu's default limit is 8 dynamic uniform
+                // buffers per pipeline layout; a layout over it was refused when the pass was built).
+                let bind = |render_pass: &mut wgpu::RenderPass, object: u64| {
+                    for (group, bind_group, blocks) in &gpu_pass.bind_groups[set] {
+                        let mut offsets = [0u32; MAX_DYNAMIC_BLOCKS];
+                        for (offset, b) in offsets.iter_mut().zip(blocks) {
+                            let block = &gpu_pass.blocks[*b];
+                            *offset = (block.stride * copy_index(block, object, iteration, objects)) as u32;
+                        }
+                        render_pass.set_bind_group(
+                            *group,
+                            bind_group,
+                            &offsets[..blocks.len().min(MAX_DYNAMIC_BLOCKS)],
+                        );
+                    }
                 };
                 match &pass.kind {
                     PlannedPassKind::Fullscreen => {
-                        let offsets = offsets(0);
-                        for ((group, bind_group, _), offsets) in gpu_pass.bind_groups[set].iter().zip(&offsets) {
-                            render_pass.set_bind_group(*group, bind_group, offsets);
-                        }
+                        bind(&mut render_pass, 0);
                         render_pass.draw(0..3, 0..1);
                     }
                     PlannedPassKind::Scene { .. } => {
                         let Some(scene) = &self.scene else { continue };
                         for (o, object) in scene.objects.iter().enumerate() {
-                            let offsets = offsets(o as u64);
-                            for ((group, bind_group, _), offsets) in gpu_pass.bind_groups[set].iter().zip(&offsets) {
-                                render_pass.set_bind_group(*group, bind_group, offsets);
-                            }
+                            bind(&mut render_pass, o as u64);
                             let mesh = &self.meshes[object.mesh.0];
                             for (slot, attribute) in gpu_pass.attributes.iter().enumerate() {
                                 if let Some(buffer) = mesh.vertex_buffers.get(attribute) {
@@ -641,12 +744,14 @@ impl Executor {
             encoder.copy_buffer_to_buffer(&timer.resolve, 0, &timer.readback, 0, u64::from(count) * 8);
         }
         gpu.queue.submit([encoder.finish()]);
+        let cpu_encode_ms = encode_started.elapsed().as_secs_f64() * 1e3;
         if let Some(error) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Validation { what: "a frame".into(), reason: error.to_string() });
         }
         self.frame = self.frame.wrapping_add(1);
+        self.stats.frames += 1;
         if use_timestamps {
-            return self.read_timestamps(gpu).map(Some);
+            return self.read_timestamps(gpu, cpu_encode_ms).map(Some);
         }
         if cpu_fallback {
             let passes = self
@@ -656,7 +761,7 @@ impl Executor {
                 .zip(cpu_times)
                 .map(|(pass, ms)| PassTiming { name: pass.name.clone(), ms })
                 .collect();
-            return Ok(Some(FrameTimings { passes, source: TimingSource::CpuFallback }));
+            return Ok(Some(FrameTimings { passes, source: TimingSource::CpuFallback, cpu_encode_ms }));
         }
         Ok(None)
     }
@@ -696,6 +801,8 @@ impl Executor {
                 // Only changed bytes reach the queue: a static frame writes nothing.
                 if bytes != block.last_written {
                     gpu.queue.write_buffer(&block.buffer, 0, &bytes);
+                    self.stats.uniform_writes += 1;
+                    self.stats.uniform_bytes_written += bytes.len() as u64;
                     std::mem::swap(&mut block.last_written, &mut bytes);
                 }
                 block.scratch = bytes;
@@ -703,9 +810,9 @@ impl Executor {
         }
     }
 
-    fn read_timestamps(&self, gpu: &Gpu) -> Result<FrameTimings, GpuError> {
+    fn read_timestamps(&self, gpu: &Gpu, cpu_encode_ms: f64) -> Result<FrameTimings, GpuError> {
         let Some(timer) = &self.timer else {
-            return Ok(FrameTimings { passes: Vec::new(), source: TimingSource::GpuTimestamps });
+            return Ok(FrameTimings { passes: Vec::new(), source: TimingSource::GpuTimestamps, cpu_encode_ms });
         };
         let (sender, receiver) = std::sync::mpsc::channel();
         timer.readback.map_async(wgpu::MapMode::Read, .., move |r| {
@@ -740,7 +847,7 @@ impl Executor {
                 PassTiming { name: pass.name.clone(), ms: delta as f64 * timer.period_ns / 1e6 }
             })
             .collect();
-        Ok(FrameTimings { passes, source: TimingSource::GpuTimestamps })
+        Ok(FrameTimings { passes, source: TimingSource::GpuTimestamps, cpu_encode_ms })
     }
 
     /// Reads the final version of a logical texture back (render at least one frame first).
@@ -848,20 +955,58 @@ fn upload_init_content(gpu: &Gpu, plan: &Plan, textures: &[wgpu::Texture]) -> Re
         let Some(init) = &physical.init else { continue };
         let texels = init_texels(init, physical.size.0, physical.size.1);
         let signed = matches!(init, TextureInit::RandomVectors { .. });
-        let bytes = encode_texels(physical.format, &texels, signed)
-            .map_err(|reason| GpuError::Unsupported(format!("texture `{}`: {reason}", physical.label)))?;
-        gpu.queue.write_texture(
-            textures[index].as_image_copy(),
-            &bytes,
-            wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(physical.size.0 * physical.format.bytes_per_texel()),
-                rows_per_image: Some(physical.size.1),
-            },
-            wgpu::Extent3d { width: physical.size.0, height: physical.size.1, depth_or_array_layers: 1 },
-        );
+        upload_texels(gpu, physical, &textures[index], &texels, signed)?;
     }
     Ok(())
+}
+
+fn upload_texels(
+    gpu: &Gpu,
+    physical: &PhysicalTexture,
+    texture: &wgpu::Texture,
+    texels: &[[f32; 4]],
+    signed: bool,
+) -> Result<(), GpuError> {
+    let bytes = encode_texels(physical.format, texels, signed)
+        .map_err(|reason| GpuError::Unsupported(format!("texture `{}`: {reason}", physical.label)))?;
+    gpu.queue.write_texture(
+        texture.as_image_copy(),
+        &bytes,
+        wgpu::TexelCopyBufferLayout {
+            offset: 0,
+            bytes_per_row: Some(physical.size.0 * physical.format.bytes_per_texel()),
+            rows_per_image: Some(physical.size.1),
+        },
+        wgpu::Extent3d { width: physical.size.0, height: physical.size.1, depth_or_array_layers: 1 },
+    );
+    Ok(())
+}
+
+/// Counts what [`Executor::new`] made (its own records, not the driver's).
+fn resource_report(plan: &Plan, textures: &[wgpu::Texture], passes: &[GpuPass], meshes: &[GpuMesh]) -> ResourceReport {
+    let mut distinct = std::collections::BTreeSet::new();
+    let mut report = ResourceReport::default();
+    for (index, physical) in plan.physical.iter().enumerate() {
+        let allocation = plan.allocation.get(index).copied().unwrap_or(usize::MAX - index);
+        if distinct.insert(allocation) {
+            report.textures += 1;
+            report.texture_bytes += physical.bytes();
+        }
+    }
+    debug_assert!(textures.len() == plan.physical.len());
+    for mesh in meshes {
+        report.vertex_buffers += mesh.vertex_buffers.len();
+        report.vertex_bytes += mesh.vertex_buffers.values().map(wgpu::Buffer::size).sum::<u64>();
+        report.index_buffers += 1;
+        report.index_bytes += mesh.index_buffer.size();
+    }
+    for pass in passes {
+        report.pipelines += 1;
+        report.uniform_buffers += pass.blocks.len();
+        report.uniform_bytes += pass.blocks.iter().map(|b| b.buffer.size()).sum::<u64>();
+        report.bind_groups += pass.bind_groups.iter().map(Vec::len).sum::<usize>();
+    }
+    report
 }
 
 fn upload_meshes(gpu: &Gpu, scene: &Scene, attributes: &[Attribute]) -> Vec<GpuMesh> {

@@ -9,6 +9,6 @@ pub mod formats;
 pub mod readback;
 pub mod uniforms;
 
-pub use context::{Gpu, GpuError, INSTALL_HINT};
-pub use executor::{Executor, FrameTimings, PassTiming, TimingSource};
+pub use context::{DeviceCounters, Gpu, GpuError, INSTALL_HINT};
+pub use executor::{Executor, FrameStats, FrameTimings, PassTiming, ResourceReport, TimingSource, median};
 pub use readback::TextureData;

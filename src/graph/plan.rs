@@ -282,6 +282,32 @@ impl Plan {
         self.physical.iter().map(PhysicalTexture::bytes).sum()
     }
 
+    /// GPU memory a runner without any reuse would allocate, in bytes: one GPU texture per version, i.e. per
+    /// texture written by each iteration of each pass (so `repeat: 10` counts ten), per depth attachment of each
+    /// scene-pass iteration, plus the textures with initial content and the history of persistent textures. This is
+    /// the baseline that ping-pong and transient aliasing are measured against.
+    pub fn per_version_bytes(&self) -> u64 {
+        let texture_bytes = |id: TextureId| {
+            let texture = &self.textures[id.0];
+            u64::from(texture.size.0) * u64::from(texture.size.1) * u64::from(texture.format.bytes_per_texel())
+        };
+        let mut bytes = 0;
+        for pass in &self.passes {
+            let written: u64 = pass.writes.iter().map(|t| texture_bytes(*t)).sum();
+            let depth = match &pass.kind {
+                PlannedPassKind::Scene { depth: Some(d), .. } => self.physical[d.0].bytes(),
+                _ => 0,
+            };
+            bytes += u64::from(pass.repeat) * (written + depth);
+        }
+        for (index, texture) in self.textures.iter().enumerate() {
+            if !texture.physical.is_empty() && (texture.init.is_some() || texture.persistent) {
+                bytes += texture_bytes(TextureId(index));
+            }
+        }
+        bytes
+    }
+
     /// The uniform of this name.
     pub fn uniform_by_name(&self, name: &str) -> Option<UniformId> {
         self.uniforms.iter().position(|u| u.name == name).map(UniformId)
@@ -359,12 +385,15 @@ impl fmt::Display for Plan {
             let span = lifetimes[index].map_or("unused".to_owned(), |(a, b)| format!("passes {}..={}", a + 1, b + 1));
             writeln!(f, "  {:<18} {:<16} allocation {}", physical.label, span, self.allocation[index])?;
         }
-        writeln!(
-            f,
-            "GPU texture memory without reuse: {} ({} bytes)",
-            human_bytes(self.unaliased_bytes()),
-            self.unaliased_bytes()
-        )?;
+        writeln!(f, "GPU texture memory:")?;
+        let lines = [
+            ("without reuse (one GPU texture per version)", self.per_version_bytes()),
+            ("with ping-pong (one or two per texture)", self.unaliased_bytes()),
+            ("with ping-pong and transient aliasing", self.total_bytes()),
+        ];
+        for (what, bytes) in lines {
+            writeln!(f, "  {what:<46} {:>11} ({bytes} bytes)", human_bytes(bytes))?;
+        }
         write!(f, "total GPU texture memory: {} ({} bytes)", human_bytes(self.total_bytes()), self.total_bytes())
     }
 }

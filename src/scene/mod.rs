@@ -45,13 +45,14 @@ impl Camera {
 
     /// World → view (right-handed, looking down −Z).
     pub fn view(&self) -> Mat4 {
-        Mat4::look_at_rh(self.eye, self.target, self.up)
+        glam::camera::rh::view::look_at_mat4(self.eye, self.target, self.up)
     }
 
     /// View → clip, reversed-Z: `near` maps to depth 1 and `far` to 0, which spreads float depth precision evenly
-    /// over distance. (glam's right-handed perspective with near and far swapped.)
+    /// over distance. (glam's right-handed, depth-0..1, Y-up perspective with near and far swapped; glam calls
+    /// that convention `directx`, and it is wgpu's too.)
     pub fn proj(&self, aspect: f32) -> Mat4 {
-        Mat4::perspective_rh(self.fov_y, aspect, self.far, self.near)
+        glam::camera::rh::proj::directx::perspective(self.fov_y, aspect, self.far, self.near)
     }
 }
 

@@ -11,6 +11,7 @@ use std::sync::OnceLock;
 
 use pipewright::gpu::{Gpu, TextureData};
 use pipewright::graph::CompileOptions;
+pub use pipewright::output::FloatBuffer;
 use pipewright::{Pipeline, Renderer};
 
 /// The crate root (where `pipelines/`, `shaders/` and `tests/` are).
@@ -227,18 +228,18 @@ impl FlipResult {
     }
 }
 
-/// FLIP of `actual` against `reference` (same size; check first).
+/// FLIP of `actual` against `reference` (same size; check first), through the library's `flip_rgb8`.
 pub fn flip(reference: &Rgb8, actual: &Rgb8) -> FlipResult {
     assert_eq!((reference.width, reference.height), (actual.width, actual.height), "FLIP needs equal sizes");
-    let r = nv_flip::FlipImageRgb8::with_data(reference.width, reference.height, &reference.pixels);
-    let a = nv_flip::FlipImageRgb8::with_data(actual.width, actual.height, &actual.pixels);
-    let error_map = nv_flip::flip(r, a, nv_flip::DEFAULT_PIXELS_PER_DEGREE);
-    let mut pool = nv_flip::FlipPool::from_image(&error_map);
+    assert_eq!(FLIP_PERCENTILE, 0.99, "flip_rgb8 reports the 99th percentile");
+    let (stats, error_map) =
+        pipewright::bench::metrics::flip_rgb8(&reference.pixels, &actual.pixels, reference.width, reference.height)
+            .expect("equal sizes");
     let differing = reference.pixels.chunks_exact(3).zip(actual.pixels.chunks_exact(3)).filter(|(a, b)| a != b).count();
     FlipResult {
-        mean: pool.mean(),
-        p99: pool.get_percentile(FLIP_PERCENTILE, false),
-        max: pool.max_value(),
+        mean: stats.mean,
+        p99: stats.p99,
+        max: stats.max,
         differing,
         total: (reference.width * reference.height) as usize,
         error_map,
@@ -281,103 +282,20 @@ pub fn check_image(golden: &Path, actual: &Rgb8) -> Result<ImageCheck, String> {
 /// RMSE 2.2e-2 on the raw AO and 4.2e-3 on the blurred AO, `ssao_bias` 0.01 → 0.02 gives 1.3e-2 and 3.6e-3.
 pub const FLOAT_RMSE_MAX: f64 = 1e-3;
 
-/// A read-back texture stored losslessly: magic `PWF32\0\0\0` (8 bytes), then width, height and channel count as
-/// little-endian u32, then width × height × channels little-endian f32, row-major, top row first. Every texture
-/// format the runner reads back (8-bit unorm, f16, f32, depth) is exact in f32, so nothing is lost.
-#[derive(Clone, Debug, PartialEq)]
-pub struct FloatBuffer {
-    /// Width in pixels.
-    pub width: u32,
-    /// Height in pixels.
-    pub height: u32,
-    /// Channels stored per texel (the format's own channel count, 1–4).
-    pub channels: u32,
-    /// The values.
-    pub values: Vec<f32>,
-}
-
-const FLOAT_MAGIC: &[u8; 8] = b"PWF32\0\0\0";
-
-impl FloatBuffer {
-    /// The channels `data`'s format carries.
-    pub fn from_texture(data: &TextureData) -> Self {
-        let channels = data.format.channels().clamp(1, 4);
-        let values = data.texels.iter().flat_map(|t| t[..channels as usize].to_vec()).collect();
-        Self { width: data.width, height: data.height, channels, values }
-    }
-
-    /// Serialises (see the type's doc).
-    pub fn to_bytes(&self) -> Vec<u8> {
-        let mut bytes = Vec::with_capacity(20 + self.values.len() * 4);
-        bytes.extend_from_slice(FLOAT_MAGIC);
-        for v in [self.width, self.height, self.channels] {
-            bytes.extend_from_slice(&v.to_le_bytes());
-        }
-        for v in &self.values {
-            bytes.extend_from_slice(&v.to_le_bytes());
-        }
-        bytes
-    }
-
-    /// Parses (see the type's doc).
-    pub fn from_bytes(bytes: &[u8]) -> Result<Self, String> {
-        if bytes.len() < 20 || &bytes[..8] != FLOAT_MAGIC {
-            return Err("not a pipewright float buffer (bad magic)".into());
-        }
-        let word = |i: usize| u32::from_le_bytes(bytes[8 + 4 * i..12 + 4 * i].try_into().unwrap());
-        let (width, height, channels) = (word(0), word(1), word(2));
-        let count = width as usize * height as usize * channels as usize;
-        if bytes.len() != 20 + 4 * count {
-            return Err(format!(
-                "{width}×{height}×{channels} needs {} bytes, file has {}",
-                20 + 4 * count,
-                bytes.len()
-            ));
-        }
-        let values = bytes[20..].chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect();
-        Ok(Self { width, height, channels, values })
-    }
-
-    /// Reads a `.bin` golden.
-    pub fn load(path: &Path) -> Result<Self, String> {
-        let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-        Self::from_bytes(&bytes).map_err(|e| format!("{}: {e}", path.display()))
-    }
-
-    /// Writes a `.bin` (atomically).
-    pub fn save(&self, path: &Path) -> Result<(), String> {
-        write_atomically(path, |tmp| {
-            std::fs::write(tmp, self.to_bytes()).map_err(|e| format!("cannot write {}: {e}", tmp.display()))
-        })
-    }
-
-    /// RMSE and largest absolute difference against `other` (same shape), NaN-aware: a NaN on one side only counts
-    /// as an infinite error.
-    pub fn rmse(&self, other: &Self) -> Result<(f64, f64), String> {
-        if (self.width, self.height, self.channels) != (other.width, other.height, other.channels) {
-            return Err(format!(
-                "shape changed: golden {}×{}×{}, render {}×{}×{}",
-                self.width, self.height, self.channels, other.width, other.height, other.channels
-            ));
-        }
-        let mut sum = 0.0f64;
-        let mut max = 0.0f64;
-        for (a, b) in self.values.iter().zip(&other.values) {
-            let d = if a.to_bits() == b.to_bits() { 0.0 } else { f64::from(*a) - f64::from(*b) };
-            let d = if d.is_nan() { f64::INFINITY } else { d.abs() };
-            sum += d * d;
-            max = max.max(d);
-        }
-        Ok(((sum / self.values.len().max(1) as f64).sqrt(), max))
-    }
-
-    /// A viewable grey/RGB picture of the buffer (range mapped by min..max when outside [0, 1]).
-    pub fn preview(data: &TextureData) -> Rgb8 {
+/// Test-side views of a [`FloatBuffer`] (the format lives in the library: `pipewright::output::FloatBuffer`).
+pub trait FloatBufferImages {
+    /// A viewable grey/RGB picture of read-back data (range mapped by min..max when outside [0, 1]).
+    fn preview(data: &TextureData) -> Rgb8 {
         Rgb8::from_texture(data)
     }
 
     /// |golden − actual| per texel (largest channel), scaled so the largest difference is white.
-    pub fn difference_image(&self, other: &Self) -> Rgb8 {
+    fn difference_image(&self, other: &Self) -> Rgb8;
+}
+
+impl FloatBufferImages for FloatBuffer {
+    /// |golden − actual| per texel (largest channel), scaled so the largest difference is white.
+    fn difference_image(&self, other: &Self) -> Rgb8 {
         let c = self.channels as usize;
         let diffs: Vec<f32> = self
             .values

@@ -1,7 +1,11 @@
 //! Turning read-back textures into viewable 8-bit images: colour as is, depth and float data mapped to a stated
 //! range.
 
+mod float_buffer;
+
 use std::path::Path;
+
+pub use float_buffer::FloatBuffer;
 
 use crate::gpu::TextureData;
 

@@ -1,0 +1,11 @@
+//! Measurement front ends: `pipewright profile` (memory and time per pipeline file, steady-state checks) and
+//! `pipewright bench` (sweeps of speed against error to a ray-traced reference: table, CSV, Pareto plot).
+//!
+//! May use: everything below the front ends (`graph`, `gpu`, `scene`, `output`, `reference`).
+
+pub mod metrics;
+pub mod pareto;
+pub mod profile;
+pub mod report;
+pub mod run;
+pub mod sweep;

@@ -1,0 +1,212 @@
+//! What a bench sweeps: `--sweep NAME=a,b,c` over a uniform, a pass's repeat (`PASS.repeat`) or the resolution
+//! scale (`scale`), crossed with each other for every pipeline file given (variants as whole files).
+
+use std::path::PathBuf;
+
+use crate::Pipeline;
+
+/// The name that sweeps the resolution: the output size is the bench size times the value.
+pub const SCALE: &str = "scale";
+
+/// What a sweep varies.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Axis {
+    /// A uniform of the pipeline file, by name (`--set` semantics: type and range are checked).
+    Uniform(String),
+    /// The `repeat` of the pass of this name.
+    Repeat(String),
+    /// The resolution scale.
+    Scale,
+}
+
+/// One `--sweep`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sweep {
+    /// What it varies.
+    pub axis: Axis,
+    /// Its name as written (`ssao_samples`, `blur.repeat`, `scale`).
+    pub name: String,
+    /// The values, as written.
+    pub values: Vec<String>,
+}
+
+/// Parses `NAME=a,b,c`.
+pub fn parse_sweep(text: &str) -> Result<Sweep, String> {
+    let (name, values) = text
+        .split_once('=')
+        .ok_or_else(|| format!("expected NAME=a,b,c in `--sweep {text}` (e.g. ssao_samples=4,8)"))?;
+    let name = name.trim().to_owned();
+    let values: Vec<String> = values.split(',').map(|v| v.trim().to_owned()).filter(|v| !v.is_empty()).collect();
+    if name.is_empty() || values.is_empty() {
+        return Err(format!("`--sweep {text}` needs a name and at least one value"));
+    }
+    let axis = if name == SCALE {
+        for v in &values {
+            match v.parse::<f32>() {
+                Ok(s) if s.is_finite() && s > 0.0 && s <= 8.0 => {}
+                _ => return Err(format!("scale `{v}` must be a number in (0, 8]")),
+            }
+        }
+        Axis::Scale
+    } else if let Some(pass) = name.strip_suffix(".repeat") {
+        for v in &values {
+            if !v.parse::<u32>().is_ok_and(|r| r >= 1) {
+                return Err(format!("`{name}` value `{v}` must be a whole number ≥ 1"));
+            }
+        }
+        Axis::Repeat(pass.to_owned())
+    } else {
+        Axis::Uniform(name.clone())
+    };
+    Ok(Sweep { axis, name, values })
+}
+
+/// One configuration to measure.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Point {
+    /// The pipeline file.
+    pub pipeline: PathBuf,
+    /// `(sweep name, value)` for the sweeps that apply to this file and differ from what it says.
+    pub settings: Vec<(String, String)>,
+    /// The resolution scale (1 unless swept).
+    pub scale: f32,
+}
+
+impl Point {
+    /// A short unique label: the file stem and its settings.
+    pub fn label(&self) -> String {
+        let stem = self.pipeline.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+        if self.settings.is_empty() {
+            return stem;
+        }
+        let settings: Vec<String> = self.settings.iter().map(|(k, v)| format!("{k}={v}")).collect();
+        format!("{stem} {}", settings.join(" "))
+    }
+}
+
+/// Applies a point's non-scale settings to a freshly loaded pipeline.
+pub fn apply(pipeline: &mut Pipeline, settings: &[(String, String)]) -> Result<(), String> {
+    for (name, value) in settings {
+        if name == SCALE {
+            continue;
+        }
+        if let Some(pass) = name.strip_suffix(".repeat") {
+            let repeat: u32 = value.parse().map_err(|_| format!("`{name}` value `{value}` is not a whole number"))?;
+            let spec = &mut pipeline.loaded.doc.value;
+            let found = spec.passes.iter_mut().find(|p| p.common.name == pass);
+            found.ok_or_else(|| format!("no pass named `{pass}`"))?.common.repeat = repeat;
+        } else {
+            pipeline.set_uniform(name, value).map_err(|e| e.to_string())?;
+        }
+    }
+    Ok(())
+}
+
+fn applies(pipeline: &Pipeline, axis: &Axis) -> bool {
+    let spec = &pipeline.loaded.doc.value;
+    match axis {
+        Axis::Uniform(name) => spec.uniforms.contains_key(name),
+        Axis::Repeat(pass) => spec.passes.iter().any(|p| &p.common.name == pass),
+        Axis::Scale => true,
+    }
+}
+
+/// Every point: for each pipeline, the file as written, then the cross product of the sweeps that apply to it
+/// (a sweep naming a uniform or pass the file lacks is left out for that file), without points equal to the file
+/// as written or to each other. Fails when a value is invalid for a file, or a sweep applies to no file.
+pub fn points(pipelines: &[(PathBuf, Pipeline)], sweeps: &[Sweep]) -> Result<Vec<Point>, String> {
+    for sweep in sweeps {
+        if !pipelines.iter().any(|(_, p)| applies(p, &sweep.axis)) {
+            return Err(format!("no pipeline has `{}` (a uniform, PASS.repeat or `scale`)", sweep.name));
+        }
+    }
+    let mut out = Vec::new();
+    for (path, pipeline) in pipelines {
+        let mut seen: Vec<(crate::spec::PipelineSpec, u32)> = Vec::new();
+        let mut combos: Vec<Vec<(String, String)>> = vec![Vec::new()];
+        for sweep in sweeps.iter().filter(|s| applies(pipeline, &s.axis)) {
+            combos = combos
+                .into_iter()
+                .flat_map(|combo| {
+                    sweep.values.iter().map(move |v| {
+                        let mut c = combo.clone();
+                        c.push((sweep.name.clone(), v.clone()));
+                        c
+                    })
+                })
+                .collect();
+        }
+        // The file as written comes first, so it is never dropped as a duplicate of a sweep point.
+        combos.insert(0, Vec::new());
+        for settings in combos {
+            let mut variant = pipeline.clone();
+            apply(&mut variant, &settings).map_err(|e| format!("{}: {e}", path.display()))?;
+            let scale =
+                settings.iter().find(|(k, _)| k == SCALE).and_then(|(_, v)| v.parse::<f32>().ok()).unwrap_or(1.0);
+            let key = (variant.loaded.doc.value.clone(), scale.to_bits());
+            if seen.contains(&key) {
+                continue;
+            }
+            seen.push(key);
+            // Keep only the settings that change something, so labels say what differs from the file.
+            let settings = settings.into_iter().filter(|s| !setting_is_default(pipeline, s)).collect();
+            out.push(Point { pipeline: path.clone(), settings, scale });
+        }
+    }
+    Ok(out)
+}
+
+fn setting_is_default(pipeline: &Pipeline, setting: &(String, String)) -> bool {
+    if setting.0 == SCALE {
+        return setting.1.parse::<f32>().is_ok_and(|s| s == 1.0);
+    }
+    let mut variant = pipeline.clone();
+    apply(&mut variant, std::slice::from_ref(setting)).is_ok() && variant.loaded.doc.value == pipeline.loaded.doc.value
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sweeps_parse_by_kind_and_reject_bad_values() {
+        assert_eq!(parse_sweep("ssao_samples=4, 8").unwrap().axis, Axis::Uniform("ssao_samples".into()));
+        assert_eq!(parse_sweep("blur.repeat=1,10").unwrap().axis, Axis::Repeat("blur".into()));
+        assert_eq!(parse_sweep("scale=0.5,1").unwrap().axis, Axis::Scale);
+        assert!(parse_sweep("ssao_samples").is_err());
+        assert!(parse_sweep("x=").is_err());
+        assert!(parse_sweep("blur.repeat=0").is_err());
+        assert!(parse_sweep("scale=-1").is_err());
+        assert!(parse_sweep("scale=nan").is_err());
+    }
+
+    fn paper() -> (PathBuf, Pipeline) {
+        let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("pipelines/ssao_toon.ron");
+        let pipeline = crate::load(&path).expect("the paper's pipeline loads");
+        (path, pipeline)
+    }
+
+    #[test]
+    fn points_cross_the_sweeps_and_drop_the_file_as_written() {
+        let sweeps = [parse_sweep("ssao_samples=4,8").unwrap(), parse_sweep("blur.repeat=1,10").unwrap()];
+        let points = points(&[paper()], &sweeps).unwrap();
+        let labels: Vec<String> = points.iter().map(Point::label).collect();
+        // 8 samples and 10 repeats is the file as written: it appears once, first, without settings.
+        assert_eq!(
+            labels,
+            [
+                "ssao_toon",
+                "ssao_toon ssao_samples=4 blur.repeat=1",
+                "ssao_toon ssao_samples=4",
+                "ssao_toon blur.repeat=1"
+            ]
+        );
+    }
+
+    #[test]
+    fn a_sweep_no_file_has_is_an_error_and_out_of_range_values_are_refused() {
+        assert!(points(&[paper()], &[parse_sweep("nope=1").unwrap()]).unwrap_err().contains("no pipeline has"));
+        let error = points(&[paper()], &[parse_sweep("ssao_samples=64").unwrap()]).unwrap_err();
+        assert!(error.contains("ssao_samples"), "{error}");
+    }
+}

@@ -1,0 +1,212 @@
+//! The traced scene: triangles in BVH order plus an obvhs BVH2, and a watertight ray/triangle test.
+
+use std::time::Duration;
+
+use glam::{Vec3, Vec3A};
+use obvhs::{
+    BvhBuildParams,
+    bvh2::{Bvh2, builder::build_bvh2_from_tris},
+    ray::{Ray, RayHit},
+    triangle::Triangle,
+};
+
+/// One traced triangle, stored in BVH leaf order so traversal needs no index indirection.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Tri {
+    pub v0: Vec3A,
+    pub v1: Vec3A,
+    pub v2: Vec3A,
+    /// Unit geometric normal, `(v1 - v0) × (v2 - v0)` normalised (the counter-clockwise front side).
+    pub normal: Vec3A,
+    /// Largest edge extent (max-norm): the self-intersection offset grows with it (see `trace_pixel`).
+    pub extent: f32,
+    /// Index among the kept triangles, so an occlusion ray can skip the triangle it leaves.
+    pub id: u32,
+}
+
+/// A closest hit: distance parameter along the ray and the hit triangle.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Hit {
+    pub t: f32,
+    pub point: Vec3,
+    pub tri: Tri,
+}
+
+/// World-space triangles, counter-clockwise front faces (the geometric normal `(v1 - v0) × (v2 - v0)` points
+/// out of the front face), ready for ray queries.
+///
+/// Triangles with a non-finite vertex or zero area are dropped at construction (they cannot be hit and would
+/// poison the BVH); [`ReferenceScene::triangle_count`] counts the kept ones.
+pub struct ReferenceScene {
+    /// `None` when no triangle survived: every ray misses.
+    bvh: Option<Bvh2>,
+    /// Kept triangles in BVH leaf order (`tris[slot]` for a leaf slot).
+    tris: Vec<Tri>,
+    kept: usize,
+    dropped: usize,
+}
+
+impl std::fmt::Debug for ReferenceScene {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ReferenceScene").field("triangles", &self.kept).field("dropped", &self.dropped).finish()
+    }
+}
+
+impl ReferenceScene {
+    /// Builds the BVH over `triangles` (world space, any units; counter-clockwise front faces). Single-threaded;
+    /// about a second per million triangles.
+    pub fn new(triangles: Vec<[Vec3; 3]>) -> Self {
+        let input = triangles.len();
+        let mut kept = Vec::with_capacity(input);
+        for [a, b, c] in triangles {
+            let (v0, v1, v2) = (Vec3A::from(a), Vec3A::from(b), Vec3A::from(c));
+            let normal = (v1 - v0).cross(v2 - v0).normalize_or_zero();
+            if !(v0.is_finite() && v1.is_finite() && v2.is_finite()) || normal == Vec3A::ZERO {
+                continue;
+            }
+            let extent = (v1 - v0).abs().max((v2 - v0).abs()).max((v2 - v1).abs()).max_element();
+            let id = u32::try_from(kept.len()).unwrap_or(u32::MAX);
+            kept.push(Tri { v0, v1, v2, normal, extent, id });
+        }
+        let count = kept.len();
+        if kept.is_empty() {
+            return Self { bvh: None, tris: Vec::new(), kept: 0, dropped: input };
+        }
+        let prims: Vec<Triangle> = kept.iter().map(|t| Triangle { v0: t.v0, v1: t.v1, v2: t.v2 }).collect();
+        let bvh = build_bvh2_from_tris(&prims, BvhBuildParams::medium_build(), &mut Duration::default());
+        // Reorder into leaf order; an index the BVH does not know (never expected) maps to the first triangle
+        // rather than panicking, which at worst duplicates a primitive.
+        let tris = bvh.primitive_indices.iter().map(|&i| kept.get(i as usize).copied().unwrap_or(kept[0])).collect();
+        Self { bvh: Some(bvh), tris, kept: count, dropped: input - count }
+    }
+
+    /// Number of triangles the scene traces: the input count minus [`ReferenceScene::dropped_triangle_count`].
+    pub fn triangle_count(&self) -> usize {
+        self.kept
+    }
+
+    /// Number of input triangles dropped because a vertex was non-finite or the area was zero.
+    pub fn dropped_triangle_count(&self) -> usize {
+        self.dropped
+    }
+
+    /// Closest hit with `t` in `[tmin, tmax]` along `origin + t * dir` (`dir` need not be unit length; `t` is in
+    /// units of `dir`). `cull` returns true for triangles to ignore.
+    pub(super) fn closest_hit(
+        &self,
+        origin: Vec3,
+        dir: Vec3,
+        tmin: f32,
+        tmax: f32,
+        cull: impl Fn(&Tri) -> bool,
+    ) -> Option<Hit> {
+        let bvh = self.bvh.as_ref()?;
+        let ray = WatertightRay::new(origin, dir)?;
+        // obvhs only accepts t < ray.tmax; nudge it so a hit exactly at tmax (the far plane) counts.
+        let obvhs_ray = Ray::new(ray.org, Vec3A::from(dir), tmin, tmax.next_up());
+        let mut hit = RayHit::none();
+        let found = bvh.ray_traverse(obvhs_ray, &mut hit, |r, slot| {
+            let tri = &self.tris[slot];
+            if cull(tri) {
+                return f32::INFINITY;
+            }
+            ray.intersect(tri, r.tmin, tmax).map_or(f32::INFINITY, |(t, _)| t)
+        });
+        if !found {
+            return None;
+        }
+        let tri = *self.tris.get(hit.primitive_id as usize)?;
+        let (t, [b0, b1, b2]) = ray.intersect(&tri, tmin, tmax)?;
+        // Interpolating the vertices keeps the point's error relative to the triangle, not to the camera distance.
+        let point = Vec3::from(tri.v0 * b0 + tri.v1 * b1 + tri.v2 * b2);
+        Some(Hit { t, point, tri })
+    }
+
+    /// True when `origin + t * dir` hits a triangle (either side) with `0 < t < tmax`, ignoring triangle `skip`.
+    /// Stops at the first hit found.
+    pub(super) fn occluded(&self, origin: Vec3, dir: Vec3, tmax: f32, skip: Option<u32>) -> bool {
+        let Some(bvh) = self.bvh.as_ref() else { return false };
+        let Some(ray) = WatertightRay::new(origin, dir) else { return false };
+        let obvhs_ray = Ray::new(ray.org, Vec3A::from(dir), 0.0, tmax);
+        !bvh.ray_traverse_miss(obvhs_ray, |r, slot| {
+            let tri = &self.tris[slot];
+            if Some(tri.id) == skip {
+                return f32::INFINITY;
+            }
+            match ray.intersect(tri, 0.0, r.tmax) {
+                Some((t, _)) if t > 0.0 && t < r.tmax => t,
+                _ => f32::INFINITY,
+            }
+        })
+    }
+}
+
+/// Per-ray precomputation of the watertight test (Woop, Benthin, Wald: "Watertight Ray/Triangle Intersection",
+/// JCGT 2013). Watertight matters here: a pixel centre on a quad's diagonal must hit one of its two triangles.
+struct WatertightRay {
+    org: Vec3A,
+    kx: usize,
+    ky: usize,
+    kz: usize,
+    sx: f32,
+    sy: f32,
+    sz: f32,
+}
+
+impl WatertightRay {
+    fn new(origin: Vec3, dir: Vec3) -> Option<Self> {
+        if !origin.is_finite() || !dir.is_finite() || dir == Vec3::ZERO {
+            return None;
+        }
+        let a = dir.abs();
+        let kz = if a.x >= a.y && a.x >= a.z {
+            0
+        } else if a.y >= a.z {
+            1
+        } else {
+            2
+        };
+        let mut kx = (kz + 1) % 3;
+        let mut ky = (kx + 1) % 3;
+        // Keep the winding of the sheared space independent of the major axis' sign.
+        if dir[kz] < 0.0 {
+            std::mem::swap(&mut kx, &mut ky);
+        }
+        Some(Self { org: origin.into(), kx, ky, kz, sx: dir[kx] / dir[kz], sy: dir[ky] / dir[kz], sz: 1.0 / dir[kz] })
+    }
+
+    /// `(t, barycentrics of v0, v1, v2)` for a hit with `tmin <= t <= tmax`, either face.
+    #[inline]
+    fn intersect(&self, tri: &Tri, tmin: f32, tmax: f32) -> Option<(f32, [f32; 3])> {
+        let (a, b, c) =
+            ((tri.v0 - self.org).to_array(), (tri.v1 - self.org).to_array(), (tri.v2 - self.org).to_array());
+        let (kx, ky, kz) = (self.kx, self.ky, self.kz);
+        let (ax, ay) = (a[kx] - self.sx * a[kz], a[ky] - self.sy * a[kz]);
+        let (bx, by) = (b[kx] - self.sx * b[kz], b[ky] - self.sy * b[kz]);
+        let (cx, cy) = (c[kx] - self.sx * c[kz], c[ky] - self.sy * c[kz]);
+        let mut u = cx * by - cy * bx;
+        let mut v = ax * cy - ay * cx;
+        let mut w = bx * ay - by * ax;
+        if u == 0.0 || v == 0.0 || w == 0.0 {
+            // On an edge in f32: redo the 2D cross products in f64 so shared edges resolve consistently.
+            let f = |p: f32, q: f32, r: f32, s: f32| (f64::from(p) * f64::from(q) - f64::from(r) * f64::from(s)) as f32;
+            u = f(cx, by, cy, bx);
+            v = f(ax, cy, ay, cx);
+            w = f(bx, ay, by, ax);
+        }
+        if (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0) {
+            return None;
+        }
+        let det = u + v + w;
+        if det == 0.0 {
+            return None;
+        }
+        let t_scaled = (u * a[kz] + v * b[kz] + w * c[kz]) * self.sz;
+        let t = t_scaled / det;
+        if !(t >= tmin && t <= tmax) {
+            return None;
+        }
+        let inv = 1.0 / det;
+        Some((t, [u * inv, v * inv, w * inv]))
+    }
+}
