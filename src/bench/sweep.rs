@@ -1,5 +1,7 @@
 //! What a bench sweeps: `--sweep NAME=a,b,c` over a uniform, a pass's repeat (`PASS.repeat`) or the resolution
-//! scale (`scale`), crossed with each other for every pipeline file given (variants as whole files).
+//! scale (`scale`), crossed with each other for every pipeline file given (variants as whole files). A sweep written
+//! `STEM:NAME=a,b,c` applies to the pipeline file with that stem only (files disagree on ranges: the paper's kernel
+//! has at most 8 samples, the hemisphere's 64).
 
 use std::path::PathBuf;
 
@@ -28,10 +30,22 @@ pub struct Sweep {
     pub name: String,
     /// The values, as written.
     pub values: Vec<String>,
+    /// The file stem it is restricted to (`STEM:` prefix), if any.
+    pub only: Option<String>,
 }
 
 /// Parses `NAME=a,b,c`.
 pub fn parse_sweep(text: &str) -> Result<Sweep, String> {
+    let (only, rest) = match text.split_once('=').map(|(head, _)| head.split_once(':')) {
+        Some(Some((stem, _))) => (Some(stem.trim().to_owned()), &text[stem.len() + 1..]),
+        _ => (None, text),
+    };
+    let mut sweep = parse_unscoped(rest)?;
+    sweep.only = only;
+    Ok(sweep)
+}
+
+fn parse_unscoped(text: &str) -> Result<Sweep, String> {
     let (name, values) = text
         .split_once('=')
         .ok_or_else(|| format!("expected NAME=a,b,c in `--sweep {text}` (e.g. ssao_samples=4,8)"))?;
@@ -58,7 +72,7 @@ pub fn parse_sweep(text: &str) -> Result<Sweep, String> {
     } else {
         Axis::Uniform(name.clone())
     };
-    Ok(Sweep { axis, name, values })
+    Ok(Sweep { axis, name, values, only: None })
 }
 
 /// One configuration to measure.
@@ -102,9 +116,13 @@ pub fn apply(pipeline: &mut Pipeline, settings: &[(String, String)]) -> Result<(
     Ok(())
 }
 
-fn applies(pipeline: &Pipeline, axis: &Axis) -> bool {
+fn applies(path: &std::path::Path, pipeline: &Pipeline, sweep: &Sweep) -> bool {
+    let stem = path.file_stem().map(|s| s.to_string_lossy());
+    if sweep.only.as_deref().is_some_and(|only| stem.as_deref() != Some(only)) {
+        return false;
+    }
     let spec = &pipeline.loaded.doc.value;
-    match axis {
+    match &sweep.axis {
         Axis::Uniform(name) => spec.uniforms.contains_key(name),
         Axis::Repeat(pass) => spec.passes.iter().any(|p| &p.common.name == pass),
         Axis::Scale => true,
@@ -116,15 +134,16 @@ fn applies(pipeline: &Pipeline, axis: &Axis) -> bool {
 /// as written or to each other. Fails when a value is invalid for a file, or a sweep applies to no file.
 pub fn points(pipelines: &[(PathBuf, Pipeline)], sweeps: &[Sweep]) -> Result<Vec<Point>, String> {
     for sweep in sweeps {
-        if !pipelines.iter().any(|(_, p)| applies(p, &sweep.axis)) {
-            return Err(format!("no pipeline has `{}` (a uniform, PASS.repeat or `scale`)", sweep.name));
+        if !pipelines.iter().any(|(path, p)| applies(path, p, sweep)) {
+            let scope = sweep.only.as_ref().map(|s| format!(" among files named `{s}`")).unwrap_or_default();
+            return Err(format!("no pipeline{scope} has `{}` (a uniform, PASS.repeat or `scale`)", sweep.name));
         }
     }
     let mut out = Vec::new();
     for (path, pipeline) in pipelines {
         let mut seen: Vec<(crate::spec::PipelineSpec, u32)> = Vec::new();
         let mut combos: Vec<Vec<(String, String)>> = vec![Vec::new()];
-        for sweep in sweeps.iter().filter(|s| applies(pipeline, &s.axis)) {
+        for sweep in sweeps.iter().filter(|s| applies(path, pipeline, s)) {
             combos = combos
                 .into_iter()
                 .flat_map(|combo| {
@@ -173,6 +192,8 @@ mod tests {
         assert_eq!(parse_sweep("ssao_samples=4, 8").unwrap().axis, Axis::Uniform("ssao_samples".into()));
         assert_eq!(parse_sweep("blur.repeat=1,10").unwrap().axis, Axis::Repeat("blur".into()));
         assert_eq!(parse_sweep("scale=0.5,1").unwrap().axis, Axis::Scale);
+        let scoped = parse_sweep("ssao_hemisphere:ssao_samples=16,32").unwrap();
+        assert_eq!((scoped.only.as_deref(), scoped.name.as_str()), (Some("ssao_hemisphere"), "ssao_samples"));
         assert!(parse_sweep("ssao_samples").is_err());
         assert!(parse_sweep("x=").is_err());
         assert!(parse_sweep("blur.repeat=0").is_err());
@@ -206,6 +227,10 @@ mod tests {
     #[test]
     fn a_sweep_no_file_has_is_an_error_and_out_of_range_values_are_refused() {
         assert!(points(&[paper()], &[parse_sweep("nope=1").unwrap()]).unwrap_err().contains("no pipeline has"));
+        let elsewhere = points(&[paper()], &[parse_sweep("other:ssao_samples=4").unwrap()]).unwrap_err();
+        assert!(elsewhere.contains("among files named `other`"), "{elsewhere}");
+        let here = points(&[paper()], &[parse_sweep("ssao_toon:ssao_samples=4").unwrap()]).unwrap();
+        assert_eq!(here.len(), 2);
         let error = points(&[paper()], &[parse_sweep("ssao_samples=64").unwrap()]).unwrap_err();
         assert!(error.contains("ssao_samples"), "{error}");
     }
