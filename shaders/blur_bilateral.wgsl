@@ -34,7 +34,7 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     if zc <= 0.0 || nc.w < 0.5 {
         return vec4<f32>(centre, centre, centre, 1.0); // background: unchanged
     }
-    let inv_sigma = 1.0 / max(u.bilateral_depth_sigma * zc, 1e-6);
+    let inv_sigma = 1.0 / max(u.bilateral_depth_sigma * zc, 1e-30);
     var sum = 0.0;
     var weight = 0.0;
     for (var dy = -2; dy <= 2; dy++) {

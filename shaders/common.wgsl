@@ -53,7 +53,7 @@ struct Projected {
 
 fn project_to_uv(p: vec3<f32>, proj: mat4x4<f32>) -> Projected {
     let c = proj * vec4<f32>(p, 1.0);
-    let ok = c.w > 1e-6;
+    let ok = c.w > 1e-30; // a relative-free guard: any positive w is in front, at every scene scale
     let ndc = c.xy / select(1.0, c.w, ok);
     return Projected(vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5), ok);
 }

@@ -4,7 +4,9 @@
 // z * (rad/px) * width * tan(theta):
 //   threshold = outline_relative_threshold * z * width / max(max(|n.v|, |n_q.v|), outline_min_cos)
 // (the larger |n.v| of the two pixels: a pair is exempt only when both surfaces are seen at a grazing angle), so a
-// flat floor seen at a low angle or far away draws no lines, while a gap between objects still does.
+// flat floor seen at a low angle or far away draws no lines, while a gap between objects still does. A depth step
+// also needs each point off the other's tangent plane by outline_relative_threshold * z * width (tangent-plane test:
+// a plane beyond the widening cap, ~84 degrees, still draws nothing; docs/hard-cases.md).
 // Each neighbour's edge strength is soft: smoothstep(1 - s, 1 + s, metric) with s = `outline_softness` and
 // metric = |dz| / threshold (depth) or (1 - dot(n, n_q)) / (1 - outline_normal_threshold) (normals: 1 at the
 // threshold); background against geometry is a full edge. Coverage = saturate(sum of strengths /
@@ -50,6 +52,8 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let cos_c = abs(dot(nc, vc));
     let min_cos = clamp(u.outline_min_cos, 1e-3, 1.0);
     let inv_normal_range = 1.0 / max(1.0 - u.outline_normal_threshold, 1e-6);
+    let pc = view_ray(texel_uv(c, size), u.inv_proj) * zc;
+    let plane_threshold = max(u.outline_relative_threshold * zc * f32(w), 1e-30);
 
     var strength = 0.0;
     for (var dy = -1; dy <= 1; dy++) {
@@ -66,8 +70,12 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
             } else if !bc {
                 let vq = safe_normalize(-view_ray(texel_uv(q, size), u.inv_proj), vec3<f32>(0.0, 0.0, 1.0));
                 let cos_max = max(max(cos_c, abs(dot(nq, vq))), min_cos);
-                let threshold = max(u.outline_relative_threshold * zc * f32(w) / cos_max, 1e-6);
-                let e_depth = soft_edge(abs(zq - zc) / threshold);
+                let threshold = max(u.outline_relative_threshold * zc * f32(w) / cos_max, 1e-30);
+                // Tangent-plane test: a depth step is an edge only when each pixel's point lies off the other's
+                // tangent plane, so a smooth plane draws no line at any angle (the widening above is capped).
+                let pq = view_ray(texel_uv(q, size), u.inv_proj) * zq;
+                let off_plane = max(abs(dot(pq - pc, nc)), abs(dot(pc - pq, nq)));
+                let e_depth = soft_edge(abs(zq - zc) / threshold) * soft_edge(off_plane / plane_threshold);
                 let e_normal = soft_edge((1.0 - dot(nc, nq)) * inv_normal_range);
                 strength += max(e_depth, e_normal);
             }

@@ -11,7 +11,9 @@
 // has dot(s, n) >= 0 by construction (what flipping samples with dot(s, n) < 0 achieves, but keeping the cosine
 // distribution). A sample occludes when the stored depth at its screen position lies in front of it by more than
 // the bias ssao_bias_relative * z (bias scaled with depth); the occluder's weight is the smooth range check
-// smoothstep(0, 1, radius / |z - stored|) (LearnOpenGL), so occluders much further than the radius in z do not count.
+// smoothstep(0, 1, radius / |z - stored|) (LearnOpenGL), so occluders much further than the radius in z do not count,
+// and the stored point must lie above the pixel's tangent plane by more than the bias (tangent-plane test: an open
+// plane reads 1 at any angle, distance and resolution; docs/hard-cases.md).
 // Off-screen samples, samples behind the camera and samples over the background count as open. Defaults: 16 samples,
 // radius 0.5 as the paper pipeline, relative bias 0.002: it covers half a texel's depth change on a slope,
 // 0.5 * z * 1.45e-3 rad/px * tan(theta) at 60 degrees FOV and 720 px, up to theta ~ 70 degrees.
@@ -69,7 +71,7 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let tbn = mat3x3<f32>(tangent, cross(n, tangent), n);
 
     let count = clamp(u.ssao_samples, 1u, 64u);
-    let radius = max(u.ssao_radius, 1e-6);
+    let radius = max(u.ssao_radius, 1e-30); // guards only: an absolute floor would break tiny scenes
     let bias = u.ssao_bias_relative * z;
     var occlusion = 0.0;
     for (var i = 0u; i < count; i++) {
@@ -78,9 +80,16 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
         if !q.in_front || !uv_on_screen(q.uv) {
             continue;
         }
-        let stored = textureLoad(view_depth, uv_texel(q.uv, size), 0).x;
+        let qt = uv_texel(q.uv, size);
+        let stored = textureLoad(view_depth, qt, 0).x;
         if stored > 0.0 && stored < -s.z - bias {
-            occlusion += smoothstep(0.0, 1.0, radius / max(abs(z - stored), 1e-6));
+            // Tangent-plane test: the occluder must rise above p's tangent plane by more than the bias. On a flat
+            // surface the stored point under a sample lies in that plane whatever the angle and the pixel size, so
+            // an open plane never self-occludes (depth alone does at grazing angles and low resolutions).
+            let pq = view_position(texel_uv(qt, size), stored, u.inv_proj);
+            if dot(pq - p, n) > bias {
+                occlusion += smoothstep(0.0, 1.0, radius / max(abs(z - stored), 1e-30));
+            }
         }
     }
     let ao = clamp(1.0 - u.ssao_strength * occlusion / f32(count), 0.0, 1.0);

@@ -11,6 +11,7 @@
 pub mod diag;
 pub mod gpu;
 pub mod graph;
+pub mod hard_cases;
 pub mod live;
 
 pub mod mesh;

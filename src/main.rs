@@ -94,6 +94,9 @@ enum Command {
         #[arg(long, default_value_t = 2)]
         columns: u32,
     },
+    /// Run every pipeline on the hard scenes (assets/scenes/hard/) and write the table of checks as markdown;
+    /// exit 1 when a check fails that is not a documented property of the paper's method.
+    HardCases(HardCasesArgs),
     /// Print the compiled plan: passes in order (culled ones with why), textures with format, size and bytes.
     Plan {
         /// The pipeline file.
@@ -129,6 +132,7 @@ fn main() -> ExitCode {
         Some(Command::Check { pipelines, json, size }) => return check(&pipelines, json, size),
         Some(Command::Plan { pipeline, size }) => plan(&pipeline, size),
         Some(Command::Montage { output, pipelines, size, columns }) => montage(&output, &pipelines, size, columns),
+        Some(Command::HardCases(args)) => return hard_cases(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -339,4 +343,65 @@ fn json_entry(
         })
         .collect();
     serde_json::json!({"file": path, "ok": ok, "diagnostics": items})
+}
+
+/// `pipewright hard-cases`.
+#[derive(clap::Args)]
+struct HardCasesArgs {
+    /// Write the markdown report here (default: print it).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Base size, WIDTHxHEIGHT (the 2× check renders twice that).
+    #[arg(long, default_value = "160x90", value_parser = parse_size)]
+    size: (u32, u32),
+    /// Only these pipeline files (default: every pipelines/*.ron).
+    #[arg(long = "pipeline")]
+    pipelines: Vec<PathBuf>,
+    /// Only these hard scenes, by name (default: all; those reading models only with PIPEWRIGHT_MODELS set).
+    #[arg(long = "scene")]
+    scenes: Vec<String>,
+}
+
+fn hard_cases(args: &HardCasesArgs) -> ExitCode {
+    use pipewright::hard_cases::{self, HARD_SCENES, SuiteOptions};
+    let run = || -> Result<hard_cases::SuiteReport, String> {
+        let gpu = Gpu::new().map_err(|e| e.to_string())?;
+        let models = std::env::var_os("PIPEWRIGHT_MODELS").map(PathBuf::from);
+        let mut options = SuiteOptions::all(Path::new("."), models).map_err(|e| e.to_string())?;
+        options.size = args.size;
+        if !args.pipelines.is_empty() {
+            options.pipelines = args.pipelines.clone();
+        }
+        if !args.scenes.is_empty() {
+            options.scenes = Vec::new();
+            for name in &args.scenes {
+                let scene =
+                    HARD_SCENES.iter().find(|s| s.name == name).ok_or_else(|| format!("no hard scene `{name}`"))?;
+                options.scenes.push(scene);
+            }
+        }
+        let report = hard_cases::run_suite(&gpu, Path::new("."), &options).map_err(|e| e.to_string())?;
+        match &args.out {
+            Some(path) => {
+                std::fs::write(path, report.to_string())
+                    .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+                println!("wrote {} ({} cases, {:.0} s)", path.display(), report.cases.len(), report.seconds);
+            }
+            None => print!("{report}"),
+        }
+        Ok(report)
+    };
+    match run() {
+        Ok(report) if report.failures().is_empty() => ExitCode::SUCCESS,
+        Ok(report) => {
+            for (pipeline, scene, check, value) in report.failures() {
+                eprintln!("FAIL {pipeline} on {scene}: {check} = {value} (bound {})", check.bound());
+            }
+            ExitCode::FAILURE
+        }
+        Err(message) => {
+            eprintln!("error: {message}");
+            ExitCode::FAILURE
+        }
+    }
 }

@@ -86,8 +86,8 @@ pub fn fill_block(
                     Builtin::LightColor => vec3(out, at, frame.light_color),
                     Builtin::Model => mat(out, at, object_model),
                     Builtin::NormalMatrix => mat(out, at, object_model.inverse().transpose()),
-                    Builtin::ModelView => mat(out, at, view * object_model),
-                    Builtin::NormalView => mat(out, at, (view * object_model).inverse().transpose()),
+                    Builtin::ModelView => mat(out, at, model_view(&frame.camera, object_model)),
+                    Builtin::NormalView => mat(out, at, model_view(&frame.camera, object_model).inverse().transpose()),
                     Builtin::BaseColor => {
                         let color = copy.object.map_or(Vec4::ONE, |(_, o)| o.color);
                         put(out, at, bytemuck::cast_slice(&color.to_array()))
@@ -115,4 +115,13 @@ fn vec3(out: &mut [u8], at: usize, v: Vec3) {
 
 fn mat(out: &mut [u8], at: usize, m: Mat4) {
     put(out, at, bytemuck::cast_slice(&m.to_cols_array()));
+}
+
+/// Object → view in f64, rounded to f32 once at the end (camera-relative rendering): the view and model
+/// translations are large and nearly cancel for a scene far from the origin (1e5 units: f32 steps of 7.8e-3), and an
+/// f32 product would move each object by a few of those steps. Bit-identical to the f32 product near the origin up
+/// to rounding; docs/hard-cases.md measures the difference on far_1e5.
+fn model_view(camera: &crate::scene::Camera, model: Mat4) -> Mat4 {
+    let view = glam::DMat4::look_at_rh(camera.eye.as_dvec3(), camera.target.as_dvec3(), camera.up.as_dvec3());
+    (view * model.as_dmat4()).as_mat4()
 }

@@ -1,0 +1,457 @@
+//! The hard-case suite: every pipeline file × every scene built to break it (`assets/scenes/hard/`), checked for
+//! non-finite values, AO range, occlusion and outlines on open planes, depth error, toon band flips, resolution and
+//! scale invariance and determinism. [`run_suite`] returns a [`SuiteReport`] whose `Display` is the markdown of
+//! `docs/hard-cases.md` (`pipewright hard-cases --out docs/hard-cases.md`).
+//!
+//! - [`scenes`]: the scene list, what each provokes, the in-memory variants (scaled, translated).
+//! - [`checks`]: the checks, their bounds and the image measurements.
+//! - [`table`]: the markdown report.
+//!
+//! Failures that are properties of the paper's method are listed in [`KNOWN_PROPERTIES`], each with the variant
+//! pipeline that fixes it; everything else must pass.
+
+pub mod checks;
+pub mod scenes;
+pub mod table;
+
+use std::path::{Path, PathBuf};
+
+use crate::gpu::{Gpu, TextureData};
+use crate::graph::{CompileOptions, ShaderCache};
+use crate::scene::Camera;
+use crate::{Error, Pipeline, Renderer};
+pub use checks::Check;
+pub use scenes::{HARD_SCENES, HardScene, Variant};
+
+/// Failures of the suite itself (not of a check).
+#[derive(Debug, thiserror::Error)]
+pub enum HardCaseError {
+    /// Loading, compiling or rendering failed.
+    #[error("{pipeline} on {scene}: {source}")]
+    Render {
+        /// Pipeline file.
+        pipeline: String,
+        /// Hard scene.
+        scene: String,
+        /// What went wrong.
+        source: Error,
+    },
+    /// A scene reads the shared models but no folder was given.
+    #[error("scene `{scene}` reads ../shared/models: set PIPEWRIGHT_MODELS to that folder")]
+    ModelsUnset {
+        /// Hard scene.
+        scene: String,
+    },
+    /// The models folder lacks a file a scene names.
+    #[error("scene `{scene}` needs {}, which does not exist (is PIPEWRIGHT_MODELS right?)", path.display())]
+    ModelMissing {
+        /// Hard scene.
+        scene: String,
+        /// The missing file.
+        path: PathBuf,
+    },
+    /// A directory could not be listed.
+    #[error("cannot read {}: {source}", path.display())]
+    Io {
+        /// The directory.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+}
+
+/// What to run.
+#[derive(Clone, Debug)]
+pub struct SuiteOptions {
+    /// Output size of the base renders (the 2× check renders twice that).
+    pub size: (u32, u32),
+    /// Pipeline files (default: every `pipelines/*.ron`).
+    pub pipelines: Vec<PathBuf>,
+    /// Scene names to run (default: all of [`HARD_SCENES`] that the models folder allows).
+    pub scenes: Vec<&'static HardScene>,
+    /// The shared models folder (`PIPEWRIGHT_MODELS`); scenes that need it are skipped when `None`.
+    pub models: Option<PathBuf>,
+}
+
+/// Default base size: small enough for the whole suite to run in CI on lavapipe, large enough for 12-px margins.
+pub const DEFAULT_SIZE: (u32, u32) = (160, 90);
+
+impl SuiteOptions {
+    /// Every pipeline under `root/pipelines`, every scene (those needing models only when `models` is given).
+    pub fn all(root: &Path, models: Option<PathBuf>) -> Result<Self, HardCaseError> {
+        let dir = root.join("pipelines");
+        let entries = std::fs::read_dir(&dir).map_err(|source| HardCaseError::Io { path: dir.clone(), source })?;
+        let mut pipelines: Vec<PathBuf> = entries
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|e| e == "ron"))
+            .filter(|p| !p.file_name().is_some_and(|n| n.to_string_lossy().starts_with('.')))
+            .collect();
+        pipelines.sort();
+        let scenes = HARD_SCENES.iter().filter(|s| models.is_some() || !s.needs_models).collect();
+        Ok(Self { size: DEFAULT_SIZE, pipelines, scenes, models })
+    }
+}
+
+/// How a check came out.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Status {
+    /// Within its bound.
+    Pass,
+    /// Outside its bound, and not a known property.
+    Fail,
+    /// Outside its bound as a documented property of the paper's method ([`KNOWN_PROPERTIES`]).
+    Known,
+    /// The check does not apply (no AO texture, no outline pass, no plane in the scene).
+    NotApplicable,
+}
+
+/// One check of one case.
+#[derive(Clone, Debug)]
+pub struct CheckResult {
+    /// Which check.
+    pub check: Check,
+    /// The measured value (see [`Check::measures`]); NaN when not applicable.
+    pub value: f64,
+    /// Outcome.
+    pub status: Status,
+}
+
+/// One pipeline on one scene.
+#[derive(Clone, Debug)]
+pub struct CaseReport {
+    /// Pipeline file stem.
+    pub pipeline: String,
+    /// Hard scene name.
+    pub scene: String,
+    /// Pixels the plane checks measured over (0 when the scene has no plane).
+    pub plane_pixels: usize,
+    /// The results, in [`Check::ALL`] order.
+    pub checks: Vec<CheckResult>,
+}
+
+impl CaseReport {
+    /// The result of `check`.
+    pub fn get(&self, check: Check) -> Option<&CheckResult> {
+        self.checks.iter().find(|c| c.check == check)
+    }
+}
+
+/// The whole run.
+#[derive(Clone, Debug)]
+pub struct SuiteReport {
+    /// Base size.
+    pub size: (u32, u32),
+    /// Every case, scene-major.
+    pub cases: Vec<CaseReport>,
+    /// Scenes skipped (needing models without a models folder).
+    pub skipped: Vec<&'static str>,
+    /// Wall time of the run, seconds.
+    pub seconds: f64,
+}
+
+impl SuiteReport {
+    /// Results that failed without being a known property: `(pipeline, scene, check, value)`.
+    pub fn failures(&self) -> Vec<(&str, &str, Check, f64)> {
+        self.cases
+            .iter()
+            .flat_map(|case| {
+                case.checks
+                    .iter()
+                    .filter(|c| c.status == Status::Fail)
+                    .map(move |c| (case.pipeline.as_str(), case.scene.as_str(), c.check, c.value))
+            })
+            .collect()
+    }
+
+    /// The case of `pipeline` on `scene`.
+    pub fn case(&self, pipeline: &str, scene: &str) -> Option<&CaseReport> {
+        self.cases.iter().find(|c| c.pipeline == pipeline && c.scene == scene)
+    }
+}
+
+/// A failure that is a property of the paper's method (or of a variant that keeps that part of it), not a bug: the
+/// suite reports it as [`Status::Known`]; `fixed_by` is the variant that passes the same check on the same scenes.
+#[derive(Clone, Copy, Debug)]
+pub struct KnownProperty {
+    /// Pipelines that have the property (file stems).
+    pub pipelines: &'static [&'static str],
+    /// Scenes where it shows.
+    pub scenes: &'static [&'static str],
+    /// The checks it fails.
+    pub checks: &'static [Check],
+    /// Why, in a sentence.
+    pub why: &'static str,
+    /// The pipeline (file stem) that fixes it.
+    pub fixed_by: &'static str,
+}
+
+/// Pipelines using the paper's sphere SSAO (`ssao_paper.wgsl`).
+const PAPER_SSAO: &[&str] =
+    &["ssao_toon", "phong_ao", "toon_ao", "blur_bilateral", "blur_separable", "outline_relative"];
+/// Pipelines using the paper's fixed-threshold outlines (`outline_paper.wgsl`).
+const PAPER_OUTLINE: &[&str] = &["ssao_toon", "blur_bilateral", "blur_separable", "ssao_hemisphere"];
+/// Pipelines quantising with the paper's plain floor(i * 4) / 4 (`toon_lighting.wgsl`).
+const PAPER_TOON: &[&str] =
+    &["ssao_toon", "toon_ao", "blur_bilateral", "blur_separable", "outline_relative", "ssao_hemisphere"];
+/// Scenes with an open plane region.
+const PLANE_SCENES: &[&str] = &["near_far_horizon", "grazing_80", "grazing_85", "grazing_89_5", "toon_band_edge"];
+/// Every hard scene.
+const ALL_SCENES: &[&str] = &[
+    "near_far_horizon",
+    "grazing_80",
+    "grazing_85",
+    "grazing_89_5",
+    "far_1e4",
+    "far_1e5",
+    "tiny",
+    "thin_and_touching",
+    "sky_small_object",
+    "edge_cut",
+    "degenerate",
+    "toon_band_edge",
+    "bunny",
+    "fandisk",
+    "cornell_box",
+];
+
+/// The documented properties of the paper's method that the table shows as failures (the first match is the one
+/// a failure is attributed to).
+pub const KNOWN_PROPERTIES: &[KnownProperty] = &[
+    KnownProperty {
+        pipelines: PAPER_TOON,
+        scenes: &["toon_band_edge"],
+        checks: &[Check::BandEdge, Check::Resolution],
+        why: "the paper quantises with floor(i·4)/4: a uniformly lit floor whose intensity is exactly 3/4 gets \
+              last-bit noise from the interpolated normal and the view-space light, and floor() turns it into \
+              speckle of two bands, which also differs between resolutions",
+        fixed_by: "ssao_toon_improved",
+    },
+    KnownProperty {
+        pipelines: PAPER_SSAO,
+        scenes: PLANE_SCENES,
+        checks: &[Check::PlaneAo],
+        why: "the paper's SSAO samples a full sphere with a fixed absolute bias and no normal: at a grazing angle \
+              or far away the samples below the plane land behind the stored depth of neighbouring pixels; the \
+              threshold of 5 of 8 throws most of it out, but what survives (with the bilateral blur, which does not \
+              average it away) darkens an open plane",
+        fixed_by: "ssao_hemisphere",
+    },
+    KnownProperty {
+        pipelines: PAPER_OUTLINE,
+        scenes: PLANE_SCENES,
+        checks: &[Check::PlaneOutline],
+        why: "the paper's depth outline compares neighbours against a fixed absolute threshold; a smooth plane's own \
+              neighbour step grows as z·(rad/px)·tanθ, so distant and grazing floors are painted black",
+        fixed_by: "outline_relative",
+    },
+    KnownProperty {
+        pipelines: PAPER_OUTLINE,
+        scenes: ALL_SCENES,
+        checks: &[Check::Resolution],
+        why: "the paper's outline is a hard, 1-pixel line at `outline_width` pixels: at twice the size it is half as \
+              wide in the scene, so the downsampled 2× render shows grey half-lines where the 1× render has black \
+              ones (FLIP 0.15–0.34 wherever there are outlines)",
+        fixed_by: "outline_relative",
+    },
+];
+
+impl KnownProperty {
+    fn covers(&self, pipeline: &str, scene: &str, check: Check) -> bool {
+        self.pipelines.contains(&pipeline) && self.scenes.contains(&scene) && self.checks.contains(&check)
+    }
+}
+
+/// The known property covering a failure, if any.
+pub fn known_property(pipeline: &str, scene: &str, check: Check) -> Option<&'static KnownProperty> {
+    KNOWN_PROPERTIES.iter().find(|k| k.covers(pipeline, scene, check))
+}
+
+/// Runs every pipeline of `options` on every scene of `options` (scene files under `root`).
+pub fn run_suite(gpu: &Gpu, root: &Path, options: &SuiteOptions) -> Result<SuiteReport, HardCaseError> {
+    let started = std::time::Instant::now();
+    let mut cache = ShaderCache::default();
+    let mut cases = Vec::new();
+    let skipped =
+        HARD_SCENES.iter().filter(|s| s.needs_models && options.models.is_none()).map(|s| s.name).collect::<Vec<_>>();
+    for scene in &options.scenes {
+        if scene.needs_models && options.models.is_none() {
+            continue;
+        }
+        for pipeline in &options.pipelines {
+            cases.push(run_case(gpu, root, pipeline, scene, options, &mut cache)?);
+        }
+    }
+    Ok(SuiteReport { size: options.size, cases, skipped, seconds: started.elapsed().as_secs_f64() })
+}
+
+/// A render with the textures the checks read.
+struct Rendered {
+    output: TextureData,
+    /// Non-finite texels over every GPU texture of the plan.
+    non_finite: usize,
+    /// AO texels outside [0, 1] over the textures named `ao*`; `None` without any.
+    ao_outside: Option<usize>,
+    ao: Option<TextureData>,
+    /// The shaded image before any outline (texture `lit`).
+    shaded: Option<TextureData>,
+    /// `lit` when something after it produced the output (an outline pass).
+    lit: Option<TextureData>,
+    view_depth: Option<TextureData>,
+    camera: Option<Camera>,
+}
+
+fn stem(path: &Path) -> String {
+    path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
+}
+
+fn render(
+    gpu: &Gpu,
+    root: &Path,
+    pipeline_path: &Path,
+    scene: &HardScene,
+    variant: Variant,
+    size: (u32, u32),
+    options: &SuiteOptions,
+    cache: &mut ShaderCache,
+) -> Result<Rendered, HardCaseError> {
+    let wrap = |source: Error| HardCaseError::Render {
+        pipeline: stem(pipeline_path),
+        scene: format!("{} ({})", scene.name, variant.label()),
+        source,
+    };
+    let mut pipeline: Pipeline = crate::load(pipeline_path).map_err(wrap)?;
+    pipeline.replace_scene(&scene.path(root)).map_err(wrap)?;
+    let mut camera = None;
+    if let Some(source) = pipeline.loaded.scene.as_mut() {
+        scenes::resolve_models(&mut source.spec, scene.name, options.models.as_deref())?;
+        variant.apply(&mut source.spec);
+        camera = Some(Camera::from_spec(&source.spec.camera));
+    }
+    scenes::scale_length_uniforms(
+        &mut pipeline.loaded.doc.value.uniforms,
+        scene.length_scale * variant.length_factor(),
+    );
+    let mut compile = CompileOptions::new(size.0, size.1);
+    // No aliasing: every GPU texture keeps what was last written to it, so all of them can be scanned afterwards.
+    compile.reuse = false;
+    let plan = pipeline.compile_with_cache(&compile, cache).map_err(wrap)?.plan;
+    let mut renderer = Renderer::new(gpu, &pipeline, plan).map_err(wrap)?;
+    renderer.render(gpu, 1, false).map_err(wrap)?;
+    let executor = &renderer.executor;
+    let plan = executor.plan();
+    let mut non_finite = 0;
+    let mut ao_outside: Option<usize> = None;
+    for (index, physical) in plan.physical.iter().enumerate() {
+        let data = executor.read_physical(gpu, crate::graph::PhysicalId(index)).map_err(|e| wrap(e.into()))?;
+        non_finite += checks::non_finite(&data);
+        if plan.textures[physical.logical.0].name.starts_with("ao") {
+            *ao_outside.get_or_insert(0) += checks::outside_unit(&data);
+        }
+    }
+    let read = |name: &str| -> Result<Option<TextureData>, HardCaseError> {
+        match plan.texture_by_name(name) {
+            Some(id) if plan.textures[id.0].last.is_some() => {
+                Ok(Some(executor.read(gpu, id).map_err(|e| wrap(e.into()))?))
+            }
+            _ => Ok(None),
+        }
+    };
+    let output = renderer.read_output(gpu).map_err(wrap)?;
+    let output_name = &plan.textures[plan.output.0.0].name;
+    let shaded = read("lit")?;
+    // `lit` only counts as "before the outline" when something after it produced the output.
+    let lit = if output_name == "lit" { None } else { shaded.clone() };
+    Ok(Rendered {
+        non_finite,
+        ao_outside,
+        ao: read("ao")?,
+        shaded,
+        lit,
+        view_depth: read("view_depth")?,
+        output,
+        camera,
+    })
+}
+
+fn run_case(
+    gpu: &Gpu,
+    root: &Path,
+    pipeline_path: &Path,
+    scene: &HardScene,
+    options: &SuiteOptions,
+    cache: &mut ShaderCache,
+) -> Result<CaseReport, HardCaseError> {
+    let size = options.size;
+    let go = |variant: Variant, size: (u32, u32), cache: &mut ShaderCache| {
+        render(gpu, root, pipeline_path, scene, variant, size, options, cache)
+    };
+    let base = go(Variant::Base, size, cache)?;
+    let again = go(Variant::Base, size, cache)?;
+    let double = go(Variant::Base, (size.0 * 2, size.1 * 2), cache)?;
+    let scaled = match scene.no_scale {
+        None => Some((go(Variant::Scaled(1.0e-3), size, cache)?, go(Variant::Scaled(1.0e3), size, cache)?)),
+        Some(_) => None,
+    };
+    let moved = match scene.no_translate {
+        None => Some(go(Variant::Translated(scene.translate_by), size, cache)?),
+        Some(_) => None,
+    };
+
+    let image = checks::Rgb8::from_texture(&base.output);
+    let flip = |other: &Rendered| -> f64 {
+        checks::flip_mean(&image, &checks::Rgb8::from_texture(&other.output)).map_or(f64::INFINITY, f64::from)
+    };
+    let na = f64::NAN;
+    let mut values: Vec<(Check, f64)> = vec![
+        (Check::Finite, base.non_finite.max(again.non_finite) as f64),
+        (Check::AoRange, base.ao_outside.map_or(na, |n| n as f64)),
+    ];
+
+    // Plane checks over the analytic plane region (minus a margin next to anything else).
+    let mut plane_pixels = 0;
+    let (mut plane_ao, mut plane_lines, mut plane_depth, mut band) = (na, na, na, na);
+    if let (Some(region), Some(depth), Some(camera)) = (scene.plane, &base.view_depth, &base.camera) {
+        let analytic = scenes::plane_depths(camera, &region, size);
+        let mask = checks::region_mask(&analytic, depth, checks::PLANE_MARGIN_PX, checks::PLANE_SKY_MARGIN_PX);
+        plane_pixels = checks::mask_count(&mask);
+        plane_depth = checks::depth_error(&analytic, depth, &mask);
+        if let Some(ao) = &base.ao {
+            plane_ao = checks::occluded_fraction(ao, &mask);
+        }
+        if let Some(lit) = &base.lit {
+            plane_lines = checks::outlined_fraction(lit, &base.output, &mask);
+        }
+        if let (true, Some(shaded)) = (scene.band_edge, &base.shaded) {
+            band = checks::flipped_fraction(&checks::Rgb8::from_texture(shaded), &mask);
+        }
+    }
+    values.push((Check::PlaneAo, plane_ao));
+    values.push((Check::PlaneOutline, plane_lines));
+    values.push((Check::PlaneDepth, plane_depth));
+    values.push((Check::BandEdge, band));
+    let halved = checks::Rgb8::from_texture(&double.output).downsample2();
+    values.push((Check::Resolution, checks::flip_mean(&image, &halved).map_or(f64::INFINITY, f64::from)));
+    values.push((Check::ScaleDown, scaled.as_ref().map_or(na, |(down, _)| flip(down))));
+    values.push((Check::ScaleUp, scaled.as_ref().map_or(na, |(_, up)| flip(up))));
+    values.push((Check::Translate, moved.as_ref().map_or(na, flip)));
+    let differing = base.output.texels.iter().zip(&again.output.texels).filter(|(a, b)| a != b).count();
+    values.push((Check::Determinism, differing as f64));
+
+    let pipeline = stem(pipeline_path);
+    let checks = values
+        .into_iter()
+        .map(|(check, value)| {
+            let status = if value.is_nan() {
+                Status::NotApplicable
+            } else if value <= check.bound() {
+                Status::Pass
+            } else if known_property(&pipeline, scene.name, check).is_some() {
+                Status::Known
+            } else {
+                Status::Fail
+            };
+            CheckResult { check, value, status }
+        })
+        .collect();
+    Ok(CaseReport { pipeline, scene: scene.name.to_owned(), plane_pixels, checks })
+}

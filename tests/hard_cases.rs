@@ -1,0 +1,96 @@
+//! The hard-case suite (`src/hard_cases/`): every pipeline file × every hard scene, on the adapter the environment
+//! pins (lavapipe in CI). Every check must pass except the documented properties of the paper's method
+//! (`pipewright::hard_cases::KNOWN_PROPERTIES`), and for each of those the variant named as its fix must pass the
+//! same check on the same scene. The report is written to `<target>/hard-cases/*.md` for inspection;
+//! `docs/hard-cases.md` is regenerated with `pipewright hard-cases` (see the doc's header).
+
+mod support;
+
+use std::path::PathBuf;
+
+use pipewright::hard_cases::{self, HARD_SCENES, Status, SuiteOptions, SuiteReport};
+
+fn report_dir() -> PathBuf {
+    support::artifacts_dir().parent().map(|p| p.join("hard-cases")).unwrap_or_else(support::scratch_dir)
+}
+
+/// Fails with every unexpected failure listed; checks that each known property's fix passes.
+fn assert_passes(report: &SuiteReport, label: &str) {
+    let dir = report_dir();
+    std::fs::create_dir_all(&dir).expect("create report dir");
+    let path = dir.join(format!("{label}.md"));
+    std::fs::write(&path, report.to_string()).expect("write report");
+    println!("{report}\nreport written to {}", path.display());
+
+    let failures = report.failures();
+    assert!(
+        failures.is_empty(),
+        "{} checks failed (not known properties of the paper's method): {failures:#?}\nsee {}",
+        failures.len(),
+        path.display()
+    );
+    for case in &report.cases {
+        for result in case.checks.iter().filter(|r| r.status == Status::Known) {
+            let known = hard_cases::known_property(&case.pipeline, &case.scene, result.check).expect("known property");
+            let Some(fix) = report.case(known.fixed_by, &case.scene) else { continue };
+            let fixed = fix.get(result.check).expect("same checks");
+            assert_eq!(
+                fixed.status,
+                Status::Pass,
+                "{} on {}: {} is a known property fixed by {}, which measures {} (bound {})",
+                case.pipeline,
+                case.scene,
+                result.check,
+                known.fixed_by,
+                fixed.value,
+                result.check.bound()
+            );
+        }
+    }
+}
+
+#[test]
+fn hard_scene_list_matches_the_folder() {
+    let dir = support::root().join(hard_cases::scenes::SCENE_DIR);
+    let mut files: Vec<String> = std::fs::read_dir(&dir)
+        .expect("read assets/scenes/hard")
+        .map(|e| e.expect("entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
+        .map(|p| support::stem(&p))
+        .collect();
+    files.sort();
+    let mut listed: Vec<String> = HARD_SCENES.iter().map(|s| s.name.to_owned()).collect();
+    listed.sort();
+    assert_eq!(files, listed, "every scene file must be in HARD_SCENES (with what it provokes) and vice versa");
+    for known in hard_cases::KNOWN_PROPERTIES {
+        for scene in known.scenes {
+            assert!(HARD_SCENES.iter().any(|s| s.name == *scene), "known property names unknown scene {scene}");
+        }
+    }
+}
+
+/// Every pipeline on every hard scene that the project generates itself (no shared models needed).
+#[test]
+fn every_pipeline_is_stable_on_the_hard_scenes() {
+    let gpu = support::gpu();
+    let options = SuiteOptions::all(support::root(), None).unwrap_or_else(|e| panic!("{e}"));
+    let report = hard_cases::run_suite(gpu, support::root(), &options).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(report.cases.len(), options.pipelines.len() * HARD_SCENES.iter().filter(|s| !s.needs_models).count());
+    assert_passes(&report, "generated-scenes");
+}
+
+/// The real meshes (bunny, fandisk, the Cornell box at native scale). Fails, never skips, when the folder is wrong.
+#[test]
+#[ignore = "reads ../shared/models: set PIPEWRIGHT_MODELS (.ci/run does) and run with --include-ignored"]
+fn every_pipeline_is_stable_on_the_real_meshes() {
+    let models = std::env::var_os("PIPEWRIGHT_MODELS")
+        .map(PathBuf::from)
+        .expect("PIPEWRIGHT_MODELS must point at the shared models folder (../shared/models) for this test");
+    assert!(models.is_dir(), "PIPEWRIGHT_MODELS={} is not a folder", models.display());
+    let gpu = support::gpu();
+    let mut options = SuiteOptions::all(support::root(), Some(models)).unwrap_or_else(|e| panic!("{e}"));
+    options.scenes = HARD_SCENES.iter().filter(|s| s.needs_models).collect();
+    let report = hard_cases::run_suite(gpu, support::root(), &options).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(report.cases.len(), options.pipelines.len() * options.scenes.len());
+    assert_passes(&report, "real-meshes");
+}
