@@ -304,6 +304,7 @@ fn stem(path: &Path) -> String {
     path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
 }
 
+#[allow(clippy::too_many_arguments)] // one call site; a struct would only rename the arguments
 fn render(
     gpu: &Gpu,
     root: &Path,

@@ -207,10 +207,8 @@ pub fn scale_length_uniforms(uniforms: &mut std::collections::BTreeMap<String, U
     for name in LENGTH_UNIFORMS {
         if let Some(UniformSpec::F32 { value, min, max, step }) = uniforms.get_mut(*name) {
             *value *= factor;
-            for bound in [min, max, step] {
-                if let Some(b) = bound {
-                    *b *= factor;
-                }
+            for b in [min, max, step].into_iter().flatten() {
+                *b *= factor;
             }
         }
     }

@@ -72,13 +72,12 @@ impl fmt::Display for SuiteReport {
         let count = |s: Status| results.iter().filter(|r| **r == s).count();
         writeln!(
             f,
-            "{} pipelines × {} scenes at {w}×{h} (2× checks at {}×{}) on {}, {:.0} s: {} checks pass, {} are known \
+            "{} pipelines × {} scenes at {w}×{h} (2× checks at {}×{}) on lavapipe (Vulkan on the CPU), {:.0} s: {} checks pass, {} are known \
              properties of the paper's method (each fixed by a variant, below), {} fail, {} do not apply.\n",
             self.cases.iter().map(|c| &c.pipeline).collect::<std::collections::BTreeSet<_>>().len(),
             self.cases.iter().map(|c| &c.scene).collect::<std::collections::BTreeSet<_>>().len(),
             w * 2,
             h * 2,
-            "lavapipe (Vulkan on the CPU)",
             self.seconds,
             count(Status::Pass),
             count(Status::Known),
