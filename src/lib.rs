@@ -12,6 +12,7 @@ pub mod bench;
 pub mod diag;
 pub mod gpu;
 pub mod graph;
+pub mod hard_cases;
 pub mod live;
 
 pub mod mesh;

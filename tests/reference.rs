@@ -42,7 +42,10 @@ fn the_reference_sees_the_gpu_pixels_and_depths() {
             worst = worst.max((texel[0] - traced.view_depth[i]).abs() / texel[0]);
         }
     }
-    eprintln!("coverage differs on {disagree} of {} pixels; largest relative depth difference {worst:e}", depth.texels.len());
+    eprintln!(
+        "coverage differs on {disagree} of {} pixels; largest relative depth difference {worst:e}",
+        depth.texels.len()
+    );
     // Silhouette pixels whose centre lies on an edge can go either way (the rasteriser's top-left rule has no
     // counterpart in the tracer); measured 0 of 20736 here. Tried once: sampling pixel corners instead of centres in
     // x (a half-pixel shift) flips 38 pixels (0.18%, over this 0.1% bound) and moves depths by up to 58%.
