@@ -485,8 +485,8 @@ fn bench(options: &pipewright::bench::run::BenchOptions, out: &Path) -> Result<(
     let adapter = gpu.describe();
     eprintln!("adapter: {adapter}");
     let result = pipewright::bench::run::run(&gpu, options)?;
-    for (size, image) in &result.references {
-        save_reference(image, &out.join(format!("reference-{}x{}.bin", size.0, size.1)))?;
+    for (name, image) in &result.references {
+        save_reference(image, &out.join(format!("reference-{name}.bin")))?;
     }
     let csv = out.join("bench.csv");
     let plot = out.join("bench.svg");

@@ -75,7 +75,8 @@ fn a_bench_measures_every_point_against_one_reference() {
     let result = run(gpu, &options).unwrap_or_else(|e| panic!("{e}"));
     let labels: Vec<&str> = result.points.iter().map(|p| p.label.as_str()).collect();
     assert_eq!(labels, ["ssao_toon", "ssao_toon blur.repeat=2", "ssao_hemisphere", "ssao_hemisphere blur.repeat=2"]);
-    assert_eq!(result.references.len(), 1, "one size, one reference");
+    let names: Vec<&str> = result.references.iter().map(|(name, _)| name.as_str()).collect();
+    assert_eq!(names, ["default-96x54"], "one scene, one size: one reference");
     assert!(result.points[0].is_paper && result.points.iter().filter(|p| p.is_paper).count() == 1);
     for p in &result.points {
         assert!(p.ao_rmse.is_finite() && p.ao_rmse > 0.0 && p.ao_rmse < 0.5, "{}: {}", p.label, p.ao_rmse);

@@ -44,11 +44,14 @@ pub struct BenchOptions {
 pub struct BenchResult {
     /// One per point, in sweep order.
     pub points: Vec<BenchPoint>,
-    /// The references traced, by size.
-    pub references: Vec<((u32, u32), ReferenceImage)>,
+    /// The references traced: per scene file and size, named `SCENE-WxH` (the scene file's stem).
+    pub references: Vec<(String, ReferenceImage)>,
     /// Things worth saying that did not stop the bench (an AO texture of another size, ...).
     pub notes: Vec<String>,
 }
+
+/// A traced reference is reused for every point with the same scene file (by stem) and size.
+type ReferenceKey = (String, (u32, u32));
 
 fn scaled(size: (u32, u32), scale: f32) -> (u32, u32) {
     let s = |v: u32| ((v as f32 * scale).round() as u32).max(1);
@@ -62,7 +65,7 @@ pub fn run(gpu: &Gpu, options: &BenchOptions) -> Result<BenchResult, Error> {
         loaded.push((path.clone(), crate::load(path)?));
     }
     let points = sweep::points(&loaded, &options.sweeps).map_err(Error::Usage)?;
-    let mut references: HashMap<(u32, u32), ReferenceImage> = HashMap::new();
+    let mut references: HashMap<ReferenceKey, ReferenceImage> = HashMap::new();
     let mut result = BenchResult { points: Vec::new(), references: Vec::new(), notes: Vec::new() };
     for (index, point) in points.iter().enumerate() {
         eprintln!("[{}/{}] {}", index + 1, points.len(), point.label());
@@ -73,8 +76,9 @@ pub fn run(gpu: &Gpu, options: &BenchOptions) -> Result<BenchResult, Error> {
         result.points.push(measured);
     }
     let mut traced: Vec<_> = references.into_iter().collect();
-    traced.sort_by_key(|(size, _)| *size);
-    result.references = traced;
+    traced.sort_by(|a, b| a.0.cmp(&b.0));
+    result.references =
+        traced.into_iter().map(|((scene, size), image)| (format!("{scene}-{}x{}", size.0, size.1), image)).collect();
     Ok(result)
 }
 
@@ -83,7 +87,7 @@ fn measure(
     pipeline: &Pipeline,
     point: &Point,
     options: &BenchOptions,
-    references: &mut HashMap<(u32, u32), ReferenceImage>,
+    references: &mut HashMap<ReferenceKey, ReferenceImage>,
     notes: &mut Vec<String>,
 ) -> Result<BenchPoint, Error> {
     let size = scaled(options.size, point.scale);
@@ -101,16 +105,30 @@ fn measure(
     let output = renderer.read_output(gpu)?;
     let label = point.label();
 
-    if !references.contains_key(&size) {
-        let Some(scene) = renderer.executor.scene() else {
-            return Err(Error::Usage(format!("{label}: the pipeline draws no scene, so there is no AO to judge")));
-        };
-        eprintln!("tracing the reference at {}×{} ({} spp, radius {})", size.0, size.1, options.spp, options.radius);
-        let camera = reference_camera(&scene.camera, size, cull);
-        let params = AoParams { samples_per_pixel: options.spp, radius: options.radius, seed: options.seed };
-        references.insert(size, trace_ao(&reference_scene(scene), &camera, &params, options.progress));
-    }
-    let reference = &references[&size];
+    // Pipelines that draw different scene files get references of their own.
+    let scene_name = match &pipeline.loaded.scene {
+        Some(source) => {
+            let path = pipeline.loaded.sources.path(source.file);
+            path.file_stem().map_or_else(|| path.display().to_string(), |s| s.to_string_lossy().into_owned())
+        }
+        None => String::from("no-scene"),
+    };
+    let reference = match references.entry((scene_name, size)) {
+        std::collections::hash_map::Entry::Occupied(traced) => traced.into_mut(),
+        std::collections::hash_map::Entry::Vacant(slot) => {
+            let Some(scene) = renderer.executor.scene() else {
+                return Err(Error::Usage(format!("{label}: the pipeline draws no scene, so there is no AO to judge")));
+            };
+            eprintln!(
+                "tracing the reference at {}×{} ({} spp, radius {})",
+                size.0, size.1, options.spp, options.radius
+            );
+            let camera = reference_camera(&scene.camera, size, cull);
+            let params = AoParams { samples_per_pixel: options.spp, radius: options.radius, seed: options.seed };
+            slot.insert(trace_ao(&reference_scene(scene), &camera, &params, options.progress))
+        }
+    };
+    let reference: &ReferenceImage = reference;
 
     let ao = read_ao(gpu, pipeline, &renderer, &options.ao, size)?;
     let error = judge(&ao, reference, &label, &options.ao, notes)?;

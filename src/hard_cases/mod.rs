@@ -77,7 +77,8 @@ pub struct SuiteOptions {
 pub const DEFAULT_SIZE: (u32, u32) = (160, 90);
 
 impl SuiteOptions {
-    /// Every pipeline under `root/pipelines`, every scene (those needing models only when `models` is given).
+    /// Every pipeline under `root/pipelines`, every scene (those needing models only when `models` is given; a
+    /// relative `models` is taken relative to the current directory).
     pub fn all(root: &Path, models: Option<PathBuf>) -> Result<Self, HardCaseError> {
         let dir = root.join("pipelines");
         let entries = std::fs::read_dir(&dir).map_err(|source| HardCaseError::Io { path: dir.clone(), source })?;
@@ -88,6 +89,9 @@ impl SuiteOptions {
             .collect();
         pipelines.sort();
         let scenes = HARD_SCENES.iter().filter(|s| models.is_some() || !s.needs_models).collect();
+        // A relative folder (`PIPEWRIGHT_MODELS=../shared/models`) means relative to where the command runs, not to
+        // the scene file the prefix is substituted into.
+        let models = models.map(|m| std::path::absolute(&m).unwrap_or(m));
         Ok(Self { size: DEFAULT_SIZE, pipelines, scenes, models })
     }
 }
