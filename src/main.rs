@@ -121,15 +121,8 @@ enum Command {
         /// Image size, WIDTHxHEIGHT.
         #[arg(long, default_value = "320x180", value_parser = parse_size)]
         size: (u32, u32),
-        /// Samples per pixel (cosine-weighted, stratified).
-        #[arg(long, default_value_t = 256)]
-        spp: u32,
-        /// AO radius in world units: occluders further than this do not count.
-        #[arg(long, default_value_t = 0.5)]
-        radius: f32,
-        /// Seed of the sample sequence (the image is deterministic for a seed, whatever the thread count).
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
+        #[command(flatten)]
+        ao: ReferenceArgs,
         /// Back-face culling of primary rays, as the scene pass does it: back or none.
         #[arg(long, default_value = "back", value_parser = parse_cull)]
         cull: pipewright::spec::Cull,
@@ -161,15 +154,8 @@ enum Command {
         /// The configuration marked as the paper's (this file as written); default: the first pipeline.
         #[arg(long)]
         baseline: Option<PathBuf>,
-        /// Reference samples per pixel.
-        #[arg(long, default_value_t = 256)]
-        spp: u32,
-        /// Reference AO radius, world units.
-        #[arg(long, default_value_t = 0.5)]
-        radius: f32,
-        /// Reference seed.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
+        #[command(flatten)]
+        reference: ReferenceArgs,
         /// Directory for the report, CSV, plot and reference images.
         #[arg(long, default_value = "target/bench")]
         out: PathBuf,
@@ -185,6 +171,26 @@ enum Command {
         #[arg(long, default_value = "1280x720", value_parser = parse_size)]
         size: (u32, u32),
     },
+}
+
+/// How the ground truth is traced (`reference` and `bench`).
+#[derive(clap::Args, Clone, Copy)]
+struct ReferenceArgs {
+    /// Reference samples per pixel (cosine-weighted, stratified).
+    #[arg(long, default_value_t = 256)]
+    spp: u32,
+    /// Reference AO radius in world units: occluders further than this do not count.
+    #[arg(long, default_value_t = 0.5)]
+    radius: f32,
+    /// Seed of the sample sequence (the image is deterministic for a seed, whatever the thread count).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+}
+
+impl ReferenceArgs {
+    fn params(self) -> pipewright::reference::AoParams {
+        pipewright::reference::AoParams { samples_per_pixel: self.spp, radius: self.radius, seed: self.seed }
+    }
 }
 
 fn parse_cull(text: &str) -> Result<pipewright::spec::Cull, String> {
@@ -219,14 +225,10 @@ fn main() -> ExitCode {
         }
         Some(Command::Check { pipelines, json, size }) => return check(&pipelines, json, size),
         Some(Command::Plan { pipeline, size }) => plan(&pipeline, size),
-        Some(Command::Reference { scene, output, size, spp, radius, seed, cull }) => reference(
-            &scene,
-            &output,
-            size,
-            pipewright::reference::AoParams { samples_per_pixel: spp, radius, seed },
-            cull,
-        ),
-        Some(Command::Bench { pipelines, sweeps, size, frames, ao, raw_ao, baseline, spp, radius, seed, out }) => {
+        Some(Command::Reference { scene, output, size, ao, cull }) => {
+            reference(&scene, &output, size, ao.params(), cull)
+        }
+        Some(Command::Bench { pipelines, sweeps, size, frames, ao, raw_ao, baseline, reference, out }) => {
             let parsed: Result<Vec<_>, _> = sweeps.iter().map(|s| pipewright::bench::sweep::parse_sweep(s)).collect();
             match parsed {
                 Ok(parsed) => {
@@ -239,9 +241,9 @@ fn main() -> ExitCode {
                         ao,
                         raw_ao,
                         baseline,
-                        spp,
-                        radius,
-                        seed,
+                        spp: reference.spp,
+                        radius: reference.radius,
+                        seed: reference.seed,
                         progress: true,
                     };
                     bench(&options, &out)

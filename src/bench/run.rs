@@ -267,6 +267,5 @@ fn fed_ground_truth(
 }
 
 fn rgb8(data: &TextureData) -> Vec<u8> {
-    let rgba = crate::output::to_rgba8(data, crate::output::auto_mapping(data));
-    rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect()
+    crate::output::Rgb8::from_texture(data).pixels
 }

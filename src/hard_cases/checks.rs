@@ -166,45 +166,7 @@ pub const SCALE_FLIP_MEAN_MAX: f64 = 0.005;
 /// camera-relative model-view product measured below 1e-3).
 pub const TRANSLATE_FLIP_MEAN_MAX: f64 = 0.005;
 
-/// An RGB8 image (what FLIP compares).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Rgb8 {
-    /// Width in pixels.
-    pub width: u32,
-    /// Height in pixels.
-    pub height: u32,
-    /// Row-major, top row first, 3 bytes a pixel.
-    pub pixels: Vec<u8>,
-}
-
-impl Rgb8 {
-    /// The output as the CLI would save it (alpha dropped).
-    pub fn from_texture(data: &TextureData) -> Self {
-        let rgba = crate::output::to_rgba8(data, crate::output::auto_mapping(data));
-        Self {
-            width: data.width,
-            height: data.height,
-            pixels: rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect(),
-        }
-    }
-
-    /// 2×2 box average (sizes must be even; an odd last row or column is dropped).
-    pub fn downsample2(&self) -> Self {
-        let (w, h) = (self.width / 2, self.height / 2);
-        let mut pixels = Vec::with_capacity((w * h * 3) as usize);
-        for y in 0..h {
-            for x in 0..w {
-                for c in 0..3 {
-                    let at = |dx: u32, dy: u32| {
-                        u32::from(self.pixels[(((2 * y + dy) * self.width + 2 * x + dx) * 3 + c) as usize])
-                    };
-                    pixels.push(((at(0, 0) + at(1, 0) + at(0, 1) + at(1, 1) + 2) / 4) as u8);
-                }
-            }
-        }
-        Self { width: w, height: h, pixels }
-    }
-}
+pub use crate::output::Rgb8;
 
 /// FLIP mean of `actual` against `reference` (the pixels-per-degree of the wgpu project's image tests), or `None`
 /// when the sizes differ.

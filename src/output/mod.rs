@@ -2,10 +2,12 @@
 //! range.
 
 mod float_buffer;
+mod rgb8;
 
 use std::path::Path;
 
 pub use float_buffer::FloatBuffer;
+pub use rgb8::Rgb8;
 
 use crate::gpu::TextureData;
 

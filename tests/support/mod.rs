@@ -102,56 +102,7 @@ pub fn render(gpu: &Gpu, path: &Path, size: (u32, u32), job: &Job<'_>) -> Result
     renderer.read_output(gpu).map_err(|e| e.to_string())
 }
 
-/// The RGB8 pixels of an output, as the CLI would save it (`auto_mapping`, then alpha dropped: FLIP compares RGB).
-pub fn to_rgb8(data: &TextureData) -> Vec<u8> {
-    let rgba = pipewright::output::to_rgba8(data, pipewright::output::auto_mapping(data));
-    rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect()
-}
-
-/// An RGB8 image.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Rgb8 {
-    /// Width in pixels.
-    pub width: u32,
-    /// Height in pixels.
-    pub height: u32,
-    /// Row-major, top row first, 3 bytes a pixel.
-    pub pixels: Vec<u8>,
-}
-
-impl Rgb8 {
-    /// The image a render produced.
-    pub fn from_texture(data: &TextureData) -> Self {
-        Self { width: data.width, height: data.height, pixels: to_rgb8(data) }
-    }
-
-    /// Reads a PNG (any colour type; alpha is dropped).
-    pub fn load(path: &Path) -> Result<Self, String> {
-        let image = image::open(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?.into_rgb8();
-        Ok(Self { width: image.width(), height: image.height(), pixels: image.into_raw() })
-    }
-
-    /// Writes an 8-bit RGB PNG, creating the directory; atomically (temp file + rename), so a test reading the
-    /// file while another blesses it never sees half a PNG.
-    pub fn save(&self, path: &Path) -> Result<(), String> {
-        let encode = |tmp: &Path| {
-            image::save_buffer(tmp, &self.pixels, self.width, self.height, image::ExtendedColorType::Rgb8)
-                .map_err(|e| format!("cannot write {}: {e}", tmp.display()))
-        };
-        write_atomically(path, encode)
-    }
-}
-
-fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> Result<(), String>) -> Result<(), String> {
-    let dir = path.parent().expect("parent directory");
-    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    let name = path.file_name().expect("file name").to_string_lossy();
-    let ext = path.extension().map(|e| e.to_string_lossy().into_owned()).unwrap_or_default();
-    // Keep the extension last: `image` picks the encoder from it.
-    let tmp = dir.join(format!(".{name}.{}.tmp.{ext}", std::process::id()));
-    write(&tmp)?;
-    std::fs::rename(&tmp, path).map_err(|e| format!("cannot move {} to {}: {e}", tmp.display(), path.display()))
-}
+pub use pipewright::output::Rgb8;
 
 // ---------------------------------------------------------------------------------------------------------------
 // FLIP comparison of output images
