@@ -453,6 +453,10 @@ fn reference(
     cull: pipewright::spec::Cull,
 ) -> Result<(), Error> {
     let started = Instant::now();
+    let max = pipewright::graph::compile::MAX_TEXTURE_SIDE;
+    if size.0 > max || size.1 > max {
+        return Err(Error::Usage(format!("--size {}x{}: each side must be at most {max}", size.0, size.1)));
+    }
     let sources = pipewright::diag::Sources::new();
     let source = pipewright::spec::load_scene_file(&sources, scene_path, None)?;
     let needs = pipewright::mesh::AttributeNeeds { normals: false, uvs: false };

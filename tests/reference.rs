@@ -88,3 +88,33 @@ fn a_bench_measures_every_point_against_one_reference() {
     // Fewer blur iterations leave more noise: the blurred AO must differ from the file's.
     assert_ne!(result.points[0].ao_rmse, result.points[1].ao_rmse);
 }
+
+/// Bad input to `reference` and `bench` is a clear error with exit code 1, never a panic.
+#[test]
+fn reference_and_bench_report_bad_input_without_a_panic() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let broken = dir.path().join("broken.ron");
+    std::fs::write(&broken, "(camera: (eye: (0.0, 1.0, 2.0), target: (0.0, 0.0, 0.0)), objects: [ (mesh: Nope) ])")
+        .expect("write");
+    let out = dir.path().join("out.bin");
+    let (broken, out) = (broken.to_string_lossy().into_owned(), out.to_string_lossy().into_owned());
+    let cases: [(&[&str], &str); 5] = [
+        (&["reference", &broken, "-o", &out], "broken.ron:1:"),
+        (&["reference", "assets/scenes/default.ron", "-o", &out, "--size", "100000x10"], "at most 16384"),
+        (&["bench", "pipelines/ssao_toon.ron", "--sweep", "ssao_samples"], "expected NAME=a,b,c"),
+        (&["bench", "pipelines/ssao_toon.ron", "--sweep", "nope=1,2"], "no pipeline has `nope`"),
+        (&["bench", "pipelines/ssao_toon.ron", "--sweep", "ssao_samples=99"], "ssao_samples"),
+    ];
+    for (args, expected) in cases {
+        let result = std::process::Command::new(env!("CARGO_BIN_EXE_pipewright"))
+            .current_dir(root())
+            .args(args)
+            .output()
+            .expect("run pipewright");
+        let stderr = String::from_utf8_lossy(&result.stderr);
+        assert_eq!(result.status.code(), Some(1), "{args:?}: {stderr}");
+        assert!(stderr.contains(expected), "{args:?}: expected `{expected}` in\n{stderr}");
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+    }
+    assert!(!std::path::Path::new(&out).exists(), "nothing written on error");
+}
