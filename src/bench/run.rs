@@ -69,8 +69,9 @@ pub fn run(gpu: &Gpu, options: &BenchOptions) -> Result<BenchResult, Error> {
     let mut result = BenchResult { points: Vec::new(), references: Vec::new(), notes: Vec::new() };
     for (index, point) in points.iter().enumerate() {
         eprintln!("[{}/{}] {}", index + 1, points.len(), point.label());
-        let base = &loaded.iter().find(|(p, _)| p == &point.pipeline).map(|(_, p)| p.clone());
-        let Some(mut pipeline) = base.clone() else { continue };
+        let Some(mut pipeline) = loaded.iter().find(|(p, _)| p == &point.pipeline).map(|(_, p)| p.clone()) else {
+            continue;
+        };
         sweep::apply(&mut pipeline, &point.settings).map_err(Error::Usage)?;
         let measured = measure(gpu, &pipeline, point, options, &mut references, &mut result.notes)?;
         result.points.push(measured);
