@@ -506,7 +506,7 @@ impl Executor {
         });
         let uniform_values = plan.uniforms.iter().map(|u| u.spec.clone()).collect();
         let camera = scene.as_ref().map_or_else(default_camera, |s| s.camera);
-        let resources = resource_report(&plan, &textures, &passes, &meshes);
+        let resources = resource_report(&plan, &passes, &meshes);
         let labels = plan
             .passes
             .iter()
@@ -983,7 +983,7 @@ fn upload_texels(
 }
 
 /// Counts what [`Executor::new`] made (its own records, not the driver's).
-fn resource_report(plan: &Plan, textures: &[wgpu::Texture], passes: &[GpuPass], meshes: &[GpuMesh]) -> ResourceReport {
+fn resource_report(plan: &Plan, passes: &[GpuPass], meshes: &[GpuMesh]) -> ResourceReport {
     let mut distinct = std::collections::BTreeSet::new();
     let mut report = ResourceReport::default();
     for (index, physical) in plan.physical.iter().enumerate() {
@@ -993,7 +993,6 @@ fn resource_report(plan: &Plan, textures: &[wgpu::Texture], passes: &[GpuPass], 
             report.texture_bytes += physical.bytes();
         }
     }
-    debug_assert!(textures.len() == plan.physical.len());
     for mesh in meshes {
         report.vertex_buffers += mesh.vertex_buffers.len();
         report.vertex_bytes += mesh.vertex_buffers.values().map(wgpu::Buffer::size).sum::<u64>();

@@ -308,10 +308,12 @@ fn stem(path: &Path) -> String {
     path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
 }
 
+/// `loaded` is the pipeline file with the hard scene in place of its own, read once per case; each variant edits a
+/// copy.
 #[allow(clippy::too_many_arguments)] // one call site; a struct would only rename the arguments
 fn render(
     gpu: &Gpu,
-    root: &Path,
+    loaded: &Pipeline,
     pipeline_path: &Path,
     scene: &HardScene,
     variant: Variant,
@@ -324,8 +326,7 @@ fn render(
         scene: format!("{} ({})", scene.name, variant.label()),
         source,
     };
-    let mut pipeline: Pipeline = crate::load(pipeline_path).map_err(wrap)?;
-    pipeline.replace_scene(&scene.path(root)).map_err(wrap)?;
+    let mut pipeline = loaded.clone();
     let mut camera = None;
     if let Some(source) = pipeline.loaded.scene.as_mut() {
         scenes::resolve_models(&mut source.spec, scene.name, options.models.as_deref())?;
@@ -387,8 +388,12 @@ fn run_case(
     cache: &mut ShaderCache,
 ) -> Result<CaseReport, HardCaseError> {
     let size = options.size;
+    let wrap =
+        |source: Error| HardCaseError::Render { pipeline: stem(pipeline_path), scene: scene.name.to_owned(), source };
+    let mut loaded: Pipeline = crate::load(pipeline_path).map_err(wrap)?;
+    loaded.replace_scene(&scene.path(root)).map_err(wrap)?;
     let go = |variant: Variant, size: (u32, u32), cache: &mut ShaderCache| {
-        render(gpu, root, pipeline_path, scene, variant, size, options, cache)
+        render(gpu, &loaded, pipeline_path, scene, variant, size, options, cache)
     };
     let base = go(Variant::Base, size, cache)?;
     let again = go(Variant::Base, size, cache)?;
