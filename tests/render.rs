@@ -34,8 +34,11 @@ fn render_texture(gpu: &Gpu, path: &Path, size: (u32, u32), texture: &str) -> Te
     support::render(gpu, path, size, &job).unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// The CLI writes each texture as the library renders it (same pixels as the in-process render through the same
+/// mapping), and each is a picture, not a blank: a black or constant PNG fails.
 #[test]
 fn cli_renders_every_intermediate_of_the_default_pipeline() {
+    let gpu = support::gpu();
     let out = tempfile::tempdir().expect("temp dir");
     for texture in ["view_depth", "normals", "albedo", "ao@ssao", "ao", "lit", "final"] {
         let png = out.path().join(format!("{}.png", texture.replace('@', "_")));
@@ -50,6 +53,13 @@ fn cli_renders_every_intermediate_of_the_default_pipeline() {
         assert!(stdout.contains("wrote"), "{stdout}");
         let image = image::open(&png).expect("a PNG").to_rgba8();
         assert_eq!(image.dimensions(), (96, 54), "{texture}");
+        let data = render_texture(gpu, &root().join("pipelines/ssao_toon.ron"), (96, 54), texture);
+        let expected = pipewright::output::to_rgba8(&data, pipewright::output::auto_mapping(&data));
+        let differing = image.as_raw().chunks_exact(4).zip(expected.chunks_exact(4)).filter(|(a, b)| a != b).count();
+        assert_eq!(differing, 0, "{texture}: {differing} pixels of the PNG differ from the in-process render");
+        let colours: std::collections::BTreeSet<&[u8]> = image.as_raw().chunks_exact(4).collect();
+        // The default scene has six objects of different colours on a background: even flat albedo has 7 colours.
+        assert!(colours.len() >= 4, "{texture}: only {} distinct colours: not a picture", colours.len());
     }
 }
 
@@ -316,4 +326,74 @@ fn main(@builtin(position) p: vec4<f32>) -> @location(0) vec4<f32> {
         let (b, _) = render_with(&path, (96, 54), false);
         assert_eq!(a.texels, b.texels, "{}", path.display());
     }
+}
+
+/// The read-back repro of issue 16 (`tests/fixtures/aliasing/pipeline.ron`): the planner shares `ao`'s memory with
+/// `y` and `normals`' with `x`. Every texture, read back with it retained, is bit-identical to the same read from a
+/// plan without any aliasing; the aliasing itself still happens for what is not retained.
+#[test]
+fn retained_textures_read_back_as_without_aliasing() {
+    let gpu = support::gpu();
+    let path = root().join("tests/fixtures/aliasing/pipeline.ron");
+    let pipeline = pipewright::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let size = (64, 36);
+    let read_with = |options: CompileOptions, name: &str| {
+        let plan = pipeline.compile(&options).unwrap_or_else(|e| panic!("{e}")).plan;
+        let id = plan.texture_by_name(name).expect("texture of the fixture");
+        let mut renderer = pipewright::Renderer::new(gpu, &pipeline, plan).unwrap_or_else(|e| panic!("{e}"));
+        renderer.render(gpu, 1, false).unwrap_or_else(|e| panic!("{e}"));
+        renderer.executor.read(gpu, id).unwrap_or_else(|e| panic!("{name}: {e}"))
+    };
+    let aliased = pipeline.compile(&CompileOptions::new(size.0, size.1)).unwrap_or_else(|e| panic!("{e}")).plan;
+    let allocation = |plan: &pipewright::graph::Plan, name: &str| {
+        let id = plan.texture_by_name(name).expect("texture");
+        plan.allocation[plan.textures[id.0].physical[0].0]
+    };
+    assert_eq!(allocation(&aliased, "ao"), allocation(&aliased, "y"), "the fixture must alias ao with y");
+    assert_eq!(allocation(&aliased, "normals"), allocation(&aliased, "x"), "and normals with x");
+    let names: Vec<String> = aliased.textures.iter().map(|t| t.name.clone()).collect();
+    for name in &names {
+        let retained = read_with(CompileOptions::new(size.0, size.1).retaining([name.as_str()]), name);
+        let mut unaliased = CompileOptions::new(size.0, size.1);
+        unaliased.reuse = false;
+        let expected = read_with(unaliased, name);
+        let values: std::collections::BTreeSet<u32> = expected.texels.iter().map(|t| t[0].to_bits()).collect();
+        assert!(values.len() >= 4, "{name} must vary across the image to prove anything: {} values", values.len());
+        let differing = retained.texels.iter().zip(&expected.texels).filter(|(a, b)| a != b).count();
+        assert_eq!(differing, 0, "{name}: {differing} texels differ between the retained and the unaliased read");
+        println!("{name}: retained read = unaliased read ({} texels, {} values)", expected.texels.len(), values.len());
+    }
+}
+
+/// Reading a texture whose memory a later texture reused is a plan-level error naming both and saying to retain
+/// it, never the other texture's data; a texture that only reused an earlier one's memory reads fine.
+#[test]
+fn reading_an_overwritten_texture_is_an_error() {
+    let gpu = support::gpu();
+    let path = root().join("tests/fixtures/aliasing/pipeline.ron");
+    let pipeline = pipewright::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let plan = pipeline.compile(&CompileOptions::new(64, 36)).unwrap_or_else(|e| panic!("{e}")).plan;
+    let id = |name: &str| plan.texture_by_name(name).expect("texture");
+    assert_eq!(
+        plan.readable(id("ao")),
+        Err(pipewright::graph::ReadError::Overwritten { texture: "ao".into(), by: "y".into() })
+    );
+    assert_eq!(
+        plan.readable(id("normals")),
+        Err(pipewright::graph::ReadError::Overwritten { texture: "normals".into(), by: "x".into() })
+    );
+    for fine in ["y", "x", "view_depth", "albedo", "final"] {
+        assert!(plan.readable(id(fine)).is_ok(), "{fine}: {:?}", plan.readable(id(fine)));
+    }
+    let (ao, y) = (id("ao"), id("y"));
+    let mut renderer = pipewright::Renderer::new(gpu, &pipeline, plan).unwrap_or_else(|e| panic!("{e}"));
+    renderer.render(gpu, 1, false).unwrap_or_else(|e| panic!("{e}"));
+    let error = match renderer.executor.read(gpu, ao) {
+        Ok(data) => panic!("reading the overwritten `ao` returned data (first texel {:?})", data.texels[0]),
+        Err(e) => e.to_string(),
+    };
+    println!("{error}");
+    assert!(error.contains("texture `ao` shares its memory with `y`"), "{error}");
+    assert!(error.contains("CompileOptions::retained"), "says how to read it: {error}");
+    renderer.executor.read(gpu, y).unwrap_or_else(|e| panic!("y reused ao's memory and must read fine: {e}"));
 }

@@ -92,7 +92,9 @@ fn measure(
     notes: &mut Vec<String>,
 ) -> Result<BenchPoint, Error> {
     let size = scaled(options.size, point.scale);
-    let plan = pipeline.compile(&CompileOptions::new(size.0, size.1))?.plan;
+    // `--ao NAME` / `--raw-ao NAME` are read after the frame: retain them (`NAME@PASS` renders a probe of its own).
+    let read_back = [Some(&options.ao), options.raw_ao.as_ref()].into_iter().flatten().filter(|n| !n.contains('@'));
+    let plan = pipeline.compile(&CompileOptions::new(size.0, size.1).retaining(read_back))?.plan;
     let cull = plan
         .passes
         .iter()

@@ -852,10 +852,8 @@ impl Executor {
 
     /// Reads the final version of a logical texture back (render at least one frame first).
     pub fn read(&self, gpu: &Gpu, texture: TextureId) -> Result<TextureData, GpuError> {
-        let logical = &self.plan.textures[texture.0];
-        let Some(physical) = logical.last else {
-            return Err(GpuError::Unsupported(format!("texture `{}` is not allocated by this plan", logical.name)));
-        };
+        // The plan refuses a texture whose memory a later texture reused (see `Plan::readable`).
+        let physical = self.plan.readable(texture).map_err(|e| GpuError::Unsupported(e.to_string()))?;
         self.read_physical(gpu, physical)
     }
 

@@ -1,6 +1,7 @@
 //! Transient aliasing: GPU textures whose lifetimes within a frame do not overlap, and whose format and size match,
-//! share one allocation. Persistent textures, textures with initial content and the output are never shared: their
-//! content must outlive the frame (or be there before its first pass).
+//! share one allocation. Persistent textures, textures with initial content, the output and the textures the caller
+//! retains for reading back are never shared: their content must outlive the frame (or be there before its first
+//! pass). [`Plan::readable`] refuses a read of any other texture that a later one overwrote.
 
 use super::plan::{PhysicalId, Plan, PlannedPassKind};
 
@@ -28,7 +29,12 @@ pub fn assign(plan: &Plan, reuse: bool) -> Vec<usize> {
     let pinned = |p: usize| {
         let physical = &plan.physical[p];
         let logical = &plan.textures[physical.logical.0];
-        !reuse || logical.persistent || physical.init.is_some() || PhysicalId(p) == plan.output.1 || spans[p].is_none()
+        !reuse
+            || logical.persistent
+            || physical.init.is_some()
+            || PhysicalId(p) == plan.output.1
+            || plan.retained.contains(&physical.logical)
+            || spans[p].is_none()
     };
     let mut order: Vec<usize> = (0..plan.physical.len()).collect();
     order.sort_by_key(|p| spans[*p].map_or(usize::MAX, |(first, _)| first));
@@ -56,4 +62,16 @@ pub fn assign(plan: &Plan, reuse: bool) -> Vec<usize> {
         next += 1;
     }
     allocation
+}
+
+/// The GPU texture that shares `physical`'s allocation and is first used after `physical`'s last use (it overwrites
+/// what `physical` held at the end of the frame); `None` when nothing does.
+pub fn overwritten_by(plan: &Plan, physical: PhysicalId) -> Option<PhysicalId> {
+    let spans = lifetimes(plan);
+    let last_use = spans.get(physical.0).copied().flatten()?.1;
+    let allocation = plan.allocation.get(physical.0)?;
+    (0..plan.physical.len())
+        .filter(|q| *q != physical.0 && plan.allocation.get(*q) == Some(allocation))
+        .find(|q| spans[*q].is_some_and(|(first, _)| first > last_use))
+        .map(PhysicalId)
 }

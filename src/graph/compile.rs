@@ -48,12 +48,23 @@ pub struct CompileOptions {
     pub stop_after: Option<String>,
     /// Let GPU textures with disjoint lifetimes share memory (transient aliasing). On by default.
     pub reuse: bool,
+    /// Textures the caller reads back after the frame besides the output (bench `--ao`, the live viewer's choice).
+    /// Their memory is never shared, so what their last writer left is still there to read; reading any other
+    /// texture whose memory was reused is an error ([`Plan::readable`]), not another texture's data.
+    pub retained: Vec<String>,
 }
 
 impl CompileOptions {
     /// Compile at `width`×`height` for the file's own output.
     pub fn new(width: u32, height: u32) -> Self {
-        Self { output_size: (width, height), output: None, stop_after: None, reuse: true }
+        Self { output_size: (width, height), output: None, stop_after: None, reuse: true, retained: Vec::new() }
+    }
+
+    /// Also retain `textures` (names of the file's textures) for reading back after the frame; see
+    /// [`CompileOptions::retained`].
+    pub fn retaining<S: Into<String>>(mut self, textures: impl IntoIterator<Item = S>) -> Self {
+        self.retained.extend(textures.into_iter().map(Into::into));
+        self
     }
 
     /// Show texture `NAME`, or `NAME@PASS` — the texture as it is right after pass `PASS` (e.g. `ao@ssao`, the
@@ -239,6 +250,27 @@ impl Compiler<'_> {
             });
             return None;
         };
+
+        // Textures the caller will read back: never memory-shared.
+        let mut retained = BTreeSet::new();
+        for name in &self.options.retained {
+            match texture_id(name) {
+                Some(t) => {
+                    retained.insert(t);
+                }
+                None => {
+                    let suggestion = diag::did_you_mean(name, names.iter().map(|n| n.as_str())).map(str::to_owned);
+                    self.errors.push(GraphError::Unknown {
+                        what: "texture",
+                        name: name.clone(),
+                        at: self.span(&root.field("textures")),
+                        suggestion,
+                        context: None,
+                    });
+                    return None;
+                }
+            }
+        }
 
         // Pass names are unique; `stop_after` must name one.
         let mut seen = BTreeMap::new();
@@ -576,6 +608,7 @@ impl Compiler<'_> {
             frame_end_copies,
             attributes,
             draws_scene,
+            retained,
             allocation: Vec::new(),
         };
         plan.allocation = super::alias::assign(&plan, self.options.reuse);

@@ -102,3 +102,25 @@ impl Warning {
         }
     }
 }
+
+/// Why a texture cannot be read back after a frame ([`crate::graph::Plan::readable`]).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum ReadError {
+    /// No surviving pass uses it, so it has no GPU texture.
+    #[error("texture `{texture}` is not allocated by this plan")]
+    NotAllocated {
+        /// Its name.
+        texture: String,
+    },
+    /// Its memory was shared with a texture written after its last use: what it held is gone.
+    #[error(
+        "texture `{texture}` shares its memory with `{by}`, which a later pass writes: its content is gone after the \
+         frame; name it in `CompileOptions::retained` to read it back"
+    )]
+    Overwritten {
+        /// The texture asked for.
+        texture: String,
+        /// The texture that overwrote it.
+        by: String,
+    },
+}

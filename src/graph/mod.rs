@@ -11,5 +11,5 @@ pub mod plan;
 
 pub use builtins::{Attribute, Builtin};
 pub use compile::{CompileOptions, Compiled, ShaderCache, compile, compile_with_cache, default_samplers, uniform_type};
-pub use error::{GraphError, Warning};
+pub use error::{GraphError, ReadError, Warning};
 pub use plan::*;
