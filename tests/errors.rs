@@ -312,18 +312,108 @@ fn output_of_unknown_texture_is_an_error() {
     assert!(text.contains("unknown texture `c`"), "{text}");
 }
 
-/// Every prefix of a real pipeline file is some half-written file an editor might save: none may panic.
+/// `text` with every open string, line comment and bracket closed: a half-written file as an editor with
+/// auto-closing brackets would save it, so that most prefixes parse and reach the compiler.
+fn auto_closed(text: &str) -> String {
+    let (mut stack, mut in_string, mut escaped, mut in_comment) = (Vec::new(), false, false, false);
+    let mut previous = '\0';
+    for c in text.chars() {
+        if in_comment {
+            in_comment = c != '\n';
+        } else if in_string {
+            (escaped, in_string) = (c == '\\' && !escaped, escaped || c != '"');
+        } else {
+            match c {
+                '"' => in_string = true,
+                '/' if previous == '/' => in_comment = true,
+                '(' => stack.push(')'),
+                '[' => stack.push(']'),
+                '{' => stack.push('}'),
+                ')' | ']' | '}' => {
+                    stack.pop();
+                }
+                _ => {}
+            }
+        }
+        previous = c;
+    }
+    let mut closed = text.to_owned();
+    if in_string {
+        closed.push('"');
+    }
+    if in_comment {
+        closed.push('\n');
+    }
+    closed.extend(stack.iter().rev());
+    closed
+}
+
+/// Every prefix of a real pipeline file, as saved and with its brackets auto-closed, is some half-written file an
+/// editor might save: none may panic. The fixture has the shaders, scene and meshes the file names, so prefixes get
+/// past loading into the compiler (and the compiler's own checks), not only into the RON parser.
 #[test]
 fn truncated_pipeline_files_never_panic() {
-    let original = std::fs::read_to_string("pipelines/ssao_toon.ron").expect("default pipeline");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let original = std::fs::read_to_string(root.join("pipelines/ssao_toon.ron")).expect("default pipeline");
     let f = Fixture::new();
-    let step = (original.len() / 97).max(1);
-    for end in (0..original.len()).step_by(step) {
-        if !original.is_char_boundary(end) {
-            continue;
+    for dir in ["shaders", "assets/scenes"] {
+        for entry in std::fs::read_dir(root.join(dir)).expect("read dir") {
+            let path = entry.expect("entry").path();
+            if path.is_file() {
+                let text = std::fs::read_to_string(&path).expect("read file");
+                f.write(&format!("{dir}/{}", path.file_name().expect("name").to_string_lossy()), &text);
+            }
         }
-        f.write("pipeline.ron", &original[..end]);
-        let result = std::panic::catch_unwind(|| compile(&f.dir.path().join("pipeline.ron"), (32, 32)));
-        assert!(result.is_ok(), "panicked on a file truncated at byte {end}");
     }
+    let path = f.write("pipelines/pipeline.ron", &original);
+    let compiled = |text: &str| {
+        std::fs::write(&path, text).expect("write prefix");
+        let outcome = std::panic::catch_unwind(|| {
+            let pipeline = pipewright::load(&path).map_err(|e| e.to_string())?;
+            pipeline.compile(&CompileOptions::new(32, 32)).map(|_| ()).map_err(|e| format!("compile: {e}"))
+        });
+        outcome.unwrap_or_else(|_| panic!("panicked on:\n{text}"))
+    };
+    compiled(&original).unwrap_or_else(|e| panic!("the whole file must compile in the fixture: {e}"));
+    // `passes` and `output` are required and come last in the file, so no prefix of it has them: the same file with
+    // them moved to the front (field order is free in RON) gives prefixes that load and reach the compiler.
+    let passes = original.find("\n    passes: [").expect("a passes list") + 1;
+    let end = original.rfind(')').expect("closing parenthesis");
+    let open = original.find("\n(\n").expect("opening parenthesis") + 3;
+    let reordered = format!("{}{}{}{}", &original[..open], &original[passes..end], &original[open..passes], ")\n");
+    compiled(&reordered).unwrap_or_else(|e| panic!("the reordered file must compile: {e}\n{reordered}"));
+    let step = (original.len() / 97).max(1);
+    for end in (0..original.len()).step_by(step).filter(|end| original.is_char_boundary(*end)) {
+        let _ = compiled(&original[..end]);
+        let _ = compiled(&auto_closed(&original[..end]));
+    }
+    // Cut after each line of the reordered file and auto-closed: a file saved between two edits.
+    let (mut tried, mut loaded, mut planned) = (0, 0, 0);
+    let line_ends = reordered.match_indices('\n').map(|(i, _)| i + 1);
+    for end in line_ends.filter(|end| *end > open) {
+        tried += 1;
+        match compiled(&auto_closed(&reordered[..end])) {
+            Ok(()) => (loaded, planned) = (loaded + 1, planned + 1),
+            Err(e) if e.starts_with("compile: ") => loaded += 1,
+            Err(_) => {}
+        }
+    }
+    println!(
+        "{tried} files cut after a line of the passes list or later: {loaded} reached the compiler, {planned} planned"
+    );
+    assert!(loaded * 2 >= tried, "only {loaded} of {tried} cut files reached the compiler");
+}
+
+#[test]
+fn retaining_an_unknown_texture_says_did_you_mean() {
+    let f = good_fixture();
+    let pipeline = pipewright::load(&f.dir.path().join("pipeline.ron")).unwrap_or_else(|e| panic!("{e}"));
+    let text = match pipeline.compile(&CompileOptions::new(64, 64).retaining(["bb"])) {
+        Ok(_) => panic!("retaining a texture the file does not have must be an error"),
+        Err(e) => e.to_string(),
+    };
+    println!("{text}");
+    assert!(text.contains("error: unknown texture `bb`"), "{text}");
+    assert!(text.contains("help: did you mean `b`?"), "{text}");
+    assert!(text.contains("pipeline.ron:2:"), "points at the file's textures: {text}");
 }

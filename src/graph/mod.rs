@@ -1,13 +1,25 @@
 //! The graph compiler: spec + shader reflection → [`Plan`] (order, culling, ping-pong, memory). Plain data; no GPU.
 //!
+//! The stages, in order: `resolve` (names → typed handles), `check` (every pass against its shader, one checker
+//! per concern), `cull`, `schedule` with `pingpong`, `assemble` (the plan, aliasing, limits); `compile` holds the
+//! options and the entry points that run them.
+//!
 //! May use: `diag`, `spec`, `shader`.
 
 pub mod alias;
+mod assemble;
 pub mod builtins;
+mod check;
 pub mod compile;
+mod cull;
 pub mod error;
 pub mod format;
+mod pingpong;
 pub mod plan;
+mod resolve;
+mod schedule;
+#[cfg(test)]
+mod tests;
 
 pub use builtins::{Attribute, Builtin};
 pub use compile::{CompileOptions, Compiled, ShaderCache, compile, compile_with_cache, default_samplers, uniform_type};

@@ -18,7 +18,7 @@ pub struct TextureId(pub usize);
 pub struct PhysicalId(pub usize);
 
 /// A uniform of the pipeline file.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct UniformId(pub usize);
 
 /// A sampler (the default set first, then the file's).

@@ -3,6 +3,8 @@
 
 mod float_buffer;
 mod rgb8;
+#[cfg(test)]
+mod tests;
 
 use std::path::Path;
 

@@ -5,6 +5,8 @@
 
 pub mod reflect;
 pub mod source;
+#[cfg(test)]
+mod tests;
 
 use std::path::{Path, PathBuf};
 

@@ -1,0 +1,184 @@
+//! Stage 2, every enabled pass against its shader: one checker per concern, each in its own file — what the pass
+//! reads and draws into (`targets`), texture bindings (`textures`), samplers (`samplers`), uniform-struct members
+//! (`uniforms`), vertex inputs (`vertex`) and fragment outputs (`outputs`). This file runs them in order for one
+//! pass, loads the shader and checks its entry points.
+//!
+//! The texture, sampler and uniform checkers only need the shader's interface, so they serve any pass kind; the
+//! target, entry-point, vertex and output checks are those of the raster kinds (`Scene`, `Fullscreen`). A new kind
+//! (compute) adds its own target and entry-point checks here and reuses the rest.
+
+mod outputs;
+mod samplers;
+mod targets;
+mod textures;
+mod uniforms;
+mod vertex;
+
+use std::sync::Arc;
+
+use naga::ShaderStage;
+
+use super::builtins::Attribute;
+use super::compile::{Compiler, MAX_REPEAT, ShaderCache, cached_shader};
+use super::error::GraphError;
+use super::plan::{SamplerBindingPlan, TextureId, UniformBlockPlan, UniformId};
+use super::resolve::Tables;
+use crate::diag::Span;
+use crate::shader::{self, EntryPoint, Shader};
+use crate::spec::{PassKind, PassSpec, SpecPath};
+
+/// A pass after name resolution and shader checks, before culling: typed handles only.
+pub(super) struct Checked {
+    /// The shader it runs.
+    pub(super) shader: Arc<Shader>,
+    /// The shader's texture bindings and the texture each binds.
+    pub(super) reads: Vec<(shader::TextureBinding, TextureId)>,
+    /// The file's `reads` list, resolved, in file order (to point at one of them).
+    pub(super) listed: Vec<TextureId>,
+    /// Colour targets, location order.
+    pub(super) writes: Vec<TextureId>,
+    /// Depth attachment (scene passes).
+    pub(super) depth: Option<TextureId>,
+    /// Sampler bindings.
+    pub(super) samplers: Vec<SamplerBindingPlan>,
+    /// Uniform buffers.
+    pub(super) uniforms: Vec<UniformBlockPlan>,
+    /// Vertex attributes by location (scene passes).
+    pub(super) attributes: Vec<(u32, Attribute)>,
+    /// Pipeline uniforms its shader reads.
+    pub(super) used_uniforms: Vec<UniformId>,
+}
+
+impl Checked {
+    /// Every texture it writes: colour targets, then depth.
+    pub(super) fn written(&self) -> impl Iterator<Item = TextureId> + '_ {
+        self.writes.iter().chain(self.depth.iter()).copied()
+    }
+}
+
+/// The pass being checked: its place in the file and its shader's.
+pub(super) struct PassAt<'p> {
+    /// The pass as written.
+    pub(super) spec: &'p PassSpec,
+    /// `passes[index]`.
+    pub(super) base: SpecPath,
+    /// Its `shader` field.
+    pub(super) shader_at: Span,
+    /// Errors recorded before this pass (some checks only run when this pass has none yet).
+    pub(super) errors_before: usize,
+}
+
+impl PassAt<'_> {
+    /// The pass's name.
+    pub(super) fn name(&self) -> &str {
+        &self.spec.common.name
+    }
+
+    /// Whether it draws the scene.
+    pub(super) fn is_scene(&self) -> bool {
+        matches!(self.spec.kind, PassKind::Scene { .. })
+    }
+}
+
+impl Compiler<'_> {
+    /// Checks every enabled pass (`None` for disabled ones and for passes with errors).
+    pub(super) fn check_passes(&mut self, tables: &Tables, cache: &mut ShaderCache) -> Vec<Option<Checked>> {
+        let passes = &self.pipeline.doc.value.passes;
+        let mut checked = Vec::with_capacity(passes.len());
+        for (index, pass) in passes.iter().enumerate() {
+            checked.push(if pass.common.enabled { self.check_pass(index, pass, tables, cache) } else { None });
+        }
+        checked
+    }
+
+    fn check_pass(
+        &mut self,
+        index: usize,
+        pass: &PassSpec,
+        tables: &Tables,
+        cache: &mut ShaderCache,
+    ) -> Option<Checked> {
+        let base = SpecPath::root().field("passes").index(index);
+        let shader_at = self.span(&base.field("shader"));
+        let at = PassAt { spec: pass, base, shader_at, errors_before: self.errors.len() };
+        self.check_repeat(&at);
+        let listed = self.resolve_reads(&at, tables);
+        let (writes, depth) = self.check_targets(&at, tables, &listed);
+
+        let path = crate::spec::resolve(self.pipeline.doc.dir(), &pass.common.shader);
+        let shader = match cached_shader(cache, self.pipeline, path, at.shader_at.clone()) {
+            Ok(shader) => shader,
+            Err(error) => {
+                self.errors.push(GraphError::Shader(error));
+                return None;
+            }
+        };
+        let (vertex, fragment) = self.check_entry_points(&at, &shader)?;
+        self.check_unsupported_globals(&at, &shader);
+        let reads = self.check_textures(&at, tables, &shader, &listed);
+        let samplers = self.check_samplers(&at, tables, &shader, &reads);
+        let (uniforms, used_uniforms) = self.check_uniforms(&at, tables, &shader);
+        let attributes = match vertex {
+            Some(vertex) => self.check_vertex_inputs(&at, &shader, vertex),
+            None => Vec::new(),
+        };
+        self.check_outputs(&at, tables, &shader, fragment, &writes);
+
+        if self.errors.len() > at.errors_before {
+            return None;
+        }
+        Some(Checked { shader, reads, listed, writes, depth, samplers, uniforms, attributes, used_uniforms })
+    }
+
+    fn check_repeat(&mut self, at: &PassAt) {
+        let repeat = at.spec.common.repeat;
+        if repeat == 0 || repeat > MAX_REPEAT {
+            self.invalid(
+                self.span(&at.base.field("repeat")),
+                format!("pass `{}`: repeat {repeat} is outside 1..={MAX_REPEAT}", at.name()),
+                "here",
+                None,
+            );
+        }
+    }
+
+    /// A scene pass needs one vertex and one fragment entry point, a fullscreen pass one fragment entry point.
+    /// Returns them (the vertex one for scene passes only).
+    fn check_entry_points<'s>(
+        &mut self,
+        at: &PassAt,
+        shader: &'s Shader,
+    ) -> Option<(Option<&'s EntryPoint>, &'s EntryPoint)> {
+        let interface = &shader.interface;
+        let vertex = interface.entry(ShaderStage::Vertex);
+        let fragment = interface.entry(ShaderStage::Fragment);
+        let is_scene = at.is_scene();
+        if fragment.len() != 1 || (is_scene && vertex.len() != 1) {
+            let want = if is_scene { "one @vertex and one @fragment entry point" } else { "one @fragment entry point" };
+            self.errors.push(GraphError::Mismatch {
+                message: format!("a {} pass needs {want}", at.spec.kind_name()),
+                ron: at.shader_at.clone(),
+                ron_label: format!("pass `{}` uses this shader", at.name()),
+                wgsl: shader.span(0..0),
+                wgsl_label: format!("has {} vertex and {} fragment entry points", vertex.len(), fragment.len()),
+                help: (!is_scene && !vertex.is_empty())
+                    .then(|| "fullscreen passes get their vertex stage from the runner; drop the @vertex".into()),
+            });
+            return None;
+        }
+        Some((if is_scene { Some(vertex[0]) } else { None }, fragment[0]))
+    }
+
+    fn check_unsupported_globals(&mut self, at: &PassAt, shader: &Shader) {
+        for (name, reason, span) in &shader.interface.unsupported {
+            self.errors.push(GraphError::Mismatch {
+                message: format!("shader global `{name}` cannot be bound: {reason}"),
+                ron: at.shader_at.clone(),
+                ron_label: format!("pass `{}`", at.name()),
+                wgsl: shader.span(span.clone()),
+                wgsl_label: "declared here".into(),
+                help: None,
+            });
+        }
+    }
+}

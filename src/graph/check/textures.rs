@@ -1,0 +1,97 @@
+//! Texture bindings: each texture global of the shader binds the pipeline texture of its name (or the one `bind`
+//! renames it to), which the pass must list in `reads` and whose format the declared sample type must be able to
+//! read. Listed textures the shader never declares are a warning; `bind` entries must name a shader global.
+
+use super::PassAt;
+use crate::graph::compile::Compiler;
+use crate::graph::error::{GraphError, Warning};
+use crate::graph::plan::TextureId;
+use crate::graph::resolve::Tables;
+use crate::shader::{Shader, TextureBinding};
+use crate::spec::SpecPath;
+
+impl Compiler<'_> {
+    /// Each texture binding of the shader with the texture it binds.
+    pub(super) fn check_textures(
+        &mut self,
+        at: &PassAt,
+        tables: &Tables,
+        shader: &Shader,
+        listed: &[TextureId],
+    ) -> Vec<(TextureBinding, TextureId)> {
+        let mut bound = Vec::new();
+        for binding in &shader.interface.textures {
+            if let Some(t) = self.bind_texture(at, tables, shader, binding, listed) {
+                bound.push((binding.clone(), t));
+            }
+        }
+        for (i, read) in at.spec.common.reads.iter().enumerate() {
+            if let Some(t) = tables.texture(read)
+                && !bound.iter().any(|(_, b)| *b == t)
+                && self.errors.len() == at.errors_before
+            {
+                self.warnings.push(Warning {
+                    message: format!(
+                        "pass `{}` lists `{read}` in `reads`, but its shader never declares it",
+                        at.name()
+                    ),
+                    at: Some(self.span(&at.base.field("reads").index(i))),
+                });
+            }
+        }
+        for wgsl_name in at.spec.common.bind.keys() {
+            if !shader.interface.textures.iter().any(|t| &t.name == wgsl_name) {
+                self.errors.push(GraphError::Invalid {
+                    message: format!("`bind` renames `{wgsl_name}`, but the shader declares no texture of that name"),
+                    at: self.span(&at.base.field("bind").key_name(wgsl_name)),
+                    label: "here".into(),
+                    help: None,
+                });
+            }
+        }
+        bound
+    }
+
+    /// The texture one binding reads, or `None` (with an error) when it names none, is not listed or cannot be
+    /// read as declared.
+    fn bind_texture(
+        &mut self,
+        at: &PassAt,
+        tables: &Tables,
+        shader: &Shader,
+        binding: &TextureBinding,
+        listed: &[TextureId],
+    ) -> Option<TextureId> {
+        let wgsl = shader.span(binding.span.clone());
+        let name = at.spec.common.bind.get(&binding.name).unwrap_or(&binding.name);
+        let Some(t) = tables.texture(name) else {
+            let context = Some((self.span(&at.base.field("reads")), format!("pass `{}` reads these", at.name())));
+            self.unknown("texture", name, wgsl, tables.texture_names(), context);
+            return None;
+        };
+        if !listed.contains(&t) {
+            self.errors.push(GraphError::Mismatch {
+                message: format!("shader reads texture `{name}`, which pass `{}` does not list in `reads`", at.name()),
+                ron: self.span(&at.base.field("reads")),
+                ron_label: format!("add \"{name}\" here"),
+                wgsl,
+                wgsl_label: "declared here".into(),
+                help: None,
+            });
+            return None;
+        }
+        let format = tables.textures[t.0].format;
+        if !format.readable_as(binding.kind) {
+            self.errors.push(GraphError::Mismatch {
+                message: format!("texture `{name}` is {format:?}, which a `{}` cannot read", binding.kind.wgsl()),
+                ron: self.span(&SpecPath::root().field("textures").key(name).field("format")),
+                ron_label: format!("{format:?}"),
+                wgsl,
+                wgsl_label: binding.kind.wgsl().into(),
+                help: Some(format!("declare it as `{}`", format.natural_kind().wgsl())),
+            });
+            return None;
+        }
+        Some(t)
+    }
+}

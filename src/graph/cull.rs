@@ -1,0 +1,38 @@
+//! Stage 3, culling: backwards from the output, keep each pass that writes something a kept pass (or the output)
+//! needs. Persistent textures read before they are written carry a need into the end of the previous frame, so the
+//! walk repeats until that set stops growing.
+
+use std::collections::BTreeSet;
+
+use super::check::Checked;
+use super::plan::TextureId;
+use super::resolve::Resolved;
+
+/// For each pass of the file, whether it survives culling (passes after `stop_index` and unchecked ones never do).
+pub(super) fn needed(checked: &[Option<Checked>], resolved: &Resolved) -> Vec<bool> {
+    let textures = &resolved.tables.textures;
+    let mut keep = vec![false; checked.len()];
+    let mut carried: BTreeSet<TextureId> = BTreeSet::new();
+    loop {
+        let mut needed: BTreeSet<TextureId> = carried.clone();
+        needed.insert(resolved.output);
+        for index in (0..=resolved.stop_index.min(checked.len().saturating_sub(1))).rev() {
+            let Some(Some(pass)) = checked.get(index) else { continue };
+            if pass.written().any(|t| needed.contains(&t)) {
+                keep[index] = true;
+            }
+            if keep[index] {
+                for written in pass.written() {
+                    needed.remove(&written);
+                }
+                needed.extend(pass.reads.iter().map(|(_, read)| *read));
+            }
+        }
+        let next: BTreeSet<TextureId> = needed.into_iter().filter(|t| textures[t.0].persistent).collect();
+        let grown: BTreeSet<TextureId> = carried.union(&next).copied().collect();
+        if grown == carried {
+            return keep;
+        }
+        carried = grown;
+    }
+}
