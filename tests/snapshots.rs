@@ -1,9 +1,11 @@
 //! Snapshot tests of every pipeline file (issue 4).
 //!
-//! - `every_pipeline_matches_its_golden` discovers `pipelines/*.ron` (sorted; adding a file adds a case), renders
-//!   each at [`SIZE`] with the file's own scene, camera, seeds and uniforms (one frame, time 0) and compares the
-//!   output with `tests/snapshots/<name>.png` by FLIP: mean ≤ [`support::FLIP_MEAN_MAX`] and
-//!   p99 ≤ [`support::FLIP_P99_MAX`]. Every failing pipeline is reported, then the test panics with all of them.
+//! - One test per pipeline file, named after it (`snapshot::ssao_toon`; the [`snapshot_tests!`] list, which
+//!   `every_pipeline_file_has_a_snapshot_test` keeps equal to `pipelines/*.ron`): it renders the file at [`SIZE`]
+//!   with its own scene, camera, seeds and uniforms (one frame, time 0) and compares the output with
+//!   `tests/snapshots/<name>.png` by FLIP: mean ≤ [`support::FLIP_MEAN_MAX`] and p99 ≤ [`support::FLIP_P99_MAX`].
+//!   `cargo test --test snapshots ssao_toon` runs the tests whose name contains `ssao_toon` (here also
+//!   `ssao_toon_improved`); add `-- --exact snapshot::ssao_toon` for that one alone.
 //! - Intermediate textures: an optional `tests/snapshots/<name>.ron` ([`SnapshotConfig`]) lists textures to pin as
 //!   float buffers, `NAME` (its final version) or `NAME@PASS` (right after pass PASS). Each is rendered at [`SIZE`]
 //!   and compared by RMSE (≤ [`support::FLOAT_RMSE_MAX`]) with `tests/snapshots/<name>.<texture>.bin`, stored
@@ -14,7 +16,9 @@
 //! - Blessing: `PIPEWRIGHT_BLESS=1 cargo test --test snapshots` rewrites the goldens and prints what it wrote.
 //!   A missing golden is a failure that names this command, never a silent write.
 //!
-//! Run with `WGPU_BACKEND=vulkan WGPU_ADAPTER_NAME=llvmpipe` (the goldens are lavapipe's). A missing adapter fails.
+//! The goldens are lavapipe's: run with `WGPU_BACKEND=vulkan WGPU_ADAPTER_NAME=llvmpipe`. On any other adapter the
+//! image comparisons are not made; `the_image_suite_runs_on_lavapipe` fails once with that message and how to run
+//! the suite (see [`support::lavapipe_pin`]). A missing adapter fails.
 
 mod support;
 
@@ -201,49 +205,109 @@ fn orphans(names: &BTreeSet<String>, intermediates: &BTreeSet<String>) -> Vec<St
     out
 }
 
-#[test]
-fn every_pipeline_matches_its_golden() {
+/// Checks one pipeline file's output and its configured intermediates; panics with every failure of the file.
+fn check_pipeline(name: &str) {
     let gpu = support::gpu();
+    if let Some(reason) = support::lavapipe_pin(gpu) {
+        println!("{name}: not compared: {reason}");
+        return;
+    }
     println!("adapter: {}", gpu.describe());
-    // target/snapshots/ holds only what this run found wrong.
-    let _ = std::fs::remove_dir_all(support::artifacts_dir());
-    let files = support::pipeline_files();
-    assert!(!files.is_empty(), "no pipelines/*.ron found");
+    clear_artifacts(name);
+    let path = support::pipelines_dir().join(format!("{name}.ron"));
+    assert!(path.exists(), "{} does not exist: remove `{name}` from snapshot_tests!", path.display());
     let mut failures = Vec::new();
-    let mut names = BTreeSet::new();
-    let mut intermediates = BTreeSet::new();
-    for path in &files {
-        let name = support::stem(path);
-        names.insert(name.clone());
-        if let Err(message) = snapshot_output(path, &name) {
-            failures.push(format!("{name}: {message}"));
-        }
-        match load_config(&name) {
-            Ok(config) => {
-                for texture in &config.intermediates {
-                    intermediates.insert(format!("{name}.{texture}"));
-                    if let Err(message) = snapshot_intermediate(path, &name, texture) {
-                        failures.push(format!("{name} [{texture}]: {message}"));
-                    }
+    if let Err(message) = snapshot_output(&path, name) {
+        failures.push(message);
+    }
+    match load_config(name) {
+        Ok(config) => {
+            for texture in &config.intermediates {
+                if let Err(message) = snapshot_intermediate(&path, name, texture) {
+                    failures.push(format!("[{texture}]: {message}"));
                 }
             }
-            Err(message) => failures.push(format!("{name}: bad snapshot config: {message}")),
         }
-    }
-    if !support::blessing() {
-        failures.extend(orphans(&names, &intermediates));
+        Err(message) => failures.push(format!("bad snapshot config: {message}")),
     }
     if !failures.is_empty() {
-        let text = failures.join("\n\n");
-        eprintln!("{text}");
         panic!(
-            "{} snapshot failure(s) on {} ({} pipelines checked):\n\n{text}\n\nIf the change is intended, rewrite the \
-             goldens with `{}` and look at them before committing.",
+            "{name}: {} snapshot failure(s) on {}:\n\n{}\n\nIf the change is intended, rewrite the goldens with `{}` \
+             and look at them before committing.",
             failures.len(),
             gpu.describe(),
-            files.len(),
+            failures.join("\n\n"),
             support::BLESS_COMMAND
         );
+    }
+}
+
+/// Removes what an earlier run of `name` left in `target/snapshots/` (that folder holds only what is wrong now).
+fn clear_artifacts(name: &str) {
+    let Ok(entries) = std::fs::read_dir(support::artifacts_dir()) else { return };
+    for entry in entries.flatten() {
+        let file = entry.file_name().to_string_lossy().into_owned();
+        if file.starts_with(&format!("{name}-")) || file.starts_with(&format!("{name}.")) {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
+}
+
+/// One snapshot test per pipeline file, in a module `snapshot`, and the list of them as [`COVERED`].
+macro_rules! snapshot_tests {
+    ($($name:ident),* $(,)?) => {
+        mod snapshot {
+            $(
+                #[test]
+                fn $name() {
+                    super::check_pipeline(stringify!($name));
+                }
+            )*
+        }
+        /// The pipeline files that have a snapshot test.
+        const COVERED: &[&str] = &[$(stringify!($name)),*];
+    };
+}
+
+snapshot_tests!(
+    blur_bilateral,
+    blur_separable,
+    debug_views,
+    outline_relative,
+    phong,
+    phong_ao,
+    ssao_hemisphere,
+    ssao_toon,
+    ssao_toon_improved,
+    toon_ao,
+);
+
+#[test]
+fn every_pipeline_file_has_a_snapshot_test() {
+    let files: Vec<String> = support::pipeline_files().iter().map(|p| support::stem(p)).collect();
+    assert!(!files.is_empty(), "no pipelines/*.ron found");
+    assert_eq!(files, COVERED, "add each pipelines/*.ron to snapshot_tests! in tests/snapshots.rs (and only those)");
+}
+
+#[test]
+fn every_golden_belongs_to_a_pipeline() {
+    let mut names = BTreeSet::new();
+    let mut intermediates = BTreeSet::new();
+    for name in COVERED {
+        names.insert((*name).to_owned());
+        let config = load_config(name).unwrap_or_else(|e| panic!("{name}: bad snapshot config: {e}"));
+        intermediates.extend(config.intermediates.iter().map(|t| format!("{name}.{t}")));
+    }
+    let orphans = orphans(&names, &intermediates);
+    assert!(orphans.is_empty(), "{}", orphans.join("\n"));
+}
+
+/// The one message a run on another adapter gets: the goldens pin lavapipe.
+#[test]
+fn the_image_suite_runs_on_lavapipe() {
+    let gpu = support::gpu();
+    if let Some(reason) = support::lavapipe_pin(gpu) {
+        panic!("{reason}");
     }
 }
 
@@ -272,6 +336,10 @@ fn renders_are_bit_identical() {
 /// Renders `path` with `sets` and asserts the comparison against `golden_name`'s golden fails.
 fn assert_detected(what: &str, path: &Path, sets: &[(&str, &str)], golden_name: &str) {
     let gpu = support::gpu();
+    if let Some(reason) = support::lavapipe_pin(gpu) {
+        println!("{what}: not compared: {reason}");
+        return;
+    }
     println!("adapter: {}", gpu.describe());
     let golden = golden_png(golden_name);
     let data = support::render(gpu, path, SIZE, &Job { sets: sets.to_vec(), ..Job::default() })
@@ -365,10 +433,11 @@ fn check_accepts_every_pipeline_file() {
     assert_eq!(stdout.matches("ok: ").count(), files.len(), "one `ok:` line per file expected:\n{stdout}");
 }
 
-/// Where the FLIP and RMSE thresholds came from: prints the figures of a ±1 LSB perturbation of every channel (a
-/// stand-in for another lavapipe build's rounding) and of small real changes, and asserts that the thresholds sit
-/// between them: LSB-level rounding passes the p99 bound, a changed band count fails the mean bound. See the
-/// figures with `cargo test --test snapshots -- --nocapture thresholds_separate_rounding_from_real_changes`.
+/// Where the FLIP and RMSE thresholds came from, asserted: a ±1 LSB perturbation of every channel (a stand-in for
+/// another lavapipe build's rounding) passes the p99 bound; each small real change differs from the base render, and
+/// fails the image thresholds exactly when the doc of [`support::FLIP_MEAN_MAX`] says an image check can see it; on
+/// the AO float buffers every real change fails [`support::FLOAT_RMSE_MAX`]. See the figures with
+/// `cargo test --test snapshots -- --nocapture thresholds_separate_rounding_from_real_changes`.
 #[test]
 fn thresholds_separate_rounding_from_real_changes() {
     let gpu = support::gpu();
@@ -388,20 +457,31 @@ fn thresholds_separate_rounding_from_real_changes() {
     let rounding = support::flip(&reference, &noisy);
     println!("±1 LSB everywhere: {}", rounding.figures());
     assert!(rounding.p99 <= support::FLIP_P99_MAX, "LSB rounding must stay under the p99 bound");
-    for sets in [
-        vec![("toon_bands", "3")],
-        vec![("outline_width", "2")],
-        vec![("outline_depth_threshold", "0.09")],
-        vec![("outline_normal_threshold", "0.78")],
-        vec![("ssao_radius", "0.55")],
+    // `true`: the image check must catch it; `false`: documented as below what an image check can see (it must
+    // still change some pixels, and the AO float snapshots catch `ssao_radius`, asserted below).
+    for (sets, visible) in [
+        (vec![("toon_bands", "3")], true),    // one band fewer: mean ≈ 0.054 ≫ 0.002
+        (vec![("outline_width", "2")], true), // every outline moves out a pixel: ≫ one 1-px band
+        // 0.1 → 0.09 lets the fixed threshold fire on more of the distant floor (see ssao_toon.ron's header):
+        // a wider black band there, ~1000 px on lavapipe.
+        (vec![("outline_depth_threshold", "0.09")], true),
+        (vec![("outline_normal_threshold", "0.78")], false), // 2 px, mean ≈ 0.00005
+        (vec![("ssao_radius", "0.55")], false),              // 14 px after toon quantisation, mean ≈ 0.0009
     ] {
         let data = support::render(gpu, &path, SIZE, &Job { sets: sets.clone(), ..Job::default() }).unwrap();
         let change = support::flip(&reference, &Rgb8::from_texture(&data));
         println!("{sets:?}: {}", change.figures());
-        if sets[0].0 == "toon_bands" {
-            assert!(change.mean > support::FLIP_MEAN_MAX, "a changed band count must fail the mean bound");
-        }
+        assert!(change.differing > 0, "{sets:?} changes no pixel: the change did not reach the image");
+        assert_eq!(
+            !change.passes(),
+            visible,
+            "{sets:?}: expected {} by the image thresholds: {}",
+            if visible { "caught" } else { "not caught" },
+            change.figures()
+        );
     }
+    // AO float buffers: RMSE of real AO changes, against FLOAT_RMSE_MAX = 1e-3 (one f16 ULP near 1 is 4.9e-4).
+    // Recorded on lavapipe: radius 0.55 → 2.2e-2 raw / 4.2e-3 blurred; bias 0.02 → 1.3e-2 raw / 3.6e-3 blurred.
     for texture in ["ao@ssao", "ao"] {
         let job = Job { texture: Some(texture), ..Job::default() };
         let a = FloatBuffer::from_texture(&support::render(gpu, &path, SIZE, &job).unwrap());
@@ -410,6 +490,11 @@ fn thresholds_separate_rounding_from_real_changes() {
             let b = FloatBuffer::from_texture(&support::render(gpu, &path, SIZE, &job).unwrap());
             let (rmse, max) = a.rmse(&b).unwrap();
             println!("{texture} {sets:?}: RMSE {rmse:.3e}, largest |difference| {max:.3e}");
+            assert!(
+                rmse > support::FLOAT_RMSE_MAX,
+                "{texture} {sets:?}: RMSE {rmse:.3e} would pass the float snapshot (max {:.0e})",
+                support::FLOAT_RMSE_MAX
+            );
         }
     }
 }

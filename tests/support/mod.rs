@@ -77,6 +77,25 @@ pub fn gpu() -> &'static Gpu {
     }
 }
 
+/// The variable that compares images on any adapter (`PIPEWRIGHT_ANY_ADAPTER=1`), to see how far another driver is
+/// from lavapipe's goldens; expect failures, the thresholds are lavapipe's.
+pub const ANY_ADAPTER_VAR: &str = "PIPEWRIGHT_ANY_ADAPTER";
+
+/// `None` on lavapipe (the adapter the goldens were made on), otherwise why the image comparisons are not made and
+/// how to run them. [`ANY_ADAPTER_VAR`]`=1` compares anyway.
+pub fn lavapipe_pin(gpu: &Gpu) -> Option<String> {
+    if gpu.info.name.contains("llvmpipe") || std::env::var(ANY_ADAPTER_VAR).is_ok_and(|v| v == "1") {
+        return None;
+    }
+    Some(format!(
+        "the image snapshots pin lavapipe (their goldens and FLIP thresholds are lavapipe's, see tests/support), and \
+         this run got {}. Run them on lavapipe: `sudo apt-get install mesa-vulkan-drivers`, then \
+         `WGPU_BACKEND=vulkan WGPU_ADAPTER_NAME=llvmpipe cargo test --test snapshots` (or set {ANY_ADAPTER_VAR}=1 to \
+         compare against this adapter anyway)",
+        gpu.describe()
+    ))
+}
+
 /// What to render: a file, uniform overrides, and which texture to read (`None`: the file's output).
 #[derive(Clone, Debug, Default)]
 pub struct Job<'a> {
@@ -113,7 +132,7 @@ pub use pipewright::output::Rgb8;
 /// - Noise: lavapipe is deterministic. Two renders of a pipeline in one process are bit-identical
 ///   (`renders_are_bit_identical`), and golden vs. render on the blessing machine gives mean 0, p99 0.
 /// - Wholesale rounding drift, modelled as ±1 LSB on every channel of every pixel of `ssao_toon`: mean 0.018,
-///   p99 0.039 (`measure_threshold_margins`, `--ignored`).
+///   p99 0.039 (`thresholds_separate_rounding_from_real_changes` in `tests/snapshots.rs`).
 /// - Changes that must fail: the blur disabled or swapped after lighting, 222 px: mean 0.008, p99 0.22;
 ///   `toon_bands` 4 → 3: mean 0.054; a one-pixel outline band (~250 px at error ~0.5) is ≈ 0.003.
 /// - Changes below what an image check can see: `outline_normal_threshold` 0.8 → 0.78 (2 px, mean 0.00005),
@@ -229,7 +248,7 @@ pub fn check_image(golden: &Path, actual: &Rgb8) -> Result<ImageCheck, String> {
 ///
 /// Lavapipe vs. lavapipe: exactly 0 (deterministic, and the buffers are stored losslessly). The margin is for other
 /// lavapipe builds: one f16 ULP near 1.0 is 4.9e-4, so even every texel one ULP off stays under 1e-3, while small
-/// real changes of an AO stage measure far above it (`measure_threshold_margins`): `ssao_radius` 0.5 → 0.55 gives
+/// real changes of an AO stage measure far above it (`thresholds_separate_rounding_from_real_changes`): `ssao_radius` 0.5 → 0.55 gives
 /// RMSE 2.2e-2 on the raw AO and 4.2e-3 on the blurred AO, `ssao_bias` 0.01 → 0.02 gives 1.3e-2 and 3.6e-3.
 pub const FLOAT_RMSE_MAX: f64 = 1e-3;
 
