@@ -40,6 +40,7 @@ fn objects(c: &DeviceCounters) -> [isize; 5] {
 fn the_steady_state_creates_nothing_and_rewrites_only_changed_uniforms() {
     let _serial = exclusive();
     let gpu = support::gpu();
+    let mut unchecked = Vec::new();
     for path in support::pipeline_files() {
         let pipeline = pipewright::load(&path).unwrap_or_else(|e| panic!("{e}"));
         let plan = pipeline.compile(&CompileOptions::new(96, 54)).unwrap_or_else(|e| panic!("{e}")).plan;
@@ -60,18 +61,24 @@ fn the_steady_state_creates_nothing_and_rewrites_only_changed_uniforms() {
             "{name}: uniform writes in 5 static frames ({per_frame} block(s) read the `frame` built-in)"
         );
 
-        // One changed value: one write on the next frame, none after.
-        let Some(uniform) = renderer.executor.plan().uniforms.iter().find(|u| u.used).cloned() else { continue };
-        let changed = match uniform.spec {
+        // One changed value: one write on the next frame, none after. The first used f32 or u32 uniform is nudged;
+        // a file without one cannot be checked here, is listed, and fails the test below.
+        let nudge = |spec: &UniformSpec| match *spec {
             UniformSpec::F32 { value, min, max, step } => {
                 let nudged = if max.is_some_and(|m| value + 1e-3 > m) { value - 1e-3 } else { value + 1e-3 };
-                UniformSpec::F32 { value: nudged, min, max, step }
+                Some(UniformSpec::F32 { value: nudged, min, max, step })
             }
             UniformSpec::U32 { value, min, max } => {
                 let nudged = if max.is_some_and(|m| value >= m) { value - 1 } else { value + 1 };
-                UniformSpec::U32 { value: nudged, min, max }
+                Some(UniformSpec::U32 { value: nudged, min, max })
             }
-            _ => continue,
+            _ => None,
+        };
+        let plan = renderer.executor.plan();
+        let found = plan.uniforms.iter().filter(|u| u.used).find_map(|u| Some((u.clone(), nudge(&u.spec)?)));
+        let Some((uniform, changed)) = found else {
+            unchecked.push(name.to_string());
+            continue;
         };
         assert!(renderer.executor.set_uniform(&uniform.name, changed));
         let before = renderer.executor.stats();
@@ -93,6 +100,7 @@ fn the_steady_state_creates_nothing_and_rewrites_only_changed_uniforms() {
         assert!(readers >= 1, "{name}: `{}` is used but no block reads it", uniform.name);
         assert_eq!(written, readers + 3 * per_frame, "{name}: writes after changing `{}`", uniform.name);
     }
+    assert!(unchecked.is_empty(), "no used f32/u32 uniform to change, the changed-value check skipped: {unchecked:?}");
 }
 
 /// What the driver allocated for textures covers the plan's bytes with little padding: the plan's memory figure is
