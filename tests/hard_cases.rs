@@ -29,10 +29,17 @@ fn assert_passes(report: &SuiteReport, label: &str) {
         failures.len(),
         path.display()
     );
+    // Every known property must be shown fixed by its variant on the same scene: a fix missing from the report is a
+    // failure, not a skip.
     for case in &report.cases {
         for result in case.checks.iter().filter(|r| r.status == Status::Known) {
             let known = hard_cases::known_property(&case.pipeline, &case.scene, result.check).expect("known property");
-            let Some(fix) = report.case(known.fixed_by, &case.scene) else { continue };
+            let fix = report.case(known.fixed_by, &case.scene).unwrap_or_else(|| {
+                panic!(
+                    "{} on {}: {} is a known property fixed by {}, which this run did not render on that scene",
+                    case.pipeline, case.scene, result.check, known.fixed_by
+                )
+            });
             let fixed = fix.get(result.check).expect("same checks");
             assert_eq!(
                 fixed.status,

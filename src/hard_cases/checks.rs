@@ -223,24 +223,26 @@ pub fn region_mask(depths: &[Option<f64>], stored: &TextureData, margin: u32, sk
     mask
 }
 
-/// Largest relative error of `stored` view depth against the analytic depth over the mask.
-pub fn depth_error(depths: &[Option<f64>], stored: &TextureData, mask: &[bool]) -> f64 {
+/// Largest relative error of `stored` view depth against the analytic depth over the mask; `None` when no masked
+/// pixel has an analytic depth (nothing was measured).
+pub fn depth_error(depths: &[Option<f64>], stored: &TextureData, mask: &[bool]) -> Option<f64> {
     depths
         .iter()
         .zip(&stored.texels)
         .zip(mask)
         .filter(|(_, m)| **m)
         .filter_map(|((d, t), _)| d.map(|d| ((f64::from(t[0]) - d) / d).abs()))
-        .fold(0.0, f64::max)
+        .reduce(f64::max)
 }
 
-/// Fraction of masked pixels whose AO reads occluded.
-pub fn occluded_fraction(ao: &TextureData, mask: &[bool]) -> f64 {
+/// Fraction of masked pixels whose AO reads occluded (`None` for an empty mask).
+pub fn occluded_fraction(ao: &TextureData, mask: &[bool]) -> Option<f64> {
     fraction(mask, |i| ao.texels[i][0] < 1.0 - PLANE_AO_OPEN_EPSILON)
 }
 
-/// Fraction of masked pixels that the outline pass changed (`lit` before it, `output` after).
-pub fn outlined_fraction(lit: &TextureData, output: &TextureData, mask: &[bool]) -> f64 {
+/// Fraction of masked pixels that the outline pass changed (`lit` before it, `output` after; `None` for an empty
+/// mask).
+pub fn outlined_fraction(lit: &TextureData, output: &TextureData, mask: &[bool]) -> Option<f64> {
     fraction(mask, |i| (0..3).any(|c| (lit.texels[i][c] - output.texels[i][c]).abs() >= PLANE_OUTLINE_MIN_CHANGE))
 }
 
@@ -250,14 +252,14 @@ pub fn outlined_fraction(lit: &TextureData, output: &TextureData, mask: &[bool])
 pub const BAND_FLIP_MIN_CHANGE: u8 = 16;
 
 /// Fraction of masked pixels whose RGB8 colour differs from the most common one among them by more than
-/// [`BAND_FLIP_MIN_CHANGE`] in some channel (a toon band flip).
-pub fn flipped_fraction(image: &Rgb8, mask: &[bool]) -> f64 {
+/// [`BAND_FLIP_MIN_CHANGE`] in some channel (a toon band flip); `None` for an empty mask.
+pub fn flipped_fraction(image: &Rgb8, mask: &[bool]) -> Option<f64> {
     let mut counts: std::collections::HashMap<[u8; 3], usize> = std::collections::HashMap::new();
     for (i, _) in mask.iter().enumerate().filter(|(_, m)| **m) {
         let p = &image.pixels[3 * i..3 * i + 3];
         *counts.entry([p[0], p[1], p[2]]).or_default() += 1;
     }
-    let Some(mode) = counts.iter().max_by_key(|(_, n)| **n).map(|(c, _)| *c) else { return 0.0 };
+    let mode = counts.iter().max_by_key(|(_, n)| **n).map(|(c, _)| *c)?;
     fraction(mask, |i| (0..3).any(|c| image.pixels[3 * i + c].abs_diff(mode[c]) > BAND_FLIP_MIN_CHANGE))
 }
 
@@ -266,11 +268,12 @@ pub fn mask_count(mask: &[bool]) -> usize {
     mask.iter().filter(|m| **m).count()
 }
 
-fn fraction(mask: &[bool], hit: impl Fn(usize) -> bool) -> f64 {
+/// Hits over masked pixels; `None` for an empty mask, which measured nothing (never a pass by default).
+fn fraction(mask: &[bool], hit: impl Fn(usize) -> bool) -> Option<f64> {
     let total = mask_count(mask);
     if total == 0 {
-        return 0.0;
+        return None;
     }
     let hits = mask.iter().enumerate().filter(|(i, m)| **m && hit(*i)).count();
-    hits as f64 / total as f64
+    Some(hits as f64 / total as f64)
 }

@@ -109,13 +109,50 @@ pub enum Status {
     NotApplicable,
 }
 
+/// What a check measured.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Measure {
+    /// A figure (see [`Check::measures`]); a NaN figure is a failure, never "not applicable".
+    Value(f64),
+    /// The check does not apply to this case, and why (no AO texture, no outline pass, no plane in the scene...).
+    NotApplicable(&'static str),
+    /// The scene has a plane but no pixel of it was left to measure over: a failure (the scene or the mask is
+    /// wrong), not a pass.
+    EmptyRegion,
+}
+
+impl Measure {
+    /// The outcome of this measure of `check` for `pipeline` on `scene`.
+    pub fn status(self, pipeline: &str, scene: &str, check: Check) -> Status {
+        match self {
+            Measure::NotApplicable(_) => Status::NotApplicable,
+            Measure::EmptyRegion => Status::Fail,
+            Measure::Value(value) if value <= check.bound() => Status::Pass,
+            Measure::Value(value) if !value.is_nan() && known_property(pipeline, scene, check).is_some() => {
+                Status::Known
+            }
+            Measure::Value(_) => Status::Fail,
+        }
+    }
+}
+
+impl std::fmt::Display for Measure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Measure::Value(value) => write!(f, "{value}"),
+            Measure::NotApplicable(why) => write!(f, "n/a ({why})"),
+            Measure::EmptyRegion => f.write_str("empty plane region"),
+        }
+    }
+}
+
 /// One check of one case.
 #[derive(Clone, Debug)]
 pub struct CheckResult {
     /// Which check.
     pub check: Check,
-    /// The measured value (see [`Check::measures`]); NaN when not applicable.
-    pub value: f64,
+    /// What it measured.
+    pub value: Measure,
     /// Outcome.
     pub status: Status,
 }
@@ -155,7 +192,7 @@ pub struct SuiteReport {
 
 impl SuiteReport {
     /// Results that failed without being a known property: `(pipeline, scene, check, value)`.
-    pub fn failures(&self) -> Vec<(&str, &str, Check, f64)> {
+    pub fn failures(&self) -> Vec<(&str, &str, Check, Measure)> {
         self.cases
             .iter()
             .flat_map(|case| {
@@ -411,57 +448,55 @@ fn run_case(
     let flip = |other: &Rendered| -> f64 {
         checks::flip_mean(&image, &checks::Rgb8::from_texture(&other.output)).map_or(f64::INFINITY, f64::from)
     };
-    let na = f64::NAN;
-    let mut values: Vec<(Check, f64)> = vec![
-        (Check::Finite, base.non_finite.max(again.non_finite) as f64),
-        (Check::AoRange, base.ao_outside.map_or(na, |n| n as f64)),
+    let value = Measure::Value;
+    let mut values: Vec<(Check, Measure)> = vec![
+        (Check::Finite, value(base.non_finite.max(again.non_finite) as f64)),
+        (Check::AoRange, base.ao_outside.map_or(Measure::NotApplicable("no AO texture"), |n| value(n as f64))),
     ];
 
     // Plane checks over the analytic plane region (minus a margin next to anything else).
+    let no_plane = Measure::NotApplicable("no plane in the scene");
     let mut plane_pixels = 0;
-    let (mut plane_ao, mut plane_lines, mut plane_depth, mut band) = (na, na, na, na);
+    let (mut plane_ao, mut plane_lines, mut plane_depth, mut band) = (no_plane, no_plane, no_plane, no_plane);
     if let (Some(region), Some(depth), Some(camera)) = (scene.plane, &base.view_depth, &base.camera) {
         let analytic = scenes::plane_depths(camera, &region, size);
         let mask = checks::region_mask(&analytic, depth, checks::PLANE_MARGIN_PX, checks::PLANE_SKY_MARGIN_PX);
         plane_pixels = checks::mask_count(&mask);
-        plane_depth = checks::depth_error(&analytic, depth, &mask);
-        if let Some(ao) = &base.ao {
-            plane_ao = checks::occluded_fraction(ao, &mask);
-        }
-        if let Some(lit) = &base.lit {
-            plane_lines = checks::outlined_fraction(lit, &base.output, &mask);
-        }
-        if let (true, Some(shaded)) = (scene.band_edge, &base.shaded) {
-            band = checks::flipped_fraction(&checks::Rgb8::from_texture(shaded), &mask);
-        }
+        let over_mask = |figure: Option<f64>| figure.map_or(Measure::EmptyRegion, Measure::Value);
+        plane_depth = over_mask(checks::depth_error(&analytic, depth, &mask));
+        plane_ao = match &base.ao {
+            Some(ao) => over_mask(checks::occluded_fraction(ao, &mask)),
+            None => Measure::NotApplicable("no AO texture"),
+        };
+        plane_lines = match &base.lit {
+            Some(lit) => over_mask(checks::outlined_fraction(lit, &base.output, &mask)),
+            None => Measure::NotApplicable("no outline pass after `lit`"),
+        };
+        band = match (scene.band_edge, &base.shaded) {
+            (true, Some(shaded)) => over_mask(checks::flipped_fraction(&checks::Rgb8::from_texture(shaded), &mask)),
+            (true, None) => Measure::NotApplicable("no shaded texture `lit`"),
+            (false, _) => Measure::NotApplicable("not a band-edge scene"),
+        };
     }
     values.push((Check::PlaneAo, plane_ao));
     values.push((Check::PlaneOutline, plane_lines));
     values.push((Check::PlaneDepth, plane_depth));
     values.push((Check::BandEdge, band));
     let halved = checks::Rgb8::from_texture(&double.output).downsample2();
-    values.push((Check::Resolution, checks::flip_mean(&image, &halved).map_or(f64::INFINITY, f64::from)));
-    values.push((Check::ScaleDown, scaled.as_ref().map_or(na, |(down, _)| flip(down))));
-    values.push((Check::ScaleUp, scaled.as_ref().map_or(na, |(_, up)| flip(up))));
-    values.push((Check::Translate, moved.as_ref().map_or(na, flip)));
+    values.push((Check::Resolution, value(checks::flip_mean(&image, &halved).map_or(f64::INFINITY, f64::from))));
+    let no_scale = Measure::NotApplicable(scene.no_scale.unwrap_or("the scene is not scaled"));
+    values.push((Check::ScaleDown, scaled.as_ref().map_or(no_scale, |(down, _)| value(flip(down)))));
+    values.push((Check::ScaleUp, scaled.as_ref().map_or(no_scale, |(_, up)| value(flip(up)))));
+    let no_translate = Measure::NotApplicable(scene.no_translate.unwrap_or("the scene is not translated"));
+    let moved_value = moved.as_ref().map_or(no_translate, |m| value(flip(m)));
+    values.push((Check::Translate, moved_value));
     let differing = base.output.texels.iter().zip(&again.output.texels).filter(|(a, b)| a != b).count();
-    values.push((Check::Determinism, differing as f64));
+    values.push((Check::Determinism, value(differing as f64)));
 
     let pipeline = stem(pipeline_path);
     let checks = values
         .into_iter()
-        .map(|(check, value)| {
-            let status = if value.is_nan() {
-                Status::NotApplicable
-            } else if value <= check.bound() {
-                Status::Pass
-            } else if known_property(&pipeline, scene.name, check).is_some() {
-                Status::Known
-            } else {
-                Status::Fail
-            };
-            CheckResult { check, value, status }
-        })
+        .map(|(check, value)| CheckResult { check, value, status: value.status(&pipeline, scene.name, check) })
         .collect();
     Ok(CaseReport { pipeline, scene: scene.name.to_owned(), plane_pixels, checks })
 }

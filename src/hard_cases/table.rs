@@ -5,16 +5,18 @@
 use std::fmt;
 
 use super::checks::{self, Check};
-use super::{HARD_SCENES, KNOWN_PROPERTIES, Status, SuiteReport};
+use super::{HARD_SCENES, KNOWN_PROPERTIES, Measure, Status, SuiteReport};
 
 /// The command that regenerates `docs/hard-cases.md`.
 pub const REGENERATE: &str = "PIPEWRIGHT_MODELS=../shared/models WGPU_BACKEND=vulkan WGPU_ADAPTER_NAME=llvmpipe \
                               cargo run --release -- hard-cases --out docs/hard-cases.md";
 
-fn figure(check: Check, value: f64) -> String {
-    if value.is_nan() {
-        return "–".into();
-    }
+fn figure(check: Check, measure: Measure) -> String {
+    let value = match measure {
+        Measure::Value(value) => value,
+        Measure::NotApplicable(_) => return "–".into(),
+        Measure::EmptyRegion => return "empty".into(),
+    };
     match check {
         Check::Finite | Check::AoRange | Check::Determinism => format!("{value:.0}"),
         Check::PlaneAo | Check::PlaneOutline | Check::BandEdge => format!("{:.1}%", value * 100.0),
@@ -136,7 +138,7 @@ impl fmt::Display for SuiteReport {
         writeln!(f, "## The table\n")?;
         writeln!(
             f,
-            "Figures as in the checks table; \"(known)\" marks a known property, **FAIL** anything else over its bound, – a check that does not apply (no AO texture, no outline pass, no plane).\n"
+            "Figures as in the checks table; \"(known)\" marks a known property, **FAIL** anything else over its bound, – a check that does not apply (no AO texture, no outline pass, no plane), \"empty\" a plane region left with no pixel to measure (a failure).\n"
         )?;
         let mut scenes: Vec<&str> = Vec::new();
         for c in &self.cases {
