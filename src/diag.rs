@@ -38,6 +38,8 @@ impl Span {
 pub struct Sources {
     files: Arc<RwLock<SimpleFiles<String, Arc<str>>>>,
     paths: Arc<RwLock<Vec<PathBuf>>>,
+    /// Every path a read was attempted on, registered or not (a missing include, a scene file that went away).
+    attempted: Arc<RwLock<Vec<PathBuf>>>,
 }
 
 impl fmt::Debug for Sources {
@@ -75,6 +77,26 @@ impl Sources {
     /// Every registered path, in registration order (what live mode watches).
     pub fn paths(&self) -> Vec<PathBuf> {
         self.paths.read().unwrap_or_else(|poisoned| poisoned.into_inner()).clone()
+    }
+
+    /// Records that `path` is about to be read, before knowing whether it can be: live mode watches every file a
+    /// load tried to read, so that creating a missing file is noticed.
+    pub fn note_attempt(&self, path: &Path) {
+        let mut attempted = self.attempted.write().unwrap_or_else(|poisoned| poisoned.into_inner());
+        if !attempted.iter().any(|p| p == path) {
+            attempted.push(path.to_path_buf());
+        }
+    }
+
+    /// Every path read or tried: [`Sources::paths`] and [`Sources::note_attempt`] together, without repeats.
+    pub fn read_paths(&self) -> Vec<PathBuf> {
+        let mut out = self.paths();
+        for path in self.attempted.read().unwrap_or_else(|poisoned| poisoned.into_inner()).iter() {
+            if !out.contains(path) {
+                out.push(path.clone());
+            }
+        }
+        out
     }
 
     /// 1-based (line, column) of a byte offset; columns count characters.

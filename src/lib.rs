@@ -18,6 +18,7 @@ pub mod live;
 pub mod mesh;
 pub mod output;
 pub mod reference;
+pub mod scaffold;
 pub mod scene;
 pub mod shader;
 pub mod spec;

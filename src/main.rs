@@ -40,6 +40,11 @@ enum Command {
         #[arg(long)]
         script: Option<PathBuf>,
     },
+    /// Start a project: write a pipeline, its shaders and a scene into the new directory NAME.
+    New {
+        /// The directory to create (refused if it exists).
+        name: PathBuf,
+    },
     /// Render a pipeline headless and save its output (or any texture) as PNG.
     Render {
         /// The pipeline file.
@@ -217,8 +222,12 @@ fn main() -> ExitCode {
     let result = match cli.command {
         None => run_default(),
         Some(Command::Run { pipeline, size, frames, screenshot, script }) => {
-            run_live(pipeline, size, frames, screenshot, script.as_deref())
+            pipewright::scaffold::resolve_default(&pipeline)
+                .and_then(|pipeline| run_live(pipeline, size, frames, screenshot, script.as_deref()))
         }
+        Some(Command::New { name }) => pipewright::scaffold::new_project(&name).map(|pipeline| {
+            println!("wrote {}; run it with `pipewright run {}`", name.display(), pipeline.display())
+        }),
         Some(Command::Render { pipeline, output, size, texture, sets, scene, frames, timings }) => {
             let job = RenderJob { texture: texture.as_deref(), sets: &sets, scene: scene.as_deref(), frames, timings };
             render(&pipeline, &output, size, &job)
@@ -286,15 +295,20 @@ fn run_live(
 }
 
 fn run_default() -> Result<(), Error> {
+    let pipeline = pipewright::scaffold::resolve_default(Path::new(DEFAULT_PIPELINE))?;
     // A window when there is a display to open it on; otherwise the headless render.
     if std::env::var_os("DISPLAY").is_some() || std::env::var_os("WAYLAND_DISPLAY").is_some() {
-        println!("no command given: running {DEFAULT_PIPELINE} live (see `pipewright --help`)");
-        return run_live(PathBuf::from(DEFAULT_PIPELINE), (960, 540), None, None, None);
+        println!("no command given: running {} live (see `pipewright --help`)", pipeline.display());
+        return run_live(pipeline, (960, 540), None, None, None);
     }
-    let out = PathBuf::from("target/pipewright/ssao_toon.png");
-    println!("no command given and no display: rendering {DEFAULT_PIPELINE} headless (see `pipewright --help`)");
+    // Beside the checkout's target/ when run in it; beside the built-in copy otherwise.
+    let out = match pipeline.as_path() == Path::new(DEFAULT_PIPELINE) {
+        true => PathBuf::from("target/pipewright/ssao_toon.png"),
+        false => pipeline.with_extension("png"),
+    };
+    println!("no command given and no display: rendering {} headless (see `pipewright --help`)", pipeline.display());
     let job = RenderJob { texture: None, sets: &[], scene: None, frames: 1, timings: true };
-    render(Path::new(DEFAULT_PIPELINE), &out, (1280, 720), &job)
+    render(&pipeline, &out, (1280, 720), &job)
 }
 
 /// What `render` does besides the pipeline, the output file and the size.

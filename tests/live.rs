@@ -2,8 +2,10 @@
 //! path, and — under a display (Xvfb in CI) — the window itself, scripted: a shader edit shows on screen, a broken
 //! shader keeps the last good pipeline running with the error reported, and fixing it recovers.
 
+mod live_support;
 mod support;
 
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::mpsc;
@@ -13,21 +15,7 @@ use pipewright::gpu::TextureData;
 use pipewright::live::watch::Watcher;
 use pipewright::live::{LiveSession, PassEdit};
 
-/// A copy of the project's pipelines, shaders and assets in a temp dir, so tests can edit files freely.
-fn project_copy() -> tempfile::TempDir {
-    let dir = tempfile::tempdir().expect("temp dir");
-    for folder in ["pipelines", "shaders", "assets/scenes"] {
-        let from = support::root().join(folder);
-        let to = dir.path().join(folder);
-        std::fs::create_dir_all(&to).expect("mkdir");
-        for entry in std::fs::read_dir(&from).expect("read dir").flatten() {
-            if entry.path().is_file() {
-                std::fs::copy(entry.path(), to.join(entry.file_name())).expect("copy");
-            }
-        }
-    }
-    dir
-}
+use live_support::project_copy;
 
 const LIGHTING_RETURN: &str = "return vec4<f32>(s.albedo * i * u.light_color, 1.0);";
 const MAGENTA_RETURN: &str = "return vec4<f32>(1.0, 0.0, 1.0, 1.0);";
@@ -119,8 +107,8 @@ fn the_watcher_sees_rename_into_place_delete_and_create_and_coalesces_bursts() {
     let file = dir.path().join("shader.wgsl");
     std::fs::write(&file, "// v0").expect("write");
     let (sender, receiver) = mpsc::channel::<Vec<PathBuf>>();
-    let mut watcher = Watcher::new(move |changed| {
-        let _ = sender.send(changed);
+    let mut watcher = Watcher::new(move |burst| {
+        let _ = sender.send(burst.files);
     })
     .expect("watcher");
     watcher.set_files(std::slice::from_ref(&file));
@@ -245,4 +233,268 @@ fn the_window_hot_reloads_shaders_and_survives_a_broken_one() {
     if let Some(out) = std::env::var_os("PIPEWRIGHT_TEST_OUT") {
         let _ = std::fs::copy(t.join("window.png"), Path::new(&out).join("live-window.png"));
     }
+}
+
+fn open_soak(dir: &Path) -> LiveSession {
+    LiveSession::open(support::gpu(), &dir.join("pipelines/soak.ron"), (96, 54)).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn watched(session: &LiveSession) -> BTreeSet<PathBuf> {
+    live_support::canonical(session.watched_files())
+}
+
+/// Rewrites `path` with `edit` applied to its text (asserting the edit changed something) and reloads.
+fn edit_and_reload(session: &mut LiveSession, path: &Path, edit: impl Fn(&str) -> String) -> bool {
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let edited = edit(&text);
+    assert_ne!(edited, text, "the test's edit of {} changed nothing", path.display());
+    std::fs::write(path, edited).expect("write");
+    session.reload(support::gpu(), &[path.to_path_buf()], Instant::now()).ok
+}
+
+#[test]
+fn the_watch_set_is_every_file_the_running_and_the_last_attempted_load_read_after_every_kind_of_reload() {
+    let dir = project_copy();
+    let t = dir.path();
+    let all = live_support::soak_files(t);
+    let mut session = open_soak(t);
+    assert_eq!(watched(&session), all, "after opening");
+
+    // Good reloads of each kind of file.
+    let shader = t.join("shaders/toon_lighting.wgsl");
+    assert!(edit_and_reload(&mut session, &shader, |s| format!("{s}\n// edit\n")), "{:?}", session.error);
+    assert_eq!(watched(&session), all, "after a shader reload (the other shaders came from the cache)");
+    let include = t.join("shaders/common.wgsl");
+    assert!(edit_and_reload(&mut session, &include, |s| format!("{s}\n// edit\n")), "{:?}", session.error);
+    assert_eq!(watched(&session), all, "after an include reload");
+    let scene = t.join("assets/scenes/with_mesh.ron");
+    assert!(edit_and_reload(&mut session, &scene, |s| s.replace("(0.6, 0.3, 0.7)", "(0.2, 0.8, 0.3)")));
+    assert_eq!(watched(&session), all, "after a scene reload");
+    let mesh = t.join("assets/meshes/box.obj");
+    assert!(edit_and_reload(&mut session, &mesh, |_| live_support::box_obj(1.2)), "{:?}", session.error);
+    assert_eq!(watched(&session), all, "after a mesh reload");
+    let pipeline = t.join("pipelines/soak.ron");
+    let value = "\"ambient2\":                 F32(value: 0.1,";
+    assert!(edit_and_reload(&mut session, &pipeline, |s| s.replace(value, &value.replace("0.1", "0.15"))));
+    assert_eq!(watched(&session), all, "after a pipeline-file reload");
+
+    // Failed reloads: what the failed load read is watched too.
+    let broken = |s: &str| s.replace(LIGHTING_RETURN, "return vec4<f32>(;");
+    assert!(!edit_and_reload(&mut session, &shader, broken));
+    assert_eq!(watched(&session), all, "after a shader that does not parse");
+    std::fs::write(&shader, std::fs::read_to_string(live_support::root().join("shaders/toon_lighting.wgsl")).unwrap())
+        .expect("write");
+    assert!(session.reload(support::gpu(), &[shader.clone()], Instant::now()).ok, "{:?}", session.error);
+
+    assert!(!edit_and_reload(&mut session, &pipeline, |s| s.replacen("passes: [", "passes: [[", 1)));
+    assert_eq!(watched(&session), all, "after a pipeline file that does not parse");
+    assert!(edit_and_reload(&mut session, &pipeline, |s| s.replacen("passes: [[", "passes: [", 1)));
+
+    // A new shader that includes a file that is not there yet: both are watched, and creating the include fixes it.
+    let fresh = t.join("shaders/outline_new.wgsl");
+    let outline = std::fs::read_to_string(t.join("shaders/outline_paper.wgsl")).expect("read");
+    std::fs::write(&fresh, outline.replace("#include \"common.wgsl\"", "#include \"not_yet.wgsl\"")).expect("write");
+    assert!(!edit_and_reload(&mut session, &pipeline, |s| s.replace("outline_paper.wgsl", "outline_new.wgsl")));
+    let not_yet = t.join("shaders/not_yet.wgsl");
+    let mut expected = all.clone();
+    expected.extend(live_support::canonical([fresh.clone(), not_yet.clone()]));
+    assert_eq!(watched(&session), expected, "the running pipeline's files and the failed load's, missing one included");
+    std::fs::copy(t.join("shaders/common.wgsl"), &not_yet).expect("create the include");
+    assert!(session.reload(support::gpu(), &[not_yet.clone()], Instant::now()).ok, "{:?}", session.error);
+    let mut now_read = all.clone();
+    now_read.remove(&live_support::canonical([t.join("shaders/outline_paper.wgsl")]).pop_first().unwrap());
+    now_read.extend(live_support::canonical([fresh, not_yet]));
+    assert_eq!(watched(&session), now_read, "after the fix: exactly what the new pipeline reads");
+
+    // A scene naming a mesh that does not exist: the missing mesh is watched.
+    let missing = t.join("assets/meshes/later.obj");
+    assert!(!edit_and_reload(&mut session, &scene, |s| s.replace("box.obj", "later.obj")));
+    let mut with_missing = now_read.clone();
+    with_missing.extend(live_support::canonical([missing.clone()]));
+    assert_eq!(watched(&session), with_missing, "the failed scene's missing mesh");
+    std::fs::write(&missing, live_support::box_obj(0.5)).expect("create the mesh");
+    assert!(session.reload(support::gpu(), &[missing.clone()], Instant::now()).ok, "{:?}", session.error);
+    let mut final_set = now_read;
+    final_set.remove(&live_support::canonical([mesh]).pop_first().unwrap());
+    final_set.extend(live_support::canonical([missing]));
+    assert_eq!(watched(&session), final_set);
+}
+
+#[test]
+fn a_shader_edit_after_a_shader_edit_after_a_scene_edit_all_show_up_through_the_watcher() {
+    let gpu = support::gpu();
+    let dir = project_copy();
+    let t = dir.path();
+    let mut session = open_soak(t);
+    let (sender, receiver) = mpsc::channel();
+    let mut watcher = Watcher::new(move |burst| {
+        let _ = sender.send(burst);
+    })
+    .expect("watcher");
+    watcher.set_files(&session.watched_files());
+    let mut last = render(&mut session);
+    let mut save_and_see = |session: &mut LiveSession, path: &Path, edit: &dyn Fn(&str) -> String, what: &str| {
+        let text = std::fs::read_to_string(path).expect("read");
+        std::fs::write(path, edit(&text)).expect("write");
+        let burst = receiver.recv_timeout(Duration::from_secs(10)).unwrap_or_else(|_| panic!("{what}: not noticed"));
+        assert!(session.reload(gpu, &burst.files, burst.first).ok, "{what}: {:?}", session.error);
+        watcher.set_files(&session.watched_files());
+        let now = render(session);
+        assert_ne!(now.texels, last.texels, "{what}: the output changed");
+        last = now;
+    };
+    let scene = t.join("assets/scenes/with_mesh.ron");
+    save_and_see(&mut session, &scene, &|s| s.replace("(0.85, 0.35, 0.3)", "(0.1, 0.9, 0.1)"), "the scene edit");
+    let lighting = t.join("shaders/toon_lighting.wgsl");
+    save_and_see(&mut session, &lighting, &|s| s.replace(LIGHTING_RETURN, MAGENTA_RETURN), "the lighting shader edit");
+    let outline = t.join("shaders/outline_paper.wgsl");
+    let outline_colour = |s: &str| s.replace("u.outline_color.rgb, u.outline_color.a", "vec3<f32>(0.0, 1.0, 1.0), 1.0");
+    save_and_see(&mut session, &outline, &outline_colour, "the outline shader edit after the lighting one");
+}
+
+#[test]
+fn panel_edits_and_the_camera_survive_reloads_unless_the_file_changed_the_same_thing() {
+    let gpu = support::gpu();
+    let dir = project_copy();
+    let t = dir.path();
+    let mut session = open_soak(t);
+    let names = |s: &LiveSession| -> Vec<String> {
+        s.pipeline().loaded.doc.value.passes.iter().map(|p| p.common.name.clone()).collect()
+    };
+    let file_order = names(&session);
+    let blur = file_order.iter().position(|n| n == "blur").expect("blur");
+    session.edit(gpu, &PassEdit::Move { from: blur, to: blur + 1 }).expect("legal reorder");
+    session.edit(gpu, &PassEdit::SetRepeat { index: blur + 1, repeat: 3 }).expect("repeat");
+    let bias = pipewright::spec::UniformSpec::F32 { value: 0.2, min: Some(0.0), max: Some(0.5), step: Some(0.001) };
+    session.set_uniform("ssao_bias", bias.clone());
+    let panel_order = names(&session);
+    assert_ne!(panel_order, file_order);
+    let mut camera = session.executor().camera();
+    camera.eye.x += 0.75;
+    session.executor_mut().set_camera(camera);
+
+    // A shader, a scene (not its camera) and a pipeline-file edit elsewhere keep all of it.
+    let shader = t.join("shaders/toon_lighting.wgsl");
+    assert!(edit_and_reload(&mut session, &shader, |s| format!("{s}\n// edit\n")));
+    let scene = t.join("assets/scenes/with_mesh.ron");
+    assert!(edit_and_reload(&mut session, &scene, |s| s.replace("(0.6, 0.3, 0.7)", "(0.2, 0.8, 0.3)")));
+    let pipeline = t.join("pipelines/soak.ron");
+    let ambient = "\"ambient2\":                 F32(value: 0.1,";
+    assert!(edit_and_reload(&mut session, &pipeline, |s| s.replace(ambient, &ambient.replace("0.1", "0.15"))));
+    assert_eq!(names(&session), panel_order, "the panel's order survives reloads of other things");
+    let blur_now = session.pipeline().loaded.doc.value.passes.iter().find(|p| p.common.name == "blur").unwrap();
+    assert_eq!(blur_now.common.repeat, 3);
+    let value_of = |s: &LiveSession, name: &str| {
+        let id = s.plan().uniform_by_name(name).expect("uniform");
+        s.executor().uniform_values()[id.0].clone()
+    };
+    assert_eq!(value_of(&session, "ssao_bias"), bias);
+    assert!(matches!(value_of(&session, "ambient2"), pipewright::spec::UniformSpec::F32 { value, .. } if value == 0.15));
+    assert_eq!(session.executor().camera(), camera, "the camera survives a scene edit that left the camera alone");
+
+    // The file changes the same things: it wins.
+    let bias_line = "\"ssao_bias\":                F32(value: 0.01,";
+    assert!(edit_and_reload(&mut session, &pipeline, |s| s.replace(bias_line, &bias_line.replace("0.01", "0.02"))));
+    assert!(matches!(value_of(&session, "ssao_bias"), pipewright::spec::UniformSpec::F32 { value, .. } if value == 0.02));
+    assert_eq!(names(&session), panel_order, "changing a value in the file keeps the panel's order");
+    assert!(edit_and_reload(&mut session, &pipeline, |s| s.replace("repeat: 10", "repeat: 4")));
+    let blur_now = session.pipeline().loaded.doc.value.passes.iter().find(|p| p.common.name == "blur").unwrap();
+    assert_eq!(blur_now.common.repeat, 4, "the file's new repeat count wins over the panel's");
+    assert!(edit_and_reload(&mut session, &scene, |s| s.replace("eye: (4.2, 3.4, 5.6)", "eye: (4.0, 3.0, 6.0)")));
+    assert_ne!(session.executor().camera(), camera, "a new camera in the scene file replaces the orbited one");
+    assert_eq!(session.executor().camera().eye, glam::Vec3::new(4.0, 3.0, 6.0));
+}
+
+#[test]
+fn an_error_in_an_include_is_shown_once_with_its_source() {
+    let dir = project_copy();
+    let t = dir.path();
+    let mut session = open_soak(t);
+    let include = t.join("shaders/common.wgsl");
+    assert!(!edit_and_reload(&mut session, &include, |s| format!("{s}\nfn broken( {{\n")));
+    let error = session.error.clone().expect("an error");
+    println!("{error}");
+    assert_eq!(session.error_count, 1, "{error}");
+    assert_eq!(error.matches("common.wgsl:").count(), 1, "shown once, not once per including shader: {error}");
+    assert!(!error.contains("source not shown"), "{error}");
+}
+
+#[test]
+fn a_file_caught_half_written_is_read_again_before_an_error_is_reported() {
+    let gpu = support::gpu();
+    let dir = project_copy();
+    let shader = dir.path().join("shaders/toon_lighting.wgsl");
+    let edited = std::fs::read_to_string(&shader).expect("read").replace(LIGHTING_RETURN, MAGENTA_RETURN);
+    let mut session = open(dir.path());
+    std::fs::write(&shader, "").expect("truncate");
+    let mut job = session.begin_reload(std::slice::from_ref(&shader), Instant::now());
+    // A window long enough for any machine; the writer finishes the save well inside it.
+    job.retry_window = Duration::from_secs(20);
+    let writer = std::thread::spawn({
+        let shader = shader.clone();
+        move || {
+            std::thread::sleep(Duration::from_millis(200));
+            std::fs::write(&shader, edited).expect("write");
+        }
+    });
+    let done = job.run(gpu);
+    writer.join().expect("writer");
+    let outcome = session.finish_reload(done).clone();
+    assert!(outcome.ok, "{:?}", session.error);
+    assert!(outcome.attempts > 1, "it was read while empty first: {} attempts", outcome.attempts);
+    assert!(magenta_pixels(&render(&mut session)) > 200);
+
+    // A file that stays broken is reported after the window, not retried forever.
+    std::fs::write(&shader, "").expect("truncate");
+    let outcome = session.reload(gpu, std::slice::from_ref(&shader), Instant::now()).clone();
+    assert!(!outcome.ok && outcome.attempts > 1, "{outcome:?}");
+    assert!(outcome.rebuild < pipewright::live::reload::RETRY_WINDOW * 10, "{outcome:?}");
+}
+
+#[test]
+fn save_beside_writes_only_what_the_user_changed() {
+    let dir = project_copy();
+    let path = dir.path().join("pipelines/ssao_toon.ron");
+    let original = std::fs::read_to_string(&path).expect("read");
+    let mut session = open(dir.path());
+    // What an untouched slider hands back: the file's f32 one ulp off.
+    let nudged = |value: f32| f32::from_bits(value.to_bits() + 1);
+    let f = |value: f32, min: f32, max: f32, step: f32| pipewright::spec::UniformSpec::F32 {
+        value,
+        min: Some(min),
+        max: Some(max),
+        step: Some(step),
+    };
+    session.set_uniform("ssao_bias", f(nudged(0.01), 0.0, 0.5, 0.001));
+    session.set_uniform("ambient1", f(nudged(0.2), 0.0, 1.0, 0.01));
+    session.set_uniform("toon_bands", f(6.0, 1.0, 16.0, 1.0));
+    let written = pipewright::live::save::save_beside(&session).expect("saved");
+    assert!(written.file_name().unwrap().to_string_lossy().starts_with("ssao_toon.edited-"), "{}", written.display());
+    assert_eq!(std::fs::read_to_string(&path).expect("read"), original, "the original is never written");
+    let edited = std::fs::read_to_string(&written).expect("read");
+    let changed: Vec<(&str, &str)> = original.lines().zip(edited.lines()).filter(|(a, b)| a != b).collect();
+    assert_eq!(changed.len(), 1, "one line differs: {changed:#?}");
+    assert!(changed[0].1.contains("\"toon_bands\"") && changed[0].1.contains("value: 6.0"), "{changed:?}");
+}
+
+#[test]
+fn the_window_redraws_continuously_only_when_a_shader_reads_the_clock() {
+    let dir = project_copy();
+    let t = dir.path();
+    assert!(!open(t).animated(), "the paper's pipeline reads neither time nor frame");
+    std::fs::write(
+        t.join("shaders/clock.wgsl"),
+        "struct U { time: f32 }\n@group(0) @binding(0) var<uniform> u: U;\n\
+         @fragment fn fs_main() -> @location(0) vec4<f32> { return vec4<f32>(fract(u.time), 0.0, 0.0, 1.0); }\n",
+    )
+    .expect("write");
+    std::fs::write(
+        t.join("pipelines/clock.ron"),
+        "(textures: { \"out\": (format: Rgba8Unorm) }, passes: [Fullscreen(name: \"clock\", shader: \
+         \"../shaders/clock.wgsl\", writes: [\"out\"])], output: \"out\")",
+    )
+    .expect("write");
+    let session = LiveSession::open(support::gpu(), &t.join("pipelines/clock.ron"), (16, 16))
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(session.animated());
 }

@@ -2,12 +2,12 @@
 //! every pass against its shader, cull what the output never reads, plan ping-pong.
 
 use std::collections::{BTreeMap, BTreeSet, HashMap};
-use std::path::PathBuf;
 use std::sync::Arc;
 
 use naga::ShaderStage;
 
 use super::builtins::{Attribute, Builtin};
+use super::cache::ShaderCache;
 use super::error::{GraphError, Warning};
 use super::plan::*;
 use crate::diag::{self, Report, Span};
@@ -78,21 +78,6 @@ pub struct Compiled {
     pub warnings: Vec<Warning>,
 }
 
-/// Loaded shaders by path, so several passes (and reloads where nothing changed) share one parse.
-#[derive(Default, Debug, Clone)]
-pub struct ShaderCache {
-    shaders: HashMap<PathBuf, Arc<Shader>>,
-}
-
-impl ShaderCache {
-    /// Forgets every shader whose file (or included file) is in `changed`.
-    pub fn invalidate(&mut self, changed: &[PathBuf]) {
-        let canon = |p: &PathBuf| std::fs::canonicalize(p).unwrap_or_else(|_| p.clone());
-        let changed: Vec<PathBuf> = changed.iter().map(canon).collect();
-        self.shaders.retain(|_, shader| !shader.source.files.iter().any(|f| changed.contains(&canon(f))));
-    }
-}
-
 /// Compiles with a fresh shader cache.
 pub fn compile(pipeline: &LoadedPipeline, options: &CompileOptions) -> Result<Compiled, Report> {
     compile_with_cache(pipeline, options, &mut ShaderCache::default())
@@ -104,6 +89,7 @@ pub fn compile_with_cache(
     options: &CompileOptions,
     cache: &mut ShaderCache,
 ) -> Result<Compiled, Report> {
+    cache.begin_compile();
     let mut compiler = Compiler { pipeline, options, errors: Vec::new(), warnings: Vec::new() };
     let plan = compiler.run(cache);
     let report = |compiler: Compiler| {
@@ -734,19 +720,12 @@ impl Compiler<'_> {
         // The shader.
         let shader_at = self.span(&base.field("shader"));
         let path = crate::spec::resolve(self.pipeline.doc.dir(), &common.shader);
-        let shader = match cache.shaders.get(&path) {
-            Some(shader) => shader.clone(),
-            None => match shader::load_shader(&self.pipeline.sources, &path, Some(shader_at.clone())) {
-                Ok(shader) => {
-                    let shader = Arc::new(shader);
-                    cache.shaders.insert(path.clone(), shader.clone());
-                    shader
-                }
-                Err(error) => {
-                    self.errors.push(GraphError::Shader(error));
-                    return None;
-                }
-            },
+        let shader = match cache.load(&self.pipeline.sources, &path, Some(shader_at.clone())) {
+            Ok(shader) => shader,
+            Err(error) => {
+                self.errors.push(GraphError::Shader(error));
+                return None;
+            }
         };
         let interface = &shader.interface;
         let wgsl_root = shader.span(0..0);

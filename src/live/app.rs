@@ -1,7 +1,7 @@
 //! The live window (winit 0.30): the pipeline's output (or any texture) on the left, the egui panel on the right,
 //! hot reload from the file watcher, mouse orbit / pan / zoom, and scripted runs for tests.
 
-use std::collections::VecDeque;
+use std::collections::{BTreeSet, VecDeque};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -13,10 +13,11 @@ use winit::window::{Window, WindowId};
 
 use super::orbit::Orbit;
 use super::panel::{self, Action, PanelState};
-use super::script::{self, Step};
+use super::reload::ReloadDone;
+use super::script::{self, FrameCheck, Step};
 use super::session::LiveSession;
 use super::view::{TextureView, ViewMapping};
-use super::watch::Watcher;
+use super::watch::{Burst, Watcher};
 use crate::Error;
 use crate::gpu::Gpu;
 
@@ -46,7 +47,10 @@ pub fn read_script(path: &Path) -> Result<Vec<Step>, Error> {
 }
 
 enum UserEvent {
-    FilesChanged(Vec<PathBuf>, Instant),
+    /// The watcher saw these files change.
+    FilesChanged(Burst),
+    /// A reload finished on the worker thread.
+    Built(Box<ReloadDone>),
 }
 
 /// Opens the window and runs until it is closed (or the frames/script end). Returns an error for a failed
@@ -55,7 +59,8 @@ pub fn run(options: LiveOptions) -> Result<(), Error> {
     let event_loop = EventLoop::<UserEvent>::with_user_event()
         .build()
         .map_err(|e| Error::Usage(format!("cannot open a window (is a display available?): {e}")))?;
-    event_loop.set_control_flow(ControlFlow::Poll);
+    // Frames are drawn on a change (input, reload, panel edit), continuously only while something animates.
+    event_loop.set_control_flow(ControlFlow::Wait);
     let mut app = App { options, proxy: event_loop.create_proxy(), running: None, failure: None };
     event_loop.run_app(&mut app).map_err(|e| Error::Usage(format!("window event loop failed: {e}")))?;
     match app.failure {
@@ -75,8 +80,26 @@ struct Running {
     window: Arc<Window>,
     surface: wgpu::Surface<'static>,
     config: wgpu::SurfaceConfiguration,
-    gpu: Gpu,
+    gpu: Arc<Gpu>,
     session: LiveSession,
+    proxy: EventLoopProxy<UserEvent>,
+    /// A reload is running on the worker thread.
+    building: bool,
+    /// Changes seen while it ran: the next reload, started when it ends.
+    queued: Option<Burst>,
+    /// The last event the running reload job covers; once it is done, what the last good or failed reload covers.
+    job_covers: Option<Instant>,
+    reload_covers: Option<Instant>,
+    /// Panel edits made while a reload ran, applied after it.
+    deferred: Vec<Action>,
+    /// Where the pointer is (physical pixels), to keep panel input away from the camera.
+    cursor: Option<(f32, f32)>,
+    /// The output remembered by the last `expect-frame headless`.
+    remembered: Option<Vec<[f32; 4]>>,
+    /// egui asked to be drawn again at once (an animation, a widget settling).
+    egui_repaint: bool,
+    /// `mark-memory`: RSS and wgpu-hal texture + buffer bytes.
+    memory_mark: Option<(u64, i64)>,
     watcher: Watcher,
     egui_ctx: egui::Context,
     egui_state: egui_winit::State,
@@ -94,8 +117,8 @@ struct Running {
     /// A `wait-reload` step in progress: its deadline.
     waiting: Option<Instant>,
     pending_frames: u32,
-    /// A reload finished; the next presented frame measures write → first frame.
-    measure_from: Option<Instant>,
+    /// A reload finished; the next presented frame measures write → first frame: (write, noticed, built, rebuild).
+    measure_from: Option<(Instant, Instant, Instant, Duration)>,
 }
 
 const FRAME_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
@@ -117,33 +140,50 @@ impl ApplicationHandler<UserEvent> for App {
     fn user_event(&mut self, _event_loop: &ActiveEventLoop, event: UserEvent) {
         let Some(running) = &mut self.running else { return };
         match event {
-            UserEvent::FilesChanged(changed, noticed) => running.reload(&changed, noticed),
+            UserEvent::FilesChanged(burst) => running.files_changed(burst),
+            UserEvent::Built(done) => running.built(*done),
         }
+        running.window.request_redraw();
     }
 
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
         let Some(running) = &mut self.running else { return };
         let response = running.egui_state.on_window_event(&running.window, &event);
+        if !matches!(event, WindowEvent::RedrawRequested) {
+            // Input, resize, focus...: draw the change. Without input and animation the window stays idle.
+            running.window.request_redraw();
+        }
         match event {
             WindowEvent::CloseRequested => event_loop.exit(),
             WindowEvent::Resized(size) => running.resize(size.width, size.height),
             WindowEvent::RedrawRequested => match running.frame(&self.options) {
-                Ok(Continue::Yes) => running.window.request_redraw(),
+                Ok(Continue::Yes) => {
+                    if running.keep_drawing(&self.options) {
+                        running.window.request_redraw();
+                    }
+                }
                 Ok(Continue::No) => event_loop.exit(),
                 Err(error) => {
                     self.failure = Some(error);
                     event_loop.exit();
                 }
             },
-            _ if response.consumed => {}
-            WindowEvent::MouseInput { state, button, .. } => {
-                running.orbit.button(button, state == ElementState::Pressed);
-            }
             WindowEvent::CursorMoved { position, .. } => {
+                running.cursor = Some((position.x as f32, position.y as f32));
+                if response.consumed {
+                    return;
+                }
                 let mut camera = running.session.executor().camera();
                 if running.orbit.moved((position.x as f32, position.y as f32), &mut camera) {
                     running.session.executor_mut().set_camera(camera);
                 }
+            }
+            WindowEvent::CursorLeft { .. } => running.cursor = None,
+            // Releases always reach the orbit, so a drag that ends over the panel does not stick.
+            WindowEvent::MouseInput { state: ElementState::Released, button, .. } => running.orbit.button(button, false),
+            _ if response.consumed || running.over_panel() => {}
+            WindowEvent::MouseInput { state, button, .. } => {
+                running.orbit.button(button, state == ElementState::Pressed);
             }
             WindowEvent::MouseWheel { delta, .. } => {
                 let lines = match delta {
@@ -159,7 +199,9 @@ impl ApplicationHandler<UserEvent> for App {
     }
 
     fn about_to_wait(&mut self, _event_loop: &ActiveEventLoop) {
-        if let Some(running) = &self.running {
+        if let Some(running) = &self.running
+            && running.keep_drawing(&self.options)
+        {
             running.window.request_redraw();
         }
     }
@@ -188,7 +230,7 @@ impl Running {
         let surface = instance
             .create_surface(window.clone())
             .map_err(|e| Error::Usage(format!("cannot create a surface for the window: {e}")))?;
-        let gpu = Gpu::with_instance(instance, Some(&surface))?;
+        let gpu = Arc::new(Gpu::with_instance(instance, Some(&surface))?);
         eprintln!("adapter: {}", gpu.describe());
         let size = window.inner_size();
         let mut config = surface
@@ -203,8 +245,9 @@ impl Running {
         surface.configure(&gpu.device, &config);
 
         let session = LiveSession::open(&gpu, &options.pipeline, output_size(size.width, size.height, scale))?;
-        let mut watcher = Watcher::new(move |changed| {
-            let _ = proxy.send_event(UserEvent::FilesChanged(changed, Instant::now()));
+        let watch_proxy = proxy.clone();
+        let mut watcher = Watcher::new(move |burst| {
+            let _ = watch_proxy.send_event(UserEvent::FilesChanged(burst));
         })
         .map_err(Error::Usage)?;
         watcher.set_files(&session.watched_files());
@@ -230,6 +273,16 @@ impl Running {
             config,
             gpu,
             session,
+            proxy,
+            building: false,
+            queued: None,
+            job_covers: None,
+            reload_covers: None,
+            deferred: Vec::new(),
+            cursor: None,
+            remembered: None,
+            memory_mark: None,
+            egui_repaint: false,
             watcher,
             egui_ctx,
             egui_state,
@@ -249,21 +302,80 @@ impl Running {
         })
     }
 
-    fn reload(&mut self, changed: &[PathBuf], noticed: Instant) {
-        // Latency counts from the scripted write when there was one, else from the watcher's notice.
+    /// Starts a reload on the worker thread, or queues the change while one runs.
+    fn files_changed(&mut self, burst: Burst) {
+        if self.building {
+            match &mut self.queued {
+                Some(queued) => {
+                    let files: BTreeSet<PathBuf> = queued.files.drain(..).chain(burst.files).collect();
+                    queued.files = files.into_iter().collect();
+                    queued.last = queued.last.max(burst.last);
+                }
+                None => self.queued = Some(burst),
+            }
+            return;
+        }
+        self.job_covers = Some(burst.last);
+        let job = self.session.begin_reload(&burst.files, burst.first);
+        let (gpu, proxy) = (self.gpu.clone(), self.proxy.clone());
+        let spawned = std::thread::Builder::new().name("pipewright reload".into()).spawn(move || {
+            let done = job.run(&gpu);
+            let _ = proxy.send_event(UserEvent::Built(Box::new(done)));
+        });
+        match spawned {
+            Ok(_) => self.building = true,
+            Err(e) => self.panel.message = Some(format!("cannot start a reload: {e}")),
+        }
+    }
+
+    /// A reload came back from the worker: swap it in (or keep the error), watch what it read, go on.
+    fn built(&mut self, done: ReloadDone) {
+        self.building = false;
+        self.reload_covers = self.job_covers.take();
+        // Latency counts from the scripted write when there was one, else from the watcher's first event.
+        let noticed = done.noticed;
         let started = self.last_write.map_or(noticed, |(written, _)| written);
-        let outcome = self.session.reload(&self.gpu, changed, noticed);
-        let names: Vec<String> = changed.iter().map(|p| p.display().to_string()).collect();
+        let outcome = self.session.finish_reload(done);
+        let names: Vec<String> = outcome.changed.iter().map(|p| p.display().to_string()).collect();
         eprintln!(
-            "reload {} after a change to {} ({:.0} ms to rebuild)",
+            "reload {} after a change to {} ({:.0} ms to rebuild, {} attempt{})",
             if outcome.ok { "ok" } else { "FAILED" },
             names.join(", "),
-            outcome.latency.as_secs_f64() * 1e3
+            outcome.rebuild.as_secs_f64() * 1e3,
+            outcome.attempts,
+            if outcome.attempts == 1 { "" } else { "s" }
         );
         if outcome.ok {
-            self.measure_from = Some(started);
+            self.measure_from = Some((started, noticed, Instant::now(), outcome.rebuild));
+            // A refusal or note from before is stale now.
+            self.panel.message = None;
         }
         self.watcher.set_files(&self.session.watched_files());
+        // The window may have been resized while the job planned for the old size.
+        let wanted = output_size(self.config.width, self.config.height, 1.0);
+        if self.session.plan().output_size != wanted
+            && let Err(error) = self.session.resize(&self.gpu, wanted)
+        {
+            self.panel.message = Some(format!("cannot re-plan at the new size: {error}"));
+        }
+        for action in std::mem::take(&mut self.deferred) {
+            self.apply(action);
+        }
+        if let Some(burst) = self.queued.take() {
+            self.files_changed(burst);
+        }
+    }
+
+    /// Whether the pointer is over the panel (its input is the panel's, never the camera's).
+    fn over_panel(&self) -> bool {
+        let view_width = self.config.width as f32 - PANEL_WIDTH;
+        self.cursor.is_some_and(|(x, _)| x >= view_width) || self.egui_ctx.egui_wants_pointer_input()
+    }
+
+    /// Whether to draw again without waiting for an event.
+    fn keep_drawing(&self, options: &LiveOptions) -> bool {
+        let scripted = !self.script.is_empty() || self.pending_frames > 0 || self.waiting.is_some();
+        scripted || options.frames.is_some() || self.session.animated() || self.egui_repaint
     }
 
     fn resize(&mut self, width: u32, height: u32) {
@@ -302,41 +414,14 @@ impl Running {
                     self.pending_frames = n.saturating_sub(1);
                     return Ok(Continue::Yes);
                 }
-                Step::Screenshot(path) => self.screenshot(&path)?,
-                Step::SaveOutput(path) => {
-                    let data = self.session.executor().read_output(&self.gpu)?;
-                    crate::output::save_png(&data, crate::output::auto_mapping(&data), &path).map_err(Error::Usage)?;
-                    println!("saved output {}", path.display());
-                }
-                Step::Copy(from, to) => {
-                    let text = std::fs::read(&from).map_err(|e| Error::Usage(format!("{}: {e}", from.display())))?;
-                    let tmp = to.with_extension("tmp-save");
-                    std::fs::write(&tmp, text).map_err(|e| Error::Usage(format!("{}: {e}", tmp.display())))?;
-                    std::fs::rename(&tmp, &to).map_err(|e| Error::Usage(format!("{}: {e}", to.display())))?;
-                    self.mark_write();
-                }
-                Step::Truncate(path) => {
-                    std::fs::write(&path, "").map_err(|e| Error::Usage(format!("{}: {e}", path.display())))?;
-                    self.mark_write();
-                }
-                Step::WaitReload(seconds) => {
+                Step::WaitReload(timeout) => {
                     if !self.reloaded_since_write() {
-                        self.waiting = Some(Instant::now() + Duration::from_secs_f32(seconds.max(0.1)));
+                        self.waiting = Some(Instant::now() + timeout);
                         return Ok(Continue::Yes);
                     }
                 }
-                Step::Expect(ok) => {
-                    let good = self.session.error.is_none() && self.session.last_reload.as_ref().is_none_or(|r| r.ok);
-                    if good != ok {
-                        let state = self.session.error.clone().unwrap_or_else(|| "no error".into());
-                        return Err(Error::Usage(format!(
-                            "script: expected {}, found {state}",
-                            if ok { "a good reload" } else { "an error" }
-                        )));
-                    }
-                    println!("expect {}: yes", if ok { "ok" } else { "error" });
-                }
                 Step::Quit => return Ok(Continue::No),
+                step => self.check_step(step)?,
             }
         }
         if let Some(limit) = options.frames
@@ -353,12 +438,93 @@ impl Running {
         Ok(Continue::Yes)
     }
 
-    fn mark_write(&mut self) {
-        self.last_write = Some((Instant::now(), self.session.reloads));
+    /// A script step that neither renders nor waits: file steps, checks, saves.
+    fn check_step(&mut self, step: Step) -> Result<(), Error> {
+        let fail = |message: String| Err(Error::Usage(format!("script: {message}")));
+        match step {
+            Step::Screenshot(path) => self.screenshot(&path)?,
+            Step::SaveOutput(path) => {
+                let data = self.session.executor().read_output(&self.gpu)?;
+                crate::output::save_png(&data, crate::output::auto_mapping(&data), &path).map_err(Error::Usage)?;
+                println!("saved output {}", path.display());
+            }
+            step if step.writes() => {
+                // Marked before writing: every event of this write comes after the mark.
+                self.last_write = Some((Instant::now(), self.session.reloads));
+                step.apply_to_files().map_err(|e| Error::Usage(format!("script: {e}")))?;
+            }
+            Step::Expect(ok) => {
+                let good = self.session.error.is_none() && self.session.last_reload.as_ref().is_none_or(|r| r.ok);
+                let state = self.session.error.clone().unwrap_or_else(|| "no error".into());
+                if ok && !good {
+                    return fail(format!("expected a good reload, found {state}"));
+                }
+                if !ok {
+                    let located = state.contains(".wgsl:") || state.contains(".ron:") || state.contains(".obj:");
+                    if good || self.session.error_count != 1 || !located {
+                        return fail(format!(
+                            "expected one located error, found {} error(s): {state}",
+                            self.session.error_count
+                        ));
+                    }
+                }
+                println!("expect {}: yes", if ok { "ok" } else { "error" });
+            }
+            Step::ExpectFrame(check) => self.expect_frame(check)?,
+            Step::MarkMemory => {
+                let (rss, gpu) = self.memory();
+                println!("memory mark: rss {:.1} MiB, gpu {:.1} MiB", mib(rss as f64), mib(gpu as f64));
+                self.memory_mark = Some((rss, gpu));
+            }
+            Step::ExpectMemory(rss_bound, gpu_bound) => {
+                let Some((rss0, gpu0)) = self.memory_mark else { return fail("expect-memory before mark-memory".into()) };
+                let (rss, gpu) = self.memory();
+                let (rss_growth, gpu_growth) = (mib(rss as f64 - rss0 as f64), mib((gpu - gpu0) as f64));
+                println!(
+                    "memory: rss {:.1} MiB ({rss_growth:+.1} since the mark), gpu {:.1} MiB ({gpu_growth:+.1})",
+                    mib(rss as f64),
+                    mib(gpu as f64)
+                );
+                if rss_growth > rss_bound || gpu_growth > gpu_bound {
+                    return fail(format!(
+                        "memory grew {rss_growth:.1} MiB RSS (bound {rss_bound}) and {gpu_growth:.1} MiB GPU (bound {gpu_bound})"
+                    ));
+                }
+            }
+            other => return fail(format!("step {other:?} cannot run here")),
+        }
+        Ok(())
+    }
+
+    fn expect_frame(&mut self, check: FrameCheck) -> Result<(), Error> {
+        let live = self.session.executor().read_output(&self.gpu)?.texels;
+        let verdict = match check {
+            FrameCheck::Headless => {
+                let fresh = crate::render_file(&self.gpu, self.session.path(), self.session.plan().output_size, &[])?;
+                let same = fresh.texels == live;
+                self.remembered = Some(live);
+                same
+            }
+            FrameCheck::Unchanged => self.remembered.as_ref() == Some(&live),
+            FrameCheck::Changed => self.remembered.as_ref().is_some_and(|r| *r != live),
+        };
+        if !verdict {
+            return Err(Error::Usage(format!("script: expect-frame {check:?} failed")));
+        }
+        println!("expect-frame {check:?}: yes");
+        Ok(())
+    }
+
+    /// Process RSS and wgpu-hal's texture + buffer memory, bytes.
+    fn memory(&self) -> (u64, i64) {
+        let counters = self.gpu.counters();
+        (script::process_rss().unwrap_or(0), (counters.texture_memory + counters.buffer_memory) as i64)
     }
 
     fn reloaded_since_write(&self) -> bool {
-        self.last_write.is_none_or(|(_, before)| self.session.reloads > before)
+        self.last_write.is_none_or(|(written, before)| {
+            self.session.reloads > before && self.reload_covers.is_some_and(|covers| covers >= written)
+        })
     }
 
     fn screenshot(&self, path: &Path) -> Result<(), Error> {
@@ -396,6 +562,7 @@ impl Running {
         let mut actions = Vec::new();
         let output = self.egui_ctx.run_ui(input, |ui| actions = panel::ui(ui, PANEL_WIDTH, session, panel));
         self.egui_state.handle_platform_output(&self.window, output.platform_output);
+        self.egui_repaint = output.viewport_output.get(&egui::ViewportId::ROOT).is_some_and(|v| v.repaint_delay.is_zero());
         for action in actions {
             self.apply(action);
         }
@@ -475,10 +642,17 @@ impl Running {
             self.gpu.queue.present(texture);
         }
         self.frames += 1;
-        if let Some(since) = self.measure_from.take() {
+        if let Some((written, noticed, built, rebuild)) = self.measure_from.take() {
+            let ms = |d: Duration| d.as_secs_f64() * 1e3;
             println!(
-                "reload latency: {:.1} ms (file write → first frame with the new pipeline)",
-                since.elapsed().as_secs_f64() * 1e3
+                "reload latency: {:.1} ms (file write → first frame with the new pipeline; write → seen {:.1}, \
+                 seen → built {:.1} of which rebuild {:.1}, built → frame done {:.1}, this frame {:.1})",
+                ms(written.elapsed()),
+                ms(noticed.saturating_duration_since(written)),
+                ms(built.saturating_duration_since(noticed)),
+                ms(rebuild),
+                ms(built.elapsed()),
+                ms(started.elapsed()),
             );
         }
         self.panel.smooth(timings.as_ref(), started.elapsed().as_secs_f64() * 1e3);
@@ -487,6 +661,8 @@ impl Running {
 
     fn apply(&mut self, action: Action) {
         match action {
+            // The reload running now builds from the edits it started with: edits wait for it.
+            action @ Action::Edit(_) if self.building => self.deferred.push(action),
             Action::Edit(edit) => match self.session.edit(&self.gpu, &edit) {
                 Ok(()) => self.panel.message = None,
                 Err(reason) => self.panel.message = Some(format!("refused: {reason}")),
@@ -501,6 +677,10 @@ impl Running {
             }
         }
     }
+}
+
+fn mib(bytes: f64) -> f64 {
+    bytes / (1024.0 * 1024.0)
 }
 
 fn output_size(width: u32, height: u32, scale: f32) -> (u32, u32) {

@@ -5,7 +5,9 @@
 
 pub mod app;
 pub mod orbit;
+pub mod overlay;
 pub mod panel;
+pub mod reload;
 pub mod save;
 pub mod script;
 pub mod session;

@@ -55,21 +55,15 @@ impl PanelState {
 pub fn ui(root: &mut egui::Ui, width: f32, session: &LiveSession, state: &mut PanelState) -> Vec<Action> {
     let mut actions = Vec::new();
     egui::Panel::right("pipewright panel").exact_size(width).resizable(false).show(root, |ui| {
-        // Narrow sliders leave room for the name and the reset button in the fixed-width panel.
-        ui.spacing_mut().slider_width = 110.0;
-        egui::ScrollArea::vertical().show(ui, |ui| {
-            if let Some(error) = &session.error {
-                ui.colored_label(
-                    egui::Color32::from_rgb(255, 110, 110),
-                    "Reload failed — showing the last good pipeline",
-                );
-                ui.label(egui::RichText::new(error).monospace().size(10.0));
-                ui.separator();
-            }
-            if let Some(message) = &state.message {
-                ui.colored_label(egui::Color32::from_rgb(255, 200, 90), message);
-                ui.separator();
-            }
+        ui.spacing_mut().slider_width = 180.0;
+        if let Some(error) = &session.error {
+            error_box(ui, error, session.error_count);
+        }
+        if let Some(message) = &state.message {
+            ui.colored_label(egui::Color32::from_rgb(255, 200, 90), message);
+            ui.separator();
+        }
+        egui::ScrollArea::vertical().id_salt("panel body").show(ui, |ui| {
             passes(ui, session, state, &mut actions);
             ui.separator();
             uniforms(ui, session, &mut actions);
@@ -92,6 +86,24 @@ pub fn ui(root: &mut egui::Ui, width: f32, session: &LiveSession, state: &mut Pa
         });
     });
     actions
+}
+
+/// Most of the panel's height the error may take; the passes stay in view below it.
+pub const ERROR_SHARE: f32 = 0.4;
+
+/// The current error: monospace and never re-wrapped (codespan's `^` markers stay under their columns), in its own
+/// scrolling box of bounded height.
+fn error_box(ui: &mut egui::Ui, error: &str, count: usize) {
+    let title = match count {
+        0 | 1 => "Reload failed — showing the last good pipeline".to_owned(),
+        n => format!("Reload failed ({n} errors) — showing the last good pipeline"),
+    };
+    ui.colored_label(egui::Color32::from_rgb(255, 110, 110), title);
+    let height = ui.available_height() * ERROR_SHARE;
+    egui::ScrollArea::both().id_salt("error").max_height(height).auto_shrink([false, true]).show(ui, |ui| {
+        ui.add(egui::Label::new(egui::RichText::new(error).monospace().size(10.0)).extend());
+    });
+    ui.separator();
 }
 
 fn passes(ui: &mut egui::Ui, session: &LiveSession, state: &mut PanelState, actions: &mut Vec<Action>) {
@@ -132,53 +144,55 @@ fn uniforms(ui: &mut egui::Ui, session: &LiveSession, actions: &mut Vec<Action>)
     ui.heading("Uniforms");
     let plan = session.plan();
     let values = session.executor().uniform_values();
+    let edited_names = &session.overlay().uniforms;
     for (uniform, value) in plan.uniforms.iter().zip(values) {
+        // The full name on its own row (a mark when the panel changed it), the widget beneath.
         ui.horizontal(|ui| {
-            // The reset button leads, so long names run off the edge instead of the button.
-            if ui.small_button("reset").clicked() {
+            if ui.small_button("reset").on_hover_text("back to the file's value").clicked() {
                 actions.push(Action::ResetUniform(uniform.name.clone()));
             }
-            let mut edited = value.clone();
-            let changed = match &mut edited {
-                UniformSpec::F32 { value, min, max, step } => {
-                    let range = min.unwrap_or(0.0)..=max.unwrap_or(value.abs().max(1.0) * 4.0);
-                    let mut slider = egui::Slider::new(value, range).text(&uniform.name);
-                    if let Some(step) = step {
-                        slider = slider.step_by(f64::from(*step));
-                    }
-                    ui.add(slider).changed()
-                }
-                UniformSpec::I32 { value, min, max } => {
-                    let range = min.unwrap_or(-100)..=max.unwrap_or(100);
-                    ui.add(egui::Slider::new(value, range).text(&uniform.name)).changed()
-                }
-                UniformSpec::U32 { value, min, max } => {
-                    let range = min.unwrap_or(0)..=max.unwrap_or(100);
-                    ui.add(egui::Slider::new(value, range).text(&uniform.name)).changed()
-                }
-                UniformSpec::Bool { value } => ui.checkbox(value, &uniform.name).changed(),
-                UniformSpec::Color { value } => {
-                    let response = ui.color_edit_button_rgba_unmultiplied(value);
-                    ui.label(&uniform.name);
-                    response.changed()
-                }
-                UniformSpec::Vec2 { value } => vector(ui, &uniform.name, value),
-                UniformSpec::Vec3 { value } => vector(ui, &uniform.name, value),
-                UniformSpec::Vec4 { value } => vector(ui, &uniform.name, value),
-            };
-            if changed {
-                actions.push(Action::SetUniform(uniform.name.clone(), edited));
-            }
+            let mark = if edited_names.contains_key(&uniform.name) { " •" } else { "" };
+            ui.label(egui::RichText::new(format!("{}{mark}", uniform.name)).monospace())
+                .on_hover_text(format!("{} ({})", uniform.name, if uniform.used { "read by a pass" } else { "unused" }));
         });
+        let mut edited = value.clone();
+        let changed = ui.horizontal(|ui| widget(ui, &mut edited)).inner;
+        if changed {
+            actions.push(Action::SetUniform(uniform.name.clone(), edited));
+        }
     }
 }
 
-fn vector<const N: usize>(ui: &mut egui::Ui, name: &str, value: &mut [f32; N]) -> bool {
+/// The widget for one uniform value; returns whether the user changed it.
+fn widget(ui: &mut egui::Ui, edited: &mut UniformSpec) -> bool {
+    match edited {
+        UniformSpec::F32 { value, min, max, step } => {
+            let range = min.unwrap_or(0.0)..=max.unwrap_or(value.abs().max(1.0) * 4.0);
+            let mut slider = egui::Slider::new(value, range);
+            if let Some(step) = step {
+                slider = slider.step_by(f64::from(*step));
+            }
+            ui.add(slider).changed()
+        }
+        UniformSpec::I32 { value, min, max } => {
+            ui.add(egui::Slider::new(value, min.unwrap_or(-100)..=max.unwrap_or(100))).changed()
+        }
+        UniformSpec::U32 { value, min, max } => {
+            ui.add(egui::Slider::new(value, min.unwrap_or(0)..=max.unwrap_or(100))).changed()
+        }
+        UniformSpec::Bool { value } => ui.checkbox(value, "").changed(),
+        UniformSpec::Color { value } => ui.color_edit_button_rgba_unmultiplied(value).changed(),
+        UniformSpec::Vec2 { value } => vector(ui, value),
+        UniformSpec::Vec3 { value } => vector(ui, value),
+        UniformSpec::Vec4 { value } => vector(ui, value),
+    }
+}
+
+fn vector<const N: usize>(ui: &mut egui::Ui, value: &mut [f32; N]) -> bool {
     let mut changed = false;
     for component in value.iter_mut() {
         changed |= ui.add(egui::DragValue::new(component).speed(0.01)).changed();
     }
-    ui.label(name);
     changed
 }
 

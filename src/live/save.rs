@@ -12,13 +12,9 @@ use crate::spec::{self, PassSpec, PipelineSpec, SpecPath, UniformSpec};
 pub fn save_beside(session: &LiveSession) -> Result<PathBuf, String> {
     let loaded = &session.pipeline().loaded;
     let text = loaded.sources.text(loaded.doc.file);
-    let values: Vec<(String, UniformSpec)> = session
-        .plan()
-        .uniforms
-        .iter()
-        .zip(session.executor().uniform_values())
-        .map(|(u, v)| (u.name.clone(), v.clone()))
-        .collect();
+    // Only what the user changed in the panel; the file's own values are left as written.
+    let values: Vec<(String, UniformSpec)> =
+        session.overlay().uniforms.iter().map(|(name, value)| (name.clone(), value.clone())).collect();
     let edited = edit_text(&text, &loaded.doc.path, &loaded.doc.value.passes, &values)?;
     let path = free_path(&loaded.doc.path);
     std::fs::write(&path, edited).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
@@ -87,10 +83,10 @@ pub fn edit_text(
     }
     for (name, value) in values {
         let Some(before) = original.value.uniforms.get(name) else { continue };
-        if before == value {
+        let at = original.tree.locate(&root.field("uniforms").key(name).field("value"));
+        if same_at_precision(text.get(at.clone()).unwrap_or(""), before, value) {
             continue;
         }
-        let at = original.tree.locate(&root.field("uniforms").key(name).field("value"));
         edits.push((at, format_value(value)));
     }
     edits.sort_by_key(|(r, _)| std::cmp::Reverse(r.start));
@@ -99,6 +95,30 @@ pub fn edit_text(
         out.replace_range(range, &value);
     }
     Ok(out)
+}
+
+/// Whether `value` is the file's value `before` (written as `written` in the file) up to the noise of a number
+/// passing through f32 and a widget's f64: `0.01` in the file and `0.010000001` from an untouched slider are the
+/// same value, `0.01` and `0.011` are not. A difference counts only when it is above f32 round-trip noise (a
+/// relative 1e-5) or reaches half a unit of the last digit the file writes. A type change is always a change.
+pub fn same_at_precision(written: &str, before: &UniformSpec, value: &UniformSpec) -> bool {
+    if std::mem::discriminant(before) != std::mem::discriminant(value) {
+        return false;
+    }
+    let (a, b) = (super::overlay::components(before), super::overlay::components(value));
+    let decimals: Vec<usize> = written
+        .split(|c: char| !(c.is_ascii_digit() || c == '.' || c == '-' || c == '+' || c == 'e' || c == 'E'))
+        .filter(|word| word.chars().any(|c| c.is_ascii_digit()))
+        .map(|word| if word.contains(['e', 'E']) { 9 } else { word.split_once('.').map_or(0, |(_, f)| f.len()) })
+        .collect();
+    if decimals.len() != a.len() {
+        // Not written number by number (e.g. `true`): compare exactly.
+        return a == b;
+    }
+    a.iter().zip(&b).zip(&decimals).all(|((x, y), d)| {
+        let noise = (1e-5 * x.abs().max(y.abs())).min(0.5 * 10f64.powi(-(*d as i32)));
+        (x - y).abs() <= noise
+    })
 }
 
 fn format_value(value: &UniformSpec) -> String {
@@ -117,6 +137,30 @@ fn format_value(value: &UniformSpec) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_untouched_value_after_an_f32_f64_round_trip_is_no_change() {
+        let f = |value: f32| UniformSpec::F32 { value, min: None, max: None, step: None };
+        let file = f("0.01".parse().expect("f32"));
+        let slider = f(f32::from_bits(file_bits(&file) + 1)); // one ulp up: what an untouched slider gave
+        assert!(same_at_precision("0.01", &file, &slider));
+        assert!(same_at_precision("0.2", &f(0.2), &f(0.19999999)));
+        assert!(!same_at_precision("0.01", &file, &f(0.011)));
+        assert!(!same_at_precision("0.5", &f(0.5), &f(0.25)));
+        let color = |value: [f32; 4]| UniformSpec::Color { value };
+        assert!(same_at_precision("(0.8, 0.85, 0.9, 1.0)", &color([0.8, 0.85, 0.9, 1.0]), &color([0.8, 0.85, 0.90000004, 1.0])));
+        assert!(!same_at_precision("(0.8, 0.85, 0.9, 1.0)", &color([0.8, 0.85, 0.9, 1.0]), &color([0.8, 0.85, 0.8, 1.0])));
+        let u = |value: u32| UniformSpec::U32 { value, min: None, max: None };
+        assert!(!same_at_precision("8", &u(8), &u(7)));
+        assert!(!same_at_precision("8", &u(8), &f(8.0)), "a type change");
+    }
+
+    fn file_bits(spec: &UniformSpec) -> u32 {
+        match spec {
+            UniformSpec::F32 { value, .. } => value.to_bits(),
+            _ => 0,
+        }
+    }
 
     #[test]
     fn reorders_passes_and_changes_values_keeping_comments() {

@@ -1,18 +1,61 @@
 //! Scripted live sessions, so the live path is tested without a person: a text file of steps, one a line,
-//! run in order between frames. `#` starts a comment.
+//! run in order between frames. `#` starts a comment. Every argument is checked when the script is read; a bad
+//! one is an error naming the script's line.
 //!
 //! | step | does |
 //! |---|---|
-//! | `frames N` | render N frames |
+//! | `frames N` | render N frames (1..=1000000) |
 //! | `screenshot PATH` | save the composed window (view + panel) as PNG |
 //! | `save-output PATH` | save the pipeline's output texture as PNG |
-//! | `copy SRC DST` | replace DST by SRC the way editors save: write `DST.tmp`, rename it over DST |
-//! | `truncate DST` | make DST empty (an editor's half-written save) |
+//! | `copy SRC DST` | save SRC's content as DST the way most editors do: write `DST.tmp-save`, rename it over DST |
+//! | `write SRC DST` | save in place: truncate DST and write SRC's content into the same file |
+//! | `recreate SRC DST` | delete DST, then create it with SRC's content |
+//! | `empty-then SRC DST` | a save caught half-written: DST is emptied, then filled with SRC's content a moment later |
+//! | `truncate DST` | make DST empty |
+//! | `delete DST` | remove DST |
 //! | `wait-reload [SECONDS]` | wait (rendering) until a reload finished after the last file step; default 20 s |
-//! | `expect ok` / `expect error` | fail the run unless the last reload succeeded / an error is shown |
+//! | `expect ok` | fail unless the last reload succeeded and no error is shown |
+//! | `expect error` | fail unless the panel shows exactly one distinct error, with a file:line:column |
+//! | `expect-frame headless` | fail unless the output equals a fresh headless render of the files on disk; remember it |
+//! | `expect-frame unchanged` / `expect-frame changed` | compare the output with the last remembered one |
+//! | `mark-memory` | remember process RSS and wgpu-hal's texture and buffer memory |
+//! | `expect-memory RSS_MIB GPU_MIB` | fail if RSS grew more than RSS_MIB, or GPU memory more than GPU_MIB, since the mark |
 //! | `quit` | close the window |
 
-use std::path::PathBuf;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+/// Longest `wait-reload`, seconds.
+pub const MAX_WAIT_SECONDS: f32 = 3600.0;
+/// Most frames one `frames` step renders.
+pub const MAX_FRAMES: u32 = 1_000_000;
+/// How long `empty-then` leaves the file empty.
+pub const HALF_WRITTEN_PAUSE: Duration = Duration::from_millis(5);
+
+/// How a file step saves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SaveKind {
+    /// Temp file renamed over the target.
+    Rename,
+    /// Truncate and write the same file.
+    InPlace,
+    /// Delete, then create.
+    Recreate,
+    /// Empty the file, then write it.
+    EmptyThenFull,
+}
+
+/// What an `expect-frame` step compares with.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FrameCheck {
+    /// A fresh headless render of the files on disk.
+    Headless,
+    /// The last remembered output: equal.
+    Unchanged,
+    /// The last remembered output: different.
+    Changed,
+}
 
 /// One step.
 #[derive(Clone, Debug, PartialEq)]
@@ -23,16 +66,79 @@ pub enum Step {
     Screenshot(PathBuf),
     /// Save the output texture.
     SaveOutput(PathBuf),
-    /// Rename-into-place copy.
-    Copy(PathBuf, PathBuf),
+    /// Save SRC's content as DST.
+    Save(SaveKind, PathBuf, PathBuf),
     /// Empty a file.
     Truncate(PathBuf),
-    /// Wait for a reload, at most this many seconds.
-    WaitReload(f32),
-    /// Check the last reload.
+    /// Remove a file.
+    Delete(PathBuf),
+    /// Wait for a reload, at most this long.
+    WaitReload(Duration),
+    /// Check the last reload: `true` good, `false` one located error.
     Expect(bool),
+    /// Check the output.
+    ExpectFrame(FrameCheck),
+    /// Remember memory use.
+    MarkMemory,
+    /// Check memory growth since the mark, MiB of RSS and of GPU memory.
+    ExpectMemory(f64, f64),
     /// Close.
     Quit,
+}
+
+impl Step {
+    /// Whether the step writes a file the session may watch.
+    pub fn writes(&self) -> bool {
+        matches!(self, Step::Save(..) | Step::Truncate(_) | Step::Delete(_))
+    }
+
+    /// Runs a file step (`writes()`); other steps do nothing here.
+    pub fn apply_to_files(&self) -> Result<(), String> {
+        let io = |path: &Path, e: std::io::Error| format!("{}: {e}", path.display());
+        match self {
+            Step::Save(kind, from, to) => {
+                let text = std::fs::read(from).map_err(|e| io(from, e))?;
+                match kind {
+                    SaveKind::Rename => {
+                        let tmp = to.with_extension("tmp-save");
+                        std::fs::write(&tmp, &text).map_err(|e| io(&tmp, e))?;
+                        std::fs::rename(&tmp, to).map_err(|e| io(to, e))?;
+                    }
+                    SaveKind::InPlace => write_in_place(to, &text)?,
+                    SaveKind::Recreate => {
+                        if to.exists() {
+                            std::fs::remove_file(to).map_err(|e| io(to, e))?;
+                        }
+                        std::fs::write(to, &text).map_err(|e| io(to, e))?;
+                    }
+                    SaveKind::EmptyThenFull => {
+                        write_in_place(to, b"")?;
+                        std::thread::sleep(HALF_WRITTEN_PAUSE);
+                        write_in_place(to, &text)?;
+                    }
+                }
+            }
+            Step::Truncate(path) => write_in_place(path, b"")?,
+            Step::Delete(path) => std::fs::remove_file(path).map_err(|e| io(path, e))?,
+            _ => {}
+        }
+        Ok(())
+    }
+}
+
+/// The process's resident set size in bytes (`VmRSS` of `/proc/self/status`; `None` where there is none).
+pub fn process_rss() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmRSS:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}
+
+fn write_in_place(path: &Path, text: &[u8]) -> Result<(), String> {
+    let io = |e: std::io::Error| format!("{}: {e}", path.display());
+    let mut file = std::fs::OpenOptions::new().write(true).truncate(true).create(true).open(path).map_err(io)?;
+    file.write_all(text).map_err(io)?;
+    file.flush().map_err(io)
 }
 
 /// Parses a script; errors name the 1-based line.
@@ -44,23 +150,78 @@ pub fn parse(text: &str) -> Result<Vec<Step>, String> {
             continue;
         }
         let words: Vec<&str> = line.split_whitespace().collect();
-        let bad = || format!("script line {}: cannot read `{line}`", index + 1);
-        let step = match words.as_slice() {
-            ["frames", n] => Step::Frames(n.parse().map_err(|_| bad())?),
-            ["screenshot", path] => Step::Screenshot(PathBuf::from(path)),
-            ["save-output", path] => Step::SaveOutput(PathBuf::from(path)),
-            ["copy", from, to] => Step::Copy(PathBuf::from(from), PathBuf::from(to)),
-            ["truncate", path] => Step::Truncate(PathBuf::from(path)),
-            ["wait-reload"] => Step::WaitReload(20.0),
-            ["wait-reload", seconds] => Step::WaitReload(seconds.parse().map_err(|_| bad())?),
-            ["expect", "ok"] => Step::Expect(true),
-            ["expect", "error"] => Step::Expect(false),
-            ["quit"] => Step::Quit,
-            _ => return Err(bad()),
-        };
-        steps.push(step);
+        let at = |why: String| format!("script line {}: {why} in `{line}`", index + 1);
+        steps.push(parse_step(&words).map_err(at)?);
     }
     Ok(steps)
+}
+
+fn parse_step(words: &[&str]) -> Result<Step, String> {
+    let path = |w: &str| PathBuf::from(w);
+    let save = |kind, from: &str, to: &str| Ok(Step::Save(kind, path(from), path(to)));
+    match words {
+        ["frames", n] => Ok(Step::Frames(number(n, 1.0, f64::from(MAX_FRAMES), "a frame count")? as u32)),
+        ["screenshot", p] => Ok(Step::Screenshot(path(p))),
+        ["save-output", p] => Ok(Step::SaveOutput(path(p))),
+        ["copy", from, to] => save(SaveKind::Rename, from, to),
+        ["write", from, to] => save(SaveKind::InPlace, from, to),
+        ["recreate", from, to] => save(SaveKind::Recreate, from, to),
+        ["empty-then", from, to] => save(SaveKind::EmptyThenFull, from, to),
+        ["truncate", p] => Ok(Step::Truncate(path(p))),
+        ["delete", p] => Ok(Step::Delete(path(p))),
+        ["wait-reload"] => Ok(Step::WaitReload(Duration::from_secs(20))),
+        ["wait-reload", s] => {
+            let seconds = number(s, 0.001, f64::from(MAX_WAIT_SECONDS), "seconds")?;
+            Ok(Step::WaitReload(Duration::from_secs_f64(seconds)))
+        }
+        ["expect", "ok"] => Ok(Step::Expect(true)),
+        ["expect", "error"] => Ok(Step::Expect(false)),
+        ["expect", other] => Err(format!("`expect` takes `ok` or `error`, not `{other}`")),
+        ["expect-frame", "headless"] => Ok(Step::ExpectFrame(FrameCheck::Headless)),
+        ["expect-frame", "unchanged"] => Ok(Step::ExpectFrame(FrameCheck::Unchanged)),
+        ["expect-frame", "changed"] => Ok(Step::ExpectFrame(FrameCheck::Changed)),
+        ["expect-frame", other] => {
+            Err(format!("`expect-frame` takes `headless`, `unchanged` or `changed`, not `{other}`"))
+        }
+        ["mark-memory"] => Ok(Step::MarkMemory),
+        ["expect-memory", rss, gpu] => {
+            Ok(Step::ExpectMemory(number(rss, 0.0, 1e6, "MiB of RSS")?, number(gpu, 0.0, 1e6, "MiB of GPU memory")?))
+        }
+        ["quit"] => Ok(Step::Quit),
+        [step, ..] if KNOWN.contains(step) => Err(format!("wrong arguments for `{step}`")),
+        [step, ..] => Err(format!("unknown step `{step}`")),
+        [] => Err("empty step".into()),
+    }
+}
+
+const KNOWN: &[&str] = &[
+    "frames",
+    "screenshot",
+    "save-output",
+    "copy",
+    "write",
+    "recreate",
+    "empty-then",
+    "truncate",
+    "delete",
+    "wait-reload",
+    "expect",
+    "expect-frame",
+    "mark-memory",
+    "expect-memory",
+    "quit",
+];
+
+/// A number within `lo..=hi` (finite; integers where `what` counts frames).
+fn number(word: &str, lo: f64, hi: f64, what: &str) -> Result<f64, String> {
+    let value: f64 = word.parse().map_err(|_| format!("`{word}` is not a number ({what})"))?;
+    if !value.is_finite() || value < lo || value > hi {
+        return Err(format!("{what} must be within {lo}..={hi}, not `{word}`"));
+    }
+    if what == "a frame count" && value.fract() != 0.0 {
+        return Err(format!("{what} must be a whole number, not `{word}`"));
+    }
+    Ok(value)
 }
 
 #[cfg(test)]
@@ -69,9 +230,35 @@ mod tests {
 
     #[test]
     fn parses_every_step_and_names_bad_lines() {
-        let steps = parse("frames 3 # warm up\ncopy a b\nwait-reload 5\nexpect error\nquit\n").expect("valid");
-        assert_eq!(steps.len(), 5);
-        assert_eq!(steps[2], Step::WaitReload(5.0));
-        assert_eq!(parse("frames x").unwrap_err(), "script line 1: cannot read `frames x`");
+        let text = "frames 3 # warm up\ncopy a b\nwrite a b\nrecreate a b\nempty-then a b\ndelete b\ntruncate b\n\
+                    wait-reload 5\nexpect error\nexpect-frame headless\nexpect-frame changed\nmark-memory\n\
+                    expect-memory 64 8\nquit\n";
+        let steps = parse(text).expect("valid");
+        assert_eq!(steps.len(), 14);
+        assert_eq!(steps[1], Step::Save(SaveKind::Rename, "a".into(), "b".into()));
+        assert_eq!(steps[4], Step::Save(SaveKind::EmptyThenFull, "a".into(), "b".into()));
+        assert_eq!(steps[7], Step::WaitReload(Duration::from_secs(5)));
+        assert_eq!(steps[12], Step::ExpectMemory(64.0, 8.0));
+        assert_eq!(parse("frames x").unwrap_err(), "script line 1: `x` is not a number (a frame count) in `frames x`");
+    }
+
+    #[test]
+    fn out_of_range_arguments_are_located_errors_not_panics() {
+        for (text, why) in [
+            ("wait-reload inf", "seconds must be within"),
+            ("wait-reload NaN", "seconds must be within"),
+            ("wait-reload -1", "seconds must be within"),
+            ("wait-reload 1e30", "seconds must be within"),
+            ("frames 0", "a frame count must be within"),
+            ("frames 2.5", "must be a whole number"),
+            ("frames 1e12", "a frame count must be within"),
+            ("expect-memory 1 inf", "MiB of GPU memory must be within"),
+            ("expect maybe", "`expect` takes `ok` or `error`"),
+            ("copy a", "wrong arguments for `copy`"),
+            ("teleport", "unknown step `teleport`"),
+        ] {
+            let error = parse(&format!("frames 1\n\n{text}\n")).expect_err(text);
+            assert!(error.starts_with("script line 3: ") && error.contains(why), "{text}: {error}");
+        }
     }
 }

@@ -1,22 +1,30 @@
 //! The reload transaction: a new pipeline is loaded, checked, planned and built off to the side and swapped in only
 //! when every step succeeded; otherwise the last good one keeps rendering and the error is kept for the panel.
-//! Panel edits (pass order, enabled, repeat) go through the same path, so a reorder that cannot work is refused with
-//! the compiler's reason. No window here: this is what the reload tests drive.
+//! Panel edits (pass order, enabled, repeat, uniform values) are an [`Overlay`] over the file: they go through the
+//! same path, so a reorder that cannot work is refused with the compiler's reason, and they survive reloads.
+//! No window here: this is what the reload tests drive.
+//!
+//! The watch set is every file the running pipeline read plus every file the last attempted load read or tried to
+//! read, recomputed after every reload, good or failed: a broken new shader, a missing include or a scene that does
+//! not parse stays watched, so fixing it is noticed.
 
-use std::collections::BTreeMap;
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+use super::overlay::Overlay;
+use super::reload::{self, Built, ReloadDone, ReloadJob, SceneReuse};
+use crate::diag::Sources;
 use crate::gpu::{Executor, Gpu};
-use crate::graph::{CompileOptions, Plan, ShaderCache};
-use crate::scene::{Camera, Scene};
-use crate::spec::UniformSpec;
+use crate::graph::{Builtin, FieldSource, Plan, ShaderCache};
+use crate::scene::Scene;
+use crate::spec::{CameraSpec, PipelineSpec, SpecPath, UniformSpec};
 use crate::{Error, Pipeline};
 
 /// An edit the panel makes to the pass chain.
 #[derive(Clone, Debug, PartialEq)]
 pub enum PassEdit {
-    /// Move pass `from` (index in the file's list) to position `to`.
+    /// Move pass `from` (index in the panel's list) to position `to`.
     Move {
         /// Current index.
         from: usize,
@@ -46,6 +54,10 @@ pub struct ReloadOutcome {
     pub ok: bool,
     /// From the change being noticed to the new executor being ready (the first frame follows).
     pub latency: Duration,
+    /// Loading, compiling and building, all attempts (part of `latency`).
+    pub rebuild: Duration,
+    /// Attempts (more than one when a file was caught half-written).
+    pub attempts: u32,
     /// The files that triggered it.
     pub changed: Vec<PathBuf>,
 }
@@ -54,17 +66,30 @@ pub struct ReloadOutcome {
 pub struct LiveSession {
     path: PathBuf,
     output_size: (u32, u32),
+    /// The working cache; lent to a reload job while one runs.
     cache: ShaderCache,
+    /// The shaders of the running pipeline, for re-planning it without reading files (edits, resizes).
+    good: ShaderCache,
+    /// The pipeline file as the running pipeline read it (no edits).
+    file: PipelineSpec,
+    /// The running pipeline (edits laid over the file).
     pipeline: Pipeline,
     executor: Executor,
     scene: Option<Scene>,
-    /// Uniform values edited in the panel: they survive reloads where the uniform still exists with the same type.
-    uniform_edits: BTreeMap<String, UniformSpec>,
-    /// The current error (rendered, with file:line), until the next good reload.
+    /// The camera the scene file gives: the live camera is kept across reloads until this changes.
+    scene_camera: Option<CameraSpec>,
+    overlay: Overlay,
+    current_files: BTreeSet<PathBuf>,
+    attempt_files: BTreeSet<PathBuf>,
+    /// Changes not yet in a good reload (a failed reload's changes count again at the next one).
+    dirty: BTreeSet<PathBuf>,
+    /// The current error (each distinct diagnostic once, rendered with file:line:column), until a good reload.
     pub error: Option<String>,
+    /// How many distinct error diagnostics `error` holds.
+    pub error_count: usize,
     /// The last reload attempt.
     pub last_reload: Option<ReloadOutcome>,
-    /// Reload attempts so far (good or bad).
+    /// Reload attempts finished so far (good or bad).
     pub reloads: u64,
 }
 
@@ -72,22 +97,34 @@ impl LiveSession {
     /// Loads, plans and builds `path` at `output_size`. Fails only when there is no good pipeline at all yet.
     pub fn open(gpu: &Gpu, path: &Path, output_size: (u32, u32)) -> Result<Self, Error> {
         let mut cache = ShaderCache::default();
-        let pipeline = crate::load(path)?;
-        let plan = pipeline.compile_with_cache(&CompileOptions::new(output_size.0, output_size.1), &mut cache)?.plan;
-        let scene = pipeline.load_scene(&plan)?;
-        let executor = Executor::new(gpu, plan, scene.clone())?;
+        let sources = Sources::new();
+        let pipeline = Pipeline { loaded: crate::spec::load_pipeline_into(&sources, path)? };
+        let (executor, scene) = reload::build(gpu, &pipeline, output_size, &mut cache, None)?;
+        let files = reload::files_read(path, &sources, Some(&pipeline.loaded));
         Ok(Self {
             path: path.to_path_buf(),
             output_size,
+            good: cache.frozen(),
             cache,
+            file: pipeline.loaded.doc.value.clone(),
+            scene_camera: reload::scene_camera(&pipeline),
             pipeline,
             executor,
             scene,
-            uniform_edits: BTreeMap::new(),
+            overlay: Overlay::default(),
+            current_files: files.clone(),
+            attempt_files: files,
+            dirty: BTreeSet::new(),
             error: None,
+            error_count: 0,
             last_reload: None,
             reloads: 0,
         })
+    }
+
+    /// The pipeline file.
+    pub fn path(&self) -> &Path {
+        &self.path
     }
 
     /// The executor of the last good pipeline.
@@ -100,9 +137,19 @@ impl LiveSession {
         &mut self.executor
     }
 
-    /// The last good pipeline (its spec includes the panel's pass edits).
+    /// The running pipeline (its spec includes the panel's edits).
     pub fn pipeline(&self) -> &Pipeline {
         &self.pipeline
+    }
+
+    /// The pipeline file as read, without the panel's edits.
+    pub fn file(&self) -> &PipelineSpec {
+        &self.file
+    }
+
+    /// The panel's edits.
+    pub fn overlay(&self) -> &Overlay {
+        &self.overlay
     }
 
     /// The plan running now.
@@ -110,51 +157,159 @@ impl LiveSession {
         self.executor.plan()
     }
 
-    /// Every file whose change should trigger a reload: the pipeline, its scene, every shader and include, meshes.
-    pub fn watched_files(&self) -> Vec<PathBuf> {
-        let mut files = self.pipeline.loaded.sources.paths();
-        if let Some(scene) = &self.scene {
-            files.extend(scene.mesh_files.iter().cloned());
-        }
-        if !files.contains(&self.path) {
-            files.push(self.path.clone());
-        }
-        files.sort();
-        files.dedup();
-        files
+    /// Whether frames differ without any change: a shader reads `time` or `frame`, or a texture persists across
+    /// frames. Otherwise the window redraws only on a change.
+    pub fn animated(&self) -> bool {
+        let plan = self.plan();
+        let reads_clock = plan.passes.iter().flat_map(|p| &p.uniforms).flat_map(|u| &u.fields).any(|f| {
+            matches!(f.source, FieldSource::Builtin(Builtin::Time) | FieldSource::Builtin(Builtin::Frame))
+        });
+        reads_clock || !plan.frame_end_copies.is_empty() || plan.textures.iter().any(|t| t.persistent)
     }
 
-    /// Sets a uniform from the panel; remembered across reloads.
+    /// Every file whose change should trigger a reload: what the running pipeline read (pipeline, scene, shaders,
+    /// includes, meshes) and what the last attempted load read or tried to read.
+    pub fn watched_files(&self) -> Vec<PathBuf> {
+        self.current_files.union(&self.attempt_files).cloned().collect()
+    }
+
+    /// Sets a uniform from the panel; remembered across reloads unless the file's value changes. A value equal to
+    /// the file's at the precision the file writes it is no edit.
     pub fn set_uniform(&mut self, name: &str, value: UniformSpec) {
-        if self.executor.set_uniform(name, value.clone()) {
-            self.uniform_edits.insert(name.to_owned(), value);
+        if !self.executor.set_uniform(name, value.clone()) {
+            return;
+        }
+        let loaded = &self.pipeline.loaded;
+        let text = loaded.sources.text(loaded.doc.file);
+        let at = loaded.doc.tree.locate(&SpecPath::root().field("uniforms").key(name).field("value"));
+        let written = text.get(at).unwrap_or("");
+        match self.file.uniforms.get(name) {
+            Some(file) if super::save::same_at_precision(written, file, &value) => {
+                self.overlay.uniforms.remove(name);
+            }
+            _ => {
+                self.overlay.uniforms.insert(name.to_owned(), value.clone());
+            }
+        }
+        if let Some(spec) = self.pipeline.loaded.doc.value.uniforms.get_mut(name) {
+            *spec = value;
         }
     }
 
     /// Forgets the panel's value of `name` and goes back to the file's.
     pub fn reset_uniform(&mut self, name: &str) {
-        self.uniform_edits.remove(name);
-        if let Some(spec) = self.pipeline.loaded.doc.value.uniforms.get(name).cloned() {
-            self.executor.set_uniform(name, spec);
+        self.overlay.uniforms.remove(name);
+        if let Some(spec) = self.file.uniforms.get(name).cloned() {
+            self.executor.set_uniform(name, spec.clone());
+            self.pipeline.loaded.doc.value.uniforms.insert(name.to_owned(), spec);
         }
     }
 
-    /// Re-reads the files after `changed` changed on disk and swaps the result in if it is good.
+    /// Re-reads the files after `changed` changed on disk and swaps the result in if it is good (on this thread:
+    /// [`LiveSession::begin_reload`], [`ReloadJob::run`] and [`LiveSession::finish_reload`] in a row).
     pub fn reload(&mut self, gpu: &Gpu, changed: &[PathBuf], noticed: Instant) -> &ReloadOutcome {
-        self.cache.invalidate(changed);
-        let result = crate::load(&self.path).and_then(|pipeline| {
-            let scene_changed = self.scene_files().iter().any(|f| changed.iter().any(|c| same_file(c, f)));
-            self.build(gpu, pipeline, !scene_changed)
-        });
-        self.finish(result, changed.to_vec(), noticed)
+        let job = self.begin_reload(changed, noticed);
+        let done = job.run(gpu);
+        self.finish_reload(done)
+    }
+
+    /// A reload job for a worker thread. The session keeps rendering; call [`LiveSession::finish_reload`] with the
+    /// job's result (one job at a time: the shader cache travels with it).
+    pub fn begin_reload(&mut self, changed: &[PathBuf], noticed: Instant) -> ReloadJob {
+        self.dirty.extend(changed.iter().cloned());
+        let scene = match (&self.scene, &self.pipeline.loaded.scene) {
+            (Some(scene), Some(source)) => Some(SceneReuse {
+                spec: source.spec.clone(),
+                scene: scene.clone(),
+                attributes: self.plan().attributes.clone(),
+            }),
+            _ => None,
+        };
+        ReloadJob {
+            path: self.path.clone(),
+            output_size: self.output_size,
+            cache: std::mem::take(&mut self.cache),
+            overlay: self.overlay.clone(),
+            old_file: self.file.clone(),
+            scene,
+            changed: self.dirty.iter().cloned().collect(),
+            noticed,
+            retry_window: reload::RETRY_WINDOW,
+        }
+    }
+
+    /// Takes a finished job's result: swaps the new pipeline in when it is good (keeping the camera unless the
+    /// scene's camera changed, the clock, and the uniform edits made meanwhile), else keeps the error.
+    pub fn finish_reload(&mut self, done: ReloadDone) -> &ReloadOutcome {
+        self.cache = done.cache;
+        self.reloads += 1;
+        self.attempt_files = done.files;
+        let ok = done.result.is_ok();
+        match done.result {
+            Ok(built) => self.swap_in(built),
+            Err(error) => {
+                let (text, count) = render_error(&error);
+                eprintln!("reload failed; still rendering the last good pipeline:\n{text}");
+                self.error = Some(text);
+                self.error_count = count;
+            }
+        }
+        let outcome = ReloadOutcome {
+            ok,
+            latency: done.noticed.elapsed(),
+            rebuild: done.rebuild,
+            attempts: done.attempts,
+            changed: done.changed,
+        };
+        self.last_reload.insert(outcome)
+    }
+
+    fn swap_in(&mut self, built: Built) {
+        let Built { file, mut pipeline, mut executor, scene, overlay, dropped_uniforms } = built;
+        let camera_kept = reload::scene_camera(&pipeline) == self.scene_camera;
+        if camera_kept {
+            executor.set_camera(self.executor.camera());
+        }
+        executor.time = self.executor.time;
+        // Uniform edits made while the job ran; the job's own were already in its spec.
+        self.overlay.order = overlay.order;
+        self.overlay.enabled = overlay.enabled;
+        self.overlay.repeat = overlay.repeat;
+        for name in &dropped_uniforms {
+            self.overlay.uniforms.remove(name);
+        }
+        for (name, value) in &self.overlay.uniforms {
+            if executor.set_uniform(name, value.clone())
+                && let Some(spec) = pipeline.loaded.doc.value.uniforms.get_mut(name)
+            {
+                *spec = value.clone();
+            }
+        }
+        self.scene_camera = reload::scene_camera(&pipeline);
+        self.executor = executor;
+        self.pipeline = pipeline;
+        self.file = file;
+        self.scene = scene;
+        self.good = self.cache.frozen();
+        self.current_files = self.attempt_files.clone();
+        self.dirty.clear();
+        self.error = None;
+        self.error_count = 0;
     }
 
     /// Applies a panel edit to the pass chain; refused (with the reason) when the new chain does not plan.
     pub fn edit(&mut self, gpu: &Gpu, edit: &PassEdit) -> Result<(), String> {
+        let mut passes = self.pipeline.loaded.doc.value.passes.clone();
+        apply_edit(&mut passes, edit)?;
+        let mut overlay = self.overlay.clone();
+        overlay.record_passes(&self.file, &passes);
         let mut pipeline = self.pipeline.clone();
-        apply_edit(&mut pipeline.loaded.doc.value.passes, edit)?;
-        match self.build(gpu, pipeline, true) {
-            Ok(()) => Ok(()),
+        pipeline.loaded.doc.value = overlay.apply(&self.file);
+        match self.rebuild(gpu, pipeline, self.output_size) {
+            Ok(()) => {
+                self.overlay = overlay;
+                Ok(())
+            }
             Err(error) => Err(match &error {
                 Error::File(report) => {
                     let notes: Vec<String> = report.diagnostics.first().map(|d| d.notes.clone()).unwrap_or_default();
@@ -167,68 +322,54 @@ impl LiveSession {
 
     /// Re-plans at a new output size (window resize).
     pub fn resize(&mut self, gpu: &Gpu, output_size: (u32, u32)) -> Result<(), Error> {
-        let old = self.output_size;
+        self.rebuild(gpu, self.pipeline.clone(), output_size)?;
         self.output_size = output_size;
-        let result = self.build(gpu, self.pipeline.clone(), true);
-        if result.is_err() {
-            self.output_size = old;
-        }
-        result
+        Ok(())
     }
 
-    fn scene_files(&self) -> Vec<PathBuf> {
-        let mut files = Vec::new();
-        if let Some(scene) = &self.pipeline.loaded.scene {
-            files.push(self.pipeline.loaded.sources.path(scene.file));
-        }
-        if let Some(scene) = &self.scene {
-            files.extend(scene.mesh_files.iter().cloned());
-        }
-        files
-    }
-
-    /// Plans and builds `pipeline`; swaps it in on success. `reuse_scene`: the scene files did not change, so the
-    /// loaded meshes are kept (a shader edit does not reload meshes).
-    fn build(&mut self, gpu: &Gpu, mut pipeline: Pipeline, reuse_scene: bool) -> Result<(), Error> {
-        for (name, value) in &self.uniform_edits {
-            if let Some(spec) = pipeline.loaded.doc.value.uniforms.get_mut(name)
-                && std::mem::discriminant(spec) == std::mem::discriminant(value)
-            {
-                *spec = value.clone();
-            }
-        }
-        let options = CompileOptions::new(self.output_size.0, self.output_size.1);
-        let plan = pipeline.compile_with_cache(&options, &mut self.cache)?.plan;
-        let scene = match (&self.scene, reuse_scene) {
-            (Some(scene), true) if plan.attributes == self.executor.plan().attributes => Some(scene.clone()),
-            _ => pipeline.load_scene(&plan)?,
+    /// Re-plans the running pipeline's files (edited or resized) from the shaders it already runs.
+    fn rebuild(&mut self, gpu: &Gpu, pipeline: Pipeline, output_size: (u32, u32)) -> Result<(), Error> {
+        let reuse = match (&self.scene, &self.pipeline.loaded.scene) {
+            (Some(scene), Some(source)) => Some(SceneReuse {
+                spec: source.spec.clone(),
+                scene: scene.clone(),
+                attributes: self.plan().attributes.clone(),
+            }),
+            _ => None,
         };
-        let camera: Camera = self.executor.camera();
-        let time = self.executor.time;
-        let mut executor = Executor::new(gpu, plan, scene.clone())?;
-        // The camera survives a reload unless the scene file itself changed.
-        if reuse_scene {
-            executor.set_camera(camera);
-        }
-        executor.time = time;
+        let mut cache = self.good.clone();
+        let (mut executor, scene) = reload::build(gpu, &pipeline, output_size, &mut cache, reuse.as_ref())?;
+        executor.set_camera(self.executor.camera());
+        executor.time = self.executor.time;
         self.executor = executor;
         self.pipeline = pipeline;
         self.scene = scene;
         Ok(())
     }
+}
 
-    fn finish(&mut self, result: Result<(), Error>, changed: Vec<PathBuf>, noticed: Instant) -> &ReloadOutcome {
-        self.reloads += 1;
-        let ok = result.is_ok();
-        match result {
-            Ok(()) => self.error = None,
-            Err(error) => {
-                let text = error.to_string();
-                eprintln!("reload failed; still rendering the last good pipeline:\n{text}");
-                self.error = Some(text);
+/// An error as the panel shows it: each distinct error diagnostic once (an error in an include is reported by
+/// every shader that includes it), warnings left out. Returns the text and the number of distinct errors.
+pub fn render_error(error: &Error) -> (String, usize) {
+    match error {
+        Error::File(report) => {
+            let mut seen: Vec<String> = Vec::new();
+            for diagnostic in &report.diagnostics {
+                if diagnostic.severity < codespan_reporting::diagnostic::Severity::Error {
+                    continue;
+                }
+                let text = report.sources.render(std::slice::from_ref(diagnostic));
+                if !seen.contains(&text) {
+                    seen.push(text);
+                }
             }
+            if seen.is_empty() {
+                return (report.render(), 1);
+            }
+            let count = seen.len();
+            (seen.concat(), count)
         }
-        self.last_reload.insert(ReloadOutcome { ok, latency: noticed.elapsed(), changed })
+        other => (other.to_string(), 1),
     }
 }
 
@@ -255,7 +396,8 @@ pub fn apply_edit(passes: &mut Vec<crate::spec::PassSpec>, edit: &PassEdit) -> R
     Ok(())
 }
 
-fn same_file(a: &Path, b: &Path) -> bool {
+/// Whether two paths name the same file (canonically, when both exist).
+pub fn same_file(a: &Path, b: &Path) -> bool {
     let canon = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
     a == b || canon(a) == canon(b)
 }

@@ -101,7 +101,11 @@ fn to_labels(labels: &[(Span, String)]) -> Vec<Label<FileId>> {
 
 /// Expands, parses, validates and reflects the WGSL file at `path`. `named_at` is where a pipeline named it.
 pub fn load_shader(sources: &Sources, path: &Path, named_at: Option<Span>) -> Result<Shader, ShaderError> {
-    let source = expand(sources, path, named_at)?;
+    from_expanded(path, expand(sources, path, named_at)?)
+}
+
+/// Parses, validates and reflects an already expanded shader (the part [`crate::graph::ShaderCache`] reuses).
+pub fn from_expanded(path: &Path, source: ExpandedSource) -> Result<Shader, ShaderError> {
     let module = naga::front::wgsl::parse_str(&source.text).map_err(|error| ShaderError::Parse {
         message: error.message().to_owned(),
         labels: error

@@ -135,6 +135,7 @@ pub const MAX_TEXT_FILE_BYTES: u64 = 64 << 20;
 
 /// Reads a text file and registers it.
 pub fn read_source(sources: &Sources, path: &Path, named_at: Option<Span>) -> Result<(FileId, String), SpecError> {
+    sources.note_attempt(path);
     let io = |reason: String| SpecError::Io { path: path.to_path_buf(), reason, named_at: named_at.clone() };
     let metadata = std::fs::metadata(path).map_err(|e| io(e.to_string()))?;
     if metadata.is_dir() {

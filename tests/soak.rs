@@ -1,0 +1,231 @@
+//! The soak test: one scripted live session (a real window, under Xvfb in CI) of hundreds of saves over every kind of
+//! file the pipeline reads — each shader, an include, the scene, a mesh, the pipeline file — made the ways editors
+//! save (rename into place, in place, delete + create, empty then full), valid and invalid, interleaved.
+//!
+//! After each valid save the next frame must differ from the last good one and equal a fresh headless render of the
+//! same files; after each invalid one the last good frame must stay and the panel must show exactly one located
+//! error. At the end, process RSS and wgpu-hal's texture + buffer memory must be within the stated bounds of what
+//! they were after warm-up.
+//!
+//! `PIPEWRIGHT_SOAK_SAVES=1000` runs a longer session (default 200 saves).
+
+mod live_support;
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use live_support::project_copy;
+
+/// Saves in the default run.
+const DEFAULT_SAVES: usize = 200;
+/// Saves before the memory mark (warm-up: caches, driver pools, egui's font atlas).
+const WARM_UP_SAVES: usize = 12;
+/// Most the process RSS may grow from the mark to the end, MiB.
+const RSS_BOUND_MIB: f64 = 48.0;
+/// Most wgpu-hal's texture + buffer memory may grow from the mark to the end, MiB.
+const GPU_BOUND_MIB: f64 = 1.0;
+/// Output size (small: the session is about the reload loop, not fill rate).
+const SIZE: &str = "160x90";
+
+/// A file the session edits, its valid versions (each renders differently from the other) and its invalid ones.
+struct Edited {
+    path: &'static str,
+    valid: [String; 2],
+    invalid: Vec<String>,
+}
+
+fn replaced(text: &str, from: &str, to: &str) -> String {
+    assert!(text.contains(from), "`{from}` is not in the file: the soak test's edit needs updating");
+    text.replace(from, to)
+}
+
+fn edited_files(dir: &Path) -> Vec<Edited> {
+    let read = |p: &str| std::fs::read_to_string(dir.join(p)).expect(p);
+    let wgsl = |path: &'static str, from: &str, to: &str| {
+        let a = read(path);
+        let b = replaced(&a, from, to);
+        let broken = format!("{a}\nfn broken( {{\n");
+        Edited { path, valid: [a, b], invalid: vec![broken, String::new()] }
+    };
+    let scene = read("assets/scenes/with_mesh.ron");
+    let pipeline = read("pipelines/soak.ron");
+    let ambient = "\"ambient2\":                 F32(value: 0.1,";
+    vec![
+        wgsl("shaders/gbuffer.wgsl", "out.albedo = obj.base_color;", "out.albedo = obj.base_color.bgra;"),
+        wgsl("shaders/ssao_paper.wgsl", "return vec4<f32>(ao, ao, ao, 1.0);", "return vec4<f32>(ao * ao, ao, ao, 1.0);"),
+        wgsl("shaders/blur_gauss3x3.wgsl", "return vec4<f32>(v, v, v, 1.0);", "return vec4<f32>(v * 0.8, v, v, 1.0);"),
+        wgsl(
+            "shaders/toon_lighting.wgsl",
+            "return vec4<f32>(s.albedo * i * u.light_color, 1.0);",
+            "return vec4<f32>(s.albedo * i * u.light_color * 0.5, 1.0);",
+        ),
+        wgsl("shaders/outline_paper.wgsl", "u.outline_color.rgb, u.outline_color.a", "vec3<f32>(0.0, 1.0, 1.0), 1.0"),
+        // The include (toon_lighting.wgsl pastes it in).
+        wgsl("shaders/lighting.wgsl", "return floor(i * b) / b;", "return ceil(i * b) / b;"),
+        Edited {
+            path: "assets/scenes/with_mesh.ron",
+            valid: [scene.clone(), replaced(&scene, "(0.6, 0.3, 0.7)", "(0.2, 0.8, 0.3)")],
+            invalid: vec![format!("{scene}\n)"), String::new()],
+        },
+        Edited {
+            path: "assets/meshes/box.obj",
+            valid: [live_support::box_obj(0.8), live_support::box_obj(1.3)],
+            invalid: vec![format!("{}f 1 2 99\n", live_support::box_obj(0.8))],
+        },
+        Edited {
+            path: "pipelines/soak.ron",
+            valid: [pipeline.clone(), replaced(&pipeline, ambient, &ambient.replace("0.1", "0.4"))],
+            invalid: vec![replaced(&pipeline, "passes: [", "passes: [["), String::new()],
+        },
+    ]
+}
+
+/// A small deterministic generator (the session is the same every run).
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self, n: usize) -> usize {
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((self.0 >> 33) % n as u64) as usize
+    }
+}
+
+const METHODS: [&str; 4] = ["copy", "write", "recreate", "empty-then"];
+
+/// Writes the variants under `dir/variants` and returns the script and the number of saves of each kind.
+fn script(dir: &Path, saves: usize) -> (String, Counts) {
+    let files = edited_files(dir);
+    let variants = dir.join("variants");
+    std::fs::create_dir_all(&variants).expect("mkdir");
+    let variant = |file: usize, name: &str, text: &str| -> PathBuf {
+        let path = variants.join(format!("{file}-{name}"));
+        std::fs::write(&path, text).expect("write");
+        path
+    };
+    let mut out = String::from("frames 2\nexpect-frame headless\n");
+    let mut counts = Counts::default();
+    let mut version = vec![0usize; files.len()];
+    let mut rng = Lcg(12);
+    let mut save = |out: &mut String, counts: &mut Counts, file: usize, text: &str, name: &str, valid: bool, rng: &mut Lcg| {
+        let target = dir.join(files[file].path);
+        let source = variant(file, name, text);
+        let method = if !valid && text.is_empty() {
+            "truncate"
+        } else if valid || rng.next(2) == 0 {
+            METHODS[rng.next(METHODS.len())]
+        } else {
+            "copy"
+        };
+        if method == "truncate" {
+            let _ = writeln!(out, "truncate {}", target.display());
+        } else {
+            let _ = writeln!(out, "{method} {} {}", source.display(), target.display());
+        }
+        let checks = if valid {
+            "expect ok\nframes 1\nexpect-frame changed\nexpect-frame headless"
+        } else {
+            "expect error\nframes 1\nexpect-frame unchanged"
+        };
+        let _ = writeln!(out, "wait-reload 60\n{checks}");
+        counts.add(files[file].path, method, valid);
+    };
+    let mut marked = false;
+    while counts.total() < saves {
+        if !marked && counts.total() >= WARM_UP_SAVES {
+            out.push_str("mark-memory\n");
+            marked = true;
+        }
+        let file = rng.next(files.len());
+        if rng.next(10) < 3 {
+            // A broken save, then the fix (to the other valid version, so the fix shows).
+            let invalid = &files[file].invalid[rng.next(files[file].invalid.len())];
+            save(&mut out, &mut counts, file, invalid, "invalid", false, &mut rng);
+        }
+        version[file] = 1 - version[file];
+        let text = files[file].valid[version[file]].clone();
+        save(&mut out, &mut counts, file, &text, &format!("v{}", version[file]), true, &mut rng);
+    }
+    let _ = writeln!(out, "expect-memory {RSS_BOUND_MIB} {GPU_BOUND_MIB}\nquit");
+    (out, counts)
+}
+
+#[derive(Default)]
+struct Counts {
+    by_file: std::collections::BTreeMap<String, usize>,
+    by_method: std::collections::BTreeMap<String, usize>,
+    valid: usize,
+    invalid: usize,
+}
+
+impl Counts {
+    fn add(&mut self, file: &str, method: &str, valid: bool) {
+        *self.by_file.entry(file.to_owned()).or_default() += 1;
+        *self.by_method.entry(method.to_owned()).or_default() += 1;
+        if valid {
+            self.valid += 1;
+        } else {
+            self.invalid += 1;
+        }
+    }
+
+    fn total(&self) -> usize {
+        self.valid + self.invalid
+    }
+}
+
+#[test]
+#[ignore = "opens a window: needs a display (CI runs it under Xvfb with --include-ignored)"]
+fn hundreds_of_saves_of_every_file_kind_every_way_stay_correct_and_flat_in_memory() {
+    assert!(std::env::var_os("DISPLAY").is_some(), "DISPLAY is not set: run under Xvfb (see .ci/run)");
+    let saves = match std::env::var("PIPEWRIGHT_SOAK_SAVES") {
+        Ok(n) => n.parse().unwrap_or_else(|_| panic!("PIPEWRIGHT_SOAK_SAVES={n} is not a count")),
+        Err(_) => DEFAULT_SAVES,
+    };
+    let dir = project_copy();
+    let t = dir.path();
+    let (text, counts) = script(t, saves);
+    assert!(counts.by_file.len() == 9 && counts.by_method.len() == 5, "every file and way: {:?}", counts.by_method);
+    std::fs::write(t.join("script.txt"), text).expect("write");
+    let started = std::time::Instant::now();
+    let result = Command::new(env!("CARGO_BIN_EXE_pipewright"))
+        .args(["run", &t.join("pipelines/soak.ron").display().to_string(), "--size", SIZE, "--script"])
+        .arg(t.join("script.txt"))
+        .output()
+        .expect("run pipewright");
+    let stdout = String::from_utf8_lossy(&result.stdout);
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    let tail = |s: &str| s.lines().rev().take(40).collect::<Vec<_>>().into_iter().rev().collect::<Vec<_>>().join("\n");
+    assert!(result.status.success(), "the session failed:\n{}\n{}", tail(&stdout), tail(&stderr));
+    // Every check ran: one `expect` per save, a frame check per save, and the memory check.
+    assert_eq!(stdout.matches("expect ok: yes").count(), counts.valid);
+    assert_eq!(stdout.matches("expect error: yes").count(), counts.invalid);
+    assert_eq!(stdout.matches("expect-frame Headless: yes").count(), counts.valid + 1);
+    assert_eq!(stdout.matches("expect-frame Changed: yes").count(), counts.valid);
+    assert_eq!(stdout.matches("expect-frame Unchanged: yes").count(), counts.invalid);
+    let memory: Vec<&str> = stdout.lines().filter(|l| l.starts_with("memory")).collect();
+    assert_eq!(memory.len(), 2, "{stdout}");
+    let latencies: Vec<f64> = stdout
+        .lines()
+        .filter_map(|l| l.strip_prefix("reload latency: "))
+        .filter_map(|l| l.split(' ').next()?.parse().ok())
+        .collect();
+    let mut sorted = latencies.clone();
+    sorted.sort_by(f64::total_cmp);
+    println!(
+        "soak: {} saves ({} valid, {} invalid) in {:.0} s at {SIZE}\nby file: {:?}\nby way: {:?}\n{}\n\
+         reload latency (write → first new frame), {} good reloads: median {:.0} ms, 10–90 % {:.0}–{:.0} ms",
+        counts.total(),
+        counts.valid,
+        counts.invalid,
+        started.elapsed().as_secs_f64(),
+        counts.by_file,
+        counts.by_method,
+        memory.join("\n"),
+        sorted.len(),
+        sorted.get(sorted.len() / 2).copied().unwrap_or(f64::NAN),
+        sorted.get(sorted.len() / 10).copied().unwrap_or(f64::NAN),
+        sorted.get(sorted.len() * 9 / 10).copied().unwrap_or(f64::NAN),
+    );
+    assert!(latencies.len() >= counts.valid, "a latency per good reload");
+}
