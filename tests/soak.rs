@@ -107,7 +107,7 @@ fn script(dir: &Path, saves: usize) -> (String, Counts) {
     let mut counts = Counts::default();
     let mut version = vec![0usize; files.len()];
     let mut rng = Lcg(12);
-    let mut save = |out: &mut String, counts: &mut Counts, file: usize, text: &str, name: &str, valid: bool, rng: &mut Lcg| {
+    let save = |out: &mut String, counts: &mut Counts, file: usize, text: &str, name: &str, valid: bool, rng: &mut Lcg| {
         let target = dir.join(files[file].path);
         let source = variant(file, name, text);
         let method = if !valid && text.is_empty() {

@@ -108,8 +108,8 @@ mod tests {
         let names: Vec<String> =
             second.paths().iter().map(|p| p.file_name().unwrap().to_string_lossy().into_owned()).collect();
         assert_eq!(names, ["s.wgsl", "inc.wgsl"]);
-        let span = shader.span(0..1);
-        assert_eq!(second.path(span.file), path);
+        assert_eq!(second.path(shader.source.root), path);
+        assert_eq!(second.path(shader.span(0..1).file), dir.path().join("inc.wgsl"), "the include comes first");
         // Twice in one compile: one shared shader, no second expansion.
         let again = cache.load(&second, &path, None).expect("loads");
         assert!(Arc::ptr_eq(&shader, &again));
