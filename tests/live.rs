@@ -498,3 +498,50 @@ fn the_window_redraws_continuously_only_when_a_shader_reads_the_clock() {
         .unwrap_or_else(|e| panic!("{e}"));
     assert!(session.animated());
 }
+
+/// Process RSS in MiB (`VmRSS`).
+fn rss_mib() -> f64 {
+    pipewright::live::script::process_rss().expect("VmRSS in /proc/self/status") as f64 / (1024.0 * 1024.0)
+}
+
+/// wgpu-hal's counters once the device is idle, without `textures` (wgpu-hal 30's Vulkan backend never counts a
+/// texture up, only down: the count drifts below zero by one per texture dropped; `texture_memory` is right).
+fn settled_counters() -> pipewright::gpu::DeviceCounters {
+    let gpu = support::gpu();
+    let _ = gpu.device.poll(wgpu::PollType::wait_indefinitely());
+    pipewright::gpu::DeviceCounters { textures: 0, ..gpu.counters() }
+}
+
+/// Most the process may grow over the measured reloads, MiB (allocator slack; a leak of one executor or one parsed
+/// shader per reload would be several MiB per reload).
+const RELOAD_RSS_BOUND_MIB: f64 = 16.0;
+
+#[test]
+fn a_hundred_reloads_good_and_bad_leave_gpu_objects_and_memory_where_they_were() {
+    let gpu = support::gpu();
+    let dir = project_copy();
+    let t = dir.path();
+    let mut session = open_soak(t);
+    let shader = t.join("shaders/toon_lighting.wgsl");
+    let original = std::fs::read_to_string(&shader).expect("read");
+    let versions = [original.clone(), original.replace(LIGHTING_RETURN, MAGENTA_RETURN), String::from("fn broken( {")];
+    let reload = |i: usize, session: &mut LiveSession| {
+        std::fs::write(&shader, &versions[if i % 5 == 4 { 2 } else { i % 2 }]).expect("write");
+        let ok = session.reload(gpu, std::slice::from_ref(&shader), Instant::now()).ok;
+        assert_eq!(ok, i % 5 != 4, "reload {i}: {:?}", session.error);
+        // What a frame does for the new executor's uploads: wgpu releases a buffer written through the queue only
+        // after a submission. (No frame is rendered here: this measures the reload path alone.)
+        gpu.queue.submit(std::iter::empty());
+    };
+    for i in 0..10 {
+        reload(i, &mut session);
+    }
+    let (counters, rss) = (settled_counters(), rss_mib());
+    for i in 10..110 {
+        reload(i, &mut session);
+    }
+    let (after, rss_after) = (settled_counters(), rss_mib());
+    println!("after warm-up: {counters:?}, rss {rss:.1} MiB\nafter 100 more reloads: {after:?}, rss {rss_after:.1} MiB");
+    assert_eq!(after, counters, "the driver layer holds exactly what it held after warm-up");
+    assert!(rss_after - rss <= RELOAD_RSS_BOUND_MIB, "RSS grew {:.1} MiB over 100 reloads", rss_after - rss);
+}

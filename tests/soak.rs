@@ -53,7 +53,7 @@ fn edited_files(dir: &Path) -> Vec<Edited> {
     let ambient = "\"ambient2\":                 F32(value: 0.1,";
     vec![
         wgsl("shaders/gbuffer.wgsl", "out.albedo = obj.base_color;", "out.albedo = obj.base_color.bgra;"),
-        wgsl("shaders/ssao_paper.wgsl", "return vec4<f32>(ao, ao, ao, 1.0);", "return vec4<f32>(ao * ao, ao, ao, 1.0);"),
+        wgsl("shaders/ssao_paper.wgsl", "return vec4<f32>(ao, ao, ao, 1.0);", "return vec4<f32>(ao * 0.5, ao, ao, 1.0);"),
         wgsl("shaders/blur_gauss3x3.wgsl", "return vec4<f32>(v, v, v, 1.0);", "return vec4<f32>(v * 0.8, v, v, 1.0);"),
         wgsl(
             "shaders/toon_lighting.wgsl",
@@ -183,7 +183,15 @@ fn hundreds_of_saves_of_every_file_kind_every_way_stay_correct_and_flat_in_memor
         Err(_) => DEFAULT_SAVES,
     };
     let dir = project_copy();
-    let t = dir.path();
+    let kept;
+    let t: &Path = if std::env::var_os("PIPEWRIGHT_SOAK_KEEP").is_some() {
+        // For a look afterwards: the project, the variants and script.txt stay.
+        kept = dir.keep();
+        println!("soak project kept in {}", kept.display());
+        &kept
+    } else {
+        dir.path()
+    };
     let (text, counts) = script(t, saves);
     assert!(counts.by_file.len() == 9 && counts.by_method.len() == 5, "every file and way: {:?}", counts.by_method);
     std::fs::write(t.join("script.txt"), text).expect("write");

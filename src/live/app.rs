@@ -96,10 +96,12 @@ struct Running {
     cursor: Option<(f32, f32)>,
     /// The output remembered by the last `expect-frame headless`.
     remembered: Option<Vec<[f32; 4]>>,
+    /// The executor generation that drew the last frame (see [`LiveSession::generation`]).
+    rendered: Option<u64>,
     /// egui asked to be drawn again at once (an animation, a widget settling).
     egui_repaint: bool,
     /// `mark-memory`: RSS and wgpu-hal texture + buffer bytes.
-    memory_mark: Option<(u64, i64)>,
+    memory_mark: Option<(u64, i64, u32)>,
     watcher: Watcher,
     egui_ctx: egui::Context,
     egui_state: egui_winit::State,
@@ -283,6 +285,7 @@ impl Running {
             remembered: None,
             memory_mark: None,
             egui_repaint: false,
+            rendered: None,
             watcher,
             egui_ctx,
             egui_state,
@@ -421,6 +424,12 @@ impl Running {
                     }
                 }
                 Step::Quit => return Ok(Continue::No),
+                // What reads the output waits for the running pipeline's first frame (a reload may have just
+                // swapped in a pipeline that has not drawn yet).
+                step @ (Step::ExpectFrame(_) | Step::SaveOutput(_) | Step::Screenshot(_)) if self.rendered != Some(self.session.generation()) => {
+                    self.script.push_front(step);
+                    return Ok(Continue::Yes);
+                }
                 step => self.check_step(step)?,
             }
         }
@@ -473,17 +482,27 @@ impl Running {
             Step::ExpectFrame(check) => self.expect_frame(check)?,
             Step::MarkMemory => {
                 let (rss, gpu) = self.memory();
-                println!("memory mark: rss {:.1} MiB, gpu {:.1} MiB", mib(rss as f64), mib(gpu as f64));
-                self.memory_mark = Some((rss, gpu));
+                println!(
+                    "memory mark: rss {:.1} MiB, gpu {:.1} MiB, at frame {}",
+                    mib(rss as f64),
+                    mib(gpu as f64),
+                    self.frames
+                );
+                self.memory_mark = Some((rss, gpu, self.frames));
             }
             Step::ExpectMemory(rss_bound, gpu_bound) => {
-                let Some((rss0, gpu0)) = self.memory_mark else { return fail("expect-memory before mark-memory".into()) };
+                let Some((rss0, gpu0, frames0)) = self.memory_mark else {
+                    return fail("expect-memory before mark-memory".into());
+                };
                 let (rss, gpu) = self.memory();
                 let (rss_growth, gpu_growth) = (mib(rss as f64 - rss0 as f64), mib((gpu - gpu0) as f64));
                 println!(
-                    "memory: rss {:.1} MiB ({rss_growth:+.1} since the mark), gpu {:.1} MiB ({gpu_growth:+.1})",
+                    "memory: rss {:.1} MiB ({rss_growth:+.1} since the mark), gpu {:.1} MiB ({gpu_growth:+.1}), {} \
+                     frames since the mark, {} reloads in all",
                     mib(rss as f64),
-                    mib(gpu as f64)
+                    mib(gpu as f64),
+                    self.frames - frames0,
+                    self.session.reloads,
                 );
                 if rss_growth > rss_bound || gpu_growth > gpu_bound {
                     return fail(format!(
@@ -501,9 +520,15 @@ impl Running {
         let verdict = match check {
             FrameCheck::Headless => {
                 let fresh = crate::render_file(&self.gpu, self.session.path(), self.session.plan().output_size, &[])?;
-                let same = fresh.texels == live;
+                let differ = fresh.texels.iter().zip(&live).filter(|(a, b)| a != b).count();
+                if differ > 0 {
+                    return Err(Error::Usage(format!(
+                        "script: expect-frame headless failed: {differ} of {} texels differ from a fresh render",
+                        live.len()
+                    )));
+                }
                 self.remembered = Some(live);
-                same
+                true
             }
             FrameCheck::Unchanged => self.remembered.as_ref() == Some(&live),
             FrameCheck::Changed => self.remembered.as_ref().is_some_and(|r| *r != live),
@@ -517,6 +542,8 @@ impl Running {
 
     /// Process RSS and wgpu-hal's texture + buffer memory, bytes.
     fn memory(&self) -> (u64, i64) {
+        // Dropped objects are released once the device is idle.
+        let _ = self.gpu.device.poll(wgpu::PollType::wait_indefinitely());
         let counters = self.gpu.counters();
         (script::process_rss().unwrap_or(0), (counters.texture_memory + counters.buffer_memory) as i64)
     }
@@ -554,6 +581,7 @@ impl Running {
             }
         };
         self.session.executor_mut().time += 1.0 / 60.0;
+        self.rendered = Some(self.session.generation());
 
         // The panel.
         let input = self.egui_state.take_egui_input(&self.window);

@@ -91,6 +91,8 @@ pub struct LiveSession {
     pub last_reload: Option<ReloadOutcome>,
     /// Reload attempts finished so far (good or bad).
     pub reloads: u64,
+    /// Counts executors swapped in (reloads, edits, resizes): tells a frame of the running one from an older one.
+    generation: u64,
 }
 
 impl LiveSession {
@@ -119,6 +121,7 @@ impl LiveSession {
             error_count: 0,
             last_reload: None,
             reloads: 0,
+            generation: 0,
         })
     }
 
@@ -150,6 +153,11 @@ impl LiveSession {
     /// The panel's edits.
     pub fn overlay(&self) -> &Overlay {
         &self.overlay
+    }
+
+    /// Which executor runs: changes whenever a reload, an edit or a resize swaps one in.
+    pub fn generation(&self) -> u64 {
+        self.generation
     }
 
     /// The plan running now.
@@ -287,6 +295,7 @@ impl LiveSession {
         }
         self.scene_camera = reload::scene_camera(&pipeline);
         self.executor = executor;
+        self.generation += 1;
         self.pipeline = pipeline;
         self.file = file;
         self.scene = scene;
@@ -342,6 +351,7 @@ impl LiveSession {
         executor.set_camera(self.executor.camera());
         executor.time = self.executor.time;
         self.executor = executor;
+        self.generation += 1;
         self.pipeline = pipeline;
         self.scene = scene;
         Ok(())
