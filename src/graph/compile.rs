@@ -1,10 +1,10 @@
 //! From a loaded pipeline file and its shaders' reflection to a [`Plan`]: resolve names into typed handles, check
 //! every pass against its shader, cull what the output never reads, plan ping-pong.
 
-use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::Arc;
 
+use super::cache::ShaderCache;
 use super::error::{GraphError, Warning};
 use super::plan::*;
 use crate::diag::{self, Report, Span};
@@ -84,21 +84,6 @@ pub struct Compiled {
     pub warnings: Vec<Warning>,
 }
 
-/// Loaded shaders by path, so several passes (and reloads where nothing changed) share one parse.
-#[derive(Default, Debug, Clone)]
-pub struct ShaderCache {
-    shaders: HashMap<PathBuf, Arc<Shader>>,
-}
-
-impl ShaderCache {
-    /// Forgets every shader whose file (or included file) is in `changed`.
-    pub fn invalidate(&mut self, changed: &[PathBuf]) {
-        let canon = |p: &PathBuf| std::fs::canonicalize(p).unwrap_or_else(|_| p.clone());
-        let changed: Vec<PathBuf> = changed.iter().map(canon).collect();
-        self.shaders.retain(|_, shader| !shader.source.files.iter().any(|f| changed.contains(&canon(f))));
-    }
-}
-
 /// Compiles with a fresh shader cache.
 pub fn compile(pipeline: &LoadedPipeline, options: &CompileOptions) -> Result<Compiled, Report> {
     compile_with_cache(pipeline, options, &mut ShaderCache::default())
@@ -110,6 +95,7 @@ pub fn compile_with_cache(
     options: &CompileOptions,
     cache: &mut ShaderCache,
 ) -> Result<Compiled, Report> {
+    cache.begin_compile();
     let mut compiler = Compiler { pipeline, options, errors: Vec::new(), warnings: Vec::new() };
     let plan = compiler.run(cache);
     let report = |compiler: Compiler| {
@@ -181,19 +167,14 @@ impl Compiler<'_> {
     }
 }
 
-/// The shader at `path`, parsed once per cache.
+/// The shader at `path` through `cache` (expanded against this compile's sources, parsed once per text).
 pub(super) fn cached_shader(
     cache: &mut ShaderCache,
     pipeline: &LoadedPipeline,
     path: PathBuf,
     at: Span,
 ) -> Result<Arc<Shader>, shader::ShaderError> {
-    if let Some(shader) = cache.shaders.get(&path) {
-        return Ok(shader.clone());
-    }
-    let shader = Arc::new(shader::load_shader(&pipeline.sources, &path, Some(at))?);
-    cache.shaders.insert(path, shader.clone());
-    Ok(shader)
+    cache.load(&pipeline.sources, &path, Some(at))
 }
 
 /// The WGSL type a uniform of the file binds to.

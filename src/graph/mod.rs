@@ -9,6 +9,7 @@
 pub mod alias;
 mod assemble;
 pub mod builtins;
+pub mod cache;
 mod check;
 pub mod compile;
 mod cull;
@@ -22,6 +23,7 @@ mod schedule;
 mod tests;
 
 pub use builtins::{Attribute, Builtin};
-pub use compile::{CompileOptions, Compiled, ShaderCache, compile, compile_with_cache, default_samplers, uniform_type};
+pub use cache::ShaderCache;
+pub use compile::{CompileOptions, Compiled, compile, compile_with_cache, default_samplers, uniform_type};
 pub use error::{GraphError, ReadError, Warning};
 pub use plan::*;
