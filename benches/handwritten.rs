@@ -57,12 +57,22 @@ struct Args {
     rounds: u32,
     warmup: u32,
     out: Option<PathBuf>,
+    /// `--memory hand|harness`: run only that path for `frames` frames and report memory instead of timing.
+    memory: Option<MemoryPath>,
 }
 
-const USAGE: &str = "usage: cargo bench --bench handwritten -- [--size WxH] [--frames N] [--rounds R] [--out FILE.md]";
+/// Which path `--memory` runs (one per process, so each has its own resident set).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum MemoryPath {
+    Hand,
+    Harness,
+}
+
+const USAGE: &str = "usage: cargo bench --bench handwritten -- [--size WxH] [--frames N] [--rounds R] [--out FILE.md] \
+                     [--memory hand|harness]";
 
 fn parse_args() -> Result<Args> {
-    let mut args = Args { size: (1280, 720), frames: 10, rounds: 5, warmup: 2, out: None };
+    let mut args = Args { size: (1280, 720), frames: 10, rounds: 5, warmup: 2, out: None, memory: None };
     let mut it = std::env::args().skip(1);
     while let Some(arg) = it.next() {
         let mut value = |name: &str| it.next().ok_or_else(|| anyhow!("{name} needs a value\n{USAGE}"));
@@ -80,6 +90,13 @@ fn parse_args() -> Result<Args> {
             "--frames" => args.frames = positive("--frames", &value("--frames")?)?,
             "--rounds" => args.rounds = positive("--rounds", &value("--rounds")?)?,
             "--out" => args.out = Some(PathBuf::from(value("--out")?)),
+            "--memory" => {
+                args.memory = Some(match value("--memory")?.as_str() {
+                    "hand" => MemoryPath::Hand,
+                    "harness" => MemoryPath::Harness,
+                    other => bail!("--memory: expected `hand` or `harness`, got `{other}`"),
+                })
+            }
             "-h" | "--help" => {
                 println!("{USAGE}");
                 std::process::exit(0);
@@ -1185,6 +1202,9 @@ fn run() -> Result<bool> {
     let scene_source = pipewright::spec::load_scene_file(&sources, &root.join(SCENE), None)?;
     let scene = build_scene(&scene_source, AttributeNeeds { normals: true, uvs: false }, &sources)?;
 
+    if let Some(path) = args.memory {
+        return memory(&gpu, root, scene, &args, path);
+    }
     let mut hand = HandWritten::new(&gpu, root, scene, args.size)?;
     let mut harness = Harness::new(&gpu, root, args.size)?;
 
@@ -1209,6 +1229,62 @@ fn run() -> Result<bool> {
     if let Some(out) = &args.out {
         std::fs::write(out, &md).with_context(|| format!("cannot write {}", out.display()))?;
         eprintln!("wrote {}", out.display());
+    }
+    Ok(true)
+}
+
+/// Resident set of this process now, KiB (`VmRSS` of /proc/self/status; 0 where there is none).
+fn rss_kib() -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find_map(|l| l.strip_prefix("VmRSS:"))
+                .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+        })
+        .unwrap_or(0)
+}
+
+/// `--memory`: one path, `args.frames` frames (each waits for its timestamps, as in the timing runs), resident memory
+/// and wgpu-hal's counters printed after 20 frames and every 100 after; the growth per frame at the end. Tells a
+/// leak of the harness (only `harness` grows) from one of the driver (both grow).
+fn memory(gpu: &Gpu, root: &Path, scene: Scene, args: &Args, path: MemoryPath) -> Result<bool> {
+    let mut hand = None;
+    let mut harness = None;
+    match path {
+        MemoryPath::Hand => hand = Some(HandWritten::new(gpu, root, scene, args.size)?),
+        MemoryPath::Harness => harness = Some(Harness::new(gpu, root, args.size)?),
+    }
+    let mut frame = |gpu: &Gpu| -> Result<Sample> {
+        match (&mut hand, &mut harness) {
+            (Some(h), _) => h.frame(gpu),
+            (_, Some(h)) => h.frame(gpu),
+            _ => bail!("no path"),
+        }
+    };
+    let mut at_20 = None;
+    for n in 1..=args.frames {
+        frame(gpu)?;
+        if n == 20 || n % 100 == 0 || n == args.frames {
+            let c = gpu.counters();
+            let rss = rss_kib();
+            println!(
+                "{path:?} frame {n}: RSS {rss} KiB, hal buffers {} ({} B), textures {} ({} B), command encoders {}, \
+                 allocations {}",
+                c.buffers, c.buffer_memory, c.textures, c.texture_memory, c.command_encoders, c.memory_allocations
+            );
+            if n == 20 {
+                at_20 = Some(rss);
+            }
+        }
+    }
+    if let Some(start) = at_20 {
+        let grown = rss_kib().saturating_sub(start);
+        let per_frame = grown as f64 / f64::from(args.frames.saturating_sub(20).max(1));
+        println!(
+            "{path:?}: RSS grew {grown} KiB from frame 20 to frame {} ({per_frame:.1} KiB per frame)",
+            args.frames
+        );
     }
     Ok(true)
 }

@@ -212,9 +212,9 @@ struct Out { @builtin(position) position: vec4<f32>, @location(0) normal: vec3<f
     let (shaded_buffers, shaded, _, shaded_has_no_normals) = build("shaded", with_normals);
     assert!(!shaded_has_no_normals);
     assert_eq!((shaded.vertex_buffers, shaded.vertex_bytes), (2, vertices * 24), "{shaded:?}");
-    // The driver layer agrees: vertex + index + uniform + the two timestamp buffers, and reading normals costs
-    // exactly one more.
-    let timestamp_buffers = 2 * isize::from(gpu.timestamps);
+    // The driver layer agrees: vertex + index + uniform + the timing ring's two buffers per slot, and reading normals
+    // costs exactly one more.
+    let timestamp_buffers = 2 * pipewright::gpu::RING_SLOTS as isize * isize::from(gpu.timestamps);
     assert_eq!(flat_buffers, 3 + timestamp_buffers, "driver buffers for the flat shader");
     assert_eq!(shaded_buffers - flat_buffers, 1, "driver buffers: flat {flat_buffers}, shaded {shaded_buffers}");
 }

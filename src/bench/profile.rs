@@ -88,6 +88,7 @@ pub fn profile_pipeline(gpu: &Gpu, path: &Path, size: (u32, u32), frames: u32) -
     let steady = settled_counters(gpu);
     let steady_stats = renderer.executor.stats();
     let timings = FrameTimings::median(&timed).unwrap_or(FrameTimings {
+        frame: 0,
         passes: Vec::new(),
         source: TimingSource::CpuFallback,
         cpu_encode_ms: 0.0,

@@ -59,6 +59,21 @@ pub struct DeviceCounters {
     pub render_pipelines: isize,
     /// Shader modules.
     pub shader_modules: isize,
+    /// Texture views.
+    pub texture_views: isize,
+    /// Samplers.
+    pub samplers: isize,
+    /// Bind group layouts.
+    pub bind_group_layouts: isize,
+    /// Pipeline layouts.
+    pub pipeline_layouts: isize,
+    /// Query sets.
+    pub query_sets: isize,
+    /// Command encoders (wgpu keeps finished ones in a pool for reuse: a queue that once held N frames leaves at
+    /// least N behind).
+    pub command_encoders: isize,
+    /// Fences.
+    pub fences: isize,
     /// Bytes of device memory allocated for textures.
     pub texture_memory: isize,
     /// Bytes of device memory allocated for buffers.
@@ -83,6 +98,9 @@ pub struct Gpu {
     pub timestamps: bool,
     /// Validation errors that escaped every error scope (logged, kept for the next check).
     pub uncaptured: Arc<Mutex<Vec<String>>>,
+    /// Whether uniform blocks are bound as read-only storage buffers (a lavapipe workaround, see
+    /// [`super::workaround`]).
+    pub storage_uniforms: bool,
 }
 
 impl Gpu {
@@ -103,11 +121,20 @@ impl Gpu {
             required_features |= timestamp_features;
         }
         let adapter_limits = adapter.limits();
-        let required_limits = wgpu::Limits {
+        let override_value = std::env::var(super::workaround::STORAGE_UNIFORMS_ENV).ok();
+        let storage_uniforms =
+            super::workaround::storage_uniforms_needed(&info.driver, &info.driver_info, override_value.as_deref());
+        let mut required_limits = wgpu::Limits {
             max_texture_dimension_2d: adapter_limits.max_texture_dimension_2d,
             max_bind_groups: adapter_limits.max_bind_groups,
             ..wgpu::Limits::default()
         };
+        if storage_uniforms {
+            // Uniform blocks bound as storage count against the storage limits: take what the adapter offers.
+            required_limits.max_dynamic_storage_buffers_per_pipeline_layout =
+                adapter_limits.max_dynamic_storage_buffers_per_pipeline_layout;
+            required_limits.max_storage_buffers_per_shader_stage = adapter_limits.max_storage_buffers_per_shader_stage;
+        }
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("pipewright"),
             required_features,
@@ -127,7 +154,7 @@ impl Gpu {
                 list.push(error.to_string());
             }
         }));
-        Ok(Self { instance, adapter, device, queue, info, timestamps, uncaptured })
+        Ok(Self { instance, adapter, device, queue, info, timestamps, uncaptured, storage_uniforms })
     }
 
     /// One line naming the adapter, driver and backend (logged with every image made or checked).
@@ -150,6 +177,13 @@ impl Gpu {
             bind_groups: hal.bind_groups.read(),
             render_pipelines: hal.render_pipelines.read(),
             shader_modules: hal.shader_modules.read(),
+            texture_views: hal.texture_views.read(),
+            samplers: hal.samplers.read(),
+            bind_group_layouts: hal.bind_group_layouts.read(),
+            pipeline_layouts: hal.pipeline_layouts.read(),
+            query_sets: hal.query_sets.read(),
+            command_encoders: hal.command_encoders.read(),
+            fences: hal.fences.read(),
             texture_memory: hal.texture_memory.read(),
             buffer_memory: hal.buffer_memory.read(),
             memory_allocations: hal.memory_allocations.read(),

@@ -2,7 +2,7 @@
 //! only when their bytes change, encodes one frame, times passes with timestamp queries, reads textures back.
 
 use std::borrow::Cow;
-use std::collections::{BTreeMap, HashMap};
+use std::collections::{BTreeMap, HashMap, VecDeque};
 use std::num::NonZeroU64;
 use std::sync::Arc;
 use std::time::Instant;
@@ -10,6 +10,7 @@ use std::time::Instant;
 use super::context::{Gpu, GpuError};
 use super::formats::{encode_texels, init_texels, wgpu_format};
 use super::readback::{TextureData, read_texture};
+use super::timings::{FrameTimings, PassTiming, Pending, TimestampRing, TimingMode, TimingSource, TimingStats};
 use super::uniforms::{CopyValues, FrameValues, fill_block};
 use crate::graph::{Attribute, Builtin, FieldSource, PhysicalId, PhysicalTexture, Plan, PlannedPassKind, TextureId};
 use crate::scene::{Camera, Scene};
@@ -36,71 +37,12 @@ fn fullscreen_vs(@builtin(vertex_index) index: u32) -> FullscreenOut {
 /// wgpu's limit on colour attachments of a render pass.
 const MAX_COLOR_TARGETS: usize = 8;
 
+/// Frames the CPU may submit before the GPU has finished the oldest: frame N+1 is recorded while frame N runs, and
+/// the device never queues more (each queued frame holds its command buffer and the driver's per-submission state).
+pub const MAX_FRAMES_IN_FLIGHT: usize = 2;
+
 /// wgpu's default limit on dynamic uniform buffers per pipeline layout.
 const MAX_DYNAMIC_BLOCKS: usize = 8;
-
-/// GPU time of one pass in one frame.
-#[derive(Clone, Debug)]
-pub struct PassTiming {
-    /// Pass name.
-    pub name: String,
-    /// Milliseconds (all iterations together).
-    pub ms: f64,
-}
-
-/// Where timings came from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum TimingSource {
-    /// GPU timestamp queries.
-    GpuTimestamps,
-    /// Wall clock around a submit-and-wait per pass (adapters without timestamps); includes submission overhead.
-    CpuFallback,
-}
-
-/// Timings of one frame.
-#[derive(Clone, Debug)]
-pub struct FrameTimings {
-    /// Per pass, in execution order.
-    pub passes: Vec<PassTiming>,
-    /// How they were measured.
-    pub source: TimingSource,
-    /// CPU time to write the uniforms, record the frame's commands and submit them, milliseconds (wall clock; the
-    /// GPU's work is not in it). With the CPU fallback it includes the per-pass waits.
-    pub cpu_encode_ms: f64,
-}
-
-impl FrameTimings {
-    /// Per-pass median over several frames (same plan); `None` for no frames.
-    pub fn median(frames: &[FrameTimings]) -> Option<FrameTimings> {
-        let first = frames.first()?;
-        let passes = first
-            .passes
-            .iter()
-            .enumerate()
-            .map(|(index, pass)| {
-                let values = frames.iter().filter_map(|f| f.passes.get(index).map(|p| p.ms)).collect();
-                PassTiming { name: pass.name.clone(), ms: median(values) }
-            })
-            .collect();
-        let cpu_encode_ms = median(frames.iter().map(|f| f.cpu_encode_ms).collect());
-        Some(FrameTimings { passes, source: first.source, cpu_encode_ms })
-    }
-
-    /// Sum over passes, milliseconds.
-    pub fn total_ms(&self) -> f64 {
-        self.passes.iter().map(|p| p.ms).sum()
-    }
-}
-
-/// The median of `values` (0 for none; the mean of the middle two for an even count).
-pub fn median(mut values: Vec<f64>) -> f64 {
-    values.sort_by(f64::total_cmp);
-    match values.len() {
-        0 => 0.0,
-        n if n % 2 == 1 => values[n / 2],
-        n => (values[n / 2 - 1] + values[n / 2]) / 2.0,
-    }
-}
 
 /// What an executor holds on the device, from its own records (bytes as requested; the driver may pad).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -164,13 +106,6 @@ struct GpuPass {
     attributes: Vec<Attribute>,
 }
 
-struct Timer {
-    queries: wgpu::QuerySet,
-    resolve: wgpu::Buffer,
-    readback: wgpu::Buffer,
-    period_ns: f64,
-}
-
 /// A plan made real on one device.
 pub struct Executor {
     plan: Plan,
@@ -180,7 +115,11 @@ pub struct Executor {
     meshes: Vec<GpuMesh>,
     scene: Option<Scene>,
     uniform_values: Vec<UniformSpec>,
-    timer: Option<Timer>,
+    timer: Option<TimestampRing>,
+    /// Submissions of the frames the GPU may still be running, oldest first (at most [`MAX_FRAMES_IN_FLIGHT`]).
+    in_flight: VecDeque<wgpu::SubmissionIndex>,
+    /// Figures collected while waiting for a later frame, handed out by [`Executor::poll_timings`].
+    collected: Vec<FrameTimings>,
     frame: u32,
     /// Seconds, for the `time` built-in.
     pub time: f32,
@@ -227,16 +166,26 @@ impl Executor {
         let object_count = scene.as_ref().map_or(1, |s| s.objects.len().max(1)) as u64;
         let fullscreen_vs = gpu.builtin_shader("fullscreen_vs", FULLSCREEN_VS)?;
         let mut modules: HashMap<*const crate::shader::Shader, wgpu::ShaderModule> = HashMap::new();
-        let align = u64::from(limits.min_uniform_buffer_offset_alignment);
+        let (align, block_binding, block_usage) = if gpu.storage_uniforms {
+            let align = limits.min_uniform_buffer_offset_alignment.max(limits.min_storage_buffer_offset_alignment);
+            (u64::from(align), wgpu::BufferBindingType::Storage { read_only: true }, wgpu::BufferUsages::STORAGE)
+        } else {
+            let align = u64::from(limits.min_uniform_buffer_offset_alignment);
+            (align, wgpu::BufferBindingType::Uniform, wgpu::BufferUsages::UNIFORM)
+        };
         let mut passes = Vec::new();
         for pass in &plan.passes {
             let key = Arc::as_ptr(&pass.shader);
             if let std::collections::hash_map::Entry::Vacant(e) = modules.entry(key) {
                 let label = pass.shader.path.display().to_string();
+                let mut naga_module = pass.shader.module.clone();
+                if gpu.storage_uniforms {
+                    super::workaround::uniforms_to_storage(&mut naga_module);
+                }
                 let module = gpu.scoped(&label, |d| {
                     d.create_shader_module(wgpu::ShaderModuleDescriptor {
                         label: Some(&label),
-                        source: wgpu::ShaderSource::Naga(Cow::Owned(pass.shader.module.clone())),
+                        source: wgpu::ShaderSource::Naga(Cow::Owned(naga_module)),
                     })
                 })?;
                 e.insert(module);
@@ -283,7 +232,7 @@ impl Executor {
                     binding: block.slot.binding,
                     visibility,
                     ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
+                        ty: block_binding,
                         has_dynamic_offset: true,
                         min_binding_size: NonZeroU64::new(u64::from(block.size)),
                     },
@@ -297,7 +246,7 @@ impl Executor {
                 let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some(&format!("{}.{}", pass.name, block.name)),
                     size: stride * copies,
-                    usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                    usage: block_usage | wgpu::BufferUsages::COPY_DST,
                     mapped_at_creation: false,
                 });
                 blocks.push(GpuBlock {
@@ -481,29 +430,11 @@ impl Executor {
             passes.push(GpuPass { pipeline, blocks, bind_groups, attributes });
         }
         upload_init_content(gpu, &plan, &textures)?;
-        let timer = (gpu.timestamps && !plan.passes.is_empty()).then(|| {
-            let count = 2 * plan.passes.len() as u32;
-            Timer {
-                queries: gpu.device.create_query_set(&wgpu::QuerySetDescriptor {
-                    label: Some("pass timestamps"),
-                    ty: wgpu::QueryType::Timestamp,
-                    count,
-                }),
-                resolve: gpu.device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("timestamp resolve"),
-                    size: u64::from(count) * 8,
-                    usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
-                    mapped_at_creation: false,
-                }),
-                readback: gpu.device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("timestamp readback"),
-                    size: u64::from(count) * 8,
-                    usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-                    mapped_at_creation: false,
-                }),
-                period_ns: f64::from(gpu.queue.get_timestamp_period()),
-            }
-        });
+        let timer = if gpu.timestamps && !plan.passes.is_empty() {
+            Some(TimestampRing::new(gpu, plan.passes.iter().map(|p| p.name.clone()).collect())?)
+        } else {
+            None
+        };
         let uniform_values = plan.uniforms.iter().map(|u| u.spec.clone()).collect();
         let camera = scene.as_ref().map_or_else(default_camera, |s| s.camera);
         let resources = resource_report(&plan, &passes, &meshes);
@@ -524,6 +455,8 @@ impl Executor {
             scene,
             uniform_values,
             timer,
+            in_flight: VecDeque::with_capacity(MAX_FRAMES_IN_FLIGHT),
+            collected: Vec::new(),
             frame: 0,
             time: 0.0,
             camera,
@@ -610,8 +543,21 @@ impl Executor {
         &self.views[physical.0]
     }
 
-    /// Runs one frame. With `timed`, waits for the GPU and returns per-pass times.
+    /// Runs one frame. With `timed`, waits for the GPU and returns this frame's per-pass times
+    /// ([`TimingMode::Wait`]); without, [`TimingMode::Off`].
     pub fn render(&mut self, gpu: &Gpu, timed: bool) -> Result<Option<FrameTimings>, GpuError> {
+        self.render_frame(gpu, if timed { TimingMode::Wait } else { TimingMode::Off })
+    }
+
+    /// Runs one frame: writes changed uniforms, records every pass into one command buffer and submits it once.
+    /// With [`TimingMode::Async`] it returns `None` at once and the frame's figures come later from
+    /// [`Executor::poll_timings`]; with [`TimingMode::Wait`] it returns them. Whatever the mode, the CPU runs at most
+    /// [`MAX_FRAMES_IN_FLIGHT`] frames ahead of the GPU: before submitting a frame it waits for the one that many
+    /// frames back (a no-op while the GPU keeps up), so work queued on the device stays bounded.
+    pub fn render_frame(&mut self, gpu: &Gpu, mode: TimingMode) -> Result<Option<FrameTimings>, GpuError> {
+        self.throttle(gpu)?;
+        let slot = self.timing_slot(gpu, mode)?;
+        let cpu_fallback = mode == TimingMode::Wait && self.timer.is_none();
         let encode_started = Instant::now();
         let frame_values = FrameValues {
             time: self.time,
@@ -622,8 +568,6 @@ impl Executor {
             light_color: self.scene.as_ref().map_or(glam::Vec3::ONE, |s| s.light_color),
         };
         self.write_uniforms(gpu, &frame_values);
-        let use_timestamps = timed && self.timer.is_some();
-        let cpu_fallback = timed && self.timer.is_none();
         let mut cpu_times = Vec::new();
         let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
@@ -662,13 +606,8 @@ impl Executor {
                 };
                 let first = iteration == 0;
                 let last = iteration + 1 == pass.repeat;
-                let timestamp_writes = match (&self.timer, use_timestamps) {
-                    // wgpu refuses a timestamp write with neither index: middle iterations get none.
-                    (Some(timer), true) if first || last => Some(wgpu::RenderPassTimestampWrites {
-                        query_set: &timer.queries,
-                        beginning_of_pass_write_index: first.then_some(2 * p as u32),
-                        end_of_pass_write_index: last.then_some(2 * p as u32 + 1),
-                    }),
+                let timestamp_writes = match (&self.timer, slot) {
+                    (Some(timer), Some(slot)) => timer.writes(slot, p, first, last),
                     _ => None,
                 };
                 let mut render_pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -738,32 +677,107 @@ impl Executor {
                 wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
             );
         }
-        if let (Some(timer), true) = (&self.timer, use_timestamps) {
-            let count = 2 * self.plan.passes.len() as u32;
-            encoder.resolve_query_set(&timer.queries, 0..count, &timer.resolve, 0);
-            encoder.copy_buffer_to_buffer(&timer.resolve, 0, &timer.readback, 0, u64::from(count) * 8);
+        if let (Some(timer), Some(slot)) = (&self.timer, slot) {
+            timer.resolve(slot, &mut encoder);
         }
-        gpu.queue.submit([encoder.finish()]);
+        let submission = gpu.queue.submit([encoder.finish()]);
         let cpu_encode_ms = encode_started.elapsed().as_secs_f64() * 1e3;
         if let Some(error) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Validation { what: "a frame".into(), reason: error.to_string() });
         }
+        let frame = self.stats.frames;
         self.frame = self.frame.wrapping_add(1);
         self.stats.frames += 1;
-        if use_timestamps {
-            return self.read_timestamps(gpu, cpu_encode_ms).map(Some);
+        self.in_flight.push_back(submission.clone());
+        if let (Some(timer), Some(slot)) = (&mut self.timer, slot) {
+            timer.submitted(slot, Pending { frame, cpu_encode_ms }, submission);
         }
-        if cpu_fallback {
-            let passes = self
-                .plan
-                .passes
-                .iter()
-                .zip(cpu_times)
-                .map(|(pass, ms)| PassTiming { name: pass.name.clone(), ms })
-                .collect();
-            return Ok(Some(FrameTimings { passes, source: TimingSource::CpuFallback, cpu_encode_ms }));
+        match mode {
+            TimingMode::Wait if slot.is_some() => self.wait_for(gpu, frame).map(Some),
+            TimingMode::Wait if cpu_fallback => {
+                let passes = self
+                    .plan
+                    .passes
+                    .iter()
+                    .zip(cpu_times)
+                    .map(|(pass, ms)| PassTiming { name: pass.name.clone(), ms })
+                    .collect();
+                Ok(Some(FrameTimings { frame, passes, source: TimingSource::CpuFallback, cpu_encode_ms }))
+            }
+            _ => Ok(None),
         }
-        Ok(None)
+    }
+
+    /// Figures of frames the GPU has finished since the last call, newest first: the newest is returned and older
+    /// ones are dropped (the live panel shows the latest). Never waits. `None` when no timed frame finished.
+    pub fn poll_timings(&mut self, gpu: &Gpu) -> Result<Option<FrameTimings>, GpuError> {
+        if let Some(timer) = &mut self.timer {
+            timer.collect(gpu, &mut self.collected)?;
+        }
+        let newest = self.collected.pop();
+        self.collected.clear();
+        Ok(newest)
+    }
+
+    /// What the timing ring did since this executor was built (all zero without timestamp queries).
+    pub fn timing_stats(&self) -> TimingStats {
+        self.timer.as_ref().map(TimestampRing::stats).unwrap_or_default()
+    }
+
+    /// Waits until the frame [`MAX_FRAMES_IN_FLIGHT`] frames back is done, if that many are queued.
+    fn throttle(&mut self, gpu: &Gpu) -> Result<(), GpuError> {
+        while self.in_flight.len() >= MAX_FRAMES_IN_FLIGHT {
+            let Some(oldest) = self.in_flight.pop_front() else { break };
+            gpu.device
+                .poll(wgpu::PollType::Wait { submission_index: Some(oldest), timeout: None })
+                .map_err(|e| GpuError::Validation { what: "a frame".into(), reason: e.to_string() })?;
+        }
+        Ok(())
+    }
+
+    /// The ring slot this frame records its timestamps into. `Wait` makes room by collecting frames left by `Async`
+    /// (waiting for the oldest when the ring is full); `Async` takes a slot only when one is free.
+    fn timing_slot(&mut self, gpu: &Gpu, mode: TimingMode) -> Result<Option<usize>, GpuError> {
+        let Some(timer) = &mut self.timer else { return Ok(None) };
+        match mode {
+            TimingMode::Off => Ok(None),
+            TimingMode::Async => {
+                if timer.free_slot().is_none() {
+                    timer.collect(gpu, &mut self.collected)?;
+                }
+                let slot = timer.free_slot();
+                if slot.is_none() {
+                    timer.note_dropped();
+                }
+                Ok(slot)
+            }
+            TimingMode::Wait => {
+                while timer.free_slot().is_none() {
+                    match timer.wait_oldest(gpu)? {
+                        Some(t) => self.collected.push(t),
+                        None => break,
+                    }
+                }
+                Ok(timer.free_slot())
+            }
+        }
+    }
+
+    /// Waits for `frame`'s figures (it must be in the ring); earlier frames' figures are kept for `poll_timings`.
+    fn wait_for(&mut self, gpu: &Gpu, frame: u64) -> Result<FrameTimings, GpuError> {
+        let timer = self.timer.as_mut().ok_or_else(|| GpuError::Unsupported("no timestamp queries".into()))?;
+        loop {
+            match timer.wait_oldest(gpu)? {
+                Some(t) if t.frame == frame => return Ok(t),
+                Some(t) => self.collected.push(t),
+                None => {
+                    return Err(GpuError::Readback {
+                        texture: "timestamps".into(),
+                        reason: format!("frame {frame} is not in the timing ring"),
+                    });
+                }
+            }
+        }
     }
 
     fn object_count(&self) -> u64 {
@@ -808,46 +822,6 @@ impl Executor {
                 block.scratch = bytes;
             }
         }
-    }
-
-    fn read_timestamps(&self, gpu: &Gpu, cpu_encode_ms: f64) -> Result<FrameTimings, GpuError> {
-        let Some(timer) = &self.timer else {
-            return Ok(FrameTimings { passes: Vec::new(), source: TimingSource::GpuTimestamps, cpu_encode_ms });
-        };
-        let (sender, receiver) = std::sync::mpsc::channel();
-        timer.readback.map_async(wgpu::MapMode::Read, .., move |r| {
-            let _ = sender.send(r);
-        });
-        gpu.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| GpuError::Readback { texture: "timestamps".into(), reason: e.to_string() })?;
-        match receiver.recv() {
-            Ok(Ok(())) => {}
-            _ => return Err(GpuError::Readback { texture: "timestamps".into(), reason: "map failed".into() }),
-        }
-        let ticks: Vec<u64> = {
-            let mapped = timer
-                .readback
-                .slice(..)
-                .get_mapped_range()
-                .map_err(|e| GpuError::Readback { texture: "timestamps".into(), reason: e.to_string() })?;
-            mapped
-                .chunks_exact(8)
-                .map(|c| u64::from_le_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]))
-                .collect()
-        };
-        timer.readback.unmap();
-        let passes = self
-            .plan
-            .passes
-            .iter()
-            .enumerate()
-            .map(|(p, pass)| {
-                let delta = ticks[2 * p + 1].saturating_sub(ticks[2 * p]);
-                PassTiming { name: pass.name.clone(), ms: delta as f64 * timer.period_ns / 1e6 }
-            })
-            .collect();
-        Ok(FrameTimings { passes, source: TimingSource::GpuTimestamps, cpu_encode_ms })
     }
 
     /// Reads the final version of a logical texture back (render at least one frame first).

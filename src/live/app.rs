@@ -18,7 +18,7 @@ use super::session::LiveSession;
 use super::view::{TextureView, ViewMapping};
 use super::watch::Watcher;
 use crate::Error;
-use crate::gpu::Gpu;
+use crate::gpu::{Gpu, TimingMode};
 
 /// Width of the side panel, logical pixels.
 pub const PANEL_WIDTH: f32 = 320.0;
@@ -380,7 +380,10 @@ impl Running {
             return Ok(Continue::No);
         }
         let started = Instant::now();
-        let timings = match self.session.executor_mut().render(&self.gpu, true) {
+        // Timestamps go into the executor's ring; figures of an earlier frame show up once the GPU finished it.
+        let executor = self.session.executor_mut();
+        let rendered = executor.render_frame(&self.gpu, TimingMode::Async);
+        let timings = match rendered.and_then(|_| executor.poll_timings(&self.gpu)) {
             Ok(t) => t,
             Err(error) => {
                 self.panel.message = Some(format!("frame failed: {error}"));

@@ -1,0 +1,128 @@
+//! Memory stays flat however many frames run (issue 12): for every pipeline file, 20 frames and then 500 more, the
+//! way `pipewright render --frames N` runs them, and neither the process's resident memory nor wgpu-hal's own counts
+//! of objects and device memory grow past a small stated bound.
+//!
+//! The bug this guards against was the driver's: lavapipe before Mesa 23.1 recompiles a shader whose `if` or loop
+//! conditions read uniforms each time its pipeline is bound, and never frees the old variant (~0.7 MB per frame for
+//! every SSAO pipeline). The runner binds uniform blocks as read-only storage there (`gpu::workaround`);
+//! `PIPEWRIGHT_STORAGE_UNIFORMS=0` turns that off and makes this test fail. It also checks that frames never pile up
+//! on the device queue (`MAX_FRAMES_IN_FLIGHT`). See docs/memory-and-timing.md.
+
+mod support;
+
+use pipewright::gpu::{DeviceCounters, Gpu, MAX_FRAMES_IN_FLIGHT};
+use pipewright::graph::CompileOptions;
+
+/// Small enough that 10 pipelines × 520 frames run in seconds on lavapipe.
+const SIZE: (u32, u32) = (96, 54);
+const WARM_UP_FRAMES: u32 = 20;
+const LONG_FRAMES: u32 = 500;
+
+/// Largest growth of resident memory allowed from the end of the 20 warm-up frames to the peak during the 500 frames.
+///
+/// Where it comes from (lavapipe, Mesa 22.3.6, 96×54, this test's own figures): after the fix the growth is 0–1 MiB
+/// for every pipeline file (allocator arenas and llvmpipe's shader-variant cache settling); with the bug it was
+/// 0.2–0.6 MiB per frame, 100–290 MiB over 500 frames. 8 MiB is well above the noise and 12 × below the smallest
+/// growth the bug caused.
+const RSS_GROWTH_MAX_KIB: u64 = 8 * 1024;
+
+/// The process's resident set now, KiB (`VmRSS` of /proc/self/status).
+fn rss_kib() -> u64 {
+    let status = std::fs::read_to_string("/proc/self/status").expect("read /proc/self/status");
+    status
+        .lines()
+        .find_map(|line| line.strip_prefix("VmRSS:"))
+        .and_then(|rest| rest.trim().trim_end_matches("kB").trim().parse().ok())
+        .expect("VmRSS in /proc/self/status")
+}
+
+/// Counters once the GPU finished everything submitted (wgpu frees what finished work held when it sees it done).
+fn settled(gpu: &Gpu) -> DeviceCounters {
+    gpu.queue.submit([]);
+    let _ = gpu.device.poll(wgpu::PollType::wait_indefinitely());
+    gpu.counters()
+}
+
+/// Every counted object and byte: all must be equal after 20 and after 520 frames.
+fn counted(c: &DeviceCounters) -> [(&'static str, isize); 15] {
+    [
+        ("textures", c.textures),
+        ("texture views", c.texture_views),
+        ("buffers", c.buffers),
+        ("bind groups", c.bind_groups),
+        ("bind group layouts", c.bind_group_layouts),
+        ("pipeline layouts", c.pipeline_layouts),
+        ("render pipelines", c.render_pipelines),
+        ("shader modules", c.shader_modules),
+        ("samplers", c.samplers),
+        ("query sets", c.query_sets),
+        ("fences", c.fences),
+        ("command encoders", c.command_encoders),
+        ("texture memory", c.texture_memory),
+        ("buffer memory", c.buffer_memory),
+        ("memory allocations", c.memory_allocations),
+    ]
+}
+
+/// Renders `frames` frames untimed (as `render --frames N` does) and returns the largest resident set seen after any
+/// of them, KiB, and the command encoders alive right after the last submit (before anything is waited for).
+fn run(gpu: &Gpu, renderer: &mut pipewright::Renderer, frames: u32) -> (u64, isize) {
+    let mut peak = 0;
+    for _ in 0..frames {
+        renderer.executor.render(gpu, false).unwrap_or_else(|e| panic!("{e}"));
+        peak = peak.max(rss_kib());
+    }
+    (peak, gpu.counters().command_encoders)
+}
+
+/// Every pipeline file: resident memory and every wgpu-hal counter are flat from frame 20 to frame 520, and the
+/// frames queued on the device never exceed [`MAX_FRAMES_IN_FLIGHT`] (counted as command encoders alive at the last
+/// submit: one per frame the GPU has not finished, plus wgpu's pool of idle ones).
+#[test]
+fn memory_is_flat_over_500_frames_for_every_pipeline() {
+    let gpu = support::gpu();
+    let mut failures = Vec::new();
+    let mut figures = Vec::new();
+    let files = support::pipeline_files();
+    assert!(files.len() >= 10, "expected the shipped pipeline files, found {}", files.len());
+    for path in files {
+        let name = support::stem(&path);
+        let pipeline = pipewright::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let plan = pipeline.compile(&CompileOptions::new(SIZE.0, SIZE.1)).unwrap_or_else(|e| panic!("{e}")).plan;
+        let mut renderer = pipewright::Renderer::new(gpu, &pipeline, plan).unwrap_or_else(|e| panic!("{e}"));
+        let (_, _) = run(gpu, &mut renderer, WARM_UP_FRAMES);
+        renderer.read_output(gpu).unwrap_or_else(|e| panic!("{e}"));
+        let warm = settled(gpu);
+        let warm_rss = rss_kib();
+        let (peak_rss, encoders_at_submit) = run(gpu, &mut renderer, LONG_FRAMES);
+        renderer.read_output(gpu).unwrap_or_else(|e| panic!("{e}"));
+        let long = settled(gpu);
+        let growth = peak_rss.saturating_sub(warm_rss);
+        figures.push(format!(
+            "{name}: RSS {warm_rss} KiB after {WARM_UP_FRAMES} frames, peak {peak_rss} KiB during {LONG_FRAMES} more \
+             (+{growth} KiB); command encoders {} → {} (at the last submit {encoders_at_submit})",
+            warm.command_encoders, long.command_encoders
+        ));
+        if growth > RSS_GROWTH_MAX_KIB {
+            failures.push(format!("{name}: resident memory grew {growth} KiB (bound {RSS_GROWTH_MAX_KIB} KiB)"));
+        }
+        for ((what, before), (_, after)) in counted(&warm).into_iter().zip(counted(&long)) {
+            if before != after {
+                failures.push(format!(
+                    "{name}: wgpu-hal {what} {before} after {WARM_UP_FRAMES} frames, {after} after {}",
+                    WARM_UP_FRAMES + LONG_FRAMES
+                ));
+            }
+        }
+        // Frames in flight plus the readback's encoder: a queue that never drains needs one encoder per frame.
+        let encoder_bound = warm.command_encoders.max(MAX_FRAMES_IN_FLIGHT as isize + 1);
+        if encoders_at_submit > encoder_bound {
+            failures.push(format!(
+                "{name}: {encoders_at_submit} command encoders alive at the last submit (bound {encoder_bound}): \
+                 frames pile up on the device queue"
+            ));
+        }
+    }
+    eprintln!("{}", figures.join("\n"));
+    assert!(failures.is_empty(), "memory grew:\n{}\n\nall figures:\n{}", failures.join("\n"), figures.join("\n"));
+}
