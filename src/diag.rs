@@ -90,21 +90,92 @@ impl Sources {
         String::from_utf8_lossy(&writer.into_inner()).into_owned()
     }
 
-    /// Renders diagnostics to a terminal writer (colour when the writer supports it).
+    /// Renders diagnostics to a terminal writer (colour when the writer supports it). At most
+    /// [`MAX_RENDERED_DIAGNOSTICS`] are rendered, the rest counted in one line; a source line is shown once, later
+    /// diagnostics on it name the place in a note instead of repeating the excerpt.
     pub fn emit(&self, writer: &mut dyn termcolor::WriteColor, diagnostics: &[Diagnostic<FileId>]) {
         let files = self.files.read().unwrap_or_else(|poisoned| poisoned.into_inner());
         let config = term::Config::default();
-        for diagnostic in diagnostics {
+        let mut shown_lines = std::collections::HashSet::new();
+        for diagnostic in diagnostics.iter().take(MAX_RENDERED_DIAGNOSTICS) {
             // A span past the end of its file would make codespan fail; clamp instead of losing the message.
             let clamped = clamp_labels(&files, diagnostic);
-            if let Err(error) = term::emit_to_write_style(writer, &config, &*files, &clamped) {
+            let shown = once_per_line(&files, clamped, &mut shown_lines);
+            if let Err(error) = term::emit_to_write_style(writer, &config, &*files, &shown) {
                 let _ = std::io::Write::write_fmt(
                     writer,
                     format_args!("error: {} (source not shown: {error})\n", diagnostic.message),
                 );
             }
         }
+        if let Some(summary) = not_rendered_summary(diagnostics) {
+            let _ = std::io::Write::write_fmt(writer, format_args!("{summary}\n"));
+        }
     }
+}
+
+/// Most diagnostics [`Sources::emit`] renders in full; the rest are counted. (`check --json` lists every one.)
+pub const MAX_RENDERED_DIAGNOSTICS: usize = 20;
+
+/// "… and 1,994 more like these (1,990 errors, 4 warnings; `check --json` lists them all)" when some were cut.
+fn not_rendered_summary(diagnostics: &[Diagnostic<FileId>]) -> Option<String> {
+    let rest = diagnostics.get(MAX_RENDERED_DIAGNOSTICS..).filter(|r| !r.is_empty())?;
+    let errors = rest.iter().filter(|d| d.severity >= codespan_reporting::diagnostic::Severity::Error).count();
+    let others = rest.len() - errors;
+    Some(format!(
+        "… and {} more not shown ({} errors, {} warnings or notes; `check --json` lists them all)",
+        thousands(rest.len()),
+        thousands(errors),
+        thousands(others)
+    ))
+}
+
+/// `1994` → `1,994`.
+pub fn thousands(n: usize) -> String {
+    let digits = n.to_string();
+    let mut out = String::new();
+    for (i, c) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i) % 3 == 0 {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
+}
+
+/// `diagnostic` with its labels turned into a location note when every line they point at was already shown.
+fn once_per_line(
+    files: &SimpleFiles<String, Arc<str>>,
+    mut diagnostic: Diagnostic<FileId>,
+    shown: &mut std::collections::HashSet<(FileId, usize)>,
+) -> Diagnostic<FileId> {
+    use codespan_reporting::files::Files;
+    let lines: Vec<(FileId, usize)> = diagnostic
+        .labels
+        .iter()
+        .filter_map(|l| files.line_index(l.file_id, l.range.start).ok().map(|line| (l.file_id, line)))
+        .collect();
+    if lines.is_empty() || !lines.iter().all(|key| shown.contains(key)) {
+        shown.extend(lines);
+        return diagnostic;
+    }
+    let mut notes: Vec<String> = diagnostic
+        .labels
+        .iter()
+        .filter_map(|label| {
+            let location = files.location(label.file_id, label.range.start).ok()?;
+            let name = files.name(label.file_id).ok()?;
+            let what = if label.message.is_empty() { String::new() } else { format!(": {}", label.message) };
+            Some(format!(
+                "at {name}:{}:{}{what} (line shown above)",
+                location.line_number, location.column_number
+            ))
+        })
+        .collect();
+    notes.append(&mut diagnostic.notes);
+    diagnostic.labels.clear();
+    diagnostic.notes = notes;
+    diagnostic
 }
 
 fn clamp_labels(files: &SimpleFiles<String, Arc<str>>, diagnostic: &Diagnostic<FileId>) -> Diagnostic<FileId> {
@@ -193,6 +264,40 @@ fn edit_distance(a: &str, b: &str) -> usize {
     row[b.len()]
 }
 
+/// When diagnostics on stderr are coloured (`--color`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ColorMode {
+    /// When stderr is a terminal, `NO_COLOR` is unset or empty and `TERM` is not `dumb`.
+    Auto,
+    /// Always (overrides `NO_COLOR`).
+    Always,
+    /// Never.
+    Never,
+}
+
+static COLOR_MODE: std::sync::atomic::AtomicU8 = std::sync::atomic::AtomicU8::new(0);
+
+/// Sets how [`Report::eprint`] colours (the CLI's `--color`); process-wide.
+pub fn set_color_mode(mode: ColorMode) {
+    let code = match mode {
+        ColorMode::Auto => 0,
+        ColorMode::Always => 1,
+        ColorMode::Never => 2,
+    };
+    COLOR_MODE.store(code, std::sync::atomic::Ordering::Relaxed);
+}
+
+/// termcolor's choice for stderr under the current [`ColorMode`]. termcolor's own `Auto` honours `NO_COLOR` and
+/// `TERM` but not whether the stream is a terminal, so a pipe is checked here.
+pub fn stderr_color_choice() -> termcolor::ColorChoice {
+    match COLOR_MODE.load(std::sync::atomic::Ordering::Relaxed) {
+        1 => termcolor::ColorChoice::Always,
+        2 => termcolor::ColorChoice::Never,
+        _ if std::io::IsTerminal::is_terminal(&std::io::stderr()) => termcolor::ColorChoice::Auto,
+        _ => termcolor::ColorChoice::Never,
+    }
+}
+
 /// An error made of rendered-ready diagnostics plus the sources they point into.
 ///
 /// This is what every fallible step from a user's files returns: the typed cause is kept in each module's own error
@@ -221,9 +326,10 @@ impl Report {
         self.sources.render(&self.diagnostics)
     }
 
-    /// Renders to stderr, in colour when it is a terminal.
+    /// Renders to stderr, in colour as [`set_color_mode`] says (by default: only when stderr is a terminal and
+    /// `NO_COLOR` is unset or empty).
     pub fn eprint(&self) {
-        let mut stderr = termcolor::StandardStream::stderr(termcolor::ColorChoice::Auto);
+        let mut stderr = termcolor::StandardStream::stderr(stderr_color_choice());
         self.sources.emit(&mut stderr, &self.diagnostics);
     }
 

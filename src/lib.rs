@@ -10,9 +10,11 @@
 
 pub mod bench;
 pub mod diag;
+pub mod fsio;
 pub mod gpu;
 pub mod graph;
 pub mod hard_cases;
+pub mod limits;
 pub mod live;
 
 pub mod mesh;
@@ -80,6 +82,15 @@ impl Pipeline {
 
     /// Loads the scene with only the attributes `plan`'s scene passes read; `None` when no pass draws it.
     pub fn load_scene(&self, plan: &Plan) -> Result<Option<scene::Scene>, Error> {
+        self.load_scene_within(plan, None)
+    }
+
+    /// [`Pipeline::load_scene`], checking each mesh's GPU buffers against `limits` when given.
+    pub fn load_scene_within(
+        &self,
+        plan: &Plan,
+        limits: Option<&limits::DeviceLimits>,
+    ) -> Result<Option<scene::Scene>, Error> {
         if !plan.draws_scene {
             return Ok(None);
         }
@@ -88,7 +99,19 @@ impl Pipeline {
             normals: plan.attributes.contains(&graph::Attribute::Normal),
             uvs: plan.attributes.contains(&graph::Attribute::Uv),
         };
-        Ok(Some(scene::build_scene(source, needs, &self.loaded.sources)?))
+        Ok(Some(scene::build_scene_within(source, needs, &self.loaded.sources, limits)?))
+    }
+}
+
+/// The limits of `gpu`'s device, to compile and load against ([`graph::CompileOptions::limits`]).
+pub fn device_limits(gpu: &Gpu) -> limits::DeviceLimits {
+    let device = gpu.device.limits();
+    limits::DeviceLimits {
+        max_texture_side: device.max_texture_dimension_2d,
+        max_buffer_bytes: device.max_buffer_size,
+        max_color_attachments: device.max_color_attachments,
+        max_sampled_textures: device.max_sampled_textures_per_shader_stage,
+        source: limits::LimitsSource::Adapter(gpu.info.name.clone()),
     }
 }
 
@@ -96,13 +119,16 @@ impl Pipeline {
 pub struct Renderer {
     /// The executor.
     pub executor: Executor,
+    /// Non-fatal notes from loading the scene's meshes (dropped faces, unusable material colours...).
+    pub scene_warnings: Vec<mesh::MeshWarning>,
 }
 
 impl Renderer {
-    /// Builds the GPU side of `plan`, loading the scene it needs.
+    /// Builds the GPU side of `plan`, loading the scene it needs (meshes checked against the device's limits).
     pub fn new(gpu: &Gpu, pipeline: &Pipeline, plan: Plan) -> Result<Self, Error> {
-        let scene = pipeline.load_scene(&plan)?;
-        Ok(Self { executor: Executor::new(gpu, plan, scene)? })
+        let scene = pipeline.load_scene_within(&plan, Some(&device_limits(gpu)))?;
+        let scene_warnings = scene.as_ref().map(|s| s.warnings.clone()).unwrap_or_default();
+        Ok(Self { executor: Executor::new(gpu, plan, scene)?, scene_warnings })
     }
 
     /// Renders `frames` frames (at least one). When `timed`, returns the per-pass median over the frames after the

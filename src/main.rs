@@ -12,11 +12,40 @@ use pipewright::{Error, Pipeline, Renderer, output};
 /// The pipeline `cargo run --release` runs with no arguments.
 const DEFAULT_PIPELINE: &str = "pipelines/ssao_toon.ron";
 
+/// `println!` that ends the program quietly (exit 0) when stdout was closed (`pipewright plan ... | head`) instead
+/// of panicking.
+macro_rules! outln {
+    ($($arg:tt)*) => { stdout_line(format_args!($($arg)*)) };
+}
+
+fn stdout_line(args: std::fmt::Arguments) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    if let Err(error) = out.write_fmt(args).and_then(|()| out.write_all(b"\n")) {
+        if error.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("error: cannot write to stdout: {error}");
+        std::process::exit(1);
+    }
+}
+
 #[derive(Parser)]
 #[command(name = "pipewright", version, about = "Runs shader pipelines described as data (RON + WGSL) on wgpu")]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
+    /// Colour diagnostics: auto (only on a terminal, and not when NO_COLOR is set), always or never.
+    #[arg(long, global = true, value_enum, default_value_t = ColorArg::Auto)]
+    color: ColorArg,
+}
+
+/// `--color`.
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum ColorArg {
+    Auto,
+    Always,
+    Never,
 }
 
 #[derive(Subcommand)]
@@ -115,7 +144,7 @@ enum Command {
     Reference {
         /// The scene file.
         scene: PathBuf,
-        /// Where to write the float file (`.bin`); the preview goes to the same path with `.png`.
+        /// Where to write the float file (must end in `.bin`); the preview goes to the same path with `.png`.
         #[arg(short, long)]
         output: PathBuf,
         /// Image size, WIDTHxHEIGHT.
@@ -179,8 +208,8 @@ struct ReferenceArgs {
     /// Reference samples per pixel (cosine-weighted, stratified).
     #[arg(long, default_value_t = 256)]
     spp: u32,
-    /// Reference AO radius in world units: occluders further than this do not count.
-    #[arg(long, default_value_t = 0.5)]
+    /// Reference AO radius in world units: occluders further than this do not count (`inf` for unbounded AO).
+    #[arg(long, default_value_t = 0.5, value_parser = parse_radius)]
     radius: f32,
     /// Seed of the sample sequence (the image is deterministic for a seed, whatever the thread count).
     #[arg(long, default_value_t = 0)]
@@ -201,6 +230,14 @@ fn parse_cull(text: &str) -> Result<pipewright::spec::Cull, String> {
     }
 }
 
+fn parse_radius(text: &str) -> Result<f32, String> {
+    match text.trim().parse::<f32>() {
+        Ok(radius) if radius > 0.0 => Ok(radius),
+        Ok(radius) => Err(format!("the radius must be positive (or `inf`), got {radius}")),
+        Err(_) => Err(format!("expected a number, got `{text}`")),
+    }
+}
+
 fn parse_size(text: &str) -> Result<(u32, u32), String> {
     let (w, h) = text.split_once(['x', 'X', '×']).ok_or_else(|| format!("expected WIDTHxHEIGHT, got `{text}`"))?;
     let w: u32 = w.trim().parse().map_err(|_| format!("bad width in `{text}`"))?;
@@ -214,6 +251,11 @@ fn parse_size(text: &str) -> Result<(u32, u32), String> {
 fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
     let cli = Cli::parse();
+    pipewright::diag::set_color_mode(match cli.color {
+        ColorArg::Auto => pipewright::diag::ColorMode::Auto,
+        ColorArg::Always => pipewright::diag::ColorMode::Always,
+        ColorArg::Never => pipewright::diag::ColorMode::Never,
+    });
     let result = match cli.command {
         None => run_default(),
         Some(Command::Run { pipeline, size, frames, screenshot, script }) => {
@@ -279,7 +321,11 @@ fn run_live(
     script: Option<&Path>,
 ) -> Result<(), Error> {
     let script = match script {
-        Some(path) => pipewright::live::app::read_script(path)?,
+        Some(path) => {
+            let text = pipewright::fsio::read_text(path, pipewright::fsio::FileKind::Script)
+                .map_err(|e| Error::Usage(e.to_string()))?;
+            pipewright::live::script::parse(&text).map_err(|e| Error::Usage(format!("{}: {e}", path.display())))?
+        }
         None => Vec::new(),
     };
     pipewright::live::run(pipewright::live::LiveOptions { pipeline, size, frames, screenshot, script })
@@ -288,11 +334,11 @@ fn run_live(
 fn run_default() -> Result<(), Error> {
     // A window when there is a display to open it on; otherwise the headless render.
     if std::env::var_os("DISPLAY").is_some() || std::env::var_os("WAYLAND_DISPLAY").is_some() {
-        println!("no command given: running {DEFAULT_PIPELINE} live (see `pipewright --help`)");
+        outln!("no command given: running {DEFAULT_PIPELINE} live (see `pipewright --help`)");
         return run_live(PathBuf::from(DEFAULT_PIPELINE), (960, 540), None, None, None);
     }
     let out = PathBuf::from("target/pipewright/ssao_toon.png");
-    println!("no command given and no display: rendering {DEFAULT_PIPELINE} headless (see `pipewright --help`)");
+    outln!("no command given and no display: rendering {DEFAULT_PIPELINE} headless (see `pipewright --help`)");
     let job = RenderJob { texture: None, sets: &[], scene: None, frames: 1, timings: true };
     render(Path::new(DEFAULT_PIPELINE), &out, (1280, 720), &job)
 }
@@ -322,22 +368,26 @@ fn load_with_sets(path: &Path, sets: &[String], scene: Option<&Path>) -> Result<
 fn render(path: &Path, out: &Path, size: (u32, u32), job: &RenderJob) -> Result<(), Error> {
     let RenderJob { texture, sets, scene, frames, timings } = *job;
     let started = Instant::now();
+    check_output(out, pipewright::fsio::write::PNG, &[])?;
     let pipeline = load_with_sets(path, sets, scene)?;
+    check_output(out, pipewright::fsio::write::PNG, &pipeline.loaded.sources.paths())?;
+    let gpu = Gpu::new()?;
+    eprintln!("adapter: {}", gpu.describe());
     let mut options = CompileOptions::new(size.0, size.1);
+    options.limits = pipewright::device_limits(&gpu);
     if let Some(texture) = texture {
         options = options.showing(texture);
     }
     let compiled = pipeline.compile(&options)?;
-    let gpu = Gpu::new()?;
-    eprintln!("adapter: {}", gpu.describe());
     let mut renderer = Renderer::new(&gpu, &pipeline, compiled.plan)?;
+    print_mesh_warnings(&renderer.scene_warnings);
     let frame_timings = renderer.render(&gpu, frames, timings)?;
     let data = renderer.read_output(&gpu)?;
     let mapping = output::auto_mapping(&data);
     output::save_png(&data, mapping, out).map_err(Error::Usage)?;
     let plan = renderer.executor.plan();
     let shown = &plan.textures[plan.output.0.0];
-    println!(
+    outln!(
         "wrote {} ({}, {:?} {}×{}, {}) in {:.0} ms",
         out.display(),
         shown.name,
@@ -350,22 +400,55 @@ fn render(path: &Path, out: &Path, size: (u32, u32), job: &RenderJob) -> Result<
     if let Some(t) = frame_timings {
         let over =
             if frames > 1 { format!("median of {} frames after the first", frames - 1) } else { "one frame".into() };
-        println!("per-pass time ({:?}, {over}):", t.source);
+        outln!("per-pass time ({:?}, {over}):", t.source);
         for pass in &t.passes {
-            println!("  {:<16} {:>9.3} ms", pass.name, pass.ms);
+            outln!("  {:<16} {:>9.3} ms", pass.name, pass.ms);
         }
-        println!("  {:<16} {:>9.3} ms", "total", t.total_ms());
+        outln!("  {:<16} {:>9.3} ms", "total", t.total_ms());
     }
     Ok(())
 }
 
+/// Prints mesh warnings (dropped faces, unusable material colours...) to stderr, `warning: file:line: message`.
+fn print_mesh_warnings(warnings: &[pipewright::mesh::MeshWarning]) {
+    for warning in warnings {
+        eprintln!("warning: {warning}");
+    }
+}
+
+/// [`pipewright::fsio::check_output`] as a CLI error.
+fn check_output(path: &Path, kind: pipewright::fsio::OutputKind, inputs: &[PathBuf]) -> Result<(), Error> {
+    pipewright::fsio::check_output(path, kind, inputs).map_err(|e| Error::Usage(e.to_string()))
+}
+
+/// Most bytes of a montage canvas (RGBA8) held in memory.
+const MAX_MONTAGE_BYTES: u64 = 1 << 30;
+
+/// Montage canvas size for `panels` panels of `size` in `columns` columns with `gutter` pixels between them.
+fn montage_size(panels: usize, size: (u32, u32), columns: u32, gutter: u32) -> Result<(u32, u32), Error> {
+    let panels = u32::try_from(panels).map_err(|_| Error::Usage("too many panels".into()))?;
+    let columns = columns.clamp(1, panels.max(1));
+    let rows = panels.div_ceil(columns);
+    let side = |count: u32, panel: u32| {
+        count.checked_mul(panel).and_then(|n| n.checked_add((count - 1).checked_mul(gutter)?))
+    };
+    let too_big = || Error::Usage(format!("montage of {panels} panels of {}×{} is too large", size.0, size.1));
+    let (width, height) = (side(columns, size.0).ok_or_else(too_big)?, side(rows, size.1).ok_or_else(too_big)?);
+    if u64::from(width) * u64::from(height) * 4 > MAX_MONTAGE_BYTES {
+        return Err(Error::Usage(format!(
+            "montage would be {width}×{height} pixels, more than the {MAX_MONTAGE_BYTES} bytes allowed; pass a \
+             smaller --size"
+        )));
+    }
+    Ok((width, height))
+}
+
 fn montage(out: &Path, paths: &[PathBuf], size: (u32, u32), columns: u32) -> Result<(), Error> {
-    let columns = columns.clamp(1, paths.len() as u32);
-    let rows = (paths.len() as u32).div_ceil(columns);
+    check_output(out, pipewright::fsio::write::PNG, paths)?;
     // A 2 px white gutter between panels.
     let gutter = 2;
-    let width = columns * size.0 + (columns - 1) * gutter;
-    let height = rows * size.1 + (rows - 1) * gutter;
+    let (width, height) = montage_size(paths.len(), size, columns, gutter)?;
+    let columns = columns.clamp(1, paths.len().max(1) as u32);
     let mut canvas = image::RgbaImage::from_pixel(width, height, image::Rgba([255, 255, 255, 255]));
     let gpu = Gpu::new()?;
     eprintln!("adapter: {}", gpu.describe());
@@ -381,13 +464,10 @@ fn montage(out: &Path, paths: &[PathBuf], size: (u32, u32), columns: u32) -> Res
             i64::from(column * (size.0 + gutter)),
             i64::from(row * (size.1 + gutter)),
         );
-        println!("panel {}: {} (row {}, column {})", index + 1, path.display(), row + 1, column + 1);
+        outln!("panel {}: {} (row {}, column {})", index + 1, path.display(), row + 1, column + 1);
     }
-    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| Error::Usage(format!("cannot create {}: {e}", dir.display())))?;
-    }
-    canvas.save(out).map_err(|e| Error::Usage(format!("cannot write {}: {e}", out.display())))?;
-    println!("wrote {} ({width}×{height})", out.display());
+    output::write_png(out, canvas.as_raw(), width, height).map_err(Error::Usage)?;
+    outln!("wrote {} ({width}×{height})", out.display());
     Ok(())
 }
 
@@ -404,6 +484,9 @@ fn all_pipelines() -> Result<Vec<PathBuf>, Error> {
 
 fn profile(pipelines: Vec<PathBuf>, size: (u32, u32), frames: u32, out: Option<&Path>) -> Result<(), Error> {
     let pipelines = if pipelines.is_empty() { all_pipelines()? } else { pipelines };
+    if let Some(out) = out {
+        check_output(out, pipewright::fsio::write::MARKDOWN, &pipelines)?;
+    }
     let gpu = Gpu::new()?;
     eprintln!("adapter: {}", gpu.describe());
     let mut rows = Vec::new();
@@ -416,7 +499,7 @@ fn profile(pipelines: Vec<PathBuf>, size: (u32, u32), frames: u32, out: Option<&
         command.push_str(&format!(" --out {}", out.display()));
     }
     let text = pipewright::bench::profile::markdown(&rows, &gpu.describe(), &command);
-    println!("{text}");
+    outln!("{text}");
     if let Some(out) = out {
         std::fs::write(out, &text).map_err(|e| Error::Usage(format!("cannot write {}: {e}", out.display())))?;
         eprintln!("wrote {}", out.display());
@@ -424,11 +507,9 @@ fn profile(pipelines: Vec<PathBuf>, size: (u32, u32), frames: u32, out: Option<&
     Ok(())
 }
 
+/// Writes a whole file atomically (a temporary file beside it, renamed into place).
 fn write_file(path: &Path, bytes: &[u8]) -> Result<(), Error> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| Error::Usage(format!("cannot create {}: {e}", dir.display())))?;
-    }
-    std::fs::write(path, bytes).map_err(|e| Error::Usage(format!("cannot write {}: {e}", path.display())))
+    pipewright::fsio::write_atomic(path, bytes).map_err(|e| Error::Usage(e.to_string()))
 }
 
 /// Writes a reference's float file and its PNG preview (AO as grey; sky is 1, white).
@@ -457,10 +538,18 @@ fn reference(
     if size.0 > max || size.1 > max {
         return Err(Error::Usage(format!("--size {}x{}: each side must be at most {max}", size.0, size.1)));
     }
+    let preview_path = out.with_extension("png");
+    check_output(out, pipewright::fsio::write::FLOAT_FILE, &[scene_path.to_path_buf()])?;
+    check_output(&preview_path, pipewright::fsio::write::PNG, &[scene_path.to_path_buf()])?;
     let sources = pipewright::diag::Sources::new();
     let source = pipewright::spec::load_scene_file(&sources, scene_path, None)?;
     let needs = pipewright::mesh::AttributeNeeds { normals: false, uvs: false };
     let scene = pipewright::scene::build_scene(&source, needs, &sources)?;
+    print_mesh_warnings(&scene.warnings);
+    let mut inputs = sources.paths();
+    inputs.extend(scene.mesh_files.iter().cloned());
+    check_output(out, pipewright::fsio::write::FLOAT_FILE, &inputs)?;
+    check_output(&preview_path, pipewright::fsio::write::PNG, &inputs)?;
     let traced = pipewright::reference::reference_scene(&scene);
     let camera = pipewright::reference::reference_camera(&scene.camera, size, cull);
     eprintln!(
@@ -476,7 +565,7 @@ fn reference(
     let preview = save_reference(&image, out)?;
     let covered = image.coverage.iter().filter(|c| **c).count().max(1);
     let mean_error: f64 = image.std_error.iter().map(|e| f64::from(*e)).sum::<f64>() / covered as f64;
-    println!(
+    outln!(
         "wrote {} and {} in {:.1} s ({covered} geometry pixels, mean standard error {mean_error:.4})",
         out.display(),
         preview.display(),
@@ -522,34 +611,64 @@ fn bench(options: &pipewright::bench::run::BenchOptions, out: &Path) -> Result<(
     }
     let table = out.join("bench.md");
     write_file(&table, text.as_bytes())?;
-    println!("{text}");
-    println!("wrote {}, {} and {}", table.display(), csv.display(), plot.display());
+    outln!("{text}");
+    outln!("wrote {}, {} and {}", table.display(), csv.display(), plot.display());
     Ok(())
 }
 
 fn plan(path: &Path, size: (u32, u32)) -> Result<(), Error> {
     let pipeline = pipewright::load(path)?;
-    let compiled = pipeline.compile(&CompileOptions::new(size.0, size.1))?;
-    println!("{}", compiled.plan);
+    let mut options = CompileOptions::new(size.0, size.1);
+    options.limits = check_limits();
+    let compiled = pipeline.compile(&options)?;
+    outln!("{}", compiled.plan);
     Ok(())
+}
+
+/// The limits `check` and `plan` compile against: the device's when an adapter opens, else the WebGPU defaults
+/// (messages say which).
+fn check_limits() -> pipewright::limits::DeviceLimits {
+    match Gpu::new() {
+        Ok(gpu) => pipewright::device_limits(&gpu),
+        Err(_) => pipewright::limits::DeviceLimits::webgpu_default(),
+    }
+}
+
+/// What `check` finds in one file: what `render` would reject (the scene's meshes included), or the warnings.
+fn check_one(
+    path: &Path,
+    size: (u32, u32),
+    limits: &pipewright::limits::DeviceLimits,
+) -> Result<(Pipeline, pipewright::graph::Compiled, Vec<pipewright::mesh::MeshWarning>), Error> {
+    let pipeline = pipewright::load(path)?;
+    let mut options = CompileOptions::new(size.0, size.1);
+    options.limits = limits.clone();
+    let compiled = pipeline.compile(&options)?;
+    let scene = pipeline.load_scene_within(&compiled.plan, Some(limits))?;
+    let mesh_warnings = scene.map(|scene| scene.warnings).unwrap_or_default();
+    Ok((pipeline, compiled, mesh_warnings))
 }
 
 fn check(paths: &[PathBuf], json: bool, size: (u32, u32)) -> ExitCode {
     let mut failed = false;
     let mut reports = Vec::new();
+    let limits = check_limits();
     for path in paths {
-        let result =
-            pipewright::load(path).and_then(|p| p.compile(&CompileOptions::new(size.0, size.1)).map(|c| (p, c)));
-        match result {
-            Ok((pipeline, compiled)) => {
+        match check_one(path, size, &limits) {
+            Ok((pipeline, compiled, mesh_warnings)) => {
                 let warnings: Vec<_> = compiled.warnings.iter().map(|w| w.to_diagnostic()).collect();
                 if json {
-                    reports.push(json_entry(path, true, &pipeline.loaded.sources, &warnings));
+                    let mut entry = json_entry(path, true, &pipeline.loaded.sources, &warnings);
+                    if let Some(list) = entry["diagnostics"].as_array_mut() {
+                        list.extend(mesh_warnings.iter().map(mesh_warning_json));
+                    }
+                    reports.push(entry);
                 } else {
                     if !warnings.is_empty() {
                         pipewright::Report { diagnostics: warnings, sources: pipeline.loaded.sources.clone() }.eprint();
                     }
-                    println!("ok: {}", path.display());
+                    print_mesh_warnings(&mesh_warnings);
+                    outln!("ok: {}", path.display());
                 }
             }
             Err(error) => {
@@ -561,15 +680,26 @@ fn check(paths: &[PathBuf], json: bool, size: (u32, u32)) -> ExitCode {
                     }
                 } else {
                     report(&error);
-                    println!("FAILED: {}", path.display());
+                    outln!("FAILED: {}", path.display());
                 }
             }
         }
     }
     if json {
-        println!("{}", serde_json::to_string_pretty(&reports).unwrap_or_default());
+        outln!("{}", serde_json::to_string_pretty(&reports).unwrap_or_default());
     }
     if failed { ExitCode::FAILURE } else { ExitCode::SUCCESS }
+}
+
+fn mesh_warning_json(warning: &pipewright::mesh::MeshWarning) -> serde_json::Value {
+    serde_json::json!({
+        "severity": "warning",
+        "message": warning.message,
+        "file": warning.path.display().to_string(),
+        "line": (warning.line > 0).then_some(warning.line),
+        "column": serde_json::Value::Null,
+        "notes": [],
+    })
 }
 
 fn json_entry(
@@ -622,6 +752,9 @@ struct HardCasesArgs {
 fn hard_cases(args: &HardCasesArgs) -> ExitCode {
     use pipewright::hard_cases::{self, HARD_SCENES, SuiteOptions};
     let run = || -> Result<hard_cases::SuiteReport, String> {
+        if let Some(out) = &args.out {
+            pipewright::fsio::check_output(out, pipewright::fsio::write::MARKDOWN, &[]).map_err(|e| e.to_string())?;
+        }
         let gpu = Gpu::new().map_err(|e| e.to_string())?;
         let models = std::env::var_os("PIPEWRIGHT_MODELS").map(PathBuf::from);
         let mut options = SuiteOptions::all(Path::new("."), models).map_err(|e| e.to_string())?;
@@ -640,11 +773,10 @@ fn hard_cases(args: &HardCasesArgs) -> ExitCode {
         let report = hard_cases::run_suite(&gpu, Path::new("."), &options).map_err(|e| e.to_string())?;
         match &args.out {
             Some(path) => {
-                std::fs::write(path, report.to_string())
-                    .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-                println!("wrote {} ({} cases, {:.0} s)", path.display(), report.cases.len(), report.seconds);
+                pipewright::fsio::write_atomic(path, report.to_string().as_bytes()).map_err(|e| e.to_string())?;
+                outln!("wrote {} ({} cases, {:.0} s)", path.display(), report.cases.len(), report.seconds);
             }
-            None => print!("{report}"),
+            None => outln!("{}", report.to_string().trim_end()),
         }
         Ok(report)
     };

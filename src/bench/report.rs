@@ -301,7 +301,7 @@ pub fn csv_string(points: &[BenchPoint]) -> String {
 
 /// Writes [`csv_string`] to `path` (the folder must exist).
 pub fn write_csv(points: &[BenchPoint], path: &Path) -> std::io::Result<()> {
-    std::fs::write(path, csv_string(points))
+    crate::fsio::write_atomic(path, csv_string(points).as_bytes()).map_err(std::io::Error::other)
 }
 
 const PLOT_SIZE: (u32, u32) = (1000, 680);
@@ -314,10 +314,17 @@ const LOG_SPAN: f64 = 10.0;
 /// the times span more than 10×. Points with a non-finite time or error are not drawn; a line under the chart says how
 /// many and which (see also [`unplottable`]). Zero or one points give a valid, mostly empty chart.
 pub fn plot_svg(points: &[BenchPoint], path: &Path, title: &str) -> Result<(), String> {
+    // Drawn into memory, then written atomically: a failed plot never leaves a truncated file.
+    let mut svg = String::new();
+    draw_svg(points, path, title, &mut svg)?;
+    crate::fsio::write_atomic(path, svg.as_bytes()).map_err(|e| e.to_string())
+}
+
+fn draw_svg(points: &[BenchPoint], path: &Path, title: &str, svg: &mut String) -> Result<(), String> {
     let skipped = unplottable(points);
     let drawn: Vec<usize> = (0..points.len()).filter(|i| !skipped.contains(i)).collect();
 
-    let root = SVGBackend::new(path, PLOT_SIZE).into_drawing_area();
+    let root = SVGBackend::with_string(svg, PLOT_SIZE).into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let (chart_area, footer) = root.split_vertically(PLOT_SIZE.1 - FOOTER_PX);
 

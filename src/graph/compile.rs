@@ -48,12 +48,14 @@ pub struct CompileOptions {
     pub stop_after: Option<String>,
     /// Let GPU textures with disjoint lifetimes share memory (transient aliasing). On by default.
     pub reuse: bool,
+    /// The device limits to check against (default: WebGPU's; see `graph::limits`).
+    pub limits: super::limits::DeviceLimits,
 }
 
 impl CompileOptions {
     /// Compile at `width`×`height` for the file's own output.
     pub fn new(width: u32, height: u32) -> Self {
-        Self { output_size: (width, height), output: None, stop_after: None, reuse: true }
+        Self { output_size: (width, height), output: None, stop_after: None, reuse: true, limits: Default::default() }
     }
 
     /// Show texture `NAME`, or `NAME@PASS` — the texture as it is right after pass `PASS` (e.g. `ao@ssao`, the
@@ -200,6 +202,7 @@ impl Compiler<'_> {
                 last: None,
             });
         }
+        self.errors.extend(super::limits::check_plan_limits(self.pipeline, &self.options.limits, &textures));
         let texture_id = |name: &str| names.iter().position(|n| n.as_str() == name).map(TextureId);
 
         let mut samplers = default_samplers();

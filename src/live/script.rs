@@ -52,7 +52,9 @@ pub fn parse(text: &str) -> Result<Vec<Step>, String> {
             ["copy", from, to] => Step::Copy(PathBuf::from(from), PathBuf::from(to)),
             ["truncate", path] => Step::Truncate(PathBuf::from(path)),
             ["wait-reload"] => Step::WaitReload(20.0),
-            ["wait-reload", seconds] => Step::WaitReload(seconds.parse().map_err(|_| bad())?),
+            ["wait-reload", seconds] => {
+                Step::WaitReload(seconds.parse().ok().filter(|s: &f32| (0.0..=3600.0).contains(s)).ok_or_else(bad)?)
+            }
             ["expect", "ok"] => Step::Expect(true),
             ["expect", "error"] => Step::Expect(false),
             ["quit"] => Step::Quit,

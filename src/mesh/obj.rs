@@ -63,9 +63,10 @@ pub fn load_obj(path: &Path, options: &ObjOptions) -> Result<LoadedObj, MeshErro
             reason: "must be between 0 and 180 degrees",
         });
     }
-    let bytes = std::fs::read(path).map_err(|e| MeshError::Io { path: path.to_owned(), message: e.to_string() })?;
+    let bytes = crate::fsio::read_bytes(path, crate::fsio::FileKind::Obj)
+        .map_err(|e| MeshError::Io { path: path.to_owned(), message: e.reason() })?;
     let mut warnings = Warnings::default();
-    let text = decode(&bytes, path, &mut warnings);
+    let text = decode(bytes, path, &mut warnings);
     let directory = path.parent().unwrap_or(Path::new(""));
     let scan = Scan::run(&text, path, directory, options.needs, &mut warnings)?;
     let plan = scan.plan(&text, path, options.needs, &mut warnings)?;
@@ -167,13 +168,13 @@ impl Warnings {
 
 /// The file as text: invalid UTF-8 is replaced (with a warning) so one bad byte in a comment or name does not
 /// lose the mesh; a byte-order mark is dropped so the first statement is still recognised.
-fn decode(bytes: &[u8], path: &Path, warnings: &mut Warnings) -> String {
-    let text = match std::str::from_utf8(bytes) {
-        Ok(text) => text.to_owned(),
-        Err(e) => {
-            let line = bytes[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count() + 1;
-            warnings.push(path, line, "not valid UTF-8; the invalid bytes were replaced".to_owned());
-            String::from_utf8_lossy(bytes).into_owned()
+fn decode(bytes: Vec<u8>, path: &Path, warnings: &mut Warnings) -> String {
+    let text = match crate::fsio::read::decode(path, bytes) {
+        Ok(text) => text,
+        Err(bad) => {
+            let message = format!("not valid UTF-8 from column {}; the invalid bytes were replaced", bad.column);
+            warnings.push(path, bad.line, message);
+            bad.lossy
         }
     };
     match text.strip_prefix('\u{feff}') {
@@ -598,15 +599,16 @@ fn load_libraries(
 }
 
 fn load_library(path: &Path, obj_path: &Path, obj_line: usize, warnings: &mut Warnings) -> tobj::MTLLoadResult {
-    let bytes = match std::fs::read(path) {
+    let bytes = match crate::fsio::read_bytes(path, crate::fsio::FileKind::Mtl) {
         Ok(bytes) => bytes,
         Err(e) => {
-            let message = format!("cannot read material library {}: {e}; its materials get no colour", path.display());
+            let message =
+                format!("cannot read material library {}: {}; its materials get no colour", path.display(), e.reason());
             warnings.push(obj_path, obj_line, message);
             return Err(tobj::LoadError::OpenFileFailed);
         }
     };
-    let text = decode(&bytes, path, warnings);
+    let text = decode(bytes, path, warnings);
     for (number, line) in text.lines().enumerate() {
         let words: Vec<&str> = line.split_whitespace().collect();
         let Some(&key) = words.first() else { continue };

@@ -106,6 +106,24 @@ impl ProceduralMesh {
         }
     }
 
+    /// Upper bounds of the vertex and index counts [`ProceduralMesh::build`] gives, known before building, so a
+    /// mesh too large for the GPU is refused without allocating it. Saturating; parameters are not validated here.
+    pub fn count_bounds(&self) -> (u64, u64) {
+        let grid = |a: u32, b: u32| (grid_vertices(a, b), 6u64.saturating_mul(u64::from(a)).saturating_mul(u64::from(b)));
+        match *self {
+            Self::Plane { subdivisions, .. } => grid(subdivisions, subdivisions),
+            Self::Sphere { segments, rings, .. } => grid(segments, rings),
+            Self::Torus { segments, sides, .. } => grid(segments, sides),
+            // 22 vertices and at most 11 quads per step, plus the back wall.
+            Self::Stairs { steps, .. } => {
+                let n = u64::from(steps);
+                (22u64.saturating_mul(n).saturating_add(2), 66u64.saturating_mul(n).saturating_add(6))
+            }
+            Self::Cuboid { .. } => (24, 36),
+            Self::ConcaveCorner { .. } => (64, 96),
+        }
+    }
+
     /// The shape's kind in lower case (`"sphere"`, `"concave_corner"`, ...), also used as the mesh's name.
     pub fn kind(&self) -> &'static str {
         match self {

@@ -50,32 +50,31 @@ impl FloatBuffer {
         let word =
             |i: usize| u32::from_le_bytes([bytes[8 + 4 * i], bytes[9 + 4 * i], bytes[10 + 4 * i], bytes[11 + 4 * i]]);
         let (width, height, channels) = (word(0), word(1), word(2));
-        let count = width as usize * height as usize * channels as usize;
-        if bytes.len() != 20 + 4 * count {
-            return Err(format!(
-                "{width}×{height}×{channels} needs {} bytes, file has {}",
-                20 + 4 * count,
-                bytes.len()
-            ));
+        if !(1..=4).contains(&channels) {
+            return Err(format!("the header says {channels} channels; a float buffer has 1 to 4"));
+        }
+        let needed = u64::from(width)
+            .checked_mul(u64::from(height))
+            .and_then(|n| n.checked_mul(u64::from(channels)))
+            .and_then(|n| n.checked_mul(4))
+            .and_then(|n| n.checked_add(20));
+        if needed != Some(bytes.len() as u64) {
+            let needed = needed.map_or_else(|| "more than 2^64".to_owned(), |n| n.to_string());
+            return Err(format!("{width}×{height}×{channels} needs {needed} bytes, file has {}", bytes.len()));
         }
         let values = bytes[20..].chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
         Ok(Self { width, height, channels, values })
     }
 
-    /// Reads a `.bin` file.
+    /// Reads a `.bin` file (a regular file, at most [`crate::fsio::FileKind::FloatBuffer`]'s cap).
     pub fn load(path: &Path) -> Result<Self, String> {
-        let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        let bytes = crate::fsio::read_bytes(path, crate::fsio::FileKind::FloatBuffer).map_err(|e| e.to_string())?;
         Self::from_bytes(&bytes).map_err(|e| format!("{}: {e}", path.display()))
     }
 
     /// Writes a `.bin`, atomically (a temp file beside it, then a rename), creating the directory.
     pub fn save(&self, path: &Path) -> Result<(), String> {
-        let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-        std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-        std::fs::write(&tmp, self.to_bytes()).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
-        std::fs::rename(&tmp, path).map_err(|e| format!("cannot move {} to {}: {e}", tmp.display(), path.display()))
+        crate::fsio::write_atomic(path, &self.to_bytes()).map_err(|e| e.to_string())
     }
 
     /// RMSE and largest absolute difference against `other` (same shape), NaN-aware: a NaN on one side only counts

@@ -90,12 +90,21 @@ pub fn to_rgba8(data: &TextureData, mapping: Mapping) -> Vec<u8> {
     out
 }
 
-/// Writes `data` to a PNG under `mapping`.
+/// Writes `data` to a PNG under `mapping`, atomically (see [`crate::fsio::write_atomic`]): the whole image is
+/// encoded first, and an existing file is only replaced once the new one is complete. The path must end in `.png`.
 pub fn save_png(data: &TextureData, mapping: Mapping, path: &Path) -> Result<(), String> {
     let pixels = to_rgba8(data, mapping);
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    }
-    image::save_buffer(path, &pixels, data.width, data.height, image::ExtendedColorType::Rgba8)
-        .map_err(|e| format!("cannot write {}: {e}", path.display()))
+    write_png(path, &pixels, data.width, data.height)
+}
+
+/// Encodes RGBA8 `pixels` (`width` × `height`) as PNG and writes them to `path` atomically; `path` must end in
+/// `.png` and must not be a directory or device.
+pub fn write_png(path: &Path, pixels: &[u8], width: u32, height: u32) -> Result<(), String> {
+    use image::ImageEncoder;
+    crate::fsio::check_output(path, crate::fsio::write::PNG, &[]).map_err(|e| e.to_string())?;
+    let mut bytes = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut bytes)
+        .write_image(pixels, width, height, image::ExtendedColorType::Rgba8)
+        .map_err(|e| format!("cannot encode {}: {e}", path.display()))?;
+    crate::fsio::write_atomic(path, &bytes).map_err(|e| e.to_string())
 }

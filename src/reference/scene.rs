@@ -37,6 +37,12 @@ pub(super) struct Hit {
 ///
 /// Triangles with a non-finite vertex or zero area are dropped at construction (they cannot be hit and would
 /// poison the BVH); [`ReferenceScene::triangle_count`] counts the kept ones.
+///
+/// Exact duplicates (the same three vertices, bit for bit, in the same cyclic order, so the same front face) are
+/// kept once: a BVH cannot separate coincident primitives, so n copies would make every ray through them test all n
+/// (3,000 copies of one sphere cost quadratic time), and an occlusion ray leaving one copy would hit the next at
+/// distance 0. A duplicate with the opposite winding is a different front face and is kept. Geometry that merely
+/// overlaps (coplanar, or offset by rounding) is traced as it is.
 pub struct ReferenceScene {
     /// `None` when no triangle survived: every ray misses.
     bvh: Option<Bvh2>,
@@ -44,11 +50,27 @@ pub struct ReferenceScene {
     tris: Vec<Tri>,
     kept: usize,
     dropped: usize,
+    duplicates: usize,
+}
+
+/// The vertices' bits from the smallest vertex on, keeping the cyclic order (and so the winding); -0 reads as +0.
+fn duplicate_key(v: [Vec3A; 3]) -> [u32; 9] {
+    let bits = v.map(|p| (p + Vec3A::ZERO).to_array().map(f32::to_bits));
+    let first = (0..3).min_by_key(|&i| bits[i]).unwrap_or(0);
+    let mut key = [0; 9];
+    for k in 0..3 {
+        key[3 * k..3 * k + 3].copy_from_slice(&bits[(first + k) % 3]);
+    }
+    key
 }
 
 impl std::fmt::Debug for ReferenceScene {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("ReferenceScene").field("triangles", &self.kept).field("dropped", &self.dropped).finish()
+        f.debug_struct("ReferenceScene")
+            .field("triangles", &self.kept)
+            .field("dropped", &self.dropped)
+            .field("duplicates", &self.duplicates)
+            .finish()
     }
 }
 
@@ -58,10 +80,16 @@ impl ReferenceScene {
     pub fn new(triangles: Vec<[Vec3; 3]>) -> Self {
         let input = triangles.len();
         let mut kept = Vec::with_capacity(input);
+        let mut seen = std::collections::HashSet::with_capacity(input);
+        let mut duplicates = 0;
         for [a, b, c] in triangles {
             let (v0, v1, v2) = (Vec3A::from(a), Vec3A::from(b), Vec3A::from(c));
             let normal = (v1 - v0).cross(v2 - v0).normalize_or_zero();
             if !(v0.is_finite() && v1.is_finite() && v2.is_finite()) || normal == Vec3A::ZERO {
+                continue;
+            }
+            if !seen.insert(duplicate_key([v0, v1, v2])) {
+                duplicates += 1;
                 continue;
             }
             let extent = (v1 - v0).abs().max((v2 - v0).abs()).max((v2 - v1).abs()).max_element();
@@ -70,19 +98,25 @@ impl ReferenceScene {
         }
         let count = kept.len();
         if kept.is_empty() {
-            return Self { bvh: None, tris: Vec::new(), kept: 0, dropped: input };
+            return Self { bvh: None, tris: Vec::new(), kept: 0, dropped: input, duplicates: 0 };
         }
         let prims: Vec<Triangle> = kept.iter().map(|t| Triangle { v0: t.v0, v1: t.v1, v2: t.v2 }).collect();
         let bvh = build_bvh2_from_tris(&prims, BvhBuildParams::medium_build(), &mut Duration::default());
         // Reorder into leaf order; an index the BVH does not know (never expected) maps to the first triangle
         // rather than panicking, which at worst duplicates a primitive.
         let tris = bvh.primitive_indices.iter().map(|&i| kept.get(i as usize).copied().unwrap_or(kept[0])).collect();
-        Self { bvh: Some(bvh), tris, kept: count, dropped: input - count }
+        Self { bvh: Some(bvh), tris, kept: count, dropped: input - count - duplicates, duplicates }
     }
 
-    /// Number of triangles the scene traces: the input count minus [`ReferenceScene::dropped_triangle_count`].
+    /// Number of triangles the scene traces: the input count minus [`ReferenceScene::dropped_triangle_count`] and
+    /// [`ReferenceScene::duplicate_triangle_count`].
     pub fn triangle_count(&self) -> usize {
         self.kept
+    }
+
+    /// Number of input triangles that exactly repeated a kept one (same vertices and winding) and were merged.
+    pub fn duplicate_triangle_count(&self) -> usize {
+        self.duplicates
     }
 
     /// Number of input triangles dropped because a vertex was non-finite or the area was zero.

@@ -9,8 +9,11 @@ use std::sync::Arc;
 use codespan_reporting::diagnostic::Diagnostic;
 use glam::{EulerRot, Mat4, Quat, Vec3, Vec4};
 
+pub mod limits;
+
 use crate::diag::{self, Report, Sources};
-use crate::mesh::{AttributeNeeds, MeshData, ObjOptions};
+use crate::limits::DeviceLimits;
+use crate::mesh::{AttributeNeeds, MeshData, MeshWarning, ObjOptions};
 use crate::spec::{CameraSpec, MeshSpec, SceneSource, SpecPath};
 
 /// A perspective camera; a plain value so live mode can orbit it.
@@ -88,15 +91,27 @@ pub struct Scene {
     pub objects: Vec<SceneObject>,
     /// Mesh files read (what live mode watches).
     pub mesh_files: Vec<PathBuf>,
-    /// Non-fatal notes from loading (degenerate triangles dropped...).
-    pub warnings: Vec<String>,
+    /// Non-fatal notes from loading meshes (degenerate triangles and short faces dropped...), with file and line.
+    pub warnings: Vec<MeshWarning>,
 }
 
 /// Default colour of objects that name none and whose mesh has no material.
 pub const DEFAULT_COLOR: [f32; 3] = [0.8, 0.8, 0.8];
 
-/// Builds the scene, loading meshes with only the attributes in `needs`.
+/// Builds the scene, loading meshes with only the attributes in `needs`, without device limits (the CPU tracer's
+/// path; see [`build_scene_within`]).
 pub fn build_scene(source: &SceneSource, needs: AttributeNeeds, sources: &Sources) -> Result<Scene, Report> {
+    build_scene_within(source, needs, sources, None)
+}
+
+/// [`build_scene`], and when `limits` are given, every mesh's GPU buffers checked against them (an error at the
+/// object's `mesh`).
+pub fn build_scene_within(
+    source: &SceneSource,
+    needs: AttributeNeeds,
+    sources: &Sources,
+    limits: Option<&DeviceLimits>,
+) -> Result<Scene, Report> {
     let spec = &source.spec;
     let root = SpecPath::root();
     let error = |path: SpecPath, message: String, label: &str| {
@@ -161,13 +176,22 @@ pub fn build_scene(source: &SceneSource, needs: AttributeNeeds, sources: &Source
                         let options = ObjOptions { needs, crease_degrees: *crease_degrees };
                         let obj = crate::mesh::load_obj(&full, &options)
                             .map_err(|e| error(at.field("mesh"), e.to_string(), "this mesh"))?;
-                        warnings.extend(obj.warnings.iter().map(|w| w.to_string()));
+                        warnings.extend(obj.warnings);
                         obj.meshes
                     }
                     MeshSpec::Procedural(procedural) => {
+                        if let Some(limits) = limits {
+                            limits::check_procedural(procedural, limits)
+                                .map_err(|e| error(at.field("mesh"), e, "this mesh"))?;
+                        }
                         vec![procedural.build(needs).map_err(|e| error(at.field("mesh"), e.to_string(), "this mesh"))?]
                     }
                 };
+                if let Some(limits) = limits {
+                    for mesh in &loaded {
+                        limits::check_mesh(mesh, needs, limits).map_err(|e| error(at.field("mesh"), e, "this mesh"))?;
+                    }
+                }
                 let ids: Vec<MeshId> = loaded
                     .into_iter()
                     .map(|mesh| {

@@ -3,6 +3,8 @@
 //!
 //! May use: `diag`, `spec` (to read files). Knows nothing of passes or GPUs.
 
+mod locate;
+pub mod nesting;
 pub mod reflect;
 pub mod source;
 
@@ -99,16 +101,70 @@ fn to_labels(labels: &[(Span, String)]) -> Vec<Label<FileId>> {
         .collect()
 }
 
+/// Stack of the thread naga parses and validates on: naga recurses once per nested expression, and the main
+/// thread's 8 MiB (a test thread's 2 MiB) is not enough for long generated expressions. Only touched pages cost
+/// memory.
+pub const NAGA_STACK_BYTES: usize = 256 << 20;
+
 /// Expands, parses, validates and reflects the WGSL file at `path`. `named_at` is where a pipeline named it.
+///
+/// naga runs on its own thread with a [`NAGA_STACK_BYTES`] stack, after a statement-complexity limit of our own
+/// ([`nesting::MAX_STATEMENT_OPERATORS`]), so no input can overflow the stack; a panic inside naga becomes an
+/// error. Every error has a location: naga's errors without a span point at the best place this module can find.
 pub fn load_shader(sources: &Sources, path: &Path, named_at: Option<Span>) -> Result<Shader, ShaderError> {
     let source = expand(sources, path, named_at)?;
-    let module = naga::front::wgsl::parse_str(&source.text).map_err(|error| ShaderError::Parse {
-        message: error.message().to_owned(),
-        labels: error
+    if let Some(found) = nesting::too_complex(&source.text, nesting::MAX_STATEMENT_OPERATORS) {
+        return Err(ShaderError::Parse {
+            message: format!(
+                "statement too complex: more than {} operators (naga would overflow its stack)",
+                nesting::MAX_STATEMENT_OPERATORS
+            ),
+            labels: vec![(source.map(found.range), "this statement".to_owned())],
+            notes: vec!["help: split the expression into several `let`s".to_owned()],
+        });
+    }
+    let front = std::thread::scope(|scope| {
+        let worker = std::thread::Builder::new()
+            .name("naga".into())
+            .stack_size(NAGA_STACK_BYTES)
+            .spawn_scoped(scope, || parse_and_validate(&source));
+        match worker {
+            Ok(handle) => handle.join().unwrap_or_else(|panic| Err(naga_panicked(&source, panic.as_ref()))),
+            Err(error) => Err(ShaderError::Parse {
+                message: format!("cannot start the shader compiler thread: {error}"),
+                labels: vec![(Span::new(source.root, 0..0), "while compiling this shader".to_owned())],
+                notes: Vec::new(),
+            }),
+        }
+    })?;
+    let (module, interface) = front;
+    Ok(Shader { path: path.to_path_buf(), source, module, interface })
+}
+
+fn naga_panicked(source: &ExpandedSource, panic: &(dyn std::any::Any + Send)) -> ShaderError {
+    let what = panic
+        .downcast_ref::<&str>()
+        .map(|s| (*s).to_owned())
+        .or_else(|| panic.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "no message".to_owned());
+    ShaderError::Parse {
+        message: format!("naga panicked on this shader: {what}"),
+        labels: vec![(Span::new(source.root, 0..0), "in this shader".to_owned())],
+        notes: vec!["this is a naga bug; please report the shader".to_owned()],
+    }
+}
+
+fn parse_and_validate(source: &ExpandedSource) -> Result<(naga::Module, Interface), ShaderError> {
+    let module = naga::front::wgsl::parse_str(&source.text).map_err(|error| {
+        let mut labels: Vec<(Span, String)> = error
             .labels()
             .map(|(span, label)| (source.map(span.to_range().unwrap_or(0..0)), label.to_owned()))
-            .collect(),
-        notes: error.notes().map(str::to_owned).collect(),
+            .collect();
+        let notes: Vec<String> = error.notes().map(str::to_owned).collect();
+        if labels.is_empty() {
+            labels.push(locate::unspanned(source, error.message(), &notes));
+        }
+        ShaderError::Parse { message: error.message().to_owned(), labels, notes }
     })?;
     let mut validator = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), capabilities());
     validator.validate(&module).map_err(|error| {
@@ -118,17 +174,17 @@ pub fn load_shader(sources: &Sources, path: &Path, named_at: Option<Span>) -> Re
             notes.push(next.to_string());
             cause = next.source();
         }
-        ShaderError::Validation {
-            message: error.as_inner().to_string(),
-            labels: error
-                .spans()
-                .map(|(span, label)| (source.map(span.to_range().unwrap_or(0..0)), label.clone()))
-                .collect(),
-            notes,
+        let mut labels: Vec<(Span, String)> = error
+            .spans()
+            .map(|(span, label)| (source.map(span.to_range().unwrap_or(0..0)), label.clone()))
+            .collect();
+        if labels.is_empty() {
+            labels.push(locate::unspanned_validation(source, error.as_inner()));
         }
+        ShaderError::Validation { message: error.as_inner().to_string(), labels, notes }
     })?;
     let interface = reflect(&module, &source.text);
-    Ok(Shader { path: path.to_path_buf(), source, module, interface })
+    Ok((module, interface))
 }
 
 /// What shaders may use: what wgpu's device gives on every adapter the runner targets.

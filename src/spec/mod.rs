@@ -6,6 +6,7 @@ pub mod overrides;
 pub mod ron_tree;
 pub mod scene;
 pub mod types;
+pub mod validate;
 
 use std::path::{Path, PathBuf};
 
@@ -15,6 +16,7 @@ pub use scene::*;
 pub use types::*;
 
 use crate::diag::{self, FileId, Report, Sources, Span};
+use crate::fsio::{FileKind, TextError};
 
 /// Errors from reading a pipeline or scene file.
 #[derive(Debug, thiserror::Error)]
@@ -28,6 +30,14 @@ pub enum SpecError {
         reason: String,
         /// Where another file named it, if one did.
         named_at: Option<Span>,
+    },
+    /// The file is not valid UTF-8.
+    #[error("{} is not valid UTF-8", path.display())]
+    Utf8 {
+        /// The file.
+        path: PathBuf,
+        /// The first invalid byte (in the registered text, where it is replaced by U+FFFD).
+        at: Span,
     },
     /// The text is not valid RON for the schema (syntax, unknown field, wrong type).
     #[error("{message}")]
@@ -50,6 +60,10 @@ impl SpecError {
                     None => diagnostic,
                 }
             }
+            SpecError::Utf8 { at, .. } => Diagnostic::error()
+                .with_message(self.to_string())
+                .with_labels(vec![diag::primary(at, "the first invalid byte")])
+                .with_notes(vec!["help: save the file as UTF-8".into()]),
             SpecError::Ron { message, at } => Diagnostic::error()
                 .with_message(format!("invalid RON: {message}"))
                 .with_labels(vec![diag::primary(at, short_ron_label(message))]),
@@ -130,22 +144,34 @@ pub struct LoadedPipeline {
     pub sources: Sources,
 }
 
-/// Upper bound on the size of any file the runner reads as text; guards against pointing it at a disk image.
-pub const MAX_TEXT_FILE_BYTES: u64 = 64 << 20;
-
-/// Reads a text file and registers it.
+/// Reads a shader or `#include`d file and registers it (see [`read_source_as`]).
 pub fn read_source(sources: &Sources, path: &Path, named_at: Option<Span>) -> Result<(FileId, String), SpecError> {
-    let io = |reason: String| SpecError::Io { path: path.to_path_buf(), reason, named_at: named_at.clone() };
-    let metadata = std::fs::metadata(path).map_err(|e| io(e.to_string()))?;
-    if metadata.is_dir() {
-        return Err(io("it is a directory".into()));
+    read_source_as(sources, path, named_at, FileKind::Shader)
+}
+
+/// Reads a text file of `kind` and registers it: regular files only, at most the kind's cap, UTF-8 (text that is not
+/// is registered with the bad bytes replaced, and the error points at the first of them).
+pub fn read_source_as(
+    sources: &Sources,
+    path: &Path,
+    named_at: Option<Span>,
+    kind: FileKind,
+) -> Result<(FileId, String), SpecError> {
+    match crate::fsio::read_text(path, kind) {
+        Ok(text) => {
+            let file = sources.add(path, text.as_str());
+            Ok((file, text))
+        }
+        Err(TextError::Read(error)) => {
+            let reason = error.reason();
+            Err(SpecError::Io { path: path.to_path_buf(), reason, named_at })
+        }
+        Err(TextError::Utf8(bad)) => {
+            let end = (bad.offset + '\u{fffd}'.len_utf8()).min(bad.lossy.len());
+            let file = sources.add(path, bad.lossy);
+            Err(SpecError::Utf8 { path: path.to_path_buf(), at: Span::new(file, bad.offset..end) })
+        }
     }
-    if metadata.len() > MAX_TEXT_FILE_BYTES {
-        return Err(io(format!("{} bytes is more than the {} allowed", metadata.len(), MAX_TEXT_FILE_BYTES)));
-    }
-    let text = std::fs::read_to_string(path).map_err(|e| io(e.to_string()))?;
-    let file = sources.add(path, text.as_str());
-    Ok((file, text))
 }
 
 fn ron_options() -> ron::Options {
@@ -180,7 +206,7 @@ pub fn load_pipeline(path: &Path) -> Result<LoadedPipeline, Report> {
 
 /// [`load_pipeline`] into an existing registry.
 pub fn load_pipeline_into(sources: &Sources, path: &Path) -> Result<LoadedPipeline, Report> {
-    let (file, text) = read_source(sources, path, None).map_err(|e| e.into_report(sources))?;
+    let (file, text) = read_source_as(sources, path, None, FileKind::Pipeline).map_err(|e| e.into_report(sources))?;
     let doc: Document<PipelineSpec> = parse_document(file, path, &text).map_err(|e| e.into_report(sources))?;
     let scene = match &doc.value.scene {
         None => None,
@@ -196,21 +222,34 @@ pub fn load_pipeline_into(sources: &Sources, path: &Path) -> Result<LoadedPipeli
             Some(load_scene_file(sources, &resolve(doc.dir(), relative), Some(named_at))?)
         }
     };
+    let mut invalid = validate::pipeline_values(&doc);
+    if let Some(scene) = scene.as_ref().filter(|_| matches!(doc.value.scene, Some(SceneRef::Inline(_)))) {
+        invalid.extend(validate::scene_values(scene));
+    }
+    if !invalid.is_empty() {
+        return Err(Report { diagnostics: invalid, sources: sources.clone() });
+    }
     Ok(LoadedPipeline { doc, scene, sources: sources.clone() })
 }
 
 /// Reads and parses a scene file; `named_at` is where a pipeline file names it (for a missing-file error).
 pub fn load_scene_file(sources: &Sources, path: &Path, named_at: Option<Span>) -> Result<SceneSource, Report> {
-    let (scene_file, scene_text) = read_source(sources, path, named_at).map_err(|e| e.into_report(sources))?;
+    let (scene_file, scene_text) =
+        read_source_as(sources, path, named_at, FileKind::Scene).map_err(|e| e.into_report(sources))?;
     let scene_doc: Document<SceneSpec> =
         parse_document(scene_file, path, &scene_text).map_err(|e| e.into_report(sources))?;
-    Ok(SceneSource {
+    let scene = SceneSource {
         dir: scene_doc.dir().to_path_buf(),
         spec: scene_doc.value,
         file: scene_doc.file,
         tree: scene_doc.tree,
         base: SpecPath::root(),
-    })
+    };
+    let invalid = validate::scene_values(&scene);
+    if !invalid.is_empty() {
+        return Err(Report { diagnostics: invalid, sources: sources.clone() });
+    }
+    Ok(scene)
 }
 
 /// Joins `relative` onto `dir` and removes `.` and `..` steps lexically, so messages show

@@ -13,7 +13,10 @@ pub fn set_uniform(spec: &mut PipelineSpec, name: &str, text: &str) -> Result<()
     };
     let floats = || -> Result<Vec<f32>, String> {
         text.split(',')
-            .map(|c| c.trim().parse::<f32>().map_err(|_| format!("`{text}` is not a number list for `{name}`")))
+            .map(|c| match c.trim().parse::<f32>() {
+                Ok(v) if v.is_finite() => Ok(v),
+                _ => Err(format!("`{text}` is not a list of finite numbers for `{name}`")),
+            })
             .collect()
     };
     let fixed = |want: usize| -> Result<Vec<f32>, String> {

@@ -1,0 +1,158 @@
+//! Output files: checked before any work is done (extension, not a directory or device, not a file the command
+//! read), then written to a temporary file beside the target and renamed into place only once complete, so a failed
+//! write never truncates or half-replaces anything.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Why an output cannot be (or was not) written.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum WriteError {
+    /// The extension is not one this output is written as.
+    #[error("cannot write {}: {what} must end in {}", path.display(), expected.join(" or "))]
+    Extension {
+        /// The target.
+        path: PathBuf,
+        /// What is written there, e.g. "the PNG image".
+        what: &'static str,
+        /// Accepted extensions, with the dot.
+        expected: Vec<&'static str>,
+    },
+    /// The target exists and is not a regular file.
+    #[error("cannot write {}: it is {what}; outputs are regular files", path.display())]
+    NotRegular {
+        /// The target.
+        path: PathBuf,
+        /// "a directory", "a character device", ...
+        what: &'static str,
+    },
+    /// The target is one of the files the command read.
+    #[error("refusing to write {}: it is an input of this command ({})", path.display(), input.display())]
+    IsInput {
+        /// The target.
+        path: PathBuf,
+        /// The input it is (as the command read it).
+        input: PathBuf,
+    },
+    /// The OS refused to create, write or rename.
+    #[error("cannot write {}: {message}", path.display())]
+    Io {
+        /// The target.
+        path: PathBuf,
+        /// The OS error.
+        message: String,
+    },
+}
+
+/// What an output is written as: a name for messages and the extensions it accepts (lower case, with the dot).
+#[derive(Clone, Copy, Debug)]
+pub struct OutputKind {
+    /// "the PNG image", "the float file", ...
+    pub what: &'static str,
+    /// Accepted extensions.
+    pub extensions: &'static [&'static str],
+}
+
+/// A PNG image (`render`, `montage`, previews, screenshots).
+pub const PNG: OutputKind = OutputKind { what: "the PNG image", extensions: &[".png"] };
+/// A `PWF32` float file (`reference`).
+pub const FLOAT_FILE: OutputKind = OutputKind { what: "the float file", extensions: &[".bin"] };
+/// A markdown report (`profile --out`, `hard-cases --out`).
+pub const MARKDOWN: OutputKind = OutputKind { what: "the markdown report", extensions: &[".md"] };
+
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    }
+}
+
+/// Checks `path` as an output of `kind` before anything is computed: its extension, that it is not a directory or
+/// device, and that it is none of `inputs` (the files the command read).
+pub fn check_output(path: &Path, kind: OutputKind, inputs: &[PathBuf]) -> Result<(), WriteError> {
+    let extension = path.extension().map(|e| format!(".{}", e.to_string_lossy().to_lowercase()));
+    if !extension.as_deref().is_some_and(|e| kind.extensions.contains(&e)) {
+        return Err(WriteError::Extension { path: path.to_owned(), what: kind.what, expected: kind.extensions.to_vec() });
+    }
+    if let Ok(metadata) = std::fs::metadata(path)
+        && !metadata.is_file()
+    {
+        return Err(WriteError::NotRegular { path: path.to_owned(), what: super::read::describe(metadata.file_type()) });
+    }
+    if let Some(input) = inputs.iter().find(|input| same_file(path, input)) {
+        return Err(WriteError::IsInput { path: path.to_owned(), input: input.clone() });
+    }
+    Ok(())
+}
+
+/// Writes `bytes` to `path` atomically: a temporary file in the same directory (created if needed), flushed, then
+/// renamed over `path`. An existing target keeps its permissions; on any error it is left as it was.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
+    let io = |e: &dyn std::fmt::Display| WriteError::Io { path: path.to_owned(), message: e.to_string() };
+    if let Ok(metadata) = std::fs::metadata(path)
+        && !metadata.is_file()
+    {
+        return Err(WriteError::NotRegular { path: path.to_owned(), what: super::read::describe(metadata.file_type()) });
+    }
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir).map_err(|e| io(&e))?;
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let mut temp =
+        tempfile::Builder::new().prefix(&format!(".{name}.")).suffix(".tmp").tempfile_in(dir).map_err(|e| io(&e))?;
+    temp.write_all(bytes).and_then(|()| temp.flush()).map_err(|e| io(&e))?;
+    let permissions = std::fs::metadata(path).map(|m| m.permissions()).ok().or_else(default_permissions);
+    if let Some(permissions) = permissions {
+        // Best effort: a file system without permissions still gets the data.
+        let _ = temp.as_file().set_permissions(permissions);
+    }
+    temp.persist(path).map_err(|e| io(&e.error))?;
+    Ok(())
+}
+
+/// What `File::create` gives under the usual umask 022 (a temporary file is 0600).
+#[cfg(unix)]
+fn default_permissions() -> Option<std::fs::Permissions> {
+    use std::os::unix::fs::PermissionsExt;
+    Some(std::fs::Permissions::from_mode(0o644))
+}
+
+#[cfg(not(unix))]
+fn default_permissions() -> Option<std::fs::Permissions> {
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn outputs_are_checked_before_writing() {
+        let dir = tempfile::tempdir().unwrap();
+        let input = dir.path().join("scene.ron");
+        std::fs::write(&input, "x").unwrap();
+        let error = check_output(&input, FLOAT_FILE, &[]).unwrap_err();
+        assert!(matches!(error, WriteError::Extension { .. }), "{error}");
+        let copy = dir.path().join("scene.bin");
+        std::fs::write(&copy, "x").unwrap();
+        let error = check_output(&copy, FLOAT_FILE, &[copy.clone()]).unwrap_err();
+        assert!(matches!(error, WriteError::IsInput { .. }), "{error}");
+        let error = check_output(&dir.path().join("d.png"), PNG, &[]);
+        assert!(error.is_ok());
+        std::fs::create_dir(dir.path().join("d.png")).unwrap();
+        let error = check_output(&dir.path().join("d.png"), PNG, &[]).unwrap_err();
+        assert!(error.to_string().contains("it is a directory"), "{error}");
+    }
+
+    #[test]
+    fn atomic_write_replaces_whole_files_only() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("sub").join("out.md");
+        write_atomic(&path, b"first").unwrap();
+        write_atomic(&path, b"second").unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"second");
+        // A failing write (the target is a directory) leaves no temporary file behind.
+        assert!(write_atomic(dir.path(), b"x").is_err());
+        let names: Vec<_> = std::fs::read_dir(path.parent().unwrap()).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(names, vec![std::ffi::OsString::from("out.md")]);
+    }
+}

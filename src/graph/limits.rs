@@ -1,0 +1,70 @@
+//! The plan against the device limits ([`crate::limits`]) before the GPU sees it: texture sides, colour targets and
+//! sampled textures per pass, as errors at the texture or pass. Mesh buffer sizes are checked in
+//! [`crate::scene::limits`].
+
+pub use crate::limits::{DeviceLimits, LimitsSource};
+
+use super::error::GraphError;
+use super::plan::LogicalTexture;
+use crate::spec::{LoadedPipeline, SpecPath};
+
+/// Errors for textures larger than the device allows, and passes with more targets or reads than it allows.
+pub fn check_plan_limits(
+    pipeline: &LoadedPipeline,
+    limits: &DeviceLimits,
+    textures: &[LogicalTexture],
+) -> Vec<GraphError> {
+    let root = SpecPath::root();
+    let doc = &pipeline.doc;
+    let mut errors = Vec::new();
+    let max = limits.max_texture_side;
+    for texture in textures {
+        let (width, height) = texture.size;
+        // Sides past the compiler's absolute maximum already have their own error.
+        if (width > max || height > max) && width.max(height) <= super::compile::MAX_TEXTURE_SIDE {
+            errors.push(GraphError::Invalid {
+                message: format!(
+                    "texture `{}` would be {width}×{height} pixels, above {max} pixels per side ({})",
+                    texture.name,
+                    limits.describe()
+                ),
+                at: doc.span(&root.field("textures").key(&texture.name)),
+                label: "this texture".into(),
+                help: Some("use a smaller --size, a smaller `Relative` scale or `Absolute` size".into()),
+            });
+        }
+    }
+    for (index, pass) in doc.value.passes.iter().enumerate() {
+        let at = root.field("passes").index(index);
+        let common = &pass.common;
+        if common.writes.len() > limits.max_color_attachments as usize {
+            errors.push(GraphError::Invalid {
+                message: format!(
+                    "pass `{}` writes {} colour targets; at most {} are allowed ({})",
+                    common.name,
+                    common.writes.len(),
+                    limits.max_color_attachments,
+                    limits.describe()
+                ),
+                at: doc.span(&at.field("writes")),
+                label: "these targets".into(),
+                help: Some("split the pass in two".into()),
+            });
+        }
+        if common.reads.len() > limits.max_sampled_textures as usize {
+            errors.push(GraphError::Invalid {
+                message: format!(
+                    "pass `{}` reads {} textures; at most {} may be sampled in one stage ({})",
+                    common.name,
+                    common.reads.len(),
+                    limits.max_sampled_textures,
+                    limits.describe()
+                ),
+                at: doc.span(&at.field("reads")),
+                label: "these textures".into(),
+                help: Some("pack textures together or split the pass".into()),
+            });
+        }
+    }
+    errors
+}

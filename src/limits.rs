@@ -1,0 +1,57 @@
+//! Device limits as plain data, checked before the GPU sees a plan ([`crate::graph::limits`]) or a mesh
+//! ([`crate::scene::limits`]). Without an adapter (`check` on a machine with no GPU) the WebGPU default limits apply;
+//! with one, its device's limits. Every message says which.
+
+/// Where a set of limits came from.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum LimitsSource {
+    /// The WebGPU specification's default limits (what every conforming device offers).
+    WebGpuDefault,
+    /// The device opened on this adapter (its name).
+    Adapter(String),
+}
+
+/// The limits a plan and its scene are checked against (the subset that user files can exceed).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct DeviceLimits {
+    /// Largest width or height of a 2D texture, in pixels.
+    pub max_texture_side: u32,
+    /// Largest buffer, in bytes (vertex and index buffers of meshes).
+    pub max_buffer_bytes: u64,
+    /// Most colour targets a pass may write.
+    pub max_color_attachments: u32,
+    /// Most textures one shader stage may sample.
+    pub max_sampled_textures: u32,
+    /// Where these limits came from.
+    pub source: LimitsSource,
+}
+
+impl Default for DeviceLimits {
+    fn default() -> Self {
+        Self::webgpu_default()
+    }
+}
+
+impl DeviceLimits {
+    /// The WebGPU default limits (`maxTextureDimension2D` 8192, `maxBufferSize` 256 MiB, 8 colour attachments,
+    /// 16 sampled textures per stage).
+    pub fn webgpu_default() -> Self {
+        Self {
+            max_texture_side: 8192,
+            max_buffer_bytes: 256 << 20,
+            max_color_attachments: 8,
+            max_sampled_textures: 16,
+            source: LimitsSource::WebGpuDefault,
+        }
+    }
+
+    /// Where the limits came from, for messages: "the WebGPU default limits (no adapter)" or "the limits of
+    /// llvmpipe's device".
+    pub fn describe(&self) -> String {
+        match &self.source {
+            LimitsSource::WebGpuDefault => "the WebGPU default limits (no adapter was used)".to_owned(),
+            LimitsSource::Adapter(name) => format!("the limits of the device on {name}"),
+        }
+    }
+}
+
