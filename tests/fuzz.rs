@@ -20,7 +20,7 @@ use pipewright::limits::DeviceLimits;
 use pipewright::mesh::{AttributeNeeds, MeshError, ObjOptions};
 
 /// Cases per target in a plain `cargo test`.
-const DEFAULT_CASES: usize = 400;
+const DEFAULT_CASES: usize = 750;
 /// Longest one case may take (a hang or quadratic blow-up shows here; normal cases take milliseconds).
 const CASE_LIMIT: Duration = Duration::from_secs(20);
 /// Mutated inputs are cut to this size, so a case stays cheap.
@@ -299,6 +299,8 @@ impl Target {
                     Err(pipewright::Error::File(error)) => return report(error),
                     Err(other) => return Err(format!("not a file error: {other}")),
                 };
+                // A fresh cache per case: a cached shader's spans index the registry of the case that parsed it.
+                *cache = ShaderCache::default();
                 let compiled = match pipeline.compile_with_cache(&CompileOptions::new(64, 48), cache) {
                     Ok(compiled) => compiled,
                     Err(pipewright::Error::File(error)) => return report(error),
@@ -328,8 +330,12 @@ impl Target {
                 let text = String::from_utf8_lossy(input.strip_prefix("\u{feff}".as_bytes()).unwrap_or(input));
                 match pipewright::mesh::load_obj(&path, &options) {
                     Ok(loaded) => {
-                        let lines = text.split('\n').count();
-                        if let Some(w) = loaded.warnings.iter().find(|w| w.line > lines.max(8)) {
+                        let mtl = String::from_utf8_lossy(extra);
+                        let lines = |w: &pipewright::mesh::MeshWarning| {
+                            let named = if w.path.extension().is_some_and(|e| e == "mtl") { &mtl } else { &text };
+                            named.split('\n').count()
+                        };
+                        if let Some(w) = loaded.warnings.iter().find(|w| w.line > lines(w)) {
                             return Err(format!("warning past the end of the file: {w}"));
                         }
                         if let Some(problem) = loaded.meshes.iter().find_map(|m| m.validate().err()) {

@@ -280,11 +280,12 @@ fn reference_writes_only_its_own_extension_and_never_an_input() {
     fails_with(&["reference", &scene, "-o", &scene], "the float file must end in .bin");
     fails_with(&["reference", &scene, "-o", &project.arg("out.png")], "the float file must end in .bin");
     // A `.bin` whose preview would replace the scene's own `.png`-named input.
-    project.write("shot.png", "not an image");
+    let triangle = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+    project.write("shot.png", triangle);
     project.write("shot_scene.ron", &Project::scene("Obj(path: \"shot.png\")"));
     fails_with(&["reference", &project.arg("shot_scene.ron"), "-o", &project.arg("shot.bin")], "is an input");
     assert_eq!(std::fs::read(&scene).expect("read"), before, "the scene is untouched");
-    assert_eq!(std::fs::read(project.path("shot.png")).expect("read"), b"not an image");
+    assert_eq!(std::fs::read(project.path("shot.png")).expect("read"), triangle.as_bytes());
     let result = pipewright(&["reference", &scene, "-o", &project.arg("r.bin"), "--radius", "NaN"], &[]);
     assert_eq!(result.status.code(), Some(2), "clap's usage error");
     assert!(String::from_utf8_lossy(&result.stderr).contains("the radius must be positive"));

@@ -14,7 +14,7 @@ pub const MAX_STATEMENT_OPERATORS: usize = 50_000;
 /// A statement with too many operators: its byte range in the expanded text and the count.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct TooComplex {
-    /// From the statement's first byte to the operator that passed the limit.
+    /// The statement's first byte.
     pub range: Range<usize>,
     /// Operators counted up to that point.
     pub operators: usize,
@@ -63,20 +63,25 @@ fn code_bytes(text: &str, mut visit: impl FnMut(usize, u8) -> bool) {
 
 /// The first statement of `text` with more than `limit` operators, if any.
 pub fn too_complex(text: &str, limit: usize) -> Option<TooComplex> {
-    let mut start = 0;
+    let mut start = None;
     let mut operators = 0;
     let mut found = None;
     code_bytes(text, |offset, byte| {
+        if start.is_none() && !byte.is_ascii_whitespace() {
+            start = Some(offset);
+        }
         match byte {
             b';' | b'{' | b'}' => {
-                start = offset + 1;
+                start = None;
                 operators = 0;
             }
             b'+' | b'-' | b'*' | b'/' | b'%' | b'&' | b'|' | b'^' | b'<' | b'>' | b'!' | b'~' | b'=' | b'(' | b'['
             | b'.' | b',' => {
                 operators += 1;
                 if operators > limit {
-                    found = Some(TooComplex { range: start..offset + 1, operators });
+                    // The statement's first character: naming its line is enough, and the span stays short.
+                    let first = start.unwrap_or(offset);
+                    found = Some(TooComplex { range: first..first + 1, operators });
                     return false;
                 }
             }
@@ -116,7 +121,9 @@ mod tests {
         let text = "let a = 1 + 2 + 3; // + + + + +\n/* + + + + */ let b = a + a;";
         assert_eq!(too_complex(text, 4), None);
         let found = too_complex(text, 2).expect("the first statement has 3 operators");
-        assert_eq!((found.operators, &text[found.range.clone()]), (3, "let a = 1 + 2 +"));
+        assert_eq!((found.operators, found.range), (3, 0..1));
+        let found = too_complex("fn f() {\n    return a + b + c; }", 2).expect("3 operators");
+        assert_eq!(found.range, 13..14, "the `return`, not the brace before it");
     }
 
     #[test]
