@@ -166,10 +166,7 @@ fn once_per_line(
             let location = files.location(label.file_id, label.range.start).ok()?;
             let name = files.name(label.file_id).ok()?;
             let what = if label.message.is_empty() { String::new() } else { format!(": {}", label.message) };
-            Some(format!(
-                "at {name}:{}:{}{what} (line shown above)",
-                location.line_number, location.column_number
-            ))
+            Some(format!("at {name}:{}:{}{what} (line shown above)", location.line_number, location.column_number))
         })
         .collect();
     notes.append(&mut diagnostic.notes);

@@ -429,9 +429,8 @@ fn montage_size(panels: usize, size: (u32, u32), columns: u32, gutter: u32) -> R
     let panels = u32::try_from(panels).map_err(|_| Error::Usage("too many panels".into()))?;
     let columns = columns.clamp(1, panels.max(1));
     let rows = panels.div_ceil(columns);
-    let side = |count: u32, panel: u32| {
-        count.checked_mul(panel).and_then(|n| n.checked_add((count - 1).checked_mul(gutter)?))
-    };
+    let side =
+        |count: u32, panel: u32| count.checked_mul(panel).and_then(|n| n.checked_add((count - 1).checked_mul(gutter)?));
     let too_big = || Error::Usage(format!("montage of {panels} panels of {}×{} is too large", size.0, size.1));
     let (width, height) = (side(columns, size.0).ok_or_else(too_big)?, side(rows, size.1).ok_or_else(too_big)?);
     if u64::from(width) * u64::from(height) * 4 > MAX_MONTAGE_BYTES {

@@ -183,7 +183,8 @@ fn class(message: &str) -> String {
             return prefix.to_owned();
         }
     }
-    let words: Vec<&str> = message.split_whitespace().filter(|w| !w.contains('`') && !w.contains('/')).take(4).collect();
+    let words: Vec<&str> =
+        message.split_whitespace().filter(|w| !w.contains('`') && !w.contains('/')).take(4).collect();
     words.join(" ")
 }
 
@@ -287,7 +288,13 @@ impl Target {
     }
 
     /// Runs one case on `input`; `Err` is a broken rule.
-    fn run(self, workspace: &Workspace, input: &[u8], extra: &[u8], cache: &mut ShaderCache) -> Result<Outcome, String> {
+    fn run(
+        self,
+        workspace: &Workspace,
+        input: &[u8],
+        extra: &[u8],
+        cache: &mut ShaderCache,
+    ) -> Result<Outcome, String> {
         let limits = DeviceLimits::webgpu_default();
         let report = |report: Report| located(&report).map(Outcome::Error);
         match self {
@@ -324,7 +331,8 @@ impl Target {
             Target::Obj => {
                 let path = workspace.path("assets/scenes/hard/meshes/case.obj");
                 std::fs::write(&path, input).map_err(|e| e.to_string())?;
-                std::fs::write(workspace.path("assets/scenes/hard/meshes/case.mtl"), extra).map_err(|e| e.to_string())?;
+                std::fs::write(workspace.path("assets/scenes/hard/meshes/case.mtl"), extra)
+                    .map_err(|e| e.to_string())?;
                 let needs = AttributeNeeds { normals: input.len() % 2 == 0, uvs: input.len() % 3 == 0 };
                 let options = ObjOptions { needs, crease_degrees: (input.len() % 5 == 0).then_some(30.0) };
                 let text = String::from_utf8_lossy(input.strip_prefix("\u{feff}".as_bytes()).unwrap_or(input));
@@ -398,7 +406,11 @@ fn campaign(target: Target, cases: usize, seed: u64) -> (BTreeMap<String, usize>
             Ok(Err(problem)) => Some(problem),
             Err(panic) => Some(format!(
                 "panic: {}",
-                panic.downcast_ref::<String>().cloned().or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string())).unwrap_or_default()
+                panic
+                    .downcast_ref::<String>()
+                    .cloned()
+                    .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+                    .unwrap_or_default()
             )),
         };
         let problem = problem.or_else(|| (took > CASE_LIMIT).then(|| format!("took {took:?}")));

@@ -381,7 +381,8 @@ fn non_finite_values_are_rejected_at_their_location() {
                     Rgba8Unorm, init: Constant((NaN, 0.0, 0.0, 1.0))) },\n passes: [Fullscreen(name: \"p\", shader: \
                     \"shader.wgsl\", writes: [\"out\"])], output: \"out\")";
     project.write("u.ron", uniforms);
-    let stderr = fails_with(&["check", &project.arg("u.ron")], "uniform `tint`: every component and bound must be finite");
+    let stderr =
+        fails_with(&["check", &project.arg("u.ron")], "uniform `tint`: every component and bound must be finite");
     assert!(stderr.contains("texture `out`: the constant content must be finite"), "{stderr}");
     let scene = "(camera: (eye: (0.0, 1.0, 3.0), target: (0.0, 0.0, 0.0)),\n objects: [(mesh: Cuboid(size: (1.0, \
                  1.0, 1.0)), color: Some((NaN, 0.0, 0.0)))])";
@@ -417,6 +418,13 @@ fn unspanned_errors_get_a_location() {
     project.write("shader.wgsl", &format!("fn f(x: f32) -> f32 {{\n    return {nested};\n}}\n{FULLSCREEN_SHADER}"));
     let first = json_first(&project, "pipeline.ron");
     assert_eq!(first["line"], 2, "{first}");
+    // naga's `Invalid image [1]` (a type resolution error without a span): at the image builtin call.
+    let image = "@group(0) @binding(0) var smp: sampler;\n@fragment\nfn main(@location(0) uv: vec2<f32>) -> \
+                 @location(0) vec4<f32> {\n    let d = textureDimensions(smp);\n    return vec4<f32>(uv, 0.0, 1.0);\n}\n";
+    project.write("shader.wgsl", image);
+    let first = json_first(&project, "pipeline.ron");
+    assert!(first["message"].as_str().is_some_and(|m| m.contains("Invalid image")), "{first}");
+    assert_eq!((first["line"].as_u64(), first["column"].as_u64()), (Some(4), Some(13)), "{first}");
 }
 
 #[test]

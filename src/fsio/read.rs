@@ -146,7 +146,8 @@ pub(super) fn describe(file_type: std::fs::FileType) -> &'static str {
 
 /// Checks that `path` names a regular file (following symlinks), without opening it.
 pub fn require_regular(path: &Path) -> Result<std::fs::Metadata, ReadError> {
-    let metadata = std::fs::metadata(path).map_err(|e| ReadError::Io { path: path.to_owned(), message: e.to_string() })?;
+    let metadata =
+        std::fs::metadata(path).map_err(|e| ReadError::Io { path: path.to_owned(), message: e.to_string() })?;
     if !metadata.is_file() {
         return Err(ReadError::NotRegular { path: path.to_owned(), what: describe(metadata.file_type()) });
     }

@@ -72,12 +72,19 @@ fn same_file(a: &Path, b: &Path) -> bool {
 pub fn check_output(path: &Path, kind: OutputKind, inputs: &[PathBuf]) -> Result<(), WriteError> {
     let extension = path.extension().map(|e| format!(".{}", e.to_string_lossy().to_lowercase()));
     if !extension.as_deref().is_some_and(|e| kind.extensions.contains(&e)) {
-        return Err(WriteError::Extension { path: path.to_owned(), what: kind.what, expected: kind.extensions.to_vec() });
+        return Err(WriteError::Extension {
+            path: path.to_owned(),
+            what: kind.what,
+            expected: kind.extensions.to_vec(),
+        });
     }
     if let Ok(metadata) = std::fs::metadata(path)
         && !metadata.is_file()
     {
-        return Err(WriteError::NotRegular { path: path.to_owned(), what: super::read::describe(metadata.file_type()) });
+        return Err(WriteError::NotRegular {
+            path: path.to_owned(),
+            what: super::read::describe(metadata.file_type()),
+        });
     }
     if let Some(input) = inputs.iter().find(|input| same_file(path, input)) {
         return Err(WriteError::IsInput { path: path.to_owned(), input: input.clone() });
@@ -92,7 +99,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
     if let Ok(metadata) = std::fs::metadata(path)
         && !metadata.is_file()
     {
-        return Err(WriteError::NotRegular { path: path.to_owned(), what: super::read::describe(metadata.file_type()) });
+        return Err(WriteError::NotRegular {
+            path: path.to_owned(),
+            what: super::read::describe(metadata.file_type()),
+        });
     }
     let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir).map_err(|e| io(&e))?;
@@ -152,7 +162,8 @@ mod tests {
         assert_eq!(std::fs::read(&path).unwrap(), b"second");
         // A failing write (the target is a directory) leaves no temporary file behind.
         assert!(write_atomic(dir.path(), b"x").is_err());
-        let names: Vec<_> = std::fs::read_dir(path.parent().unwrap()).unwrap().map(|e| e.unwrap().file_name()).collect();
+        let names: Vec<_> =
+            std::fs::read_dir(path.parent().unwrap()).unwrap().map(|e| e.unwrap().file_name()).collect();
         assert_eq!(names, vec![std::ffi::OsString::from("out.md")]);
     }
 }

@@ -109,7 +109,8 @@ impl ProceduralMesh {
     /// Upper bounds of the vertex and index counts [`ProceduralMesh::build`] gives, known before building, so a
     /// mesh too large for the GPU is refused without allocating it. Saturating; parameters are not validated here.
     pub fn count_bounds(&self) -> (u64, u64) {
-        let grid = |a: u32, b: u32| (grid_vertices(a, b), 6u64.saturating_mul(u64::from(a)).saturating_mul(u64::from(b)));
+        let grid =
+            |a: u32, b: u32| (grid_vertices(a, b), 6u64.saturating_mul(u64::from(a)).saturating_mul(u64::from(b)));
         match *self {
             Self::Plane { subdivisions, .. } => grid(subdivisions, subdivisions),
             Self::Sphere { segments, rings, .. } => grid(segments, rings),

@@ -174,10 +174,8 @@ fn parse_and_validate(source: &ExpandedSource) -> Result<(naga::Module, Interfac
             notes.push(next.to_string());
             cause = next.source();
         }
-        let mut labels: Vec<(Span, String)> = error
-            .spans()
-            .map(|(span, label)| (source.map(span.to_range().unwrap_or(0..0)), label.clone()))
-            .collect();
+        let mut labels: Vec<(Span, String)> =
+            error.spans().map(|(span, label)| (source.map(span.to_range().unwrap_or(0..0)), label.clone())).collect();
         if labels.is_empty() {
             labels.push(locate::unspanned_validation(source, error.as_inner()));
         }

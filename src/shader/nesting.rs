@@ -122,7 +122,7 @@ mod tests {
         assert_eq!(too_complex(text, 4), None);
         let found = too_complex(text, 2).expect("the first statement has 3 operators");
         assert_eq!((found.operators, found.range), (3, 0..1));
-        let found = too_complex("fn f() {\n    return a + b + c; }", 2).expect("3 operators");
+        let found = too_complex("fn f() {\n    return a + b + c; }", 1).expect("2 operators");
         assert_eq!(found.range, 13..14, "the `return`, not the brace before it");
     }
 

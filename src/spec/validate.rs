@@ -31,7 +31,9 @@ pub fn pipeline_values(doc: &Document<PipelineSpec>) -> Vec<Diagnostic<FileId>> 
     }
     for (name, uniform) in &doc.value.uniforms {
         let values: Vec<f64> = match uniform {
-            UniformSpec::F32 { min, max, step, .. } => [min, max, step].into_iter().flatten().map(|v| f64::from(*v)).collect(),
+            UniformSpec::F32 { min, max, step, .. } => {
+                [min, max, step].into_iter().flatten().map(|v| f64::from(*v)).collect()
+            }
             UniformSpec::Vec2 { value } => value.map(f64::from).to_vec(),
             UniformSpec::Vec3 { value } => value.map(f64::from).to_vec(),
             UniformSpec::Vec4 { value } | UniformSpec::Color { value } => value.map(f64::from).to_vec(),
