@@ -163,6 +163,23 @@ fn open_plane_is_exactly_unoccluded() {
 }
 
 #[test]
+fn coincident_copies_are_traced_once() {
+    // 1,000 copies of a crease trace as one: same AO, one copy in the BVH.
+    let copies: Vec<Tri> = (0..1000).flat_map(|_| crease(4.0)).collect();
+    let (single, many) = (ReferenceScene::new(crease(4.0)), ReferenceScene::new(copies));
+    assert_eq!((many.triangle_count(), many.duplicate_triangle_count()), (4, 3996));
+    let params = AoParams { samples_per_pixel: 1 << 10, radius: 1.0, seed: 3 };
+    let point = Vec3::new(0.25, 0.0, 0.3);
+    assert_eq!(ao_at_point(&many, point, Vec3::Y, &params, 0), ao_at_point(&single, point, Vec3::Y, &params, 0));
+    // A rotated vertex order is the same triangle; the opposite winding is another front face and is kept.
+    let mut tris = floor(4.0);
+    tris.extend(floor(4.0).iter().map(|&[a, b, c]| [b, c, a]));
+    tris.extend(floor(4.0).iter().map(|&[a, b, c]| [a, c, b]));
+    let scene = ReferenceScene::new(tris);
+    assert_eq!((scene.triangle_count(), scene.duplicate_triangle_count(), scene.dropped_triangle_count()), (4, 2, 0));
+}
+
+#[test]
 fn crease_is_one_half() {
     let (a, n) = (1e-3f32, 1 << 16);
     let scene = ReferenceScene::new(crease(4.0));
