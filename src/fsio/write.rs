@@ -158,8 +158,12 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("sub").join("out.md");
         write_atomic(&path, b"first").unwrap();
+        // A hard link keeps the old inode: a rename leaves it whole, an in-place write would change it.
+        let link = dir.path().join("link.md");
+        std::fs::hard_link(&path, &link).unwrap();
         write_atomic(&path, b"second").unwrap();
         assert_eq!(std::fs::read(&path).unwrap(), b"second");
+        assert_eq!(std::fs::read(&link).unwrap(), b"first", "the old file was written in place");
         // A failing write (the target is a directory) leaves no temporary file behind.
         assert!(write_atomic(dir.path(), b"x").is_err());
         let names: Vec<_> =
