@@ -47,12 +47,14 @@ pub struct CompileOptions {
     /// Their memory is never shared, so what their last writer left is still there to read; reading any other
     /// texture whose memory was reused is an error ([`Plan::readable`]), not another texture's data.
     pub retained: Vec<String>,
+    /// The device limits to check against (default: WebGPU's; see `graph::limits`).
+    pub limits: super::limits::DeviceLimits,
 }
 
 impl CompileOptions {
     /// Compile at `width`×`height` for the file's own output.
     pub fn new(width: u32, height: u32) -> Self {
-        Self { output_size: (width, height), output: None, stop_after: None, reuse: true, retained: Vec::new() }
+        Self { output_size: (width, height), output: None, stop_after: None, reuse: true, retained: Vec::new(), limits: Default::default() }
     }
 
     /// Also retain `textures` (names of the file's textures) for reading back after the frame; see

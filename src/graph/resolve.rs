@@ -91,6 +91,7 @@ impl Compiler<'_> {
                 last: None,
             });
         }
+        self.errors.extend(super::limits::check_plan_limits(self.pipeline, &self.options.limits, &textures));
         textures
     }
 
