@@ -1,24 +1,64 @@
-//! Error metrics against the ray-traced reference: masked float errors with the affine remap stated, and FLIP on
-//! colour images.
+//! Error metrics against the ray-traced reference and FLIP on colour images.
+//!
+//! The headline figure is the error a user gets: the AO as the pipeline writes it, with no fit to the answer. Beside
+//! it stand the "do nothing" baseline (a constant AO of 1 on the same pixels), the error over occluded pixels only
+//! (where most geometry pixels are open, a near-constant AO otherwise scores well), and the skill score
+//! `1 − MSE / MSE(no AO)`. The least-squares remap `reference ≈ a·ao + b` is kept as a labelled, secondary figure: it
+//! says how far the AO is from the reference *up to scale and offset*, which no user gets.
 
 use crate::reference::ReferenceImage;
 
-/// The error of one AO buffer against the reference, over geometry pixels (the reference's coverage) only.
+/// Reference AO below this counts as occluded (the open-sky value is exactly 1; Monte-Carlo noise on a fully open
+/// pixel is 0, so anything below 0.99 saw at least 1% of its rays blocked).
+pub const OCCLUDED_BELOW: f32 = 0.99;
+
+/// The error of one AO buffer against the reference, over geometry pixels (the reference's coverage) only. Every
+/// figure is NaN when there is nothing to compute it over (no geometry pixels, no occluded pixels, or a reference
+/// with no occlusion at all for the skill), so an empty mask can never pass as a perfect score.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AoError {
     /// Geometry pixels compared (finite on both sides).
     pub pixels: usize,
     /// Geometry pixels where the AO was NaN or infinite (left out of every figure below, and reported).
     pub non_finite: usize,
-    /// RMSE after the least-squares remap `reference ≈ a·ao + b` (what the bench ranks by: the paper's occlusion
-    /// scale is not cosine AO, so each method gets its best affine map, and the map is reported).
+    /// RMSE of the AO as it is (no fit): the headline.
     pub rmse: f64,
-    /// RMSE of the AO as it is, no remap.
-    pub rmse_unfitted: f64,
-    /// Mean of `ao − reference`, no remap (the remapped bias is 0 by construction of the fit).
+    /// Mean of `ao − reference`, no fit.
     pub bias: f64,
-    /// `(a, b)` of the remap.
+    /// Geometry pixels whose reference AO is below [`OCCLUDED_BELOW`].
+    pub occluded_pixels: usize,
+    /// RMSE of the AO as it is over the occluded pixels only.
+    pub rmse_occluded: f64,
+    /// RMSE of a constant AO of 1 ("no AO") over the same pixels as [`AoError::rmse`].
+    pub rmse_no_ao: f64,
+    /// RMSE of a constant AO of 1 over the occluded pixels.
+    pub rmse_occluded_no_ao: f64,
+    /// `1 − MSE / MSE(no AO)`: 1 is the reference, 0 is no better than doing nothing, below 0 is worse than nothing.
+    pub skill: f64,
+    /// Secondary: RMSE after the least-squares remap `reference ≈ a·ao + b` fitted against the reference itself.
+    pub rmse_fitted: f64,
+    /// `(a, b)` of that remap.
     pub remap: (f64, f64),
+}
+
+/// Root mean square of `f(ao) − reference` over `pairs`; NaN for none.
+fn rms(pairs: &[(f64, f64)], f: impl Fn(f64) -> f64) -> f64 {
+    if pairs.is_empty() {
+        return f64::NAN;
+    }
+    (pairs.iter().map(|&(x, y)| (f(x) - y).powi(2)).sum::<f64>() / pairs.len() as f64).sqrt()
+}
+
+/// The least-squares `(a, b)` of `y ≈ a·x + b`; a constant `x` (a disabled stage) carries no information, so its
+/// best map is the mean of `y`.
+fn least_squares(pairs: &[(f64, f64)]) -> (f64, f64) {
+    let n = pairs.len() as f64;
+    let mean_x = pairs.iter().map(|p| p.0).sum::<f64>() / n;
+    let mean_y = pairs.iter().map(|p| p.1).sum::<f64>() / n;
+    let sxx: f64 = pairs.iter().map(|p| (p.0 - mean_x) * (p.0 - mean_x)).sum();
+    let sxy: f64 = pairs.iter().map(|p| (p.0 - mean_x) * (p.1 - mean_y)).sum();
+    let a = if sxx > 1e-12 * n { sxy / sxx } else { 0.0 };
+    (a, mean_y - a * mean_x)
 }
 
 /// Compares `ao` (row-major, the reference's size; one value a pixel) with `reference` over its geometry pixels.
@@ -44,26 +84,70 @@ pub fn ao_error(ao: &[f32], reference: &ReferenceImage) -> Result<AoError, Strin
         }
         pairs.push((f64::from(value), f64::from(truth)));
     }
-    let n = pairs.len() as f64;
-    if pairs.is_empty() {
-        return Ok(AoError { pixels: 0, non_finite, rmse: 0.0, rmse_unfitted: 0.0, bias: 0.0, remap: (1.0, 0.0) });
-    }
-    let mean_x = pairs.iter().map(|p| p.0).sum::<f64>() / n;
-    let mean_y = pairs.iter().map(|p| p.1).sum::<f64>() / n;
-    let sxx: f64 = pairs.iter().map(|p| (p.0 - mean_x) * (p.0 - mean_x)).sum();
-    let sxy: f64 = pairs.iter().map(|p| (p.0 - mean_x) * (p.1 - mean_y)).sum();
-    // A constant AO (a disabled stage) carries no information: its best map is the reference's mean.
-    let a = if sxx > 1e-12 * n { sxy / sxx } else { 0.0 };
-    let b = mean_y - a * mean_x;
-    let rms = |f: &dyn Fn(f64) -> f64| (pairs.iter().map(|p| (f(p.0) - p.1).powi(2)).sum::<f64>() / n).sqrt();
+    let occluded: Vec<(f64, f64)> = pairs.iter().copied().filter(|&(_, y)| y < f64::from(OCCLUDED_BELOW)).collect();
+    let rmse = rms(&pairs, |x| x);
+    let rmse_no_ao = rms(&pairs, |_| 1.0);
+    // A reference with no occlusion at all makes "no AO" perfect: the skill is then undefined, not 1 or 0.
+    let skill = if rmse_no_ao > 0.0 { 1.0 - (rmse * rmse) / (rmse_no_ao * rmse_no_ao) } else { f64::NAN };
+    let remap = if pairs.is_empty() { (f64::NAN, f64::NAN) } else { least_squares(&pairs) };
+    let bias =
+        if pairs.is_empty() { f64::NAN } else { pairs.iter().map(|p| p.0 - p.1).sum::<f64>() / pairs.len() as f64 };
     Ok(AoError {
         pixels: pairs.len(),
         non_finite,
-        rmse: rms(&|x| a * x + b),
-        rmse_unfitted: rms(&|x| x),
-        bias: pairs.iter().map(|p| p.0 - p.1).sum::<f64>() / n,
-        remap: (a, b),
+        rmse,
+        bias,
+        occluded_pixels: occluded.len(),
+        rmse_occluded: rms(&occluded, |x| x),
+        rmse_no_ao,
+        rmse_occluded_no_ao: rms(&occluded, |_| 1.0),
+        skill,
+        rmse_fitted: rms(&pairs, |x| remap.0 * x + remap.1),
+        remap,
     })
+}
+
+impl AoError {
+    /// One error over the pixels of several images together (a scene set): every RMSE is the root of the
+    /// pixel-weighted mean of the parts' squared errors, the bias the pixel-weighted mean, the skill recomputed from
+    /// the pooled errors. A least-squares fit is made per image, so the pooled fitted RMSE is the pixel-weighted root
+    /// mean of the per-image fitted errors and there is no single `(a, b)`: the remap is NaN when there are several
+    /// parts.
+    pub fn pooled(parts: &[AoError]) -> AoError {
+        if let [one] = parts {
+            return *one;
+        }
+        let weighted = |value: fn(&AoError) -> f64, weight: fn(&AoError) -> usize, square: bool| {
+            let total: usize = parts.iter().map(weight).sum();
+            if total == 0 {
+                return f64::NAN;
+            }
+            let sum: f64 = parts
+                .iter()
+                .filter(|p| weight(p) > 0)
+                .map(|p| weight(p) as f64 * if square { value(p).powi(2) } else { value(p) })
+                .sum();
+            let mean = sum / total as f64;
+            if square { mean.sqrt() } else { mean }
+        };
+        let all = |p: &AoError| p.pixels;
+        let occluded = |p: &AoError| p.occluded_pixels;
+        let rmse = weighted(|p| p.rmse, all, true);
+        let rmse_no_ao = weighted(|p| p.rmse_no_ao, all, true);
+        AoError {
+            pixels: parts.iter().map(all).sum(),
+            non_finite: parts.iter().map(|p| p.non_finite).sum(),
+            rmse,
+            bias: weighted(|p| p.bias, all, false),
+            occluded_pixels: parts.iter().map(occluded).sum(),
+            rmse_occluded: weighted(|p| p.rmse_occluded, occluded, true),
+            rmse_no_ao,
+            rmse_occluded_no_ao: weighted(|p| p.rmse_occluded_no_ao, occluded, true),
+            skill: if rmse_no_ao > 0.0 { 1.0 - (rmse * rmse) / (rmse_no_ao * rmse_no_ao) } else { f64::NAN },
+            rmse_fitted: weighted(|p| p.rmse_fitted, all, true),
+            remap: (f64::NAN, f64::NAN),
+        }
+    }
 }
 
 /// FLIP figures of a colour comparison.
@@ -111,27 +195,90 @@ mod tests {
     }
 
     #[test]
-    fn an_affine_copy_of_the_reference_fits_exactly_and_reports_its_map() {
+    fn an_affine_copy_of_the_reference_fits_exactly_but_the_headline_is_unfitted() {
         let truth = vec![0.2, 0.5, 0.9, 1.0, 0.7];
         let ao: Vec<f32> = truth.iter().map(|t| (t - 0.1) / 2.0).collect();
-        let e = ao_error(&ao, &reference(truth, vec![true; 5])).unwrap();
-        assert!(e.rmse < 1e-6, "{e:?}");
+        let e = ao_error(&ao, &reference(truth.clone(), vec![true; 5])).unwrap();
+        assert!(e.rmse_fitted < 1e-6, "{e:?}");
         assert!((e.remap.0 - 2.0).abs() < 1e-5 && (e.remap.1 - 0.1).abs() < 1e-5, "{e:?}");
-        assert!(e.rmse_unfitted > 0.2 && e.bias < -0.2, "{e:?}");
+        // ao − truth = −(truth + 0.1)/2: −0.15, −0.30, −0.50, −0.55, −0.40.
+        let diffs = [0.15f64, 0.30, 0.50, 0.55, 0.40];
+        let rmse = (diffs.iter().map(|d| d * d).sum::<f64>() / 5.0).sqrt();
+        assert!((e.rmse - rmse).abs() < 1e-6, "{e:?} vs {rmse}");
+        assert!((e.bias + diffs.iter().sum::<f64>() / 5.0).abs() < 1e-6, "{e:?}");
+    }
+
+    #[test]
+    fn occluded_pixels_no_ao_baseline_and_skill_by_hand() {
+        // Two open pixels (reference 1) and two occluded ones (0.5 and 0.8); the AO is 0.9, 1.0, 0.6, 0.8.
+        let e = ao_error(&[0.9, 1.0, 0.6, 0.8], &reference(vec![1.0, 1.0, 0.5, 0.8], vec![true; 4])).unwrap();
+        assert_eq!((e.pixels, e.occluded_pixels), (4, 2));
+        // Squared errors 0.01, 0, 0.01, 0 → MSE 0.005; over the occluded pair 0.01, 0 → 0.005 too.
+        assert!((e.rmse - 0.005f64.sqrt()).abs() < 1e-6, "{e:?}");
+        assert!((e.rmse_occluded - 0.005f64.sqrt()).abs() < 1e-6, "{e:?}");
+        // No AO: squared errors 0, 0, 0.25, 0.04 → MSE 0.0725 over all, 0.145 over the occluded.
+        assert!((e.rmse_no_ao - 0.0725f64.sqrt()).abs() < 1e-6, "{e:?}");
+        assert!((e.rmse_occluded_no_ao - 0.145f64.sqrt()).abs() < 1e-6, "{e:?}");
+        assert!((e.skill - (1.0 - 0.005 / 0.0725)).abs() < 1e-6, "{e:?}");
+        // Doing nothing scores a skill of exactly 0; the reference itself 1; worse than nothing goes negative.
+        let truth = vec![1.0, 0.5, 0.25];
+        assert_eq!(ao_error(&[1.0; 3], &reference(truth.clone(), vec![true; 3])).unwrap().skill, 0.0);
+        assert_eq!(ao_error(&[1.0, 0.5, 0.25], &reference(truth.clone(), vec![true; 3])).unwrap().skill, 1.0);
+        assert!(ao_error(&[0.0; 3], &reference(truth, vec![true; 3])).unwrap().skill < 0.0);
+    }
+
+    #[test]
+    fn empty_masks_are_nan_never_a_perfect_score() {
+        // No geometry pixel at all.
+        let e = ao_error(&[0.5, 0.5], &reference(vec![1.0, 0.3], vec![false, false])).unwrap();
+        assert_eq!(e.pixels, 0);
+        assert!(e.rmse.is_nan() && e.bias.is_nan() && e.skill.is_nan() && e.rmse_fitted.is_nan(), "{e:?}");
+        // Geometry, but nothing occluded: the occluded figures and the skill are undefined.
+        let e = ao_error(&[0.9, 1.0], &reference(vec![1.0, 1.0], vec![true, true])).unwrap();
+        assert_eq!(e.occluded_pixels, 0);
+        assert!(e.rmse.is_finite() && e.rmse_occluded.is_nan() && e.skill.is_nan(), "{e:?}");
     }
 
     #[test]
     fn sky_pixels_and_non_finite_values_are_left_out_and_counted() {
         let e = ao_error(&[0.5, f32::NAN, 0.0], &reference(vec![0.5, 0.5, 1.0], vec![true, true, false])).unwrap();
         assert_eq!((e.pixels, e.non_finite), (1, 1));
-        assert_eq!(e.rmse_unfitted, 0.0);
+        assert_eq!(e.rmse, 0.0);
     }
 
     #[test]
-    fn a_constant_ao_gets_the_reference_mean() {
+    fn a_constant_ao_gets_the_reference_mean_as_its_fit() {
         let e = ao_error(&[1.0, 1.0], &reference(vec![0.4, 0.6], vec![true, true])).unwrap();
         assert_eq!(e.remap.0, 0.0);
-        assert!((e.remap.1 - 0.5).abs() < 1e-6 && (e.rmse - 0.1).abs() < 1e-6, "{e:?}");
+        assert!((e.remap.1 - 0.5).abs() < 1e-6 && (e.rmse_fitted - 0.1).abs() < 1e-6, "{e:?}");
+        assert!((e.rmse - 0.26f64.sqrt()).abs() < 1e-6, "{e:?}");
+    }
+
+    #[test]
+    fn pooling_two_images_equals_judging_their_pixels_together() {
+        let (truth_a, ao_a) = (vec![1.0, 0.5, 0.8], vec![0.9, 0.6, 0.8]);
+        let (truth_b, ao_b) = (vec![0.3, 1.0], vec![0.5, 1.0]);
+        let a = ao_error(&ao_a, &reference(truth_a.clone(), vec![true; 3])).unwrap();
+        let b = ao_error(&ao_b, &reference(truth_b.clone(), vec![true; 2])).unwrap();
+        let together = ao_error(
+            &[ao_a, ao_b].concat(),
+            &reference([truth_a, truth_b].concat(), vec![true; 5]),
+        )
+        .unwrap();
+        let pooled = AoError::pooled(&[a, b]);
+        assert_eq!((pooled.pixels, pooled.occluded_pixels), (5, 3));
+        for (name, x, y) in [
+            ("rmse", pooled.rmse, together.rmse),
+            ("bias", pooled.bias, together.bias),
+            ("occluded", pooled.rmse_occluded, together.rmse_occluded),
+            ("no AO", pooled.rmse_no_ao, together.rmse_no_ao),
+            ("occluded no AO", pooled.rmse_occluded_no_ao, together.rmse_occluded_no_ao),
+            ("skill", pooled.skill, together.skill),
+        ] {
+            assert!((x - y).abs() < 1e-12, "{name}: pooled {x} vs together {y}");
+        }
+        assert!(pooled.remap.0.is_nan(), "no single fit over several images");
+        assert_eq!(AoError::pooled(&[a]), a);
     }
 
     #[test]

@@ -3,6 +3,7 @@
 //!
 //! May use: everything below the front ends (`graph`, `gpu`, `scene`, `output`, `reference`).
 
+pub mod cpu_time;
 pub mod metrics;
 pub mod pareto;
 pub mod profile;

@@ -14,9 +14,10 @@ use plotters::coord::Shift;
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::prelude::*;
 
+use super::metrics::AoError;
 use super::pareto;
 
-/// One measured configuration.
+/// One row of a bench: a measured configuration, or the "no AO" baseline.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BenchPoint {
     /// Short unique name, e.g. `"ssao_toon ssao_samples=4"`.
@@ -28,32 +29,71 @@ pub struct BenchPoint {
     /// The paper's own configuration (marked specially in the table and plot; the summary compares against the first
     /// such point).
     pub is_paper: bool,
-    /// Median GPU time of the frame, milliseconds.
+    /// The "do nothing" baseline: a constant AO of 1 judged like every configuration. It has no time of its own, is
+    /// never on the Pareto front, and is listed in every table.
+    pub is_no_ao: bool,
+    /// GPU time of the frame, milliseconds: the median over interleaved rounds of each round's median frame.
     pub gpu_ms: f64,
+    /// The lowest and highest round median, milliseconds: the spread a ranking claim must clear.
+    pub gpu_ms_spread: (f64, f64),
+    /// Timed rounds (interleaved with every other configuration: A B C A B C ...).
+    pub rounds: u32,
+    /// Process CPU time per frame, milliseconds (median over rounds), where the adapter is the CPU (lavapipe: the
+    /// "GPU" work runs on the process's own threads, so this is the work done, less sensitive to other load).
+    pub cpu_ms: Option<f64>,
     /// Per-pass median GPU time, milliseconds, in execution order.
     pub passes: Vec<(String, f64)>,
     /// How the times were taken: `"timestamps"` or `"cpu (fallback)"`.
     pub timing_source: String,
-    /// RMSE of the (remapped) AO against the reference, over geometry pixels only.
-    pub ao_rmse: f64,
-    /// RMSE of the AO as it is (no remap), over geometry pixels.
-    pub ao_rmse_unfitted: f64,
-    /// RMSE (remapped) of the raw AO, before the blur, when the bench was asked for it.
-    pub raw_ao_rmse: Option<f64>,
-    /// `mean(ao - reference)` over geometry pixels.
-    pub ao_bias: f64,
-    /// Least-squares fit `reference ≈ a·ao + b`, as `(a, b)`.
-    pub remap: (f64, f64),
+    /// The AO against the reference (unfitted headline, occluded pixels, no-AO baseline, skill, the fit), pooled
+    /// over every scene of the set ([`AoError::pooled`]).
+    pub ao: AoError,
+    /// The same per scene, in the set's order (one entry when the bench ran on one scene).
+    pub per_scene: Vec<(String, AoError)>,
+    /// The same for the raw AO, before the blur, when the bench was asked for it.
+    pub raw_ao: Option<AoError>,
     /// Mean FLIP error of the toon image against the same toon pass fed ground-truth AO; `None` without a toon pass.
     pub flip_mean: Option<f64>,
     /// 99th percentile of the same FLIP error map.
     pub flip_p99: Option<f64>,
 }
 
+impl BenchPoint {
+    /// The "no AO" row for `error` (a constant AO of 1 judged against the reference).
+    pub fn no_ao(error: AoError) -> Self {
+        BenchPoint {
+            label: NO_AO.to_string(),
+            pipeline: String::new(),
+            settings: Vec::new(),
+            is_paper: false,
+            is_no_ao: true,
+            gpu_ms: f64::NAN,
+            gpu_ms_spread: (f64::NAN, f64::NAN),
+            rounds: 0,
+            cpu_ms: None,
+            passes: Vec::new(),
+            timing_source: "none".to_string(),
+            ao: error,
+            per_scene: Vec::new(),
+            raw_ao: None,
+            flip_mean: None,
+            flip_p99: None,
+        }
+    }
+
+    /// Whether this point's time is clearly below `other`'s: its slowest round is faster than `other`'s fastest.
+    pub fn clearly_faster_than(&self, other: &BenchPoint) -> bool {
+        self.gpu_ms_spread.1 < other.gpu_ms_spread.0
+    }
+}
+
+/// The label of the "no AO" row.
+pub const NO_AO: &str = "no AO (constant 1)";
+
 /// The timing source that needs no footnote.
 const TIMESTAMPS: &str = "timestamps";
 
-/// Indices of the points no other point dominates in (lower `gpu_ms`, lower `ao_rmse`), sorted by time.
+/// Indices of the points no other point dominates in (lower `gpu_ms`, lower unfitted AO RMSE), sorted by time.
 ///
 /// Of several points at one time only the lowest error stays, of several at one error only the cheapest; exact
 /// duplicates all stay. Points with a non-finite time or error are never on the front.
@@ -61,19 +101,21 @@ pub fn pareto_front(points: &[BenchPoint]) -> Vec<usize> {
     pareto::front(&pairs(points))
 }
 
-/// The cheapest point with `ao_rmse <= max_error` (ties on time: lower error, then earlier point); `None` when no
+/// The cheapest point with an unfitted AO RMSE `<= max_error` (ties on time: lower error, then earlier point); `None` when no
 /// finite point qualifies.
 pub fn best_at_error(points: &[BenchPoint], max_error: f64) -> Option<usize> {
     pareto::cheapest_within(&pairs(points), max_error)
 }
 
-/// Indices of the points the plot leaves out: non-finite time or error. Lets the caller warn on the console too.
+/// Indices of the measured points the plot leaves out: non-finite time or error (the "no AO" row is drawn as a
+/// line, not a point, and is not counted). Lets the caller warn on the console too.
 pub fn unplottable(points: &[BenchPoint]) -> Vec<usize> {
-    (0..points.len()).filter(|&i| !pareto::is_finite_pair(pair(&points[i]))).collect()
+    (0..points.len()).filter(|&i| !points[i].is_no_ao && !pareto::is_finite_pair(pair(&points[i]))).collect()
 }
 
+/// What the front and the picks rank by: GPU time and the unfitted AO RMSE (the error a user gets).
 fn pair(point: &BenchPoint) -> (f64, f64) {
-    (point.gpu_ms, point.ao_rmse)
+    (point.gpu_ms, point.ao.rmse)
 }
 
 fn pairs(points: &[BenchPoint]) -> Vec<(f64, f64)> {
@@ -141,54 +183,29 @@ fn settings_text(point: &BenchPoint) -> String {
     point.settings.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(", ")
 }
 
-/// A markdown table of all points sorted by GPU time: label, settings, GPU ms, per-pass breakdown, AO RMSE, bias,
-/// remap a / b, FLIP mean / p99, Pareto (★) and paper markers. The paper's row has its label in bold. Times not taken
-/// from GPU timestamps carry a `†` and a footnote under the table naming their source.
+/// A markdown table of all points sorted by GPU time, the "no AO" row last: label, settings, GPU ms with its spread
+/// over rounds, CPU ms per frame, per-pass breakdown, then the AO figures: the unfitted RMSE (what the front ranks
+/// by), the RMSE over occluded pixels, the skill against doing nothing, the bias, the raw AO's unfitted RMSE, and, as a
+/// secondary labelled column, the RMSE after a least-squares fit to the reference with its a / b; FLIP mean / p99,
+/// Pareto (★) and paper markers. The paper's row has its label in bold. Times not taken from GPU timestamps carry a
+/// `†` and a footnote under the table naming their source.
 pub fn markdown_table(points: &[BenchPoint]) -> String {
     let front = pareto_front(points);
     let mut out = String::new();
     out.push_str(
-        "| Configuration | Settings | GPU ms | Passes (ms) | AO RMSE | unfitted | raw AO | AO bias | Remap a / b \
-         | FLIP mean / p99 | Pareto | Paper |\n",
+        "| Configuration | Settings | GPU ms (spread) | CPU ms | Passes (ms) | AO RMSE | occluded RMSE | skill \
+         | AO bias | raw AO RMSE | fitted RMSE (a / b) | FLIP mean / p99 | Pareto | Paper |\n",
     );
-    out.push_str("|---|---|--:|---|--:|--:|--:|--:|--:|--:|:-:|:-:|\n");
+    out.push_str("|---|---|--:|--:|---|--:|--:|--:|--:|--:|--:|--:|:-:|:-:|\n");
     let mut fallback_sources: Vec<&str> = Vec::new();
-    for i in by_time(points) {
+    let mut order = by_time(points);
+    order.sort_by_key(|&i| points[i].is_no_ao);
+    for i in order {
         let p = &points[i];
-        let label = if p.is_paper { format!("**{}**", md_cell(&p.label)) } else { md_cell(&p.label) };
-        let mut ms = sig(p.gpu_ms, 3);
-        if p.timing_source != TIMESTAMPS {
-            ms.push('†');
-            if !fallback_sources.contains(&p.timing_source.as_str()) {
-                fallback_sources.push(&p.timing_source);
-            }
+        if !p.is_no_ao && p.timing_source != TIMESTAMPS && !fallback_sources.contains(&p.timing_source.as_str()) {
+            fallback_sources.push(&p.timing_source);
         }
-        let passes = if p.passes.is_empty() {
-            "—".to_string()
-        } else {
-            p.passes
-                .iter()
-                .map(|(name, ms)| format!("{} {}", md_cell(name), sig(*ms, 2)))
-                .collect::<Vec<_>>()
-                .join(" · ")
-        };
-        let flip = match (p.flip_mean, p.flip_p99) {
-            (None, None) => "—".to_string(),
-            (mean, p99) => format!("{} / {}", optional(mean), optional(p99)),
-        };
-        let _ = writeln!(
-            out,
-            "| {label} | {} | {ms} | {passes} | {} | {} | {} | {} | {} / {} | {flip} | {} | {} |",
-            md_cell(&settings_text(p)),
-            sig(p.ao_rmse, 3),
-            sig(p.ao_rmse_unfitted, 3),
-            optional(p.raw_ao_rmse),
-            signed(p.ao_bias, 2),
-            sig(p.remap.0, 3),
-            signed(p.remap.1, 2),
-            if front.contains(&i) { "★" } else { "" },
-            if p.is_paper { "paper" } else { "" },
-        );
+        out.push_str(&table_row(p, front.contains(&i)));
     }
     if !fallback_sources.is_empty() {
         let sources = fallback_sources.iter().map(|s| format!("`{}`", md_cell(s))).collect::<Vec<_>>().join(", ");
@@ -198,6 +215,96 @@ pub fn markdown_table(points: &[BenchPoint]) -> String {
         );
     }
     out
+}
+
+/// The scene set: one row per configuration (sorted by GPU time, the "no AO" rows last), one column per scene with
+/// the unfitted RMSE, the occluded RMSE and the skill, and the worst scene (lowest skill) at the end. Empty when
+/// every point was judged on a single scene.
+pub fn scene_table(points: &[BenchPoint]) -> String {
+    let mut scenes: Vec<&str> = Vec::new();
+    for p in points {
+        for (scene, _) in &p.per_scene {
+            if !scenes.contains(&scene.as_str()) {
+                scenes.push(scene);
+            }
+        }
+    }
+    if scenes.len() < 2 {
+        return String::new();
+    }
+    let mut out = String::from("| Configuration |");
+    for scene in &scenes {
+        let _ = write!(out, " {} |", md_cell(scene));
+    }
+    out.push_str(" worst scene (skill) |\n|---|");
+    out.push_str(&"--:|".repeat(scenes.len()));
+    out.push_str("---|\n");
+    let mut order = by_time(points);
+    order.sort_by_key(|&i| points[i].is_no_ao);
+    for i in order {
+        let p = &points[i];
+        let label = if p.is_paper { format!("**{}**", md_cell(&p.label)) } else { md_cell(&p.label) };
+        let _ = write!(out, "| {label} |");
+        for scene in &scenes {
+            match p.per_scene.iter().find(|(s, _)| s == scene) {
+                Some((_, e)) => {
+                    let _ = write!(out, " {} / {} / {} |", sig(e.rmse, 3), sig(e.rmse_occluded, 3), sig(e.skill, 2));
+                }
+                None => out.push_str(" — |"),
+            }
+        }
+        match worst_scene(p) {
+            Some((scene, e)) if !p.is_no_ao => {
+                let _ = writeln!(out, " {} ({}) |", md_cell(scene), sig(e.skill, 2));
+            }
+            _ => out.push_str(" — |\n"),
+        }
+    }
+    out.push_str("\nEach cell: unfitted RMSE / RMSE over occluded pixels / skill (1 − MSE / MSE of no AO).\n");
+    out
+}
+
+/// `median (min–max)` of a point's round medians; a dash for the "no AO" row.
+fn time_cell(p: &BenchPoint) -> String {
+    if p.is_no_ao {
+        return "—".to_string();
+    }
+    let mut ms = if p.rounds > 1 {
+        format!("{} ({}–{})", sig(p.gpu_ms, 3), sig(p.gpu_ms_spread.0, 3), sig(p.gpu_ms_spread.1, 3))
+    } else {
+        sig(p.gpu_ms, 3)
+    };
+    if p.timing_source != TIMESTAMPS {
+        ms.push('†');
+    }
+    ms
+}
+
+fn table_row(p: &BenchPoint, on_front: bool) -> String {
+    let label = if p.is_paper { format!("**{}**", md_cell(&p.label)) } else { md_cell(&p.label) };
+    let passes = if p.passes.is_empty() {
+        "—".to_string()
+    } else {
+        p.passes.iter().map(|(name, ms)| format!("{} {}", md_cell(name), sig(*ms, 2))).collect::<Vec<_>>().join(" · ")
+    };
+    let flip = match (p.flip_mean, p.flip_p99) {
+        (None, None) => "—".to_string(),
+        (mean, p99) => format!("{} / {}", optional(mean), optional(p99)),
+    };
+    let fitted = format!("{} ({} / {})", sig(p.ao.rmse_fitted, 3), sig(p.ao.remap.0, 3), signed(p.ao.remap.1, 2));
+    format!(
+        "| {label} | {} | {} | {} | {passes} | {} | {} | {} | {} | {} | {fitted} | {flip} | {} | {} |\n",
+        md_cell(&settings_text(p)),
+        time_cell(p),
+        optional(p.cpu_ms),
+        sig(p.ao.rmse, 3),
+        sig(p.ao.rmse_occluded, 3),
+        sig(p.ao.skill, 3),
+        signed(p.ao.bias, 2),
+        optional(p.raw_ao.map(|r| r.rmse)),
+        if on_front { "★" } else { "" },
+        if p.is_paper { "paper" } else { "" },
+    )
 }
 
 /// RFC 4180 quoting: a field with a comma, quote, CR or LF (or edge whitespace, which some readers trim) is wrapped
@@ -221,8 +328,9 @@ fn csv_row(out: &mut String, fields: impl IntoIterator<Item = String>) {
 
 /// The CSV [`write_csv`] writes, as a string: one header row, then one row per point in the given (sweep) order.
 ///
-/// Columns: `label, pipeline, settings, is_paper, pareto, gpu_ms, timing_source, ao_rmse, ao_bias, remap_a, remap_b,
-/// flip_mean, flip_p99`, then `set.<name>` for every setting name any point has and `pass_ms.<name>` for every pass
+/// Columns: `label, pipeline, settings, is_paper, is_no_ao, pareto, gpu_ms, gpu_ms_min, gpu_ms_max, rounds, cpu_ms,
+/// timing_source, ao_rmse (unfitted), ao_rmse_occluded, ao_skill, ao_bias, ao_rmse_no_ao, ao_rmse_occluded_no_ao,
+/// raw_ao_rmse, ao_rmse_fitted, remap_a, remap_b, pixels, occluded_pixels, flip_mean, flip_p99`, then `set.<name>` for every setting name any point has and `pass_ms.<name>` for every pass
 /// name any point has (in order of first appearance), empty where a point lacks it. A pass listed twice in one point
 /// is summed. Numbers are written at full precision; absent FLIP values are empty.
 pub fn csv_string(points: &[BenchPoint]) -> String {
@@ -247,15 +355,26 @@ pub fn csv_string(points: &[BenchPoint]) -> String {
         "pipeline",
         "settings",
         "is_paper",
+        "is_no_ao",
         "pareto",
         "gpu_ms",
+        "gpu_ms_min",
+        "gpu_ms_max",
+        "rounds",
+        "cpu_ms",
         "timing_source",
         "ao_rmse",
-        "ao_rmse_unfitted",
-        "raw_ao_rmse",
+        "ao_rmse_occluded",
+        "ao_skill",
         "ao_bias",
+        "ao_rmse_no_ao",
+        "ao_rmse_occluded_no_ao",
+        "raw_ao_rmse",
+        "ao_rmse_fitted",
         "remap_a",
         "remap_b",
+        "pixels",
+        "occluded_pixels",
         "flip_mean",
         "flip_p99",
     ];
@@ -278,15 +397,26 @@ pub fn csv_string(points: &[BenchPoint]) -> String {
             p.pipeline.clone(),
             settings_joined,
             p.is_paper.to_string(),
+            p.is_no_ao.to_string(),
             front.contains(&i).to_string(),
             csv_number(p.gpu_ms),
+            csv_number(p.gpu_ms_spread.0),
+            csv_number(p.gpu_ms_spread.1),
+            p.rounds.to_string(),
+            p.cpu_ms.map(csv_number).unwrap_or_default(),
             p.timing_source.clone(),
-            csv_number(p.ao_rmse),
-            csv_number(p.ao_rmse_unfitted),
-            p.raw_ao_rmse.map(csv_number).unwrap_or_default(),
-            csv_number(p.ao_bias),
-            csv_number(p.remap.0),
-            csv_number(p.remap.1),
+            csv_number(p.ao.rmse),
+            csv_number(p.ao.rmse_occluded),
+            csv_number(p.ao.skill),
+            csv_number(p.ao.bias),
+            csv_number(p.ao.rmse_no_ao),
+            csv_number(p.ao.rmse_occluded_no_ao),
+            p.raw_ao.map(|r| csv_number(r.rmse)).unwrap_or_default(),
+            csv_number(p.ao.rmse_fitted),
+            csv_number(p.ao.remap.0),
+            csv_number(p.ao.remap.1),
+            p.ao.pixels.to_string(),
+            p.ao.occluded_pixels.to_string(),
             p.flip_mean.map(csv_number).unwrap_or_default(),
             p.flip_p99.map(csv_number).unwrap_or_default(),
         ];
@@ -315,26 +445,30 @@ const LOG_SPAN: f64 = 10.0;
 /// many and which (see also [`unplottable`]). Zero or one points give a valid, mostly empty chart.
 pub fn plot_svg(points: &[BenchPoint], path: &Path, title: &str) -> Result<(), String> {
     let skipped = unplottable(points);
-    let drawn: Vec<usize> = (0..points.len()).filter(|i| !skipped.contains(i)).collect();
+    let drawn: Vec<usize> = (0..points.len()).filter(|&i| !skipped.contains(&i) && !points[i].is_no_ao).collect();
+    let measured = points.iter().filter(|p| !p.is_no_ao).count();
+    let no_ao = points.iter().find(|p| p.is_no_ao).map(|p| p.ao.rmse).filter(|e| e.is_finite());
 
     let root = SVGBackend::new(path, PLOT_SIZE).into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let (chart_area, footer) = root.split_vertically(PLOT_SIZE.1 - FOOTER_PX);
 
-    let mut note = if points.is_empty() {
+    let mut note = if measured == 0 {
         "No configurations measured.".to_string()
     } else if skipped.is_empty() {
-        format!("{} configurations; the line joins the Pareto front (none faster at lower error).", points.len())
+        format!("{measured} configurations; the line joins the Pareto front (none faster at lower error).")
     } else {
         let names: Vec<&str> = skipped.iter().map(|&i| points[i].label.as_str()).collect();
         format!(
-            "{} of {} configurations not drawn (non-finite time or error): {}.",
+            "{} of {measured} configurations not drawn (non-finite time or error): {}.",
             skipped.len(),
-            points.len(),
             names.join(", ")
         )
     };
-    let cpu_timed = points.iter().filter(|p| p.timing_source != TIMESTAMPS).count();
+    if no_ao.is_some() {
+        note.push_str(" Dashed: no AO at all.");
+    }
+    let cpu_timed = points.iter().filter(|p| !p.is_no_ao && p.timing_source != TIMESTAMPS).count();
     if cpu_timed > 0 {
         let _ = write!(note, " {cpu_timed} timed without GPU timestamps: compare with care.");
     }
@@ -343,11 +477,11 @@ pub fn plot_svg(points: &[BenchPoint], path: &Path, title: &str) -> Result<(), S
         .map_err(|e| e.to_string())?;
 
     let xs: Vec<f64> = drawn.iter().map(|&i| points[i].gpu_ms).collect();
-    let ys: Vec<f64> = drawn.iter().map(|&i| points[i].ao_rmse).collect();
+    let ys: Vec<f64> = drawn.iter().map(|&i| points[i].ao.rmse).chain(no_ao).collect();
     let (x_lo, x_hi) = min_max(&xs).unwrap_or((0.0, 1.0));
     let y_range = padded_y(&ys);
     let front: Vec<usize> = pareto_front(points);
-    let plot = Plot { points, drawn: &drawn, front: &front, title };
+    let plot = Plot { points, drawn: &drawn, front: &front, title, no_ao: no_ao.map(|e| (x_lo, x_hi, e)) };
 
     if x_lo > 0.0 && x_hi / x_lo > LOG_SPAN {
         // Multiplicative padding keeps the outermost dots and labels off the frame on a log axis.
@@ -388,6 +522,8 @@ struct Plot<'p> {
     drawn: &'p [usize],
     front: &'p [usize],
     title: &'p str,
+    /// The "no AO" error as a dashed line from the fastest to the slowest drawn time: `(x_lo, x_hi, error)`.
+    no_ao: Option<(f64, f64, f64)>,
 }
 
 impl Plot<'_> {
@@ -416,7 +552,7 @@ impl Plot<'_> {
         chart
             .configure_mesh()
             .x_desc(x_desc)
-            .y_desc("AO RMSE vs ray-traced reference")
+            .y_desc("AO RMSE vs ray-traced reference (no fit)")
             .x_label_formatter(&x_fmt)
             .y_label_formatter(&y_fmt)
             .light_line_style(BLACK.mix(0.04))
@@ -427,7 +563,16 @@ impl Plot<'_> {
 
         let blue = RGBColor(31, 119, 180);
         let label_font = ("sans-serif", 14).into_font().color(&BLACK.mix(0.8));
-        let at = |i: usize| (self.points[i].gpu_ms, self.points[i].ao_rmse);
+        let at = |i: usize| (self.points[i].gpu_ms, self.points[i].ao.rmse);
+
+        if let Some((lo, hi, error)) = self.no_ao {
+            let grey = BLACK.mix(0.45);
+            chart
+                .draw_series(DashedLineSeries::new(vec![(lo, error), (hi, error)], 8, 5, grey.stroke_width(2)))
+                .map_err(err)?
+                .label(NO_AO)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], grey.stroke_width(2)));
+        }
 
         // The front is drawn first so the dots sit on top of it.
         if !self.front.is_empty() {
@@ -480,22 +625,34 @@ impl Plot<'_> {
     }
 }
 
-/// A few markdown sentences: the paper's configuration's time and error; for the paper's error, half of it and twice
-/// it, which configuration is cheapest and how its time compares with the paper's; plainly when nothing beats the
-/// paper. Without a paper point (or with a non-finite one) it describes the Pareto front's ends instead.
+/// A few markdown sentences, all on the unfitted error (what a user gets): the "no AO" baseline; the paper's
+/// configuration's time with its spread, error, occluded error and skill; for the paper's error, half of it and twice
+/// it, which configuration is cheapest and how its time compares with the paper's. "N× cheaper" is said only where
+/// the spreads separate (the slower round of one below the faster round of the other); otherwise the sentence says
+/// the times overlap. Without a paper point (or with a non-finite one) it describes the Pareto front's ends instead.
 pub fn summary(points: &[BenchPoint]) -> String {
-    if points.is_empty() {
+    let measured = points.iter().filter(|p| !p.is_no_ao).count();
+    if measured == 0 {
         return "No configurations were measured.\n".to_string();
     }
-    let mut out = String::new();
+    let mut out = String::from("Errors are unfitted (the AO as the pipeline writes it, against the reference). ");
+    if let Some(none) = points.iter().find(|p| p.is_no_ao) {
+        let _ = write!(
+            out,
+            "Doing nothing (AO ≡ 1) scores RMSE {} ({} over occluded pixels, {} of {} geometry pixels). ",
+            sig(none.ao.rmse, 3),
+            sig(none.ao.rmse_occluded, 3),
+            none.ao.occluded_pixels,
+            none.ao.pixels
+        );
+    }
     let skipped = unplottable(points);
     let front = pareto_front(points);
     if !skipped.is_empty() {
         let _ = write!(
             out,
-            "{} of {} configurations have no finite time or error and are left out of the comparison. ",
+            "{} of {measured} configurations have no finite time or error and are left out of the comparison. ",
             skipped.len(),
-            points.len()
         );
     }
 
@@ -506,7 +663,7 @@ pub fn summary(points: &[BenchPoint]) -> String {
         } else {
             out.push_str("No configuration is marked as the paper's. ");
         }
-        let _ = write!(out, "{} of {} configurations are on the Pareto front. ", front.len(), points.len());
+        let _ = write!(out, "{} of {measured} configurations are on the Pareto front. ", front.len());
         if let (Some(&fast), Some(&accurate)) = (front.first(), front.last()) {
             let (f, a) = (&points[fast], &points[accurate]);
             let _ = write!(
@@ -514,10 +671,10 @@ pub fn summary(points: &[BenchPoint]) -> String {
                 "The fastest is **{}** ({} ms, RMSE {}); the most accurate is **{}** ({} ms, RMSE {}).",
                 md_cell(&f.label),
                 sig(f.gpu_ms, 3),
-                sig(f.ao_rmse, 3),
+                sig(f.ao.rmse, 3),
                 md_cell(&a.label),
                 sig(a.gpu_ms, 3),
-                sig(a.ao_rmse, 3)
+                sig(a.ao.rmse, 3)
             );
         }
         return finish(out);
@@ -526,16 +683,27 @@ pub fn summary(points: &[BenchPoint]) -> String {
     let p = &points[paper];
     let _ = write!(
         out,
-        "The paper's configuration (**{}**) takes {} ms of GPU time with AO RMSE {} (bias {}) and is {}on the Pareto \
-         front ({} of {} configurations are).",
+        "The paper's configuration (**{}**) takes {} ms of GPU time with AO RMSE {} (occluded {}, skill {}, bias {}) \
+         and is {}on the Pareto front ({} of {measured} configurations are).",
         md_cell(&p.label),
-        sig(p.gpu_ms, 3),
-        sig(p.ao_rmse, 3),
-        signed(p.ao_bias, 2),
+        time_cell(p),
+        sig(p.ao.rmse, 3),
+        sig(p.ao.rmse_occluded, 3),
+        sig(p.ao.skill, 3),
+        signed(p.ao.bias, 2),
         if front.contains(&paper) { "" } else { "not " },
         front.len(),
-        points.len()
     );
+    if let Some((scene, worst)) = worst_scene(p) {
+        let _ = write!(
+            out,
+            " Over the {} scenes of the set its worst is **{}** (RMSE {}, skill {}).",
+            p.per_scene.len(),
+            md_cell(scene),
+            sig(worst.rmse, 3),
+            sig(worst.skill, 3)
+        );
+    }
     out.push('\n');
 
     let levels = [
@@ -544,12 +712,24 @@ pub fn summary(points: &[BenchPoint]) -> String {
         (2.0, "At twice the paper's error"),
     ];
     for (factor, what) in levels {
-        let level = p.ao_rmse * factor;
+        let level = p.ao.rmse * factor;
         out.push_str("- ");
         out.push_str(&level_sentence(points, paper, level, what));
         out.push('\n');
     }
     out
+}
+
+/// The scene of a multi-scene point with the lowest skill; `None` for a single scene.
+fn worst_scene(p: &BenchPoint) -> Option<(&str, &AoError)> {
+    if p.per_scene.len() < 2 {
+        return None;
+    }
+    p.per_scene
+        .iter()
+        .filter(|(_, e)| e.skill.is_finite())
+        .min_by(|a, b| a.1.skill.total_cmp(&b.1.skill))
+        .map(|(scene, e)| (scene.as_str(), e))
 }
 
 fn finish(mut out: String) -> String {
@@ -568,24 +748,26 @@ fn level_sentence(points: &[BenchPoint], paper: usize, level: f64, what: &str) -
     };
     let b = &points[best];
     let name = md_cell(&b.label);
-    let cost = format!("{} ms, RMSE {}", sig(b.gpu_ms, 3), sig(b.ao_rmse, 3));
+    let cost = format!("{} ms, RMSE {}", time_cell(b), sig(b.ao.rmse, 3));
     if best == paper {
         return format!("{what} {bound}: nothing is cheaper than the paper's configuration.");
-    }
-    if b.gpu_ms == p.gpu_ms {
-        return format!("{what} {bound}: **{name}** costs the same as the paper's ({cost}).");
     }
     // A zero or negative time makes a ratio meaningless; give the numbers only.
     if p.gpu_ms <= 0.0 || b.gpu_ms <= 0.0 {
         return format!("{what} {bound}: the cheapest is **{name}** ({cost}).");
     }
-    if b.gpu_ms < p.gpu_ms {
-        let qualifier = if level <= p.ao_rmse { "at equal or lower error" } else { "if that error is acceptable" };
+    let qualifier = if level <= p.ao.rmse { "at equal or lower error" } else { "if that error is acceptable" };
+    if b.clearly_faster_than(p) {
         format!("{what} {bound}: **{name}** is {}× cheaper {qualifier} ({cost}).", ratio(p.gpu_ms / b.gpu_ms))
-    } else {
+    } else if p.clearly_faster_than(b) {
         format!(
             "{what} {bound}: the cheapest is **{name}**, {}× the paper's time ({cost}).",
             ratio(b.gpu_ms / p.gpu_ms)
+        )
+    } else {
+        format!(
+            "{what} {bound}: **{name}** ({cost}); its time and the paper's overlap over the rounds, so no speed \
+             ranking is claimed."
         )
     }
 }
@@ -594,20 +776,39 @@ fn level_sentence(points: &[BenchPoint], paper: usize, level: f64, what: &str) -
 mod tests {
     use super::*;
 
+    /// An error whose figures are all derived from `rmse` in fixed ratios, so each column is recognisable.
+    fn error(rmse: f64) -> AoError {
+        AoError {
+            pixels: 1000,
+            non_finite: 0,
+            rmse,
+            bias: -0.01,
+            occluded_pixels: 140,
+            rmse_occluded: rmse * 3.0,
+            rmse_no_ao: 0.25,
+            rmse_occluded_no_ao: 0.5,
+            skill: 1.0 - (rmse * rmse) / (0.25 * 0.25),
+            rmse_fitted: rmse / 2.0,
+            remap: (1.02, -0.003),
+        }
+    }
+
     fn point(label: &str, gpu_ms: f64, ao_rmse: f64) -> BenchPoint {
         BenchPoint {
             label: label.to_string(),
             pipeline: "ssao_toon".to_string(),
             settings: vec![("ssao_samples".to_string(), "4".to_string())],
             is_paper: false,
+            is_no_ao: false,
             gpu_ms,
+            gpu_ms_spread: (gpu_ms * 0.95, gpu_ms * 1.05),
+            rounds: 5,
+            cpu_ms: Some(gpu_ms * 4.0),
             passes: vec![("gbuffer".to_string(), gpu_ms * 0.3), ("ssao".to_string(), gpu_ms * 0.7)],
             timing_source: TIMESTAMPS.to_string(),
-            ao_rmse,
-            ao_rmse_unfitted: ao_rmse * 2.0,
-            raw_ao_rmse: None,
-            ao_bias: -0.01,
-            remap: (1.02, -0.003),
+            ao: error(ao_rmse),
+            per_scene: Vec::new(),
+            raw_ao: None,
             flip_mean: Some(0.03),
             flip_p99: Some(0.21),
         }
@@ -683,7 +884,10 @@ mod tests {
         // Row a has no toon pass; row b has only toon and no scale setting nor FLIP.
         assert!(lines[1].ends_with(",4,0.5,0.3,0.7,"), "{}", lines[1]);
         assert!(lines[2].ends_with(",4,,,,0.25"), "{}", lines[2]);
-        assert!(lines[2].contains(",0.05,0.1,,-0.01,1.02,-0.003,,,"), "{}", lines[2]);
+        // gpu 2 (1.9–2.1) over 5 rounds, cpu 8; rmse 0.05, occluded 0.15, skill 1 − 0.0025/0.0625 = 0.96, bias, the
+        // no-AO pair, no raw AO, fitted 0.025 with its map, the pixel counts, no FLIP.
+        assert!(lines[2].contains(",false,true,2,1.9,2.1,5,8,timestamps,0.05,"), "{}", lines[2]);
+        assert!(lines[2].contains(",0.96,-0.01,0.25,0.5,,0.025,1.02,-0.003,1000,140,,,"), "{}", lines[2]);
 
         let dir = tempfile::tempdir().expect("temp dir");
         let path = dir.path().join("bench.csv");
@@ -707,7 +911,7 @@ mod tests {
         assert!(paper_row.ends_with("|  | paper |"), "{paper_row}");
         assert!(rows[0].contains("| ★ |"));
         assert!(table.contains("pipe\\|name"));
-        assert!(table.contains("3.00†"));
+        assert!(table.contains("3.00 (2.85–3.15)†"), "{table}");
         assert!(table.contains("`cpu (fallback)`"));
         assert!(table.contains("gbuffer 0.60 · ssao 1.4"), "{table}");
     }
@@ -715,7 +919,8 @@ mod tests {
     #[test]
     fn summary_names_cheaper_configurations() {
         let text = summary(&sweep());
-        assert!(text.contains("(**paper**) takes 2.00 ms"), "{text}");
+        assert!(text.contains("(**paper**) takes 2.00 (1.90–2.10) ms"), "{text}");
+        assert!(text.contains("with AO RMSE 0.100 (occluded 0.300, skill 0.840"), "{text}");
         assert!(text.contains("**cheaper_same** is 2.0× cheaper at equal or lower error"), "{text}");
         assert!(text.contains("**accurate**, 3.0× the paper's time"), "{text}");
 
@@ -728,6 +933,61 @@ mod tests {
         assert_eq!(summary(&[]), "No configurations were measured.\n");
         assert!(summary(&[point("a", 1.0, 0.1)]).contains("No configuration is marked as the paper's"));
         assert!(summary(&[paper("p", f64::NAN, 0.1)]).contains("no finite time or error"));
+    }
+
+    #[test]
+    fn no_speed_claim_where_the_spreads_overlap() {
+        // 1.8 ms against 2.0 ms by median, but rounds from 1.5 to 2.2 ms overlap the paper's 1.9–2.1 ms: the sentence
+        // must not rank them.
+        let mut close = point("close", 1.8, 0.09);
+        close.gpu_ms_spread = (1.5, 2.2);
+        let points = [paper("paper", 2.0, 0.10), close];
+        let text = summary(&points);
+        assert!(text.contains("**close**") && text.contains("overlap over the rounds"), "{text}");
+        assert!(!text.contains("× cheaper"), "{text}");
+        // Separated spreads: the claim is made.
+        let mut apart = point("apart", 1.0, 0.09);
+        apart.gpu_ms_spread = (0.9, 1.2);
+        let text = summary(&[paper("paper", 2.0, 0.10), apart]);
+        assert!(text.contains("**apart** is 2.0× cheaper"), "{text}");
+    }
+
+    #[test]
+    fn the_no_ao_row_is_listed_but_never_ranked() {
+        let mut points = sweep();
+        // Doing nothing "beats" every configuration's error here; it must still not be on the front or picked.
+        points.push(BenchPoint::no_ao(error(0.01)));
+        let no_ao = points.len() - 1;
+        assert!(!pareto_front(&points).contains(&no_ao));
+        assert_ne!(best_at_error(&points, 1.0), Some(no_ao));
+        assert!(unplottable(&points).is_empty(), "the no-AO row is not a failed measurement");
+        let table = markdown_table(&points);
+        let last_row = table.lines().filter(|l| l.starts_with("| ")).last().expect("rows");
+        assert!(last_row.starts_with(&format!("| {NO_AO} | — | — | — | — | 0.0100 |")), "{last_row}");
+        let text = summary(&points);
+        assert!(text.contains("Doing nothing (AO ≡ 1) scores RMSE 0.0100 (0.0300 over occluded pixels, 140 of 1000"));
+        assert!(text.contains("is not on the Pareto front (3 of 5 configurations are)"), "{text}");
+        assert!(csv_string(&points).lines().nth(6).expect("no-AO row").contains(",true,false,NaN,"));
+    }
+
+    #[test]
+    fn the_scene_table_lists_every_scene_and_the_worst() {
+        let mut a = paper("paper", 2.0, 0.10);
+        a.per_scene = vec![("default".to_string(), error(0.10)), ("bunny".to_string(), error(0.20))];
+        let mut b = point("other", 1.0, 0.05);
+        b.per_scene = vec![("default".to_string(), error(0.05))];
+        let mut none = BenchPoint::no_ao(error(0.25));
+        none.per_scene = vec![("default".to_string(), error(0.25)), ("bunny".to_string(), error(0.25))];
+        let table = scene_table(&[a.clone(), b, none]);
+        let rows: Vec<&str> = table.lines().filter(|l| l.starts_with("| ")).collect();
+        assert_eq!(rows[0], "| Configuration | default | bunny | worst scene (skill) |");
+        // skill of 0.2 against a no-AO RMSE of 0.25: 1 − 0.04 / 0.0625 = 0.36.
+        assert_eq!(rows[2], "| **paper** | 0.100 / 0.300 / 0.84 | 0.200 / 0.600 / 0.36 | bunny (0.36) |");
+        assert_eq!(rows[1], "| other | 0.0500 / 0.150 / 0.96 | — | — |", "judged on one scene: no worst");
+        assert!(rows[3].starts_with(&format!("| {NO_AO} | 0.250 / 0.750 / 0 |")), "{}", rows[3]);
+        assert!(summary(&[a.clone()]).contains("Over the 2 scenes of the set its worst is **bunny** (RMSE 0.200, skill 0.360)"));
+        a.per_scene.truncate(1);
+        assert_eq!(scene_table(&[a]), "", "one scene: no scene table");
     }
 
     #[test]
@@ -795,7 +1055,7 @@ mod tests {
             plot_svg(&points, &path, name).unwrap_or_else(|e| panic!("{name}: {e}"));
             let svg = assert_svg(&path);
             for p in &points {
-                if p.gpu_ms.is_finite() && p.ao_rmse.is_finite() {
+                if p.gpu_ms.is_finite() && p.ao.rmse.is_finite() {
                     assert!(svg.contains(&p.label), "{name}: missing {}", p.label);
                 }
             }

@@ -1,13 +1,18 @@
-//! Running a bench: every sweep point is rendered (warm-up, then timed frames), its AO compared with the ray-traced
-//! reference for the same pixels and camera, and its final image compared with the same pipeline fed ground-truth AO.
+//! Running a bench: every sweep point is built and rendered once, its AO compared with the ray-traced reference for
+//! the same pixels and camera, and its final image compared with the same pipeline fed ground-truth AO. Then every
+//! point is timed in interleaved rounds (A B C … A B C …), so a burst of load on a shared machine hits every
+//! configuration alike; each point reports the median of its round medians and the spread (lowest and highest round),
+//! and, on a CPU adapter, the process CPU time per frame. A "no AO" row (a constant AO of 1) is judged against every
+//! reference the bench traced.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
+use super::cpu_time::process_cpu_time;
 use super::metrics::{AoError, ao_error, flip_rgb8};
-use super::report::BenchPoint;
+use super::report::{BenchPoint, NO_AO};
 use super::sweep::{self, Point, Sweep};
-use crate::gpu::{Gpu, TextureData, TimingSource};
+use crate::gpu::{FrameTimings, Gpu, TextureData, TimingSource, median};
 use crate::graph::{CompileOptions, PlannedPassKind};
 use crate::reference::{AoParams, ReferenceImage, reference_camera, reference_scene, trace_ao};
 use crate::spec::{Cull, TextureInit};
@@ -22,8 +27,13 @@ pub struct BenchOptions {
     pub sweeps: Vec<Sweep>,
     /// Output size at scale 1.
     pub size: (u32, u32),
-    /// Timed frames per point, after one warm-up frame.
+    /// Timed frames per point and round, after one warm-up frame.
     pub frames: u32,
+    /// Interleaved timing rounds (every point once per round); the spread over rounds decides ranking claims.
+    pub rounds: u32,
+    /// The scene set: every point is judged on each of these scene files (in place of the pipeline's own scene) and
+    /// its error pooled over them; empty: each pipeline's own scene. Times are taken on the first scene.
+    pub scenes: Vec<PathBuf>,
     /// The texture whose final version is the AO to judge (`ao`), or `NAME@PASS` for it right after a pass.
     pub ao: String,
     /// A second AO texture to judge too, typically the raw AO before the blur (`ao@ssao`).
@@ -58,6 +68,12 @@ fn scaled(size: (u32, u32), scale: f32) -> (u32, u32) {
     (s(size.0), s(size.1))
 }
 
+/// A point built and judged, waiting for its timing rounds.
+struct Prepared {
+    renderer: Renderer,
+    point: BenchPoint,
+}
+
 /// Runs every point of `options` on `gpu`.
 pub fn run(gpu: &Gpu, options: &BenchOptions) -> Result<BenchResult, Error> {
     let mut loaded = Vec::new();
@@ -66,31 +82,154 @@ pub fn run(gpu: &Gpu, options: &BenchOptions) -> Result<BenchResult, Error> {
     }
     let points = sweep::points(&loaded, &options.sweeps).map_err(Error::Usage)?;
     let mut references: HashMap<ReferenceKey, ReferenceImage> = HashMap::new();
-    let mut result = BenchResult { points: Vec::new(), references: Vec::new(), notes: Vec::new() };
+    // The references in the order points first used them: the no-AO rows follow that order (the paper's first).
+    let mut used: Vec<ReferenceKey> = Vec::new();
+    let mut notes = Vec::new();
+    let mut prepared = Vec::new();
+    let scenes: Vec<Option<&PathBuf>> =
+        if options.scenes.is_empty() { vec![None] } else { options.scenes.iter().map(Some).collect() };
     for (index, point) in points.iter().enumerate() {
         eprintln!("[{}/{}] {}", index + 1, points.len(), point.label());
-        let Some(mut pipeline) = loaded.iter().find(|(p, _)| p == &point.pipeline).map(|(_, p)| p.clone()) else {
-            continue;
-        };
+        let mut pipeline = loaded
+            .iter()
+            .find(|(p, _)| p == &point.pipeline)
+            .map(|(_, p)| p.clone())
+            .ok_or_else(|| Error::Usage(format!("sweep point {} names a pipeline not loaded", point.label())))?;
         sweep::apply(&mut pipeline, &point.settings).map_err(Error::Usage)?;
-        let measured = measure(gpu, &pipeline, point, options, &mut references, &mut result.notes)?;
-        result.points.push(measured);
+        let mut judged: Vec<Prepared> = Vec::new();
+        for scene in &scenes {
+            if let Some(scene) = scene {
+                pipeline.replace_scene(scene)?;
+            }
+            let (ready, key) = prepare(gpu, &pipeline, point, options, &mut references, &mut notes)?;
+            if !used.contains(&key) {
+                used.push(key);
+            }
+            judged.push(ready);
+        }
+        prepared.push(pool_scenes(judged));
     }
+    time_rounds(gpu, &mut prepared, options)?;
+    let mut result = BenchResult { points: prepared.into_iter().map(|p| p.point).collect(), references: Vec::new(), notes };
+    result.points.extend(no_ao_rows(&used, &references)?);
     let mut traced: Vec<_> = references.into_iter().collect();
     traced.sort_by(|a, b| a.0.cmp(&b.0));
-    result.references =
-        traced.into_iter().map(|((scene, size), image)| (format!("{scene}-{}x{}", size.0, size.1), image)).collect();
+    result.references = traced.into_iter().map(|(key, image)| (reference_name(&key), image)).collect();
     Ok(result)
 }
 
-fn measure(
+/// One point from its judgements on every scene of the set: the first scene's renderer (the one timed), the error
+/// pooled over the scenes and listed per scene, the FLIP mean of the scenes' means and the largest p99.
+fn pool_scenes(judged: Vec<Prepared>) -> Prepared {
+    let per_scene: Vec<(String, AoError)> = judged.iter().flat_map(|j| j.point.per_scene.clone()).collect();
+    let errors: Vec<AoError> = per_scene.iter().map(|(_, e)| *e).collect();
+    let raw: Option<Vec<AoError>> = judged.iter().map(|j| j.point.raw_ao).collect();
+    let flips: Option<Vec<(f64, f64)>> = judged.iter().map(|j| j.point.flip_mean.zip(j.point.flip_p99)).collect();
+    let mut judged = judged.into_iter();
+    let Some(mut first) = judged.next() else { unreachable!("every point is judged on at least one scene") };
+    first.point.ao = AoError::pooled(&errors);
+    first.point.per_scene = per_scene;
+    first.point.raw_ao = raw.map(|r| AoError::pooled(&r));
+    if let Some(flips) = flips.filter(|f| f.len() > 1) {
+        first.point.flip_mean = Some(flips.iter().map(|f| f.0).sum::<f64>() / flips.len() as f64);
+        first.point.flip_p99 = flips.iter().map(|f| f.1).reduce(f64::max);
+    }
+    first
+}
+
+/// The "no AO" rows: one per output size (sweeps over `scale` judge at other sizes), pooled over the scenes traced
+/// at that size, in the order points first used them.
+fn no_ao_rows(
+    used: &[ReferenceKey],
+    references: &HashMap<ReferenceKey, ReferenceImage>,
+) -> Result<Vec<BenchPoint>, Error> {
+    let mut sizes: Vec<(u32, u32)> = Vec::new();
+    for (_, size) in used {
+        if !sizes.contains(size) {
+            sizes.push(*size);
+        }
+    }
+    let mut rows = Vec::new();
+    for size in &sizes {
+        let mut per_scene = Vec::new();
+        for key in used.iter().filter(|(_, s)| s == size) {
+            let reference = &references[key];
+            per_scene.push((key.0.clone(), ao_error(&vec![1.0; reference.ao.len()], reference).map_err(Error::Usage)?));
+        }
+        let errors: Vec<AoError> = per_scene.iter().map(|(_, e)| *e).collect();
+        let mut row = BenchPoint::no_ao(AoError::pooled(&errors));
+        row.per_scene = per_scene;
+        if sizes.len() > 1 {
+            row.label = format!("{NO_AO}, {}x{}", size.0, size.1);
+        }
+        rows.push(row);
+    }
+    Ok(rows)
+}
+
+fn reference_name((scene, size): &ReferenceKey) -> String {
+    format!("{scene}-{}x{}", size.0, size.1)
+}
+
+/// Times every prepared point in `options.rounds` interleaved rounds and fills in its time, spread and CPU time.
+fn time_rounds(gpu: &Gpu, prepared: &mut [Prepared], options: &BenchOptions) -> Result<(), Error> {
+    let rounds = options.rounds.max(1);
+    let frames = options.frames.max(1) + 1;
+    let mut measured: Vec<Vec<(FrameTimings, Option<f64>)>> = (0..prepared.len()).map(|_| Vec::new()).collect();
+    for round in 0..rounds {
+        eprintln!("timing round {}/{rounds} ({} points × {frames} frames)", round + 1, prepared.len());
+        for (ready, rounds_of_point) in prepared.iter_mut().zip(&mut measured) {
+            let cpu_start = process_cpu_time();
+            let timings = ready.renderer.render(gpu, frames, true)?;
+            let cpu_ms = match (cpu_start, process_cpu_time()) {
+                (Some(start), Some(end)) => Some((end - start).as_secs_f64() * 1e3 / f64::from(frames)),
+                _ => None,
+            };
+            if let Some(timings) = timings {
+                rounds_of_point.push((timings, cpu_ms));
+            }
+        }
+    }
+    for (ready, rounds_of_point) in prepared.iter_mut().zip(measured) {
+        fill_timing(&mut ready.point, &rounds_of_point, gpu.is_cpu());
+    }
+    Ok(())
+}
+
+/// The median of the round medians, their spread, the per-pass medians and (on a CPU adapter) the CPU time.
+fn fill_timing(point: &mut BenchPoint, rounds: &[(FrameTimings, Option<f64>)], cpu_adapter: bool) {
+    let Some((first, _)) = rounds.first() else {
+        // Timing was off (no timestamps and no fallback): the point keeps NaN times and stays off the front.
+        point.timing_source = "none".to_owned();
+        return;
+    };
+    let totals: Vec<f64> = rounds.iter().map(|(t, _)| t.total_ms()).collect();
+    point.gpu_ms = median(totals.clone());
+    point.gpu_ms_spread = (totals.iter().copied().fold(f64::INFINITY, f64::min), totals.iter().copied().fold(0.0, f64::max));
+    point.rounds = rounds.len() as u32;
+    point.passes = first
+        .passes
+        .iter()
+        .enumerate()
+        .map(|(i, pass)| (pass.name.clone(), median(rounds.iter().filter_map(|(t, _)| t.passes.get(i).map(|p| p.ms)).collect())))
+        .collect();
+    point.timing_source = match first.source {
+        TimingSource::GpuTimestamps => "timestamps".to_owned(),
+        TimingSource::CpuFallback => "cpu (fallback)".to_owned(),
+    };
+    let cpu: Vec<f64> = rounds.iter().filter_map(|(_, c)| *c).collect();
+    point.cpu_ms = (cpu_adapter && cpu.len() == rounds.len()).then(|| median(cpu));
+}
+
+/// Builds `point`, renders it once and judges its AO (and the toon image fed ground truth); the time comes later.
+fn prepare(
     gpu: &Gpu,
     pipeline: &Pipeline,
     point: &Point,
     options: &BenchOptions,
     references: &mut HashMap<ReferenceKey, ReferenceImage>,
     notes: &mut Vec<String>,
-) -> Result<BenchPoint, Error> {
+) -> Result<(Prepared, ReferenceKey), Error> {
     let size = scaled(options.size, point.scale);
     let plan = pipeline.compile(&CompileOptions::new(size.0, size.1))?.plan;
     let cull = plan
@@ -102,7 +241,7 @@ fn measure(
         })
         .unwrap_or(Cull::Back);
     let mut renderer = Renderer::new(gpu, pipeline, plan)?;
-    let timings = renderer.render(gpu, options.frames.max(1) + 1, true)?;
+    renderer.render(gpu, 1, false)?;
     let output = renderer.read_output(gpu)?;
     let label = point.label();
 
@@ -114,7 +253,8 @@ fn measure(
         }
         None => String::from("no-scene"),
     };
-    let reference = match references.entry((scene_name, size)) {
+    let key = (scene_name, size);
+    let reference = match references.entry(key.clone()) {
         std::collections::hash_map::Entry::Occupied(traced) => traced.into_mut(),
         std::collections::hash_map::Entry::Vacant(slot) => {
             let Some(scene) = renderer.executor.scene() else {
@@ -133,10 +273,10 @@ fn measure(
 
     let ao = read_ao(gpu, pipeline, &renderer, &options.ao, size)?;
     let error = judge(&ao, reference, &label, &options.ao, notes)?;
-    let raw = match &options.raw_ao {
+    let raw_ao = match &options.raw_ao {
         Some(name) => {
             let raw = read_ao(gpu, pipeline, &renderer, name, size)?;
-            Some(judge(&raw, reference, &label, name, notes)?.rmse)
+            Some(judge(&raw, reference, &label, name, notes)?)
         }
         None => None,
     };
@@ -151,34 +291,27 @@ fn measure(
             None
         }
     };
-    let (passes, source, gpu_ms) = match &timings {
-        Some(t) => (
-            t.passes.iter().map(|p| (p.name.clone(), p.ms)).collect(),
-            match t.source {
-                TimingSource::GpuTimestamps => "timestamps".to_owned(),
-                TimingSource::CpuFallback => "cpu (fallback)".to_owned(),
-            },
-            t.total_ms(),
-        ),
-        None => (Vec::new(), "none".to_owned(), f64::NAN),
-    };
     let pipeline_name = point.pipeline.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned());
-    Ok(BenchPoint {
+    let point = BenchPoint {
         label,
         pipeline: pipeline_name,
         settings: point.settings.clone(),
         is_paper: same_file(&point.pipeline, &options.baseline) && point.settings.is_empty(),
-        gpu_ms,
-        passes,
-        timing_source: source,
-        ao_rmse: error.rmse,
-        ao_rmse_unfitted: error.rmse_unfitted,
-        raw_ao_rmse: raw,
-        ao_bias: error.bias,
-        remap: error.remap,
+        is_no_ao: false,
+        // Filled in by the timing rounds.
+        gpu_ms: f64::NAN,
+        gpu_ms_spread: (f64::NAN, f64::NAN),
+        rounds: 0,
+        cpu_ms: None,
+        passes: Vec::new(),
+        timing_source: "none".to_owned(),
+        ao: error,
+        per_scene: vec![(key.0.clone(), error)],
+        raw_ao,
         flip_mean: flip.map(|f| f64::from(f.mean)),
         flip_p99: flip.map(|f| f64::from(f.p99)),
-    })
+    };
+    Ok((Prepared { renderer, point }, key))
 }
 
 fn same_file(a: &Path, b: &Path) -> bool {

@@ -139,6 +139,12 @@ impl Gpu {
         )
     }
 
+    /// Whether the adapter is the CPU itself (lavapipe, SwiftShader, WARP): its "GPU" work runs on this process's
+    /// threads, so process CPU time measures it.
+    pub fn is_cpu(&self) -> bool {
+        self.info.device_type == wgpu::DeviceType::Cpu
+    }
+
     /// What the driver layer (wgpu-hal) counts as alive on this device now: objects by kind and the bytes of
     /// memory it allocated for textures and buffers (with the driver's padding). wgpu is built with its `counters`
     /// feature for this; the numbers are process-wide for this device, so compare before and after.

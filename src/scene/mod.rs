@@ -156,7 +156,8 @@ pub fn build_scene(source: &SceneSource, needs: AttributeNeeds, sources: &Source
             None => {
                 let loaded: Vec<MeshData> = match &object.mesh {
                     MeshSpec::Obj { path, crease_degrees } => {
-                        let full = crate::spec::resolve(&source.dir, path);
+                        let full = mesh_path(&source.dir, path)
+                            .map_err(|message| error(at.field("mesh"), message, "this mesh"))?;
                         mesh_files.push(full.clone());
                         let options = ObjOptions { needs, crease_degrees: *crease_degrees };
                         let obj = crate::mesh::load_obj(&full, &options)
@@ -211,4 +212,23 @@ pub fn build_scene(source: &SceneSource, needs: AttributeNeeds, sources: &Source
         mesh_files,
         warnings,
     })
+}
+
+/// The prefix an OBJ path in a scene file may start with to read from the folder the environment variable
+/// `PIPEWRIGHT_MODELS` names (the shared test meshes, never copied into a project); a relative value of the variable
+/// resolves against the working directory.
+pub const MODELS_PREFIX: &str = "$PIPEWRIGHT_MODELS/";
+
+/// Where an OBJ path of a scene file in `dir` points: [`MODELS_PREFIX`] expanded, anything else relative to `dir`.
+fn mesh_path(dir: &std::path::Path, path: &str) -> Result<std::path::PathBuf, String> {
+    let Some(rest) = path.strip_prefix(MODELS_PREFIX) else {
+        return Ok(crate::spec::resolve(dir, path));
+    };
+    match std::env::var_os("PIPEWRIGHT_MODELS") {
+        Some(models) if !models.is_empty() => Ok(crate::spec::resolve(std::path::Path::new(&models), rest)),
+        _ => Err(format!(
+            "`{MODELS_PREFIX}` needs the environment variable PIPEWRIGHT_MODELS set to the shared models folder \
+             (e.g. PIPEWRIGHT_MODELS=../shared/models)"
+        )),
+    }
 }

@@ -1,0 +1,142 @@
+// gtao.wgsl: horizon-based ambient occlusion (ground-truth AO, after Jimenez et al. 2016, "Practical Realtime
+// Strategies for Accurate Indirect Occlusion", and the structure of Intel's XeGTAO), integrating the same quantity as
+// the ray-traced reference (src/reference/, docs/speed-vs-error.md):
+//
+//     AO(p) = (1/pi) * integral over the hemisphere around n of V_R(p, w) * dot(n, w) dw
+//
+// with V_R(p, w) = 0 when the ray from p along w hits geometry within distance R = gtao_radius, 1 otherwise: cosine
+// weighted, no falloff, 1 on an open plane.
+//
+// Conventions (derived here, and next to the reference's in docs/speed-vs-error.md): view space is right-handed, the
+// camera looks down -Z, v = normalize(-p) points from p to the camera. The hemisphere is cut into `gtao_slices`
+// planes that contain v; slice k has the screen direction phi_k = (k + jitter) * pi / slices, which is the
+// view-space direction d = (cos phi, sin phi, 0) (screen y points down, view y up: the screen step is
+// (cos phi, -sin phi)). In a slice, angles theta are measured from v, positive towards +d. The normal projected onto
+// the slice plane, n_p, has length |n_p| and angle gamma = sign(dot(n_p, d_orth)) * acos(dot(n_p, v) / |n_p|), where
+// d_orth = d - dot(d, v) v. The visible arc is [h0, h1]: h1 = acos(the highest cos(theta) of a sample within R on the
+// +d side), h0 = -acos(the same on the -d side), each clamped to the hemisphere [gamma - pi/2, gamma + pi/2] (which is
+// also where a side with no occluder ends). The slice's cosine- and sin(theta)-weighted visible integral is
+//
+//     a(h0, h1) = |n_p| * sum over h in {h0, h1} of (cos(gamma) + 2 h sin(gamma) - cos(2 h - gamma)) / 4
+//
+// and AO is its mean over the slices (1 for any normal when nothing occludes: checked numerically for arbitrary
+// normals before this shader was written). This is exact for a height field: the one assumption (stated, as XeGTAO
+// states its thickness heuristic) is that everything behind a visible sample within R is solid (infinite
+// thickness), so thin objects occlude more than the reference says behind them, and occluders that the depth buffer
+// does not see (hidden, or off screen) do not occlude at all. Samples beyond R do not raise the horizon (a hard
+// cut, where XeGTAO fades them out: the reference has no falloff).
+//
+// Sampling: on each side `gtao_steps` samples at screen distances ((j + jitter) / steps)^gtao_step_power times the
+// projected radius (R * proj[1][1] * height / (2 z) pixels), more of them near the pixel where occluders matter
+// most for the cosine weight. The slice rotation and the step jitter come from a 4x4 pattern (slices) and
+// interleaved gradient noise (steps) of the pixel, so a 4x4 spatial denoise afterwards averages every rotation.
+// Off-screen samples end a side's march; background samples are open. Inputs: `view_depth` (0 = background),
+// `normals` (view space, w = 1 on geometry). Output: the AO target (1 = open), written to all channels.
+
+#include "common.wgsl"
+
+struct Params {
+    proj: mat4x4<f32>,
+    inv_proj: mat4x4<f32>,
+    resolution: vec2<f32>,
+    gtao_radius: f32,
+    gtao_slices: u32,
+    gtao_steps: u32,
+    gtao_step_power: f32,
+}
+
+@group(0) @binding(0) var<uniform> u: Params;
+@group(0) @binding(1) var view_depth: texture_2d<f32>;
+@group(0) @binding(2) var normals: texture_2d<f32>;
+
+const PI: f32 = 3.14159265358979;
+const HALF_PI: f32 = 1.57079632679490;
+
+// A 4x4 ordered (Bayer) pattern in [0, 1): the slice rotation of a pixel, so every 4x4 block covers 16 rotations.
+fn bayer4(p: vec2<u32>) -> f32 {
+    let m = array<f32, 16>(0.0, 8.0, 2.0, 10.0, 12.0, 4.0, 14.0, 6.0, 3.0, 11.0, 1.0, 9.0, 15.0, 7.0, 13.0, 5.0);
+    return (m[(p.y % 4u) * 4u + (p.x % 4u)] + 0.5) / 16.0;
+}
+
+// Interleaved gradient noise (Jimenez 2014) in [0, 1): the step jitter.
+fn gradient_noise(p: vec2<f32>) -> f32 {
+    return fract(52.9829189 * fract(dot(p, vec2<f32>(0.06711056, 0.00583715))));
+}
+
+// The highest cos(theta) (theta from v) of a sample within the radius on one side of a slice, starting from
+// `low` (the hemisphere's edge on that side). `step` is the screen direction in pixels per unit of t.
+fn march(frag: vec2<f32>, step: vec2<f32>, p: vec3<f32>, v: vec3<f32>, low: f32, jitter: f32) -> f32 {
+    let size = textureDimensions(view_depth);
+    let steps = clamp(u.gtao_steps, 1u, 64u);
+    let radius = max(u.gtao_radius, 1e-30);
+    let min_dist = 1e-4 * length(p); // the pixel itself (and rounding): relative, so every scene scale behaves alike
+    var best = low;
+    for (var j = 0u; j < steps; j++) {
+        let t = pow((f32(j) + jitter) / f32(steps), max(u.gtao_step_power, 1.0));
+        let q = frag + step * t;
+        if any(q < vec2<f32>(0.0)) || any(q >= vec2<f32>(size)) {
+            break;
+        }
+        let qt = vec2<i32>(floor(q));
+        let z = textureLoad(view_depth, qt, 0).x;
+        if z <= 0.0 {
+            continue; // background: open
+        }
+        let delta = view_position(texel_uv(qt, size), z, u.inv_proj) - p;
+        let dist = length(delta);
+        if dist > min_dist && dist < radius {
+            best = max(best, dot(delta, v) / dist);
+        }
+    }
+    return best;
+}
+
+// The visible, cosine-weighted integral over one slice (direction `d` in view space, `screen` on screen).
+fn slice_visibility(frag: vec2<f32>, screen: vec2<f32>, d: vec3<f32>, p: vec3<f32>, n: vec3<f32>, jitter: f32) -> f32 {
+    let v = safe_normalize(-p, vec3<f32>(0.0, 0.0, 1.0));
+    let d_orth = d - v * dot(d, v);
+    let axis = safe_normalize(cross(d_orth, v), vec3<f32>(0.0, 1.0, 0.0));
+    let n_p = n - axis * dot(n, axis);
+    let n_len = length(n_p);
+    if n_len < 1e-6 {
+        return 0.0; // the normal is perpendicular to the slice: this slice carries no cosine weight
+    }
+    let cos_gamma = clamp(dot(n_p, v) / n_len, -1.0, 1.0);
+    let gamma = select(-1.0, 1.0, dot(d_orth, n_p) >= 0.0) * acos(cos_gamma);
+    let plus = march(frag, screen, p, v, cos(gamma + HALF_PI), jitter);
+    let minus = march(frag, -screen, p, v, cos(gamma - HALF_PI), jitter);
+    let h1 = gamma + clamp(acos(clamp(plus, -1.0, 1.0)) - gamma, -HALF_PI, HALF_PI);
+    let h0 = gamma + clamp(-acos(clamp(minus, -1.0, 1.0)) - gamma, -HALF_PI, HALF_PI);
+    let s = sin(gamma);
+    let arc0 = (cos_gamma + 2.0 * h0 * s - cos(2.0 * h0 - gamma)) * 0.25;
+    let arc1 = (cos_gamma + 2.0 * h1 * s - cos(2.0 * h1 - gamma)) * 0.25;
+    return n_len * (arc0 + arc1);
+}
+
+@fragment
+fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
+    let size = textureDimensions(view_depth);
+    let px = map_texel(frag.xy, u.resolution, size);
+    let z = textureLoad(view_depth, px, 0).x;
+    let nrm = textureLoad(normals, map_texel(frag.xy, u.resolution, textureDimensions(normals)), 0);
+    if z <= 0.0 || nrm.w < 0.5 {
+        return vec4<f32>(1.0); // background: open
+    }
+    let p = view_position(texel_uv(px, size), z, u.inv_proj);
+    let n = safe_normalize(nrm.xyz, vec3<f32>(0.0, 0.0, 1.0));
+    // The radius R at depth z spans R * proj[1][1] / z in NDC, half of that in uv, times the height in texels.
+    let screen_radius = max(u.gtao_radius, 0.0) * u.proj[1][1] * 0.5 * f32(size.y) / z;
+    let centre = vec2<f32>(px) + 0.5;
+    let rotation = bayer4(vec2<u32>(px));
+    let jitter = gradient_noise(vec2<f32>(px));
+    let slices = clamp(u.gtao_slices, 1u, 32u);
+    var visibility = 0.0;
+    for (var k = 0u; k < slices; k++) {
+        let phi = (f32(k) + rotation) * PI / f32(slices);
+        let d = vec3<f32>(cos(phi), sin(phi), 0.0);
+        let screen = vec2<f32>(d.x, -d.y) * screen_radius;
+        visibility += slice_visibility(centre, screen, d, p, n, jitter);
+    }
+    let ao = clamp(visibility / f32(slices), 0.0, 1.0);
+    return vec4<f32>(ao, ao, ao, 1.0);
+}

@@ -1,0 +1,42 @@
+//! Process CPU time: on a CPU adapter (lavapipe) the "GPU" work runs on this process's threads, so the CPU time the
+//! process spends over a frame is the work the frame cost, and it moves far less than wall-clock timestamps when other
+//! programs share the cores (they take wall time from us, not CPU time).
+
+use std::time::Duration;
+
+/// CPU time this process has used so far (all threads, user + system); `None` where the platform has no such clock.
+pub fn process_cpu_time() -> Option<Duration> {
+    #[cfg(unix)]
+    {
+        let mut now = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+        // SAFETY: `now` is a valid, writable timespec; CLOCK_PROCESS_CPUTIME_ID is a clock every POSIX system has.
+        let status = unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut now) };
+        if status != 0 {
+            return None;
+        }
+        Some(Duration::new(u64::try_from(now.tv_sec).ok()?, u32::try_from(now.tv_nsec).ok()?))
+    }
+    #[cfg(not(unix))]
+    {
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cpu_time_grows_by_at_least_the_work_done() {
+        // A fixed amount of work costs the same CPU time however loaded the machine is (load takes wall time, not
+        // CPU time). 2e8 dependent multiply-adds take well over 20 ms on any current core. Other test threads of this
+        // process can only add to the figure, so the lower bound holds under `cargo test`'s parallelism.
+        let start = process_cpu_time().expect("a process CPU clock on this platform");
+        let mut x = 1u64;
+        for _ in 0..200_000_000u64 {
+            x = std::hint::black_box(x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407));
+        }
+        let busy = process_cpu_time().expect("clock") - start;
+        assert!(busy > Duration::from_millis(20), "{busy:?} for 2e8 multiply-adds (x = {x})");
+    }
+}
