@@ -19,8 +19,10 @@
 //
 //     a(h0, h1) = |n_p| * sum over h in {h0, h1} of (cos(gamma) + 2 h sin(gamma) - cos(2 h - gamma)) / 4
 //
-// and AO is its mean over the slices (1 for any normal when nothing occludes: checked numerically for arbitrary
-// normals before this shader was written). This is exact for a height field: the one assumption (stated, as XeGTAO
+// and AO is its mean over the slices (1 for any normal when nothing occludes, in the limit of many slices: checked
+// numerically for arbitrary normals before this shader was written). With a few slices the shader divides the sum
+// of the visible integrals by the sum of the open ones over the same slices, which is exactly 1 on an open surface
+// and tends to the same value. This is exact for a height field: the one assumption (stated, as XeGTAO
 // states its thickness heuristic) is that everything behind a visible sample within R is solid (infinite
 // thickness), so thin objects occlude more than the reference says behind them, and occluders that the depth buffer
 // does not see (hidden, or off screen) do not occlude at all. Samples beyond R do not raise the horizon (a hard
@@ -43,6 +45,7 @@ struct Params {
     gtao_slices: u32,
     gtao_steps: u32,
     gtao_step_power: f32,
+    gtao_min_elevation: f32,
 }
 
 @group(0) @binding(0) var<uniform> u: Params;
@@ -63,14 +66,22 @@ fn gradient_noise(p: vec2<f32>) -> f32 {
     return fract(52.9829189 * fract(dot(p, vec2<f32>(0.06711056, 0.00583715))));
 }
 
-// The highest cos(theta) (theta from v) of a sample within the radius on one side of a slice, starting from
-// `low` (the hemisphere's edge on that side). `step` is the screen direction in pixels per unit of t.
-fn march(frag: vec2<f32>, step: vec2<f32>, p: vec3<f32>, v: vec3<f32>, low: f32, jitter: f32) -> f32 {
+// The highest cos(theta) (theta from v) of a sample within the radius on one side of a slice, above `low` (the
+// hemisphere's edge on that side); -2 when no sample rises above the edge, so the caller uses the edge angle itself
+// (acos(cos(x)) is not exactly x in f32, and an open surface must read exactly 1). `step` is the screen direction in pixels per unit of t. A sample is
+// read at the centre of the texel it falls in, up to half a texel off the slice plane, so its offset is projected
+// onto the slice plane (the component along `axis` removed) before its angle is taken: otherwise a point of an open
+// plane seen at a grazing angle, sideways of the slice, reads as rising above the plane's edge and occludes it.
+// The projection itself can lift a point of p's own tangent plane a little (when n is not in the slice plane), and
+// the normal is stored at 16-bit precision, so only samples that rise above p's tangent plane by more than
+// `gtao_min_elevation` (the sine of the elevation angle) count: nothing below the tangent plane can occlude the
+// hemisphere, in the reference either.
+fn march(frag: vec2<f32>, step: vec2<f32>, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>, axis: vec3<f32>, low: f32, jitter: f32) -> f32 {
     let size = textureDimensions(view_depth);
     let steps = clamp(u.gtao_steps, 1u, 64u);
     let radius = max(u.gtao_radius, 1e-30);
     let min_dist = 1e-4 * length(p); // the pixel itself (and rounding): relative, so every scene scale behaves alike
-    var best = low;
+    var best = -2.0;
     for (var j = 0u; j < steps; j++) {
         let t = pow((f32(j) + jitter) / f32(steps), max(u.gtao_step_power, 1.0));
         let q = frag + step * t;
@@ -84,33 +95,44 @@ fn march(frag: vec2<f32>, step: vec2<f32>, p: vec3<f32>, v: vec3<f32>, low: f32,
         }
         let delta = view_position(texel_uv(qt, size), z, u.inv_proj) - p;
         let dist = length(delta);
-        if dist > min_dist && dist < radius {
-            best = max(best, dot(delta, v) / dist);
+        let in_slice = delta - axis * dot(delta, axis);
+        let len = length(in_slice);
+        if len > min_dist && dist < radius && dot(delta, n) > u.gtao_min_elevation * dist {
+            let c = dot(in_slice, v) / len;
+            if c > low {
+                best = max(best, c);
+            }
         }
     }
     return best;
 }
 
-// The visible, cosine-weighted integral over one slice (direction `d` in view space, `screen` on screen).
-fn slice_visibility(frag: vec2<f32>, screen: vec2<f32>, d: vec3<f32>, p: vec3<f32>, n: vec3<f32>, jitter: f32) -> f32 {
+// The slice integral of the cosine- and sin-weighted arc from h to gamma (one side), as in the header.
+fn arc(h: f32, gamma: f32, cos_gamma: f32) -> f32 {
+    return (cos_gamma + 2.0 * h * sin(gamma) - cos(2.0 * h - gamma)) * 0.25;
+}
+
+// One slice (direction `d` in view space, `screen` on screen): (visible integral, the same with nothing occluding).
+fn slice_visibility(frag: vec2<f32>, screen: vec2<f32>, d: vec3<f32>, p: vec3<f32>, n: vec3<f32>, jitter: f32) -> vec2<f32> {
     let v = safe_normalize(-p, vec3<f32>(0.0, 0.0, 1.0));
     let d_orth = d - v * dot(d, v);
     let axis = safe_normalize(cross(d_orth, v), vec3<f32>(0.0, 1.0, 0.0));
     let n_p = n - axis * dot(n, axis);
     let n_len = length(n_p);
     if n_len < 1e-6 {
-        return 0.0; // the normal is perpendicular to the slice: this slice carries no cosine weight
+        return vec2<f32>(0.0); // the normal is perpendicular to the slice: this slice carries no cosine weight
     }
     let cos_gamma = clamp(dot(n_p, v) / n_len, -1.0, 1.0);
     let gamma = select(-1.0, 1.0, dot(d_orth, n_p) >= 0.0) * acos(cos_gamma);
-    let plus = march(frag, screen, p, v, cos(gamma + HALF_PI), jitter);
-    let minus = march(frag, -screen, p, v, cos(gamma - HALF_PI), jitter);
-    let h1 = gamma + clamp(acos(clamp(plus, -1.0, 1.0)) - gamma, -HALF_PI, HALF_PI);
-    let h0 = gamma + clamp(-acos(clamp(minus, -1.0, 1.0)) - gamma, -HALF_PI, HALF_PI);
-    let s = sin(gamma);
-    let arc0 = (cos_gamma + 2.0 * h0 * s - cos(2.0 * h0 - gamma)) * 0.25;
-    let arc1 = (cos_gamma + 2.0 * h1 * s - cos(2.0 * h1 - gamma)) * 0.25;
-    return n_len * (arc0 + arc1);
+    let plus = march(frag, screen, p, n, v, axis, cos(gamma + HALF_PI), jitter);
+    let minus = march(frag, -screen, p, n, v, axis, cos(gamma - HALF_PI), jitter);
+    let edge1 = gamma + HALF_PI;
+    let edge0 = gamma - HALF_PI;
+    let h1 = select(edge1, gamma + clamp(acos(clamp(plus, -1.0, 1.0)) - gamma, -HALF_PI, HALF_PI), plus > -1.5);
+    let h0 = select(edge0, gamma + clamp(-acos(clamp(minus, -1.0, 1.0)) - gamma, -HALF_PI, HALF_PI), minus > -1.5);
+    let visible = arc(h0, gamma, cos_gamma) + arc(h1, gamma, cos_gamma);
+    let open = arc(edge0, gamma, cos_gamma) + arc(edge1, gamma, cos_gamma);
+    return n_len * vec2<f32>(visible, open);
 }
 
 @fragment
@@ -130,13 +152,16 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let rotation = bayer4(vec2<u32>(px));
     let jitter = gradient_noise(vec2<f32>(px));
     let slices = clamp(u.gtao_slices, 1u, 32u);
-    var visibility = 0.0;
+    var sum = vec2<f32>(0.0);
     for (var k = 0u; k < slices; k++) {
         let phi = (f32(k) + rotation) * PI / f32(slices);
         let d = vec3<f32>(cos(phi), sin(phi), 0.0);
         let screen = vec2<f32>(d.x, -d.y) * screen_radius;
-        visibility += slice_visibility(centre, screen, d, p, n, jitter);
+        sum += slice_visibility(centre, screen, d, p, n, jitter);
     }
-    let ao = clamp(visibility / f32(slices), 0.0, 1.0);
+    // Visible over open, on the same slices: exactly 1 with nothing occluding at any slice count (the plain mean
+    // of the visible integrals is 1 only in the limit of many slices, and a tilted plane seen through 4 slices
+    // would read 0.97 or 1.03 by rotation), and the same integral in the limit (the open sum tends to 1).
+    let ao = clamp(sum.x / max(sum.y, 1e-30), 0.0, 1.0);
     return vec4<f32>(ao, ao, ao, 1.0);
 }

@@ -237,7 +237,19 @@ fn main() -> ExitCode {
         Some(Command::Reference { scene, output, size, ao, cull }) => {
             reference(&scene, &output, size, ao.params(), cull)
         }
-        Some(Command::Bench { pipelines, sweeps, size, frames, rounds, scenes, ao, raw_ao, baseline, reference, out }) => {
+        Some(Command::Bench {
+            pipelines,
+            sweeps,
+            size,
+            frames,
+            rounds,
+            scenes,
+            ao,
+            raw_ao,
+            baseline,
+            reference,
+            out,
+        }) => {
             let parsed: Result<Vec<_>, _> = sweeps.iter().map(|s| pipewright::bench::sweep::parse_sweep(s)).collect();
             match parsed {
                 Ok(parsed) => {

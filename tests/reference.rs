@@ -148,7 +148,8 @@ fn reference_and_bench_report_bad_input_without_a_panic() {
 #[test]
 fn a_bench_over_a_scene_set_pools_and_lists_every_scene() {
     let gpu = support::gpu();
-    let scenes = vec![root().join("assets/scenes/default.ron"), root().join("assets/scenes/hard/thin_and_touching.ron")];
+    let scenes =
+        vec![root().join("assets/scenes/default.ron"), root().join("assets/scenes/hard/thin_and_touching.ron")];
     let options = BenchOptions {
         pipelines: vec![root().join("pipelines/ssao_hemisphere.ron")],
         sweeps: Vec::new(),
@@ -174,7 +175,12 @@ fn a_bench_over_a_scene_set_pools_and_lists_every_scene() {
         let (a, b) = (&p.per_scene[0].1, &p.per_scene[1].1);
         assert_eq!(p.ao.pixels, a.pixels + b.pixels, "{}", p.label);
         let (lo, hi) = (a.rmse.min(b.rmse), a.rmse.max(b.rmse));
-        assert!(lo <= p.ao.rmse && p.ao.rmse <= hi && lo < hi, "{}: pooled {} not within {lo}..{hi}", p.label, p.ao.rmse);
+        assert!(
+            lo <= p.ao.rmse && p.ao.rmse <= hi && lo < hi,
+            "{}: pooled {} not within {lo}..{hi}",
+            p.label,
+            p.ao.rmse
+        );
     }
     assert!(result.points[1].is_no_ao && result.points[0].rounds == 2);
 }

@@ -260,11 +260,8 @@ mod tests {
         let (truth_b, ao_b) = (vec![0.3, 1.0], vec![0.5, 1.0]);
         let a = ao_error(&ao_a, &reference(truth_a.clone(), vec![true; 3])).unwrap();
         let b = ao_error(&ao_b, &reference(truth_b.clone(), vec![true; 2])).unwrap();
-        let together = ao_error(
-            &[ao_a, ao_b].concat(),
-            &reference([truth_a, truth_b].concat(), vec![true; 5]),
-        )
-        .unwrap();
+        let together =
+            ao_error(&[ao_a, ao_b].concat(), &reference([truth_a, truth_b].concat(), vec![true; 5])).unwrap();
         let pooled = AoError::pooled(&[a, b]);
         assert_eq!((pooled.pixels, pooled.occluded_pixels), (5, 3));
         for (name, x, y) in [

@@ -81,11 +81,15 @@ impl BenchPoint {
         }
     }
 
-    /// Whether this point's time is clearly below `other`'s: its slowest round is faster than `other`'s fastest.
+    /// Whether this point's time is clearly below `other`'s: both were timed in at least [`MIN_ROUNDS_TO_RANK`]
+    /// rounds and this one's slowest round is faster than `other`'s fastest.
     pub fn clearly_faster_than(&self, other: &BenchPoint) -> bool {
-        self.gpu_ms_spread.1 < other.gpu_ms_spread.0
+        self.rounds.min(other.rounds) >= MIN_ROUNDS_TO_RANK && self.gpu_ms_spread.1 < other.gpu_ms_spread.0
     }
 }
+
+/// Fewer rounds than this give no spread worth the name: no speed ranking is claimed from them.
+pub const MIN_ROUNDS_TO_RANK: u32 = 3;
 
 /// The label of the "no AO" row.
 pub const NO_AO: &str = "no AO (constant 1)";
@@ -766,8 +770,8 @@ fn level_sentence(points: &[BenchPoint], paper: usize, level: f64, what: &str) -
         )
     } else {
         format!(
-            "{what} {bound}: **{name}** ({cost}); its time and the paper's overlap over the rounds, so no speed \
-             ranking is claimed."
+            "{what} {bound}: **{name}** ({cost}); its time and the paper's overlap over the rounds (or \
+             fewer than {MIN_ROUNDS_TO_RANK} rounds were timed), so no speed ranking is claimed."
         )
     }
 }
@@ -948,8 +952,12 @@ mod tests {
         // Separated spreads: the claim is made.
         let mut apart = point("apart", 1.0, 0.09);
         apart.gpu_ms_spread = (0.9, 1.2);
-        let text = summary(&[paper("paper", 2.0, 0.10), apart]);
+        let text = summary(&[paper("paper", 2.0, 0.10), apart.clone()]);
         assert!(text.contains("**apart** is 2.0× cheaper"), "{text}");
+        // ... but not from too few rounds.
+        apart.rounds = MIN_ROUNDS_TO_RANK - 1;
+        let text = summary(&[paper("paper", 2.0, 0.10), apart]);
+        assert!(text.contains("overlap over the rounds") && !text.contains("× cheaper"), "{text}");
     }
 
     #[test]
@@ -962,7 +970,7 @@ mod tests {
         assert_ne!(best_at_error(&points, 1.0), Some(no_ao));
         assert!(unplottable(&points).is_empty(), "the no-AO row is not a failed measurement");
         let table = markdown_table(&points);
-        let last_row = table.lines().filter(|l| l.starts_with("| ")).last().expect("rows");
+        let last_row = table.lines().filter(|l| l.starts_with("| ")).next_back().expect("rows");
         assert!(last_row.starts_with(&format!("| {NO_AO} | — | — | — | — | 0.0100 |")), "{last_row}");
         let text = summary(&points);
         assert!(text.contains("Doing nothing (AO ≡ 1) scores RMSE 0.0100 (0.0300 over occluded pixels, 140 of 1000"));
@@ -985,7 +993,10 @@ mod tests {
         assert_eq!(rows[2], "| **paper** | 0.100 / 0.300 / 0.84 | 0.200 / 0.600 / 0.36 | bunny (0.36) |");
         assert_eq!(rows[1], "| other | 0.0500 / 0.150 / 0.96 | — | — |", "judged on one scene: no worst");
         assert!(rows[3].starts_with(&format!("| {NO_AO} | 0.250 / 0.750 / 0 |")), "{}", rows[3]);
-        assert!(summary(&[a.clone()]).contains("Over the 2 scenes of the set its worst is **bunny** (RMSE 0.200, skill 0.360)"));
+        assert!(
+            summary(&[a.clone()])
+                .contains("Over the 2 scenes of the set its worst is **bunny** (RMSE 0.200, skill 0.360)")
+        );
         a.per_scene.truncate(1);
         assert_eq!(scene_table(&[a]), "", "one scene: no scene table");
     }

@@ -110,7 +110,8 @@ pub fn run(gpu: &Gpu, options: &BenchOptions) -> Result<BenchResult, Error> {
         prepared.push(pool_scenes(judged));
     }
     time_rounds(gpu, &mut prepared, options)?;
-    let mut result = BenchResult { points: prepared.into_iter().map(|p| p.point).collect(), references: Vec::new(), notes };
+    let mut result =
+        BenchResult { points: prepared.into_iter().map(|p| p.point).collect(), references: Vec::new(), notes };
     result.points.extend(no_ao_rows(&used, &references)?);
     let mut traced: Vec<_> = references.into_iter().collect();
     traced.sort_by(|a, b| a.0.cmp(&b.0));
@@ -205,13 +206,16 @@ fn fill_timing(point: &mut BenchPoint, rounds: &[(FrameTimings, Option<f64>)], c
     };
     let totals: Vec<f64> = rounds.iter().map(|(t, _)| t.total_ms()).collect();
     point.gpu_ms = median(totals.clone());
-    point.gpu_ms_spread = (totals.iter().copied().fold(f64::INFINITY, f64::min), totals.iter().copied().fold(0.0, f64::max));
+    point.gpu_ms_spread =
+        (totals.iter().copied().fold(f64::INFINITY, f64::min), totals.iter().copied().fold(0.0, f64::max));
     point.rounds = rounds.len() as u32;
     point.passes = first
         .passes
         .iter()
         .enumerate()
-        .map(|(i, pass)| (pass.name.clone(), median(rounds.iter().filter_map(|(t, _)| t.passes.get(i).map(|p| p.ms)).collect())))
+        .map(|(i, pass)| {
+            (pass.name.clone(), median(rounds.iter().filter_map(|(t, _)| t.passes.get(i).map(|p| p.ms)).collect()))
+        })
         .collect();
     point.timing_source = match first.source {
         TimingSource::GpuTimestamps => "timestamps".to_owned(),

@@ -18,7 +18,8 @@ pub const MODELS_PREFIX: &str = "$PIPEWRIGHT_MODELS/";
 /// The uniforms that are lengths in view units, scaled with a scene's length scale and with the scale variants.
 /// Every other uniform of the pipeline files is a count, a ratio, an angle cosine, a colour or relative to depth
 /// (`ssao_bias_relative`, `bilateral_depth_sigma`, `outline_relative_threshold`) and must not change with scale.
-pub const LENGTH_UNIFORMS: &[&str] = &["ssao_radius", "ssao_bias", "outline_depth_threshold", "debug_depth_max"];
+pub const LENGTH_UNIFORMS: &[&str] =
+    &["ssao_radius", "ssao_bias", "outline_depth_threshold", "debug_depth_max", "gtao_radius"];
 
 /// A flat open region of a scene that must stay free of occlusion, outlines and depth error: the part of the plane
 /// `y = height` within `half_extent` of `centre` (world X, Z), seen beyond `min_depth` view units.
