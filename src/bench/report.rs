@@ -759,7 +759,11 @@ fn level_sentence(points: &[BenchPoint], paper: usize, level: f64, what: &str) -
     };
     let b = &points[best];
     let name = md_cell(&b.label);
-    let cost = format!("{} ms, RMSE {}", time_cell(b), sig(b.ao.rmse, 3));
+    let cpu = match (b.cpu_ms, p.cpu_ms) {
+        (Some(b), Some(p)) => format!(", CPU {} ms a frame against the paper's {}", sig(b, 3), sig(p, 3)),
+        _ => String::new(),
+    };
+    let cost = format!("{} ms{cpu}, RMSE {}", time_cell(b), sig(b.ao.rmse, 3));
     if best == paper {
         return format!("{what} {bound}: nothing is cheaper than the paper's configuration.");
     }
@@ -775,10 +779,15 @@ fn level_sentence(points: &[BenchPoint], paper: usize, level: f64, what: &str) -
             "{what} {bound}: the cheapest is **{name}**, {}× the paper's time ({cost}).",
             ratio(b.gpu_ms / p.gpu_ms)
         )
+    } else if b.rounds.min(p.rounds) < MIN_ROUNDS_TO_RANK {
+        format!(
+            "{what} {bound}: **{name}** ({cost}); fewer than {MIN_ROUNDS_TO_RANK} timing rounds, so no speed ranking is \
+             claimed."
+        )
     } else {
         format!(
-            "{what} {bound}: **{name}** ({cost}); its time and the paper's overlap over the rounds (or \
-             fewer than {MIN_ROUNDS_TO_RANK} rounds were timed), so no speed ranking is claimed."
+            "{what} {bound}: **{name}** ({cost}); its time and the paper's overlap over the rounds, so no speed \
+             ranking is claimed."
         )
     }
 }
@@ -934,6 +943,7 @@ mod tests {
         assert!(text.contains("with AO RMSE 0.100 (occluded 0.300, skill 0.840"), "{text}");
         assert!(text.contains("**cheaper_same** is 2.0× cheaper at equal or lower error"), "{text}");
         assert!(text.contains("**accurate**, 3.0× the paper's time"), "{text}");
+        assert!(text.contains("(1.00 (0.950–1.05) ms, CPU 4.00 ms a frame against the paper's 8.00, RMSE 0.0900)"), "{text}");
 
         // Nothing beats the paper: it is the cheapest at its error, and nothing reaches half of it.
         let alone = [paper("paper", 1.0, 0.1), point("worse", 2.0, 0.2)];
@@ -964,7 +974,7 @@ mod tests {
         // ... but not from too few rounds.
         apart.rounds = MIN_ROUNDS_TO_RANK - 1;
         let text = summary(&[paper("paper", 2.0, 0.10), apart]);
-        assert!(text.contains("overlap over the rounds") && !text.contains("× cheaper"), "{text}");
+        assert!(text.contains("fewer than 3 timing rounds") && !text.contains("× cheaper"), "{text}");
     }
 
     #[test]

@@ -19,7 +19,8 @@ use std::sync::Arc;
 use naga::ShaderStage;
 
 use super::builtins::Attribute;
-use super::compile::{Compiler, MAX_REPEAT, ShaderCache, cached_shader};
+use super::cache::ShaderCache;
+use super::compile::{Compiler, MAX_REPEAT, cached_shader};
 use super::error::GraphError;
 use super::plan::{SamplerBindingPlan, TextureId, UniformBlockPlan, UniformId};
 use super::resolve::Tables;
