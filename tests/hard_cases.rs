@@ -1,7 +1,8 @@
 //! The hard-case suite (`src/hard_cases/`): every pipeline file × every hard scene, on the adapter the environment
 //! pins (lavapipe in CI). Every check must pass except the documented properties of the paper's method
-//! (`pipewright::hard_cases::KNOWN_PROPERTIES`), and for each of those the variant named as its fix must pass the
-//! same check on the same scene. The report is written to `<target>/hard-cases/*.md` for inspection;
+//! (`pipewright::hard_cases::KNOWN_PROPERTIES`, matched by the shaders each plan runs), and for each of those every
+//! pipeline running the shader named as its fix (instead of the one with the property) must pass the same check on
+//! the same scene. The report is written to `<target>/hard-cases/*.md` for inspection;
 //! `docs/hard-cases.md` is regenerated with `pipewright hard-cases` (see the doc's header).
 
 mod support;
@@ -33,25 +34,34 @@ fn assert_passes(report: &SuiteReport, label: &str) {
     // failure, not a skip.
     for case in &report.cases {
         for result in case.checks.iter().filter(|r| r.status == Status::Known) {
-            let known = hard_cases::known_property(&case.pipeline, &case.scene, result.check).expect("known property");
-            let fix = report.case(known.fixed_by, &case.scene).unwrap_or_else(|| {
-                panic!(
-                    "{} on {}: {} is a known property fixed by {}, which this run did not render on that scene",
-                    case.pipeline, case.scene, result.check, known.fixed_by
-                )
-            });
-            let fixed = fix.get(result.check).expect("same checks");
-            assert_eq!(
-                fixed.status,
-                Status::Pass,
-                "{} on {}: {} is a known property fixed by {}, which measures {} (bound {})",
+            let known = hard_cases::known_property(&case.shaders, &case.scene, result.check).expect("known property");
+            let fixes: Vec<_> =
+                report.cases.iter().filter(|c| c.scene == case.scene && known.fixed_in(&c.shaders)).collect();
+            assert!(
+                !fixes.is_empty(),
+                "{} on {}: {} is a known property of {} fixed by {}, which no pipeline of this run runs on that scene",
                 case.pipeline,
                 case.scene,
                 result.check,
-                known.fixed_by,
-                fixed.value,
-                result.check.bound()
+                known.shader,
+                known.fixed_by
             );
+            for fix in fixes {
+                let fixed = fix.get(result.check).expect("same checks");
+                assert_eq!(
+                    fixed.status,
+                    Status::Pass,
+                    "{} on {}: {} is a known property of {} fixed by {}, but {} (which runs it) measures {} (bound {})",
+                    case.pipeline,
+                    case.scene,
+                    result.check,
+                    known.shader,
+                    known.fixed_by,
+                    fix.pipeline,
+                    fixed.value,
+                    result.check.bound()
+                );
+            }
         }
     }
 }
@@ -70,6 +80,10 @@ fn hard_scene_list_matches_the_folder() {
     listed.sort();
     assert_eq!(files, listed, "every scene file must be in HARD_SCENES (with what it provokes) and vice versa");
     for known in hard_cases::KNOWN_PROPERTIES {
+        for shader in [known.shader, known.fixed_by] {
+            let path = support::root().join("shaders").join(shader);
+            assert!(path.is_file(), "known property names {shader}, which is not in shaders/: {}", known.why);
+        }
         for scene in known.scenes {
             assert!(HARD_SCENES.iter().any(|s| s.name == *scene), "known property names unknown scene {scene}");
         }

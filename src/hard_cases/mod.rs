@@ -7,8 +7,9 @@
 //! - [`checks`]: the checks, their bounds and the image measurements.
 //! - [`table`]: the markdown report.
 //!
-//! Failures that are properties of the paper's method are listed in [`KNOWN_PROPERTIES`], each with the variant
-//! pipeline that fixes it; everything else must pass.
+//! Failures that are properties of the paper's method are listed in [`KNOWN_PROPERTIES`], each by the shader that
+//! has it and the shader that fixes it, matched against the shaders each case's plan runs (never against pipeline
+//! file names); everything else must pass.
 
 pub mod checks;
 pub mod scenes;
@@ -122,13 +123,13 @@ pub enum Measure {
 }
 
 impl Measure {
-    /// The outcome of this measure of `check` for `pipeline` on `scene`.
-    pub fn status(self, pipeline: &str, scene: &str, check: Check) -> Status {
+    /// The outcome of this measure of `check` on `scene` for a pipeline whose plan runs `shaders`.
+    pub fn status(self, shaders: &[String], scene: &str, check: Check) -> Status {
         match self {
             Measure::NotApplicable(_) => Status::NotApplicable,
             Measure::EmptyRegion => Status::Fail,
             Measure::Value(value) if value <= check.bound() => Status::Pass,
-            Measure::Value(value) if !value.is_nan() && known_property(pipeline, scene, check).is_some() => {
+            Measure::Value(value) if !value.is_nan() && known_property(shaders, scene, check).is_some() => {
                 Status::Known
             }
             Measure::Value(_) => Status::Fail,
@@ -166,6 +167,8 @@ pub struct CaseReport {
     pub scene: String,
     /// Pixels the plane checks measured over (0 when the scene has no plane).
     pub plane_pixels: usize,
+    /// The shaders its plan runs (file names, in pass order, each once): what [`KNOWN_PROPERTIES`] match.
+    pub shaders: Vec<String>,
     /// The results, in [`Check::ALL`] order.
     pub checks: Vec<CheckResult>,
 }
@@ -211,29 +214,22 @@ impl SuiteReport {
 }
 
 /// A failure that is a property of the paper's method (or of a variant that keeps that part of it), not a bug: the
-/// suite reports it as [`Status::Known`]; `fixed_by` is the variant that passes the same check on the same scenes.
+/// suite reports it as [`Status::Known`] for every pipeline whose plan runs `shader`; a pipeline running `fixed_by`
+/// instead passes the same check on the same scenes.
 #[derive(Clone, Copy, Debug)]
 pub struct KnownProperty {
-    /// Pipelines that have the property (file stems).
-    pub pipelines: &'static [&'static str],
+    /// The shader (file name under `shaders/`) that has the property.
+    pub shader: &'static str,
     /// Scenes where it shows.
     pub scenes: &'static [&'static str],
     /// The checks it fails.
     pub checks: &'static [Check],
     /// Why, in a sentence.
     pub why: &'static str,
-    /// The pipeline (file stem) that fixes it.
+    /// The shader (file name) that fixes it.
     pub fixed_by: &'static str,
 }
 
-/// Pipelines using the paper's sphere SSAO (`ssao_paper.wgsl`).
-const PAPER_SSAO: &[&str] =
-    &["ssao_toon", "phong_ao", "toon_ao", "blur_bilateral", "blur_separable", "outline_relative"];
-/// Pipelines using the paper's fixed-threshold outlines (`outline_paper.wgsl`).
-const PAPER_OUTLINE: &[&str] = &["ssao_toon", "blur_bilateral", "blur_separable", "ssao_hemisphere"];
-/// Pipelines quantising with the paper's plain floor(i * 4) / 4 (`toon_lighting.wgsl`).
-const PAPER_TOON: &[&str] =
-    &["ssao_toon", "toon_ao", "blur_bilateral", "blur_separable", "outline_relative", "ssao_hemisphere"];
 /// Scenes with an open plane region.
 const PLANE_SCENES: &[&str] = &["near_far_horizon", "grazing_80", "grazing_85", "grazing_89_5", "toon_band_edge"];
 /// Every hard scene.
@@ -259,52 +255,57 @@ const ALL_SCENES: &[&str] = &[
 /// a failure is attributed to).
 pub const KNOWN_PROPERTIES: &[KnownProperty] = &[
     KnownProperty {
-        pipelines: PAPER_TOON,
+        shader: "toon_lighting.wgsl",
         scenes: &["toon_band_edge"],
         checks: &[Check::BandEdge, Check::Resolution],
         why: "the paper quantises with floor(i·4)/4: a uniformly lit floor whose intensity is exactly 3/4 gets \
               last-bit noise from the interpolated normal and the view-space light, and floor() turns it into \
               speckle of two bands, which also differs between resolutions",
-        fixed_by: "ssao_toon_improved",
+        fixed_by: "toon_lighting_stable.wgsl",
     },
     KnownProperty {
-        pipelines: PAPER_SSAO,
+        shader: "ssao_paper.wgsl",
         scenes: PLANE_SCENES,
         checks: &[Check::PlaneAo],
         why: "the paper's SSAO samples a full sphere with a fixed absolute bias and no normal: at a grazing angle \
               or far away the samples below the plane land behind the stored depth of neighbouring pixels; the \
               threshold of 5 of 8 throws most of it out, but what survives (with the bilateral blur, which does not \
               average it away) darkens an open plane",
-        fixed_by: "ssao_hemisphere",
+        fixed_by: "ssao_hemisphere.wgsl",
     },
     KnownProperty {
-        pipelines: PAPER_OUTLINE,
+        shader: "outline_paper.wgsl",
         scenes: PLANE_SCENES,
         checks: &[Check::PlaneOutline],
         why: "the paper's depth outline compares neighbours against a fixed absolute threshold; a smooth plane's own \
               neighbour step grows as z·(rad/px)·tanθ, so distant and grazing floors are painted black",
-        fixed_by: "outline_relative",
+        fixed_by: "outline_relative.wgsl",
     },
     KnownProperty {
-        pipelines: PAPER_OUTLINE,
+        shader: "outline_paper.wgsl",
         scenes: ALL_SCENES,
         checks: &[Check::Resolution],
         why: "the paper's outline is a hard, 1-pixel line at `outline_width` pixels: at twice the size it is half as \
               wide in the scene, so the downsampled 2× render shows grey half-lines where the 1× render has black \
               ones (FLIP 0.15–0.34 wherever there are outlines)",
-        fixed_by: "outline_relative",
+        fixed_by: "outline_relative.wgsl",
     },
 ];
 
 impl KnownProperty {
-    fn covers(&self, pipeline: &str, scene: &str, check: Check) -> bool {
-        self.pipelines.contains(&pipeline) && self.scenes.contains(&scene) && self.checks.contains(&check)
+    fn covers(&self, shaders: &[String], scene: &str, check: Check) -> bool {
+        shaders.iter().any(|s| s == self.shader) && self.scenes.contains(&scene) && self.checks.contains(&check)
+    }
+
+    /// Whether a pipeline whose plan runs `shaders` is one of this property's fixes (runs `fixed_by`, not `shader`).
+    pub fn fixed_in(&self, shaders: &[String]) -> bool {
+        shaders.iter().any(|s| s == self.fixed_by) && !shaders.iter().any(|s| s == self.shader)
     }
 }
 
-/// The known property covering a failure, if any.
-pub fn known_property(pipeline: &str, scene: &str, check: Check) -> Option<&'static KnownProperty> {
-    KNOWN_PROPERTIES.iter().find(|k| k.covers(pipeline, scene, check))
+/// The known property covering a failure of a pipeline whose plan runs `shaders`, if any.
+pub fn known_property(shaders: &[String], scene: &str, check: Check) -> Option<&'static KnownProperty> {
+    KNOWN_PROPERTIES.iter().find(|k| k.covers(shaders, scene, check))
 }
 
 /// Runs every pipeline of `options` on every scene of `options` (scene files under `root`).
@@ -339,6 +340,8 @@ struct Rendered {
     lit: Option<TextureData>,
     view_depth: Option<TextureData>,
     camera: Option<Camera>,
+    /// The shaders the plan runs (file names, in pass order, each once).
+    shaders: Vec<String>,
 }
 
 fn stem(path: &Path) -> String {
@@ -382,6 +385,13 @@ fn render(
     renderer.render(gpu, 1, false).map_err(wrap)?;
     let executor = &renderer.executor;
     let plan = executor.plan();
+    let mut shaders: Vec<String> = Vec::new();
+    for pass in &plan.passes {
+        let name = pass.shader.path.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+        if !shaders.contains(&name) {
+            shaders.push(name);
+        }
+    }
     let mut non_finite = 0;
     let mut ao_outside: Option<usize> = None;
     for (index, physical) in plan.physical.iter().enumerate() {
@@ -413,6 +423,7 @@ fn render(
         view_depth: read("view_depth")?,
         output,
         camera,
+        shaders,
     })
 }
 
@@ -496,7 +507,7 @@ fn run_case(
     let pipeline = stem(pipeline_path);
     let checks = values
         .into_iter()
-        .map(|(check, value)| CheckResult { check, value, status: value.status(&pipeline, scene.name, check) })
+        .map(|(check, value)| CheckResult { check, value, status: value.status(&base.shaders, scene.name, check) })
         .collect();
-    Ok(CaseReport { pipeline, scene: scene.name.to_owned(), plane_pixels, checks })
+    Ok(CaseReport { pipeline, scene: scene.name.to_owned(), plane_pixels, shaders: base.shaders, checks })
 }

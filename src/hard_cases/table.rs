@@ -52,6 +52,22 @@ fn bound_source(check: Check) -> &'static str {
     }
 }
 
+impl SuiteReport {
+    /// The pipelines of this run whose plans' shaders satisfy `pick`, as a markdown list.
+    fn pipelines_where(&self, pick: impl Fn(&[String]) -> bool) -> String {
+        let mut names: Vec<&str> = Vec::new();
+        for case in self.cases.iter().filter(|c| pick(&c.shaders)) {
+            if !names.contains(&case.pipeline.as_str()) {
+                names.push(&case.pipeline);
+            }
+        }
+        if names.is_empty() {
+            return "none in this run".into();
+        }
+        names.iter().map(|p| format!("`{p}`")).collect::<Vec<_>>().join(", ")
+    }
+}
+
 fn mark(status: Status) -> &'static str {
     match status {
         Status::Pass => "",
@@ -124,13 +140,15 @@ impl fmt::Display for SuiteReport {
             let checks: Vec<&str> = k.checks.iter().map(|c| c.header()).collect();
             writeln!(
                 f,
-                "- **{}** on {}: {}. Pipelines: {}. **Fixed by `{}`**, which passes the same checks on the same \
-                 scenes.",
+                "- **{}** on {}: {}. Shader: `{}` (pipelines running it: {}). **Fixed by `{}`** (in {}), which \
+                 passes the same checks on the same scenes.",
                 checks.join(", "),
                 k.scenes.iter().map(|s| format!("`{s}`")).collect::<Vec<_>>().join(", "),
                 k.why,
-                k.pipelines.iter().map(|p| format!("`{p}`")).collect::<Vec<_>>().join(", "),
+                k.shader,
+                self.pipelines_where(|shaders| shaders.iter().any(|s| s == k.shader)),
                 k.fixed_by,
+                self.pipelines_where(|shaders| k.fixed_in(shaders)),
             )?;
         }
         writeln!(f)?;
