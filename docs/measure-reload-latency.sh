@@ -42,13 +42,13 @@ for round in $(seq "$rounds"); do
         cp "$work/a.wgsl" "$shader"
         "$bin" run "$work/pipelines/ssao_toon.ron" --size "$size" --script "$work/script.txt" 2>/dev/null \
             | grep '^reload latency' \
-            | sed -E 's/^reload latency: ([0-9.]+) ms.*seen ([0-9.]+), seen → built ([0-9.]+) of which rebuild ([0-9.]+), built → frame done ([0-9.]+), this frame ([0-9.]+)\)$/\1 \2 \3 \4 \5 \6/' \
+            | sed -E 's/^reload latency: ([0-9.]+) ms.*seen ([0-9.]+), seen → built ([0-9.]+) of which rebuild ([0-9.]+), built → frame done ([0-9.]+), this frame ([0-9.]+), frames before ([0-9.]+)\)$/\1 \2 \3 \4 \5 \6 \7/' \
             >> "$work/$size.txt"
     done
 done
 for size in $sizes; do
     echo "== $size: $(wc -l < "$work/$size.txt") edits"
-    for column in 1:total 2:seen 3:built 4:rebuild 5:'to frame' 6:frame; do
+    for column in 1:total 2:seen 3:built 4:rebuild 5:'to frame' 6:frame 7:steady; do
         n="${column%%:*}"; name="${column#*:}"
         cut -d' ' -f"$n" "$work/$size.txt" | sort -n | awk -v name="$name" '
             { a[NR] = $1 }

@@ -44,7 +44,8 @@ fn write_files(dir: &Path) -> Result<(), Error> {
             std::fs::create_dir_all(parent).map_err(|e| io(parent, e))?;
         }
         // `create_new`: never replaces a file, even one that appeared since the check.
-        let mut file = std::fs::OpenOptions::new().write(true).create_new(true).open(&path).map_err(|e| io(&path, e))?;
+        let mut file =
+            std::fs::OpenOptions::new().write(true).create_new(true).open(&path).map_err(|e| io(&path, e))?;
         std::io::Write::write_all(&mut file, text.as_bytes()).map_err(|e| io(&path, e))?;
     }
     Ok(())

@@ -389,13 +389,17 @@ fn panel_edits_and_the_camera_survive_reloads_unless_the_file_changed_the_same_t
         s.executor().uniform_values()[id.0].clone()
     };
     assert_eq!(value_of(&session, "ssao_bias"), bias);
-    assert!(matches!(value_of(&session, "ambient2"), pipewright::spec::UniformSpec::F32 { value, .. } if value == 0.15));
+    assert!(
+        matches!(value_of(&session, "ambient2"), pipewright::spec::UniformSpec::F32 { value, .. } if value == 0.15)
+    );
     assert_eq!(session.executor().camera(), camera, "the camera survives a scene edit that left the camera alone");
 
     // The file changes the same things: it wins.
     let bias_line = "\"ssao_bias\":                F32(value: 0.01,";
     assert!(edit_and_reload(&mut session, &pipeline, |s| s.replace(bias_line, &bias_line.replace("0.01", "0.02"))));
-    assert!(matches!(value_of(&session, "ssao_bias"), pipewright::spec::UniformSpec::F32 { value, .. } if value == 0.02));
+    assert!(
+        matches!(value_of(&session, "ssao_bias"), pipewright::spec::UniformSpec::F32 { value, .. } if value == 0.02)
+    );
     assert_eq!(names(&session), panel_order, "changing a value in the file keeps the panel's order");
     assert!(edit_and_reload(&mut session, &pipeline, |s| s.replace("repeat: 10", "repeat: 4")));
     let blur_now = session.pipeline().loaded.doc.value.passes.iter().find(|p| p.common.name == "blur").unwrap();
@@ -494,8 +498,8 @@ fn the_window_redraws_continuously_only_when_a_shader_reads_the_clock() {
          \"../shaders/clock.wgsl\", writes: [\"out\"])], output: \"out\")",
     )
     .expect("write");
-    let session = LiveSession::open(support::gpu(), &t.join("pipelines/clock.ron"), (16, 16))
-        .unwrap_or_else(|e| panic!("{e}"));
+    let session =
+        LiveSession::open(support::gpu(), &t.join("pipelines/clock.ron"), (16, 16)).unwrap_or_else(|e| panic!("{e}"));
     assert!(session.animated());
 }
 
@@ -541,7 +545,9 @@ fn a_hundred_reloads_good_and_bad_leave_gpu_objects_and_memory_where_they_were()
         reload(i, &mut session);
     }
     let (after, rss_after) = (settled_counters(), rss_mib());
-    println!("after warm-up: {counters:?}, rss {rss:.1} MiB\nafter 100 more reloads: {after:?}, rss {rss_after:.1} MiB");
+    println!(
+        "after warm-up: {counters:?}, rss {rss:.1} MiB\nafter 100 more reloads: {after:?}, rss {rss_after:.1} MiB"
+    );
     assert_eq!(after, counters, "the driver layer holds exactly what it held after warm-up");
     assert!(rss_after - rss <= RELOAD_RSS_BOUND_MIB, "RSS grew {:.1} MiB over 100 reloads", rss_after - rss);
 }

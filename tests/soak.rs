@@ -53,7 +53,11 @@ fn edited_files(dir: &Path) -> Vec<Edited> {
     let ambient = "\"ambient2\":                 F32(value: 0.1,";
     vec![
         wgsl("shaders/gbuffer.wgsl", "out.albedo = obj.base_color;", "out.albedo = obj.base_color.bgra;"),
-        wgsl("shaders/ssao_paper.wgsl", "return vec4<f32>(ao, ao, ao, 1.0);", "return vec4<f32>(ao * 0.5, ao, ao, 1.0);"),
+        wgsl(
+            "shaders/ssao_paper.wgsl",
+            "return vec4<f32>(ao, ao, ao, 1.0);",
+            "return vec4<f32>(ao * 0.5, ao, ao, 1.0);",
+        ),
         wgsl("shaders/blur_gauss3x3.wgsl", "return vec4<f32>(v, v, v, 1.0);", "return vec4<f32>(v * 0.8, v, v, 1.0);"),
         wgsl(
             "shaders/toon_lighting.wgsl",
@@ -107,29 +111,30 @@ fn script(dir: &Path, saves: usize) -> (String, Counts) {
     let mut counts = Counts::default();
     let mut version = vec![0usize; files.len()];
     let mut rng = Lcg(12);
-    let save = |out: &mut String, counts: &mut Counts, file: usize, text: &str, name: &str, valid: bool, rng: &mut Lcg| {
-        let target = dir.join(files[file].path);
-        let source = variant(file, name, text);
-        let method = if !valid && text.is_empty() {
-            "truncate"
-        } else if valid || rng.next(2) == 0 {
-            METHODS[rng.next(METHODS.len())]
-        } else {
-            "copy"
+    let save =
+        |out: &mut String, counts: &mut Counts, file: usize, text: &str, name: &str, valid: bool, rng: &mut Lcg| {
+            let target = dir.join(files[file].path);
+            let source = variant(file, name, text);
+            let method = if !valid && text.is_empty() {
+                "truncate"
+            } else if valid || rng.next(2) == 0 {
+                METHODS[rng.next(METHODS.len())]
+            } else {
+                "copy"
+            };
+            if method == "truncate" {
+                let _ = writeln!(out, "truncate {}", target.display());
+            } else {
+                let _ = writeln!(out, "{method} {} {}", source.display(), target.display());
+            }
+            let checks = if valid {
+                "expect ok\nframes 1\nexpect-frame changed\nexpect-frame headless"
+            } else {
+                "expect error\nframes 1\nexpect-frame unchanged"
+            };
+            let _ = writeln!(out, "wait-reload 60\n{checks}");
+            counts.add(files[file].path, method, valid);
         };
-        if method == "truncate" {
-            let _ = writeln!(out, "truncate {}", target.display());
-        } else {
-            let _ = writeln!(out, "{method} {} {}", source.display(), target.display());
-        }
-        let checks = if valid {
-            "expect ok\nframes 1\nexpect-frame changed\nexpect-frame headless"
-        } else {
-            "expect error\nframes 1\nexpect-frame unchanged"
-        };
-        let _ = writeln!(out, "wait-reload 60\n{checks}");
-        counts.add(files[file].path, method, valid);
-    };
     let mut marked = false;
     while counts.total() < saves {
         if !marked && counts.total() >= WARM_UP_SAVES {

@@ -50,7 +50,12 @@ impl ShaderCache {
         let shader = match self.entries.get(path) {
             Some(entry) if entry.shader.source.text == source.text => {
                 let old = &entry.shader;
-                Shader { path: path.to_path_buf(), source, module: old.module.clone(), interface: old.interface.clone() }
+                Shader {
+                    path: path.to_path_buf(),
+                    source,
+                    module: old.module.clone(),
+                    interface: old.interface.clone(),
+                }
             }
             _ => {
                 self.parses += 1;
@@ -84,7 +89,8 @@ impl ShaderCache {
 mod tests {
     use super::*;
 
-    const SHADER: &str = "#include \"inc.wgsl\"\n@fragment fn fs_main() -> @location(0) vec4<f32> { return vec4<f32>(K); }\n";
+    const SHADER: &str =
+        "#include \"inc.wgsl\"\n@fragment fn fs_main() -> @location(0) vec4<f32> { return vec4<f32>(K); }\n";
 
     #[test]
     fn a_hit_registers_every_file_in_the_new_sources_and_a_changed_include_parses_again() {

@@ -1,7 +1,7 @@
 //! The live window (winit 0.30): the pipeline's output (or any texture) on the left, the egui panel on the right,
 //! hot reload from the file watcher, mouse orbit / pan / zoom, and scripted runs for tests.
 
-use std::collections::{BTreeSet, VecDeque};
+use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -16,8 +16,9 @@ use super::panel::{self, Action, PanelState};
 use super::reload::ReloadDone;
 use super::script::{self, FrameCheck, Step};
 use super::session::LiveSession;
+use super::starter::{Run, Starter};
 use super::view::{TextureView, ViewMapping};
-use super::watch::{Burst, Watcher};
+use super::watch::Watcher;
 use crate::Error;
 use crate::gpu::Gpu;
 
@@ -47,10 +48,8 @@ pub fn read_script(path: &Path) -> Result<Vec<Step>, Error> {
 }
 
 enum UserEvent {
-    /// The watcher saw these files change.
-    FilesChanged(Burst),
-    /// A reload finished on the worker thread.
-    Built(Box<ReloadDone>),
+    /// A reload finished on a worker thread; it covers the watcher's events up to this instant.
+    Built(Box<ReloadDone>, Instant),
 }
 
 /// Opens the window and runs until it is closed (or the frames/script end). Returns an error for a failed
@@ -82,13 +81,11 @@ struct Running {
     config: wgpu::SurfaceConfiguration,
     gpu: Arc<Gpu>,
     session: LiveSession,
-    proxy: EventLoopProxy<UserEvent>,
-    /// A reload is running on the worker thread.
-    building: bool,
-    /// Changes seen while it ran: the next reload, started when it ends.
-    queued: Option<Burst>,
-    /// The last event the running reload job covers; once it is done, what the last good or failed reload covers.
-    job_covers: Option<Instant>,
+    /// The ready reload job the watcher starts (see [`Starter`]).
+    starter: Arc<Starter>,
+    /// Runs a job on a worker thread and sends the result to the event loop.
+    run_job: Arc<Run>,
+    /// The last watcher event the last finished reload covers.
     reload_covers: Option<Instant>,
     /// Panel edits made while a reload ran, applied after it.
     deferred: Vec<Action>,
@@ -142,8 +139,7 @@ impl ApplicationHandler<UserEvent> for App {
     fn user_event(&mut self, _event_loop: &ActiveEventLoop, event: UserEvent) {
         let Some(running) = &mut self.running else { return };
         match event {
-            UserEvent::FilesChanged(burst) => running.files_changed(burst),
-            UserEvent::Built(done) => running.built(*done),
+            UserEvent::Built(done, covers) => running.built(*done, covers),
         }
         running.window.request_redraw();
     }
@@ -182,7 +178,9 @@ impl ApplicationHandler<UserEvent> for App {
             }
             WindowEvent::CursorLeft { .. } => running.cursor = None,
             // Releases always reach the orbit, so a drag that ends over the panel does not stick.
-            WindowEvent::MouseInput { state: ElementState::Released, button, .. } => running.orbit.button(button, false),
+            WindowEvent::MouseInput { state: ElementState::Released, button, .. } => {
+                running.orbit.button(button, false)
+            }
             _ if response.consumed || running.over_panel() => {}
             WindowEvent::MouseInput { state, button, .. } => {
                 running.orbit.button(button, state == ElementState::Pressed);
@@ -247,11 +245,23 @@ impl Running {
         surface.configure(&gpu.device, &config);
 
         let session = LiveSession::open(&gpu, &options.pipeline, output_size(size.width, size.height, scale))?;
-        let watch_proxy = proxy.clone();
-        let mut watcher = Watcher::new(move |burst| {
-            let _ = watch_proxy.send_event(UserEvent::FilesChanged(burst));
-        })
-        .map_err(Error::Usage)?;
+        let job_proxy = proxy.clone();
+        let job_gpu = gpu.clone();
+        let run_job: Arc<Run> = Arc::new(move |job, covers| {
+            let (gpu, proxy) = (job_gpu.clone(), job_proxy.clone());
+            let spawned = std::thread::Builder::new().name("pipewright reload".into()).spawn(move || {
+                let done = job.run(&gpu);
+                let _ = proxy.send_event(UserEvent::Built(Box::new(done), covers));
+            });
+            if let Err(e) = spawned {
+                log::error!("cannot start a reload thread: {e}");
+            }
+        });
+        let mut session = session;
+        let starter = Arc::new(Starter::default());
+        starter.ready(session.begin_reload(&[], Instant::now()), &*run_job);
+        let (watch_starter, watch_run) = (starter.clone(), run_job.clone());
+        let mut watcher = Watcher::new(move |burst| watch_starter.burst(burst, &*watch_run)).map_err(Error::Usage)?;
         watcher.set_files(&session.watched_files());
 
         let egui_ctx = egui::Context::default();
@@ -275,10 +285,8 @@ impl Running {
             config,
             gpu,
             session,
-            proxy,
-            building: false,
-            queued: None,
-            job_covers: None,
+            starter,
+            run_job,
             reload_covers: None,
             deferred: Vec::new(),
             cursor: None,
@@ -305,36 +313,26 @@ impl Running {
         })
     }
 
-    /// Starts a reload on the worker thread, or queues the change while one runs.
-    fn files_changed(&mut self, burst: Burst) {
-        if self.building {
-            match &mut self.queued {
-                Some(queued) => {
-                    let files: BTreeSet<PathBuf> = queued.files.drain(..).chain(burst.files).collect();
-                    queued.files = files.into_iter().collect();
-                    queued.last = queued.last.max(burst.last);
-                }
-                None => self.queued = Some(burst),
+    /// Whether a reload job is running.
+    fn building(&self) -> bool {
+        self.starter.running()
+    }
+
+    /// Takes the ready job back before changing what it would build; hands a fresh one over after.
+    fn with_job_held(&mut self, change: impl FnOnce(&mut Self)) {
+        match self.starter.take() {
+            Some(job) => {
+                self.session.cancel_reload(job);
+                change(self);
+                self.starter.ready(self.session.begin_reload(&[], Instant::now()), &*self.run_job);
             }
-            return;
-        }
-        self.job_covers = Some(burst.last);
-        let job = self.session.begin_reload(&burst.files, burst.first);
-        let (gpu, proxy) = (self.gpu.clone(), self.proxy.clone());
-        let spawned = std::thread::Builder::new().name("pipewright reload".into()).spawn(move || {
-            let done = job.run(&gpu);
-            let _ = proxy.send_event(UserEvent::Built(Box::new(done)));
-        });
-        match spawned {
-            Ok(_) => self.building = true,
-            Err(e) => self.panel.message = Some(format!("cannot start a reload: {e}")),
+            None => change(self),
         }
     }
 
     /// A reload came back from the worker: swap it in (or keep the error), watch what it read, go on.
-    fn built(&mut self, done: ReloadDone) {
-        self.building = false;
-        self.reload_covers = self.job_covers.take();
+    fn built(&mut self, done: ReloadDone, covers: Instant) {
+        self.reload_covers = Some(covers);
         // Latency counts from the scripted write when there was one, else from the watcher's first event.
         let noticed = done.noticed;
         let started = self.last_write.map_or(noticed, |(written, _)| written);
@@ -361,11 +359,10 @@ impl Running {
         {
             self.panel.message = Some(format!("cannot re-plan at the new size: {error}"));
         }
+        // The next job, ready for the watcher (a burst that came meanwhile starts it now).
+        self.starter.ready(self.session.begin_reload(&[], Instant::now()), &*self.run_job);
         for action in std::mem::take(&mut self.deferred) {
             self.apply(action);
-        }
-        if let Some(burst) = self.queued.take() {
-            self.files_changed(burst);
         }
     }
 
@@ -391,9 +388,11 @@ impl Running {
         let (texture, view) = frame_target(&self.gpu, width, height);
         self.frame_texture = texture;
         self.frame_view = view;
-        if let Err(error) = self.session.resize(&self.gpu, output_size(width, height, 1.0)) {
-            self.panel.message = Some(format!("cannot re-plan at the new size: {error}"));
-        }
+        self.with_job_held(|this| {
+            if let Err(error) = this.session.resize(&this.gpu, output_size(width, height, 1.0)) {
+                this.panel.message = Some(format!("cannot re-plan at the new size: {error}"));
+            }
+        });
     }
 
     /// Runs script steps that do not need a frame; returns whether to keep running.
@@ -426,7 +425,9 @@ impl Running {
                 Step::Quit => return Ok(Continue::No),
                 // What reads the output waits for the running pipeline's first frame (a reload may have just
                 // swapped in a pipeline that has not drawn yet).
-                step @ (Step::ExpectFrame(_) | Step::SaveOutput(_) | Step::Screenshot(_)) if self.rendered != Some(self.session.generation()) => {
+                step @ (Step::ExpectFrame(_) | Step::SaveOutput(_) | Step::Screenshot(_))
+                    if self.rendered != Some(self.session.generation()) =>
+                {
                     self.script.push_front(step);
                     return Ok(Continue::Yes);
                 }
@@ -590,7 +591,8 @@ impl Running {
         let mut actions = Vec::new();
         let output = self.egui_ctx.run_ui(input, |ui| actions = panel::ui(ui, PANEL_WIDTH, session, panel));
         self.egui_state.handle_platform_output(&self.window, output.platform_output);
-        self.egui_repaint = output.viewport_output.get(&egui::ViewportId::ROOT).is_some_and(|v| v.repaint_delay.is_zero());
+        self.egui_repaint =
+            output.viewport_output.get(&egui::ViewportId::ROOT).is_some_and(|v| v.repaint_delay.is_zero());
         for action in actions {
             self.apply(action);
         }
@@ -674,13 +676,15 @@ impl Running {
             let ms = |d: Duration| d.as_secs_f64() * 1e3;
             println!(
                 "reload latency: {:.1} ms (file write → first frame with the new pipeline; write → seen {:.1}, \
-                 seen → built {:.1} of which rebuild {:.1}, built → frame done {:.1}, this frame {:.1})",
+                 seen → built {:.1} of which rebuild {:.1}, built → frame done {:.1}, this frame {:.1}, \
+                 frames before {:.1})",
                 ms(written.elapsed()),
                 ms(noticed.saturating_duration_since(written)),
                 ms(built.saturating_duration_since(noticed)),
                 ms(rebuild),
                 ms(built.elapsed()),
                 ms(started.elapsed()),
+                self.panel.frame_ms,
             );
         }
         self.panel.smooth(timings.as_ref(), started.elapsed().as_secs_f64() * 1e3);
@@ -690,11 +694,11 @@ impl Running {
     fn apply(&mut self, action: Action) {
         match action {
             // The reload running now builds from the edits it started with: edits wait for it.
-            action @ Action::Edit(_) if self.building => self.deferred.push(action),
-            Action::Edit(edit) => match self.session.edit(&self.gpu, &edit) {
-                Ok(()) => self.panel.message = None,
-                Err(reason) => self.panel.message = Some(format!("refused: {reason}")),
-            },
+            action @ Action::Edit(_) if self.building() => self.deferred.push(action),
+            Action::Edit(edit) => self.with_job_held(|this| match this.session.edit(&this.gpu, &edit) {
+                Ok(()) => this.panel.message = None,
+                Err(reason) => this.panel.message = Some(format!("refused: {reason}")),
+            }),
             Action::SetUniform(name, value) => self.session.set_uniform(&name, value),
             Action::ResetUniform(name) => self.session.reset_uniform(&name),
             Action::SaveBeside => {

@@ -11,6 +11,7 @@ pub mod reload;
 pub mod save;
 pub mod script;
 pub mod session;
+pub mod starter;
 pub mod view;
 pub mod watch;
 

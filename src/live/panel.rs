@@ -152,8 +152,11 @@ fn uniforms(ui: &mut egui::Ui, session: &LiveSession, actions: &mut Vec<Action>)
                 actions.push(Action::ResetUniform(uniform.name.clone()));
             }
             let mark = if edited_names.contains_key(&uniform.name) { " •" } else { "" };
-            ui.label(egui::RichText::new(format!("{}{mark}", uniform.name)).monospace())
-                .on_hover_text(format!("{} ({})", uniform.name, if uniform.used { "read by a pass" } else { "unused" }));
+            ui.label(egui::RichText::new(format!("{}{mark}", uniform.name)).monospace()).on_hover_text(format!(
+                "{} ({})",
+                uniform.name,
+                if uniform.used { "read by a pass" } else { "unused" }
+            ));
         });
         let mut edited = value.clone();
         let changed = ui.horizontal(|ui| widget(ui, &mut edited)).inner;

@@ -133,6 +133,16 @@ fn snapshot(files: &[PathBuf]) -> Vec<Option<(u64, Option<SystemTime>)>> {
 }
 
 impl ReloadJob {
+    /// Adds files that changed (a burst of the watcher's, first seen at `noticed`).
+    pub fn add_changes(&mut self, files: &[PathBuf], noticed: Instant) {
+        for file in files {
+            if !self.changed.contains(file) {
+                self.changed.push(file.clone());
+            }
+        }
+        self.noticed = noticed;
+    }
+
     /// Runs the reload (on any thread), retrying while a changed file looks half-written.
     pub fn run(mut self, gpu: &Gpu) -> ReloadDone {
         let started = Instant::now();
@@ -178,14 +188,8 @@ impl ReloadJob {
         });
         let result = build(gpu, &pipeline, self.output_size, &mut self.cache, reuse);
         let files = files_read(&self.path, &sources, Some(&pipeline.loaded));
-        let result = result.map(|(executor, scene)| Built {
-            file,
-            pipeline,
-            executor,
-            scene,
-            overlay,
-            dropped_uniforms,
-        });
+        let result =
+            result.map(|(executor, scene)| Built { file, pipeline, executor, scene, overlay, dropped_uniforms });
         (files, result)
     }
 }

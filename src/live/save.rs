@@ -148,8 +148,16 @@ mod tests {
         assert!(!same_at_precision("0.01", &file, &f(0.011)));
         assert!(!same_at_precision("0.5", &f(0.5), &f(0.25)));
         let color = |value: [f32; 4]| UniformSpec::Color { value };
-        assert!(same_at_precision("(0.8, 0.85, 0.9, 1.0)", &color([0.8, 0.85, 0.9, 1.0]), &color([0.8, 0.85, 0.90000004, 1.0])));
-        assert!(!same_at_precision("(0.8, 0.85, 0.9, 1.0)", &color([0.8, 0.85, 0.9, 1.0]), &color([0.8, 0.85, 0.8, 1.0])));
+        assert!(same_at_precision(
+            "(0.8, 0.85, 0.9, 1.0)",
+            &color([0.8, 0.85, 0.9, 1.0]),
+            &color([0.8, 0.85, 0.90000004, 1.0])
+        ));
+        assert!(!same_at_precision(
+            "(0.8, 0.85, 0.9, 1.0)",
+            &color([0.8, 0.85, 0.9, 1.0]),
+            &color([0.8, 0.85, 0.8, 1.0])
+        ));
         let u = |value: u32| UniformSpec::U32 { value, min: None, max: None };
         assert!(!same_at_precision("8", &u(8), &u(7)));
         assert!(!same_at_precision("8", &u(8), &f(8.0)), "a type change");

@@ -169,9 +169,10 @@ impl LiveSession {
     /// frames. Otherwise the window redraws only on a change.
     pub fn animated(&self) -> bool {
         let plan = self.plan();
-        let reads_clock = plan.passes.iter().flat_map(|p| &p.uniforms).flat_map(|u| &u.fields).any(|f| {
-            matches!(f.source, FieldSource::Builtin(Builtin::Time) | FieldSource::Builtin(Builtin::Frame))
-        });
+        let reads_clock =
+            plan.passes.iter().flat_map(|p| &p.uniforms).flat_map(|u| &u.fields).any(|f| {
+                matches!(f.source, FieldSource::Builtin(Builtin::Time) | FieldSource::Builtin(Builtin::Frame))
+            });
         reads_clock || !plan.frame_end_copies.is_empty() || plan.textures.iter().any(|t| t.persistent)
     }
 
@@ -246,11 +247,18 @@ impl LiveSession {
         }
     }
 
+    /// Takes back a job that did not run (its shader cache).
+    pub fn cancel_reload(&mut self, job: ReloadJob) {
+        self.cache = job.cache;
+    }
+
     /// Takes a finished job's result: swaps the new pipeline in when it is good (keeping the camera unless the
     /// scene's camera changed, the clock, and the uniform edits made meanwhile), else keeps the error.
     pub fn finish_reload(&mut self, done: ReloadDone) -> &ReloadOutcome {
         self.cache = done.cache;
         self.reloads += 1;
+        // A failed reload's changes count again at the next one (its mesh may still be the old one).
+        self.dirty.extend(done.changed.iter().cloned());
         self.attempt_files = done.files;
         let ok = done.result.is_ok();
         match done.result {
@@ -273,7 +281,7 @@ impl LiveSession {
     }
 
     fn swap_in(&mut self, built: Built) {
-        let Built { file, mut pipeline, mut executor, scene, overlay, dropped_uniforms } = built;
+        let Built { file, mut pipeline, mut executor, scene, overlay, dropped_uniforms: _ } = built;
         let camera_kept = reload::scene_camera(&pipeline) == self.scene_camera;
         if camera_kept {
             executor.set_camera(self.executor.camera());
@@ -283,9 +291,10 @@ impl LiveSession {
         self.overlay.order = overlay.order;
         self.overlay.enabled = overlay.enabled;
         self.overlay.repeat = overlay.repeat;
-        for name in &dropped_uniforms {
-            self.overlay.uniforms.remove(name);
-        }
+        // Reconciled here, against the file this session ran: values set after the job was made count too.
+        let mut uniforms = Overlay { uniforms: std::mem::take(&mut self.overlay.uniforms), ..Overlay::default() };
+        uniforms.reconcile(&self.file, &file);
+        self.overlay.uniforms = uniforms.uniforms;
         for (name, value) in &self.overlay.uniforms {
             if executor.set_uniform(name, value.clone())
                 && let Some(spec) = pipeline.loaded.doc.value.uniforms.get_mut(name)
