@@ -10,7 +10,7 @@
 
 mod support;
 
-use pipewright::gpu::{DeviceCounters, Gpu, MAX_FRAMES_IN_FLIGHT};
+use pipewright::gpu::{DeviceCounters, Gpu};
 use pipewright::graph::CompileOptions;
 
 /// Small enough that 10 pipelines × 520 frames run in seconds on lavapipe.
@@ -20,11 +20,17 @@ const LONG_FRAMES: u32 = 500;
 
 /// Largest growth of resident memory allowed from the end of the 20 warm-up frames to the peak during the 500 frames.
 ///
-/// Where it comes from (lavapipe, Mesa 22.3.6, 96×54, this test's own figures): after the fix the growth is 0–1 MiB
-/// for every pipeline file (allocator arenas and llvmpipe's shader-variant cache settling); with the bug it was
-/// 0.2–0.6 MiB per frame, 100–290 MiB over 500 frames. 8 MiB is well above the noise and 12 × below the smallest
-/// growth the bug caused.
+/// Where it comes from (lavapipe, Mesa 22.3.6, 96×54, this test's own figures on a shared 2-core machine): with the
+/// workaround the growth is 0 KiB for nine files and 804 KiB for one (allocator arenas settling); with it turned off
+/// (`PIPEWRIGHT_STORAGE_UNIFORMS=0`) every SSAO pipeline grew 250–349 MiB (0.5–0.7 MiB per frame) and `phong` 0. 8 MiB
+/// is ten times the largest noise and thirty times below the smallest growth the bug caused.
 const RSS_GROWTH_MAX_KIB: u64 = 8 * 1024;
+
+/// Most command encoders alive right after a submit: one per frame the GPU has not finished (the runner allows
+/// `gpu::MAX_FRAMES_IN_FLIGHT` = 2), one for the readback, one idle in wgpu's pool. Measured: 4 for every file; 5
+/// with the frames-in-flight limit lifted (lavapipe's own queue then holds a third frame), and wgpu's pool keeps
+/// that many for good.
+const QUEUED_ENCODERS_MAX: isize = 4;
 
 /// The process's resident set now, KiB (`VmRSS` of /proc/self/status).
 fn rss_kib() -> u64 {
@@ -76,8 +82,7 @@ fn run(gpu: &Gpu, renderer: &mut pipewright::Renderer, frames: u32) -> (u64, isi
 }
 
 /// Every pipeline file: resident memory and every wgpu-hal counter are flat from frame 20 to frame 520, and the
-/// frames queued on the device never exceed [`MAX_FRAMES_IN_FLIGHT`] (counted as command encoders alive at the last
-/// submit: one per frame the GPU has not finished, plus wgpu's pool of idle ones).
+/// frames queued on the device stay bounded (command encoders alive at the last submit, [`QUEUED_ENCODERS_MAX`]).
 #[test]
 fn memory_is_flat_over_500_frames_for_every_pipeline() {
     let gpu = support::gpu();
@@ -114,9 +119,8 @@ fn memory_is_flat_over_500_frames_for_every_pipeline() {
                 ));
             }
         }
-        // Frames in flight plus the readback's encoder: a queue that never drains needs one encoder per frame.
-        let encoder_bound = warm.command_encoders.max(MAX_FRAMES_IN_FLIGHT as isize + 1);
-        if encoders_at_submit > encoder_bound {
+        let encoder_bound = QUEUED_ENCODERS_MAX;
+        if encoders_at_submit > encoder_bound || long.command_encoders > encoder_bound {
             failures.push(format!(
                 "{name}: {encoders_at_submit} command encoders alive at the last submit (bound {encoder_bound}): \
                  frames pile up on the device queue"
