@@ -333,8 +333,9 @@ impl Target {
                 std::fs::write(&path, input).map_err(|e| e.to_string())?;
                 std::fs::write(workspace.path("assets/scenes/hard/meshes/case.mtl"), extra)
                     .map_err(|e| e.to_string())?;
-                let needs = AttributeNeeds { normals: input.len() % 2 == 0, uvs: input.len() % 3 == 0 };
-                let options = ObjOptions { needs, crease_degrees: (input.len() % 5 == 0).then_some(30.0) };
+                let needs =
+                    AttributeNeeds { normals: input.len().is_multiple_of(2), uvs: input.len().is_multiple_of(3) };
+                let options = ObjOptions { needs, crease_degrees: input.len().is_multiple_of(5).then_some(30.0) };
                 let text = String::from_utf8_lossy(input.strip_prefix("\u{feff}".as_bytes()).unwrap_or(input));
                 match pipewright::mesh::load_obj(&path, &options) {
                     Ok(loaded) => {

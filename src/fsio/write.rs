@@ -144,7 +144,7 @@ mod tests {
         assert!(matches!(error, WriteError::Extension { .. }), "{error}");
         let copy = dir.path().join("scene.bin");
         std::fs::write(&copy, "x").unwrap();
-        let error = check_output(&copy, FLOAT_FILE, &[copy.clone()]).unwrap_err();
+        let error = check_output(&copy, FLOAT_FILE, std::slice::from_ref(&copy)).unwrap_err();
         assert!(matches!(error, WriteError::IsInput { .. }), "{error}");
         let error = check_output(&dir.path().join("d.png"), PNG, &[]);
         assert!(error.is_ok());
