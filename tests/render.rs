@@ -55,15 +55,19 @@ fn cli_renders_every_intermediate_of_the_default_pipeline() {
 
 #[test]
 fn cli_reports_user_errors_without_a_panic() {
+    // `/dev/null` is refused as an output before anything else (tests/hostile.rs), so the output is a real path.
+    let out = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("render-user-error.png");
+    let _ = std::fs::remove_file(&out);
     let result = Command::new(env!("CARGO_BIN_EXE_pipewright"))
         .current_dir(root())
-        .args(["render", "pipelines/ssao_toon.ron", "-o", "/dev/null", "--set", "toon_bands=lots"])
+        .args(["render", "pipelines/ssao_toon.ron", "-o", &out.to_string_lossy(), "--set", "toon_bands=lots"])
         .output()
         .expect("run pipewright");
     let stderr = String::from_utf8_lossy(&result.stderr);
     assert_eq!(result.status.code(), Some(1), "{stderr}");
     assert!(stderr.contains("`lots` is not an f32 for `toon_bands`"), "{stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(!out.exists(), "nothing written on error");
 }
 
 #[test]
