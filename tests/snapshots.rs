@@ -273,6 +273,7 @@ snapshot_tests!(
     blur_bilateral,
     blur_separable,
     debug_views,
+    gtao_toon,
     outline_relative,
     phong,
     phong_ao,
