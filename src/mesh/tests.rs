@@ -348,7 +348,8 @@ fn fandisk_keeps_its_creases() {
     let creased = load("fandisk.obj", ObjOptions { crease_degrees: Some(30.0), ..NEEDS_ALL });
     assert_eq!(creased.meshes.len(), 1);
     let (smooth, creased) = (&smooth.meshes[0], &creased.meshes[0]);
-    assert_eq!(smooth.positions.len(), 6475);
+    // Every vertex the faces use, counted from the OBJ text itself (not from the loader's own output).
+    assert_eq!(smooth.positions.len(), vertex_usage(&model("fandisk.obj")).1);
     assert!(creased.positions.len() > smooth.positions.len() + 100, "{}", creased.positions.len());
     assert_eq!(creased.triangle_count(), smooth.triangle_count());
     check_mesh(creased, false);
