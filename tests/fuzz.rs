@@ -183,8 +183,10 @@ fn class(message: &str) -> String {
             return prefix.to_owned();
         }
     }
-    let words: Vec<&str> =
-        message.split_whitespace().filter(|w| !w.contains('`') && !w.contains('/')).take(4).collect();
+    // Drop what the file named (`quoted` names, numbers, paths), keep the kind of message.
+    let unquoted: String = message.split('`').step_by(2).collect::<Vec<_>>().join(" ");
+    let named = |w: &&str| w.contains('/') || w.contains("inf") || w.contains("NaN") || w.contains(char::is_numeric);
+    let words: Vec<&str> = unquoted.split_whitespace().filter(|w| !named(w)).take(5).collect();
     words.join(" ")
 }
 
