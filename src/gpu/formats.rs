@@ -100,3 +100,46 @@ pub fn encode_texels(format: Format, texels: &[[f32; 4]], signed: bool) -> Resul
     }
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn depth_and_colour_formats_map_to_their_wgpu_twins() {
+        assert_eq!(wgpu_format(Format::Depth32Float), wgpu::TextureFormat::Depth32Float);
+        assert_eq!(wgpu_format(Format::R16Float), wgpu::TextureFormat::R16Float);
+        assert_eq!(wgpu_format(Format::Rgba8UnormSrgb), wgpu::TextureFormat::Rgba8UnormSrgb);
+        // Every colour format's texel size agrees with wgpu's block size (what row pitches are computed from).
+        for format in [Format::R8Unorm, Format::Rg16Float, Format::Rgba16Float, Format::R32Float, Format::Rgba32Uint] {
+            let wgpu_size = wgpu_format(format).block_copy_size(None).expect("a colour format has a copy size");
+            assert_eq!(wgpu_size, format.bytes_per_texel(), "{format:?}");
+        }
+    }
+
+    #[test]
+    fn texels_encode_little_endian_per_channel() {
+        let texel = [[1.0, -0.5, 0.25, 1.0]];
+        let f16s = encode_texels(Format::Rg16Float, &texel, false).expect("supported");
+        assert_eq!(f16s, [0x00, 0x3c, 0x00, 0xb8], "1.0 and -0.5 as IEEE half, little-endian");
+        let f32s = encode_texels(Format::R32Float, &texel, false).expect("supported");
+        assert_eq!(f32s, 1.0f32.to_le_bytes());
+        // Signed content in unorm: v * 0.5 + 0.5, rounded; unsigned content clamps.
+        assert_eq!(encode_texels(Format::Rgba8Unorm, &texel, true).expect("supported"), [255, 64, 159, 255]);
+        assert_eq!(encode_texels(Format::Rgba8Unorm, &texel, false).expect("supported"), [255, 0, 64, 255]);
+        assert!(encode_texels(Format::Depth32Float, &texel, false).is_err(), "no initial content for depth");
+    }
+
+    #[test]
+    fn random_vectors_are_unit_length_and_deterministic() {
+        let init = TextureInit::RandomVectors { seed: 1 };
+        let a = init_texels(&init, 4, 4);
+        assert_eq!(a.len(), 16);
+        assert_eq!(a, init_texels(&init, 4, 4), "same seed, same texels");
+        assert_ne!(a, init_texels(&TextureInit::RandomVectors { seed: 2 }, 4, 4));
+        for [x, y, z, w] in a {
+            assert!(((x * x + y * y + z * z).sqrt() - 1.0).abs() < 1e-5);
+            assert_eq!(w, 1.0);
+        }
+    }
+}

@@ -126,3 +126,77 @@ fn model_view(camera: &crate::scene::Camera, model: Mat4) -> Mat4 {
         glam::dcamera::rh::view::look_at_mat4(camera.eye.as_dvec3(), camera.target.as_dvec3(), camera.up.as_dvec3());
     (view * model.as_dmat4()).as_mat4()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::graph::UniformId;
+    use crate::shader::reflect::Slot;
+
+    /// Member offsets of struct `name` as naga lays them out.
+    fn naga_offsets(wgsl: &str, name: &str) -> (Vec<u32>, u32) {
+        let module = naga::front::wgsl::parse_str(wgsl).expect("parses");
+        let (_, ty) = module.types.iter().find(|(_, t)| t.name.as_deref() == Some(name)).expect("the struct");
+        match &ty.inner {
+            naga::TypeInner::Struct { members, span } => (members.iter().map(|m| m.offset).collect(), *span),
+            _ => panic!("not a struct"),
+        }
+    }
+
+    #[test]
+    fn fields_land_at_naga_offsets() {
+        // f32, then vec3 (aligned to 16), then u32 packed after it, then mat4x4 (aligned to 16), then vec2.
+        let wgsl = "struct P { a: f32, b: vec3<f32>, n: u32, m: mat4x4<f32>, r: vec2<f32> }
+                    @group(0) @binding(0) var<uniform> u: P;";
+        let (offsets, size) = naga_offsets(wgsl, "P");
+        assert_eq!(offsets, vec![0, 16, 28, 32, 96]);
+        let source = |s| FieldSource::Uniform(UniformId(s));
+        let block = UniformBlockPlan {
+            name: "u".into(),
+            slot: Slot { group: 0, binding: 0 },
+            size,
+            fields: vec![
+                crate::graph::UniformField { offset: offsets[0], source: source(0) },
+                crate::graph::UniformField { offset: offsets[1], source: source(1) },
+                crate::graph::UniformField { offset: offsets[2], source: source(2) },
+                crate::graph::UniformField { offset: offsets[3], source: FieldSource::Builtin(Builtin::View) },
+                crate::graph::UniformField { offset: offsets[4], source: FieldSource::Builtin(Builtin::Resolution) },
+            ],
+            per_object: false,
+        };
+        let uniforms = [
+            UniformSpec::F32 { value: 0.5, min: None, max: None, step: None },
+            UniformSpec::Vec3 { value: [1.0, 2.0, 3.0] },
+            UniformSpec::U32 { value: 7, min: None, max: None },
+        ];
+        let camera = Camera {
+            eye: Vec3::new(0.0, 0.0, 5.0),
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+            fov_y: 0.8,
+            near: 0.1,
+            far: 100.0,
+        };
+        let frame = FrameValues {
+            time: 0.0,
+            frame: 0,
+            output_size: (64, 32),
+            camera,
+            towards_light: Vec3::Y,
+            light_color: Vec3::ONE,
+        };
+        let copy = CopyValues { target_size: (32, 16), iteration: 0, object: None };
+        let mut out = vec![0xAAu8; size as usize];
+        fill_block(&block, &uniforms, &frame, &copy, &mut out);
+        let f32_at = |at: usize| f32::from_le_bytes(out[at..at + 4].try_into().expect("4 bytes"));
+        assert_eq!(f32_at(0), 0.5);
+        assert_eq!(&out[4..16], &[0xAA; 12], "padding after `a` is left alone");
+        assert_eq!([f32_at(16), f32_at(20), f32_at(24)], [1.0, 2.0, 3.0]);
+        assert_eq!(u32::from_le_bytes(out[28..32].try_into().expect("4 bytes")), 7);
+        let view = camera.view().to_cols_array();
+        for (i, v) in view.iter().enumerate() {
+            assert_eq!(f32_at(32 + 4 * i), *v, "view matrix column-major element {i}");
+        }
+        assert_eq!([f32_at(96), f32_at(100)], [32.0, 16.0], "resolution is the pass's target size");
+    }
+}

@@ -1,0 +1,237 @@
+//! [`Executor::new`]: checks the plan against the device, then builds what it needs, one function per kind of object
+//! (textures and views, samplers, meshes, shader modules, passes in `pass.rs`, the timing ring), each object inside
+//! an error scope and labelled.
+
+use std::collections::{BTreeSet, HashMap, VecDeque};
+
+use super::super::context::{Gpu, GpuError};
+use super::super::formats::{encode_texels, init_texels, wgpu_format};
+use super::super::timings::TimestampRing;
+use super::meshes::{GpuMesh, upload_meshes};
+use super::pass::{BlockBinding, GpuPass, Shared, build_pass, shader_modules};
+use super::{Executor, FULLSCREEN_VS, FrameStats, MAX_FRAMES_IN_FLIGHT, ResourceReport, default_camera};
+use crate::graph::{PhysicalTexture, Plan};
+use crate::scene::Scene;
+use crate::spec::{AddressMode, Filter, TextureInit};
+
+impl Executor {
+    /// Allocates and builds everything `plan` needs. `scene` must be given when the plan draws it.
+    pub fn new(gpu: &Gpu, plan: Plan, scene: Option<Scene>) -> Result<Self, GpuError> {
+        check_limits(gpu, &plan)?;
+        if plan.draws_scene && scene.is_none() {
+            return Err(GpuError::Unsupported("the plan draws a scene but none was loaded".into()));
+        }
+        let (textures, views) = create_textures(gpu, &plan)?;
+        let samplers = create_samplers(gpu, &plan)?;
+        let meshes = match &scene {
+            Some(scene) if plan.draws_scene => upload_meshes(gpu, scene, &plan.attributes)?,
+            _ => Vec::new(),
+        };
+        let fullscreen_vs = gpu.builtin_shader("fullscreen_vs", FULLSCREEN_VS)?;
+        let modules = shader_modules(gpu, &plan)?;
+        let shared = Shared {
+            gpu,
+            plan: &plan,
+            views: &views,
+            samplers: &samplers,
+            fullscreen_vs: &fullscreen_vs,
+            binding: BlockBinding::for_device(gpu),
+            object_count: scene.as_ref().map_or(1, |s| s.objects.len().max(1)) as u64,
+        };
+        let mut passes = Vec::with_capacity(plan.passes.len());
+        for pass in &plan.passes {
+            let module = modules
+                .get(&std::sync::Arc::as_ptr(&pass.shader))
+                .ok_or_else(|| GpuError::Unsupported(format!("no shader module for pass `{}`", pass.name)))?;
+            passes.push(build_pass(&shared, pass, module)?);
+        }
+        upload_init_content(gpu, &plan, &textures)?;
+        let timer = if gpu.timestamps && !plan.passes.is_empty() {
+            Some(TimestampRing::new(gpu, plan.passes.iter().map(|p| p.name.clone()).collect())?)
+        } else {
+            None
+        };
+        Ok(Self {
+            uniform_values: plan.uniforms.iter().map(|u| u.spec.clone()).collect(),
+            camera: scene.as_ref().map_or_else(default_camera, |s| s.camera),
+            resources: resource_report(&plan, &passes, &meshes),
+            labels: pass_labels(&plan),
+            plan,
+            textures,
+            views,
+            passes,
+            meshes,
+            scene,
+            timer,
+            in_flight: VecDeque::with_capacity(MAX_FRAMES_IN_FLIGHT),
+            collected: Vec::new(),
+            frame: 0,
+            time: 0.0,
+            stats: FrameStats::default(),
+        })
+    }
+}
+
+/// Refuses a plan whose textures exceed the device's size limit, naming the texture.
+fn check_limits(gpu: &Gpu, plan: &Plan) -> Result<(), GpuError> {
+    let max = gpu.device.limits().max_texture_dimension_2d;
+    for physical in &plan.physical {
+        if physical.size.0.max(physical.size.1) > max {
+            return Err(GpuError::Unsupported(format!(
+                "texture `{}` is {}×{}, above this device's limit of {max} pixels per side",
+                physical.label, physical.size.0, physical.size.1
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Render-pass labels, per pass and iteration, made once so a frame formats nothing.
+fn pass_labels(plan: &Plan) -> Vec<Vec<String>> {
+    plan.passes
+        .iter()
+        .map(|pass| match pass.repeat {
+            1 => vec![pass.name.clone()],
+            n => (0..n).map(|i| format!("{} #{i}", pass.name)).collect(),
+        })
+        .collect()
+}
+
+/// The allocation a GPU texture lives in (its own when the plan aliases nothing).
+fn allocation_of(plan: &Plan, index: usize) -> usize {
+    plan.allocation.get(index).copied().unwrap_or(usize::MAX - index)
+}
+
+/// One wgpu texture per allocation; GPU textures that alias share its handle (wgpu handles are reference counted).
+fn create_textures(gpu: &Gpu, plan: &Plan) -> Result<(Vec<wgpu::Texture>, Vec<wgpu::TextureView>), GpuError> {
+    let mut allocations: HashMap<usize, (wgpu::Texture, wgpu::TextureView)> = HashMap::new();
+    let mut textures = Vec::with_capacity(plan.physical.len());
+    let mut views = Vec::with_capacity(plan.physical.len());
+    for (index, physical) in plan.physical.iter().enumerate() {
+        let allocation = allocation_of(plan, index);
+        if let Some((texture, view)) = allocations.get(&allocation) {
+            textures.push(texture.clone());
+            views.push(view.clone());
+            continue;
+        }
+        let label = plan
+            .physical
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| allocation_of(plan, *i) == allocation)
+            .map(|(_, p)| p.label.as_str())
+            .collect::<Vec<_>>()
+            .join("+");
+        let mut usage =
+            wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC | wgpu::TextureUsages::COPY_DST;
+        if physical.format.is_color_renderable() || physical.format.is_depth() {
+            usage |= wgpu::TextureUsages::RENDER_ATTACHMENT;
+        }
+        let (texture, view) = gpu.scoped(&format!("texture `{label}`"), |d| {
+            let texture = d.create_texture(&wgpu::TextureDescriptor {
+                label: Some(&label),
+                size: wgpu::Extent3d { width: physical.size.0, height: physical.size.1, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu_format(physical.format),
+                usage,
+                view_formats: &[],
+            });
+            let view = texture.create_view(&wgpu::TextureViewDescriptor { label: Some(&label), ..Default::default() });
+            (texture, view)
+        })?;
+        allocations.insert(allocation, (texture.clone(), view.clone()));
+        views.push(view);
+        textures.push(texture);
+    }
+    Ok((textures, views))
+}
+
+/// One sampler per sampler of the plan, labelled with its name.
+fn create_samplers(gpu: &Gpu, plan: &Plan) -> Result<Vec<wgpu::Sampler>, GpuError> {
+    let mut samplers = Vec::with_capacity(plan.samplers.len());
+    for (name, spec) in &plan.samplers {
+        let filter = match spec.filter {
+            Filter::Linear => wgpu::FilterMode::Linear,
+            Filter::Nearest => wgpu::FilterMode::Nearest,
+        };
+        let address = match spec.address {
+            AddressMode::ClampToEdge => wgpu::AddressMode::ClampToEdge,
+            AddressMode::Repeat => wgpu::AddressMode::Repeat,
+            AddressMode::MirrorRepeat => wgpu::AddressMode::MirrorRepeat,
+        };
+        let sampler = gpu.scoped(&format!("sampler `{name}`"), |d| {
+            d.create_sampler(&wgpu::SamplerDescriptor {
+                label: Some(name),
+                address_mode_u: address,
+                address_mode_v: address,
+                address_mode_w: address,
+                mag_filter: filter,
+                min_filter: filter,
+                ..Default::default()
+            })
+        })?;
+        samplers.push(sampler);
+    }
+    Ok(samplers)
+}
+
+/// Uploads the initial content (`init:`) of every texture that has one.
+fn upload_init_content(gpu: &Gpu, plan: &Plan, textures: &[wgpu::Texture]) -> Result<(), GpuError> {
+    for (index, physical) in plan.physical.iter().enumerate() {
+        let Some(init) = &physical.init else { continue };
+        let texels = init_texels(init, physical.size.0, physical.size.1);
+        let signed = matches!(init, TextureInit::RandomVectors { .. });
+        upload_texels(gpu, physical, &textures[index], &texels, signed)?;
+    }
+    Ok(())
+}
+
+/// Writes RGBA f32 `texels` into `texture` in its format.
+pub(super) fn upload_texels(
+    gpu: &Gpu,
+    physical: &PhysicalTexture,
+    texture: &wgpu::Texture,
+    texels: &[[f32; 4]],
+    signed: bool,
+) -> Result<(), GpuError> {
+    let bytes = encode_texels(physical.format, texels, signed)
+        .map_err(|reason| GpuError::Unsupported(format!("texture `{}`: {reason}", physical.label)))?;
+    gpu.queue.write_texture(
+        texture.as_image_copy(),
+        &bytes,
+        wgpu::TexelCopyBufferLayout {
+            offset: 0,
+            bytes_per_row: Some(physical.size.0 * physical.format.bytes_per_texel()),
+            rows_per_image: Some(physical.size.1),
+        },
+        wgpu::Extent3d { width: physical.size.0, height: physical.size.1, depth_or_array_layers: 1 },
+    );
+    Ok(())
+}
+
+/// Counts what [`Executor::new`] made (its own records, not the driver's).
+fn resource_report(plan: &Plan, passes: &[GpuPass], meshes: &[GpuMesh]) -> ResourceReport {
+    let mut distinct = BTreeSet::new();
+    let mut report = ResourceReport::default();
+    for (index, physical) in plan.physical.iter().enumerate() {
+        if distinct.insert(allocation_of(plan, index)) {
+            report.textures += 1;
+            report.texture_bytes += physical.bytes();
+        }
+    }
+    for mesh in meshes {
+        report.vertex_buffers += mesh.vertex_buffers.len();
+        report.vertex_bytes += mesh.vertex_buffers.values().map(wgpu::Buffer::size).sum::<u64>();
+        report.index_buffers += 1;
+        report.index_bytes += mesh.index_buffer.size();
+    }
+    for pass in passes {
+        report.pipelines += 1;
+        report.uniform_buffers += pass.blocks.len();
+        report.uniform_bytes += pass.blocks.iter().map(|b| b.buffer.size()).sum::<u64>();
+        report.bind_groups += pass.bind_groups.iter().map(Vec::len).sum::<usize>();
+    }
+    report
+}

@@ -1,0 +1,59 @@
+//! The scene's meshes on the device: one vertex buffer per attribute the scene shaders read, one index buffer.
+
+use std::collections::HashMap;
+
+use super::super::context::{Gpu, GpuError};
+use crate::graph::Attribute;
+use crate::scene::Scene;
+
+/// One mesh's buffers.
+pub(super) struct GpuMesh {
+    pub vertex_buffers: HashMap<Attribute, wgpu::Buffer>,
+    pub index_buffer: wgpu::Buffer,
+    pub index_count: u32,
+}
+
+/// The bytes of `attribute` for `mesh`; zeros for an attribute the mesh lacks (the loader was asked for it, so this
+/// only happens for UVs of a mesh that has none, or normals of a mesh whose normals were not computed).
+fn attribute_bytes(mesh: &crate::mesh::MeshData, attribute: Attribute) -> Vec<u8> {
+    match attribute {
+        Attribute::Position => bytemuck::cast_slice(&mesh.positions).to_vec(),
+        Attribute::Normal if mesh.normals.len() == mesh.positions.len() => bytemuck::cast_slice(&mesh.normals).to_vec(),
+        Attribute::Normal => vec![0u8; mesh.positions.len() * 12],
+        Attribute::Uv => match &mesh.uvs {
+            Some(uvs) if uvs.len() == mesh.positions.len() => bytemuck::cast_slice(uvs).to_vec(),
+            _ => vec![0u8; mesh.positions.len() * 8],
+        },
+    }
+}
+
+/// Uploads every mesh of `scene` with the attributes in `attributes`.
+pub(super) fn upload_meshes(gpu: &Gpu, scene: &Scene, attributes: &[Attribute]) -> Result<Vec<GpuMesh>, GpuError> {
+    use wgpu::util::DeviceExt;
+    let mut meshes = Vec::with_capacity(scene.meshes.len());
+    for mesh in &scene.meshes {
+        let mut vertex_buffers = HashMap::new();
+        for attribute in attributes {
+            let bytes = attribute_bytes(mesh, *attribute);
+            let label = format!("{} {}", mesh.name, attribute.name());
+            let buffer = gpu.scoped(&format!("vertex buffer `{label}`"), |d| {
+                d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some(&label),
+                    contents: &bytes,
+                    usage: wgpu::BufferUsages::VERTEX,
+                })
+            })?;
+            vertex_buffers.insert(*attribute, buffer);
+        }
+        let label = format!("{} indices", mesh.name);
+        let index_buffer = gpu.scoped(&format!("index buffer `{label}`"), |d| {
+            d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(&label),
+                contents: bytemuck::cast_slice(&mesh.indices),
+                usage: wgpu::BufferUsages::INDEX,
+            })
+        })?;
+        meshes.push(GpuMesh { vertex_buffers, index_buffer, index_count: mesh.indices.len() as u32 });
+    }
+    Ok(meshes)
+}

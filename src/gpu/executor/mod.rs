@@ -1,0 +1,213 @@
+//! Runs a [`Plan`] on a device: allocates its textures, builds pipelines and bind groups once (`build`, `pass`,
+//! `meshes`), writes uniform buffers only when their bytes change and records one frame into one submit (`frame`),
+//! times passes through the timestamp ring without waiting (`timing`), reads textures back (here).
+
+mod build;
+mod frame;
+mod meshes;
+mod pass;
+mod timing;
+
+use std::collections::VecDeque;
+
+use self::build::upload_texels;
+use self::meshes::GpuMesh;
+use self::pass::GpuPass;
+use super::context::{Gpu, GpuError};
+use super::readback::{TextureData, read_texture};
+use super::timings::{FrameTimings, TimestampRing};
+use crate::graph::{PhysicalId, Plan, TextureId};
+use crate::scene::{Camera, Scene};
+use crate::spec::UniformSpec;
+
+/// The vertex stage of every fullscreen pass (entry `fullscreen_vs`): one triangle covering the target; `uv` is
+/// (0,0) top-left. The live texture viewer draws with it too.
+pub const FULLSCREEN_VS: &str = r#"
+struct FullscreenOut {
+    @builtin(position) position: vec4<f32>,
+    @location(0) uv: vec2<f32>,
+}
+@vertex
+fn fullscreen_vs(@builtin(vertex_index) index: u32) -> FullscreenOut {
+    let uv = vec2<f32>(f32((index << 1u) & 2u), f32(index & 2u));
+    var out: FullscreenOut;
+    out.position = vec4<f32>(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, 0.0, 1.0);
+    out.uv = uv;
+    return out;
+}
+"#;
+
+/// Frames the CPU may submit before the GPU has finished the oldest: frame N+1 is recorded while frame N runs, and
+/// the device never queues more (each queued frame holds its command buffer and the driver's per-submission state).
+pub const MAX_FRAMES_IN_FLIGHT: usize = 2;
+
+/// What an executor holds on the device, from its own records (bytes as requested; the driver may pad).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ResourceReport {
+    /// wgpu textures (one per allocation: aliased GPU textures share one).
+    pub textures: usize,
+    /// Their bytes.
+    pub texture_bytes: u64,
+    /// Vertex buffers (one per mesh and attribute the scene shaders read).
+    pub vertex_buffers: usize,
+    /// Their bytes.
+    pub vertex_bytes: u64,
+    /// Index buffers (one per mesh).
+    pub index_buffers: usize,
+    /// Their bytes.
+    pub index_bytes: u64,
+    /// Uniform buffers (one per uniform block of each pass).
+    pub uniform_buffers: usize,
+    /// Their bytes.
+    pub uniform_bytes: u64,
+    /// Render pipelines (one per surviving pass).
+    pub pipelines: usize,
+    /// Bind groups (per pass, group and ping-pong parity).
+    pub bind_groups: usize,
+}
+
+/// Work the executor did since it was built, for steady-state checks.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FrameStats {
+    /// Frames rendered.
+    pub frames: u64,
+    /// `write_buffer` calls for uniform blocks.
+    pub uniform_writes: u64,
+    /// Bytes those calls wrote.
+    pub uniform_bytes_written: u64,
+}
+
+/// A plan made real on one device.
+pub struct Executor {
+    plan: Plan,
+    textures: Vec<wgpu::Texture>,
+    views: Vec<wgpu::TextureView>,
+    passes: Vec<GpuPass>,
+    meshes: Vec<GpuMesh>,
+    scene: Option<Scene>,
+    uniform_values: Vec<UniformSpec>,
+    timer: Option<TimestampRing>,
+    /// Submissions of the frames the GPU may still be running, oldest first (at most [`MAX_FRAMES_IN_FLIGHT`]).
+    in_flight: VecDeque<wgpu::SubmissionIndex>,
+    /// Figures collected while waiting for a later frame, handed out by [`Executor::poll_timings`].
+    collected: Vec<FrameTimings>,
+    frame: u32,
+    /// Seconds, for the `time` built-in.
+    pub time: f32,
+    camera: Camera,
+    resources: ResourceReport,
+    stats: FrameStats,
+    /// Render-pass labels, per pass and iteration, made once so a frame formats nothing.
+    labels: Vec<Vec<String>>,
+}
+
+/// The camera of a plan without a scene.
+fn default_camera() -> Camera {
+    Camera {
+        eye: glam::Vec3::new(0.0, 0.0, 5.0),
+        target: glam::Vec3::ZERO,
+        up: glam::Vec3::Y,
+        fov_y: 0.8,
+        near: 0.1,
+        far: 100.0,
+    }
+}
+
+impl Executor {
+    /// What this executor holds on the device.
+    pub fn resources(&self) -> ResourceReport {
+        self.resources
+    }
+
+    /// Work done since it was built.
+    pub fn stats(&self) -> FrameStats {
+        self.stats
+    }
+
+    /// Replaces the content of a logical texture's GPU texture(s) with `texels` (row-major RGBA, `width × height` of
+    /// the texture), e.g. to feed a pass with data computed elsewhere. Only textures with initial content (never
+    /// aliased, never written before they are read) keep it across frames; others are overwritten by their writer.
+    pub fn upload(&self, gpu: &Gpu, texture: TextureId, texels: &[[f32; 4]]) -> Result<(), GpuError> {
+        let logical = &self.plan.textures[texture.0];
+        let expected = logical.size.0 as usize * logical.size.1 as usize;
+        if texels.len() != expected {
+            return Err(GpuError::Unsupported(format!(
+                "texture `{}` is {}×{} ({expected} texels), got {} texels",
+                logical.name,
+                logical.size.0,
+                logical.size.1,
+                texels.len()
+            )));
+        }
+        for physical in &logical.physical {
+            upload_texels(gpu, &self.plan.physical[physical.0], &self.textures[physical.0], texels, false)?;
+        }
+        Ok(())
+    }
+
+    /// The plan this executor runs.
+    pub fn plan(&self) -> &Plan {
+        &self.plan
+    }
+
+    /// The scene, if the plan draws one.
+    pub fn scene(&self) -> Option<&Scene> {
+        self.scene.as_ref()
+    }
+
+    /// The camera used for the next frame.
+    pub fn camera(&self) -> Camera {
+        self.camera
+    }
+
+    /// Replaces the camera (live orbit).
+    pub fn set_camera(&mut self, camera: Camera) {
+        self.camera = camera;
+    }
+
+    /// Current uniform values, in plan order.
+    pub fn uniform_values(&self) -> &[UniformSpec] {
+        &self.uniform_values
+    }
+
+    /// Sets a uniform's value; takes effect next frame (its buffer is rewritten only because the bytes change).
+    pub fn set_uniform(&mut self, name: &str, value: UniformSpec) -> bool {
+        match self.plan.uniform_by_name(name) {
+            Some(id) => {
+                self.uniform_values[id.0] = value;
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// The texture view holding the output's final version (what live mode blits).
+    pub fn output_view(&self) -> &wgpu::TextureView {
+        &self.views[self.plan.output.1.0]
+    }
+
+    /// View of a GPU texture.
+    pub fn view(&self, physical: PhysicalId) -> &wgpu::TextureView {
+        &self.views[physical.0]
+    }
+
+    /// Reads the final version of a logical texture back (render at least one frame first).
+    pub fn read(&self, gpu: &Gpu, texture: TextureId) -> Result<TextureData, GpuError> {
+        let logical = &self.plan.textures[texture.0];
+        let Some(physical) = logical.last else {
+            return Err(GpuError::Unsupported(format!("texture `{}` is not allocated by this plan", logical.name)));
+        };
+        self.read_physical(gpu, physical)
+    }
+
+    /// Reads the output back.
+    pub fn read_output(&self, gpu: &Gpu) -> Result<TextureData, GpuError> {
+        self.read_physical(gpu, self.plan.output.1)
+    }
+
+    /// Reads a GPU texture back.
+    pub fn read_physical(&self, gpu: &Gpu, physical: PhysicalId) -> Result<TextureData, GpuError> {
+        let p = &self.plan.physical[physical.0];
+        read_texture(gpu, &self.textures[physical.0], p.format, p.size, &p.label)
+    }
+}

@@ -1,0 +1,407 @@
+//! Building one pass on the device: its uniform buffers, bind group layouts, pipeline and bind groups (one set per
+//! ping-pong parity). Every object is made inside an error scope and labelled with the pass's name.
+//!
+//! A pass kind decides its pipeline ([`GpuPipeline`]) and how a frame records it (`frame.rs`); layouts, uniform
+//! blocks and bind groups are shared by every kind, so a compute pass adds a variant and a pipeline builder here.
+
+use std::collections::{BTreeMap, HashMap};
+use std::num::NonZeroU64;
+
+use super::super::context::{Gpu, GpuError};
+use super::super::formats::wgpu_format;
+use crate::graph::{Attribute, Builtin, FieldSource, Plan, PlannedPass, PlannedPassKind};
+use crate::shader::TextureKind;
+use crate::spec::Cull;
+
+/// How uniform blocks are bound on this device (see `gpu::workaround`).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct BlockBinding {
+    /// Dynamic-offset alignment of a block copy.
+    pub align: u64,
+    /// Uniform, or read-only storage on lavapipe before Mesa 23.1.
+    pub ty: wgpu::BufferBindingType,
+    /// The buffer usage that goes with it.
+    pub usage: wgpu::BufferUsages,
+}
+
+impl BlockBinding {
+    /// The binding this device needs.
+    pub fn for_device(gpu: &Gpu) -> Self {
+        let limits = gpu.device.limits();
+        if gpu.storage_uniforms {
+            let align = limits.min_uniform_buffer_offset_alignment.max(limits.min_storage_buffer_offset_alignment);
+            Self {
+                align: u64::from(align),
+                ty: wgpu::BufferBindingType::Storage { read_only: true },
+                usage: wgpu::BufferUsages::STORAGE,
+            }
+        } else {
+            Self {
+                align: u64::from(limits.min_uniform_buffer_offset_alignment),
+                ty: wgpu::BufferBindingType::Uniform,
+                usage: wgpu::BufferUsages::UNIFORM,
+            }
+        }
+    }
+}
+
+/// One uniform block's buffer: one copy per object and/or iteration, `stride` bytes apart.
+pub(super) struct GpuBlock {
+    pub plan_index: usize,
+    pub buffer: wgpu::Buffer,
+    pub stride: u64,
+    pub per_object: bool,
+    pub per_iteration: bool,
+    pub last_written: Vec<u8>,
+    /// This frame's bytes, kept so the steady state allocates nothing.
+    pub scratch: Vec<u8>,
+}
+
+/// The pipeline of a pass, by kind.
+pub(super) enum GpuPipeline {
+    /// A render pipeline (scene and fullscreen passes).
+    Render(wgpu::RenderPipeline),
+}
+
+/// One bind group of a pass: its group index, the group, and the blocks whose dynamic offsets it takes, in order.
+pub(super) struct GpuBindGroup {
+    pub group: u32,
+    pub bind_group: wgpu::BindGroup,
+    pub blocks: Vec<usize>,
+}
+
+/// A pass made real.
+pub(super) struct GpuPass {
+    pub pipeline: GpuPipeline,
+    pub blocks: Vec<GpuBlock>,
+    /// One set of bind groups per iteration target set (ping-pong parity).
+    pub bind_groups: Vec<Vec<GpuBindGroup>>,
+    /// Vertex buffer slot order (scene passes).
+    pub attributes: Vec<Attribute>,
+}
+
+/// What every pass of a plan shares while it is built.
+pub(super) struct Shared<'a> {
+    pub gpu: &'a Gpu,
+    pub plan: &'a Plan,
+    pub views: &'a [wgpu::TextureView],
+    pub samplers: &'a [wgpu::Sampler],
+    pub fullscreen_vs: &'a wgpu::ShaderModule,
+    pub binding: BlockBinding,
+    pub object_count: u64,
+}
+
+/// Builds `pass` with its shader module `module`.
+pub(super) fn build_pass(
+    shared: &Shared,
+    pass: &PlannedPass,
+    module: &wgpu::ShaderModule,
+) -> Result<GpuPass, GpuError> {
+    let gpu = shared.gpu;
+    let blocks = uniform_blocks(shared, pass)?;
+    let layouts = bind_group_layouts(gpu, pass, shared.binding.ty)?;
+    let empty = gpu.scoped(&format!("empty bind group layout of pass `{}`", pass.name), |d| {
+        d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some(&format!("{} empty group", pass.name)),
+            entries: &[],
+        })
+    })?;
+    let layout_refs: Vec<Option<&wgpu::BindGroupLayout>> = match layouts.keys().copied().max() {
+        Some(max) => (0..=max).map(|g| Some(layouts.get(&g).unwrap_or(&empty))).collect(),
+        None => Vec::new(),
+    };
+    let pipeline_layout = gpu.scoped(&format!("pipeline layout of pass `{}`", pass.name), |d| {
+        d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some(&pass.name),
+            bind_group_layouts: &layout_refs,
+            immediate_size: 0,
+        })
+    })?;
+    let (pipeline, attributes) = match &pass.kind {
+        PlannedPassKind::Scene { .. } | PlannedPassKind::Fullscreen => {
+            let (pipeline, attributes) = render_pipeline(shared, pass, module, &pipeline_layout)?;
+            (GpuPipeline::Render(pipeline), attributes)
+        }
+    };
+    let bind_groups = bind_groups(shared, pass, &layouts, &blocks)?;
+    Ok(GpuPass { pipeline, blocks, bind_groups, attributes })
+}
+
+/// One buffer per uniform block, sized for its copies (per object of the scene, per iteration when it reads
+/// `iteration` in a repeated pass).
+fn uniform_blocks(shared: &Shared, pass: &PlannedPass) -> Result<Vec<GpuBlock>, GpuError> {
+    let align = shared.binding.align;
+    let mut blocks = Vec::with_capacity(pass.uniforms.len());
+    for (index, block) in pass.uniforms.iter().enumerate() {
+        let per_iteration =
+            block.fields.iter().any(|f| f.source == FieldSource::Builtin(Builtin::Iteration)) && pass.repeat > 1;
+        let copies = (if block.per_object { shared.object_count } else { 1 })
+            * (if per_iteration { u64::from(pass.repeat) } else { 1 });
+        let stride = u64::from(block.size).div_ceil(align) * align;
+        let label = format!("{}.{}", pass.name, block.name);
+        let buffer = shared.gpu.scoped(&format!("uniform buffer `{label}`"), |d| {
+            d.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(&label),
+                size: stride * copies,
+                usage: shared.binding.usage | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        })?;
+        blocks.push(GpuBlock {
+            plan_index: index,
+            buffer,
+            stride,
+            per_object: block.per_object,
+            per_iteration,
+            last_written: Vec::new(),
+            scratch: Vec::new(),
+        });
+    }
+    Ok(blocks)
+}
+
+/// The layout entries of every group index the shader uses, sorted by binding.
+fn layout_entries(
+    pass: &PlannedPass,
+    block_ty: wgpu::BufferBindingType,
+) -> BTreeMap<u32, Vec<wgpu::BindGroupLayoutEntry>> {
+    let mut entries: BTreeMap<u32, Vec<wgpu::BindGroupLayoutEntry>> = BTreeMap::new();
+    let visibility = wgpu::ShaderStages::VERTEX_FRAGMENT;
+    for t in &pass.textures {
+        let sample_type = match t.kind {
+            TextureKind::Float => wgpu::TextureSampleType::Float { filterable: t.filterable },
+            TextureKind::Depth => wgpu::TextureSampleType::Depth,
+            TextureKind::Uint => wgpu::TextureSampleType::Uint,
+            TextureKind::Sint => wgpu::TextureSampleType::Sint,
+        };
+        entries.entry(t.slot.group).or_default().push(wgpu::BindGroupLayoutEntry {
+            binding: t.slot.binding,
+            visibility,
+            ty: wgpu::BindingType::Texture {
+                sample_type,
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            count: None,
+        });
+    }
+    for s in &pass.samplers {
+        let ty = if s.filtering { wgpu::SamplerBindingType::Filtering } else { wgpu::SamplerBindingType::NonFiltering };
+        entries.entry(s.slot.group).or_default().push(wgpu::BindGroupLayoutEntry {
+            binding: s.slot.binding,
+            visibility,
+            ty: wgpu::BindingType::Sampler(ty),
+            count: None,
+        });
+    }
+    for block in &pass.uniforms {
+        entries.entry(block.slot.group).or_default().push(wgpu::BindGroupLayoutEntry {
+            binding: block.slot.binding,
+            visibility,
+            ty: wgpu::BindingType::Buffer {
+                ty: block_ty,
+                has_dynamic_offset: true,
+                min_binding_size: NonZeroU64::new(u64::from(block.size)),
+            },
+            count: None,
+        });
+    }
+    for list in entries.values_mut() {
+        list.sort_by_key(|e| e.binding);
+    }
+    entries
+}
+
+/// One bind group layout per group index the shader uses.
+fn bind_group_layouts(
+    gpu: &Gpu,
+    pass: &PlannedPass,
+    block_ty: wgpu::BufferBindingType,
+) -> Result<BTreeMap<u32, wgpu::BindGroupLayout>, GpuError> {
+    let mut layouts = BTreeMap::new();
+    for (group, list) in layout_entries(pass, block_ty) {
+        let label = format!("{} group {group}", pass.name);
+        let layout = gpu.scoped(&format!("bind group layout {group} of pass `{}`", pass.name), |d| {
+            d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(&label), entries: &list })
+        })?;
+        layouts.insert(group, layout);
+    }
+    Ok(layouts)
+}
+
+/// The name of the shader's first entry point of `stage` (the compiler checked there is one).
+fn entry_name(pass: &PlannedPass, stage: naga::ShaderStage) -> String {
+    pass.shader.interface.entry(stage).first().map(|e| e.name.clone()).unwrap_or_default()
+}
+
+/// The render pipeline of a scene or fullscreen pass, and its vertex-buffer slot order.
+fn render_pipeline(
+    shared: &Shared,
+    pass: &PlannedPass,
+    module: &wgpu::ShaderModule,
+    layout: &wgpu::PipelineLayout,
+) -> Result<(wgpu::RenderPipeline, Vec<Attribute>), GpuError> {
+    let color_targets: Vec<Option<wgpu::ColorTargetState>> = pass
+        .writes
+        .iter()
+        .map(|t| {
+            Some(wgpu::ColorTargetState {
+                format: wgpu_format(shared.plan.textures[t.0].format),
+                blend: None,
+                write_mask: wgpu::ColorWrites::ALL,
+            })
+        })
+        .collect();
+    let vertex_attributes: Vec<(Attribute, [wgpu::VertexAttribute; 1])> = match &pass.kind {
+        PlannedPassKind::Scene { attributes, .. } => attributes
+            .iter()
+            .map(|(location, attribute)| {
+                let format = if *attribute == Attribute::Uv {
+                    wgpu::VertexFormat::Float32x2
+                } else {
+                    wgpu::VertexFormat::Float32x3
+                };
+                (*attribute, [wgpu::VertexAttribute { format, offset: 0, shader_location: *location }])
+            })
+            .collect(),
+        PlannedPassKind::Fullscreen => Vec::new(),
+    };
+    let vertex_layouts: Vec<Option<wgpu::VertexBufferLayout>> = vertex_attributes
+        .iter()
+        .map(|(attribute, attrs)| {
+            Some(wgpu::VertexBufferLayout {
+                array_stride: if *attribute == Attribute::Uv { 8 } else { 12 },
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: attrs,
+            })
+        })
+        .collect();
+    let fragment_entry = entry_name(pass, naga::ShaderStage::Fragment);
+    let (vertex_module, vertex_entry, primitive, depth_stencil) = match &pass.kind {
+        PlannedPassKind::Scene { depth, cull, .. } => {
+            let cull_mode = match cull {
+                Cull::Back => Some(wgpu::Face::Back),
+                Cull::Front => Some(wgpu::Face::Front),
+                Cull::None => None,
+            };
+            let depth_stencil = depth.map(|p| wgpu::DepthStencilState {
+                format: wgpu_format(shared.plan.physical[p.0].format),
+                depth_write_enabled: Some(true),
+                // Reversed-Z: nearer is larger.
+                depth_compare: Some(wgpu::CompareFunction::Greater),
+                stencil: wgpu::StencilState::default(),
+                bias: wgpu::DepthBiasState::default(),
+            });
+            let primitive = wgpu::PrimitiveState { cull_mode, ..Default::default() };
+            (module, entry_name(pass, naga::ShaderStage::Vertex), primitive, depth_stencil)
+        }
+        PlannedPassKind::Fullscreen => {
+            (shared.fullscreen_vs, "fullscreen_vs".to_owned(), wgpu::PrimitiveState::default(), None)
+        }
+    };
+    let pipeline = shared.gpu.scoped(&format!("render pipeline of pass `{}`", pass.name), |d| {
+        d.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(&pass.name),
+            layout: Some(layout),
+            vertex: wgpu::VertexState {
+                module: vertex_module,
+                entry_point: Some(&vertex_entry),
+                compilation_options: Default::default(),
+                buffers: &vertex_layouts,
+            },
+            primitive,
+            depth_stencil,
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module,
+                entry_point: Some(&fragment_entry),
+                compilation_options: Default::default(),
+                targets: &color_targets,
+            }),
+            multiview_mask: None,
+            cache: None,
+        })
+    })?;
+    Ok((pipeline, vertex_attributes.iter().map(|(a, _)| *a).collect()))
+}
+
+/// One set of bind groups per iteration target set: the textures each iteration reads, the samplers, the blocks.
+fn bind_groups(
+    shared: &Shared,
+    pass: &PlannedPass,
+    layouts: &BTreeMap<u32, wgpu::BindGroupLayout>,
+    blocks: &[GpuBlock],
+) -> Result<Vec<Vec<GpuBindGroup>>, GpuError> {
+    let mut sets = Vec::with_capacity(pass.targets.len());
+    for targets in &pass.targets {
+        let mut groups = Vec::with_capacity(layouts.len());
+        for (group, layout) in layouts {
+            let mut entries = Vec::new();
+            let mut dynamic: Vec<(u32, usize)> = Vec::new();
+            for (i, t) in pass.textures.iter().enumerate().filter(|(_, t)| t.slot.group == *group) {
+                let view = &shared.views[targets.reads[i].0];
+                entries.push(wgpu::BindGroupEntry {
+                    binding: t.slot.binding,
+                    resource: wgpu::BindingResource::TextureView(view),
+                });
+            }
+            for s in pass.samplers.iter().filter(|s| s.slot.group == *group) {
+                entries.push(wgpu::BindGroupEntry {
+                    binding: s.slot.binding,
+                    resource: wgpu::BindingResource::Sampler(&shared.samplers[s.sampler.0]),
+                });
+            }
+            for (b, block) in pass.uniforms.iter().enumerate().filter(|(_, b)| b.slot.group == *group) {
+                entries.push(wgpu::BindGroupEntry {
+                    binding: block.slot.binding,
+                    resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                        buffer: &blocks[b].buffer,
+                        offset: 0,
+                        size: NonZeroU64::new(u64::from(block.size)),
+                    }),
+                });
+                dynamic.push((block.slot.binding, b));
+            }
+            dynamic.sort_by_key(|(binding, _)| *binding);
+            let label = format!("{} group {group}", pass.name);
+            let bind_group = shared.gpu.scoped(&format!("bind group {group} of pass `{}`", pass.name), |d| {
+                d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some(&label), layout, entries: &entries })
+            })?;
+            groups.push(GpuBindGroup {
+                group: *group,
+                bind_group,
+                blocks: dynamic.into_iter().map(|(_, b)| b).collect(),
+            });
+        }
+        sets.push(groups);
+    }
+    Ok(sets)
+}
+
+/// One shader module per distinct shader of the plan (passes running one shader share it), with uniform blocks
+/// rewritten to storage where the device needs it.
+pub(super) fn shader_modules(
+    gpu: &Gpu,
+    plan: &Plan,
+) -> Result<HashMap<*const crate::shader::Shader, wgpu::ShaderModule>, GpuError> {
+    let mut modules = HashMap::new();
+    for pass in &plan.passes {
+        let key = std::sync::Arc::as_ptr(&pass.shader);
+        if modules.contains_key(&key) {
+            continue;
+        }
+        let label = pass.shader.path.display().to_string();
+        let mut naga_module = pass.shader.module.clone();
+        if gpu.storage_uniforms {
+            super::super::workaround::uniforms_to_storage(&mut naga_module);
+        }
+        let module = gpu.scoped(&format!("shader module `{label}`"), |d| {
+            d.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(&label),
+                source: wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(naga_module)),
+            })
+        })?;
+        modules.insert(key, module);
+    }
+    Ok(modules)
+}
