@@ -10,10 +10,14 @@
 //! `PIPEWRIGHT_SOAK_SAVES=1000` runs a longer session (default 200 saves).
 
 mod live_support;
+mod support;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use std::time::Instant;
+
+use pipewright::live::LiveSession;
 
 use live_support::project_copy;
 
@@ -25,6 +29,8 @@ const WARM_UP_SAVES: usize = 12;
 const RSS_BOUND_MIB: f64 = 48.0;
 /// Most wgpu-hal's texture + buffer memory may grow from the mark to the end, MiB.
 const GPU_BOUND_MIB: f64 = 1.0;
+/// The lighting shader's last line (the reload test swaps it).
+const LIGHTING_RETURN: &str = "return vec4<f32>(s.albedo * i * u.light_color, 1.0);";
 /// Output size (small: the session is about the reload loop, not fill rate).
 const SIZE: &str = "160x90";
 
@@ -241,4 +247,59 @@ fn hundreds_of_saves_of_every_file_kind_every_way_stay_correct_and_flat_in_memor
         sorted.get(sorted.len() * 9 / 10).copied().unwrap_or(f64::NAN),
     );
     assert!(latencies.len() >= counts.valid, "a latency per good reload");
+}
+
+/// Process RSS in MiB (`VmRSS`).
+fn rss_mib() -> f64 {
+    pipewright::live::script::process_rss().expect("VmRSS in /proc/self/status") as f64 / (1024.0 * 1024.0)
+}
+
+/// wgpu-hal's counters once the device is idle, without `textures` (wgpu-hal 30's Vulkan backend never counts a
+/// texture up, only down: the count drifts below zero by one per texture dropped; `texture_memory` is right).
+fn settled_counters() -> pipewright::gpu::DeviceCounters {
+    let gpu = support::gpu();
+    let _ = gpu.device.poll(wgpu::PollType::wait_indefinitely());
+    pipewright::gpu::DeviceCounters { textures: 0, ..gpu.counters() }
+}
+
+/// Most the process may grow over the measured reloads, MiB (allocator slack; a leak of one executor or one parsed
+/// shader per reload would be several MiB per reload).
+const RELOAD_RSS_BOUND_MIB: f64 = 16.0;
+
+/// In this binary, beside the window test (whose session runs in a child process), so that process RSS measures
+/// the reloads alone: the live tests run in parallel threads of one process.
+#[test]
+fn a_hundred_reloads_good_and_bad_leave_gpu_objects_and_memory_where_they_were() {
+    let gpu = support::gpu();
+    let dir = project_copy();
+    let t = dir.path();
+    let mut session = LiveSession::open(gpu, &t.join("pipelines/soak.ron"), (96, 54)).unwrap_or_else(|e| panic!("{e}"));
+    let shader = t.join("shaders/toon_lighting.wgsl");
+    let original = std::fs::read_to_string(&shader).expect("read");
+    let versions = [
+        original.clone(),
+        original.replace(LIGHTING_RETURN, "return vec4<f32>(1.0, 0.0, 1.0, 1.0);"),
+        String::from("fn broken( {"),
+    ];
+    let reload = |i: usize, session: &mut LiveSession| {
+        std::fs::write(&shader, &versions[if i % 5 == 4 { 2 } else { i % 2 }]).expect("write");
+        let ok = session.reload(gpu, std::slice::from_ref(&shader), Instant::now()).ok;
+        assert_eq!(ok, i % 5 != 4, "reload {i}: {:?}", session.error);
+        // What a frame does for the new executor's uploads: wgpu releases a buffer written through the queue only
+        // after a submission. (No frame is rendered here: this measures the reload path alone.)
+        gpu.queue.submit(std::iter::empty());
+    };
+    for i in 0..10 {
+        reload(i, &mut session);
+    }
+    let (counters, rss) = (settled_counters(), rss_mib());
+    for i in 10..110 {
+        reload(i, &mut session);
+    }
+    let (after, rss_after) = (settled_counters(), rss_mib());
+    println!(
+        "after warm-up: {counters:?}, rss {rss:.1} MiB\nafter 100 more reloads: {after:?}, rss {rss_after:.1} MiB"
+    );
+    assert_eq!(after, counters, "the driver layer holds exactly what it held after warm-up");
+    assert!(rss_after - rss <= RELOAD_RSS_BOUND_MIB, "RSS grew {:.1} MiB over 100 reloads", rss_after - rss);
 }

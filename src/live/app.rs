@@ -48,8 +48,8 @@ pub fn read_script(path: &Path) -> Result<Vec<Step>, Error> {
 }
 
 enum UserEvent {
-    /// A reload finished on a worker thread; it covers the watcher's events up to this instant.
-    Built(Box<ReloadDone>, Instant),
+    /// A reload finished on a worker thread.
+    Built(Box<ReloadDone>),
 }
 
 /// Opens the window and runs until it is closed (or the frames/script end). Returns an error for a failed
@@ -85,8 +85,8 @@ struct Running {
     starter: Arc<Starter>,
     /// Runs a job on a worker thread and sends the result to the event loop.
     run_job: Arc<Run>,
-    /// The last watcher event the last finished reload covers.
-    reload_covers: Option<Instant>,
+    /// When the last finished reload began reading files.
+    reload_started: Option<Instant>,
     /// Panel edits made while a reload ran, applied after it.
     deferred: Vec<Action>,
     /// Where the pointer is (physical pixels), to keep panel input away from the camera.
@@ -111,8 +111,8 @@ struct Running {
     orbit: Orbit,
     frames: u32,
     script: VecDeque<Step>,
-    /// Set by a file step: when it wrote, and how many reloads had happened before.
-    last_write: Option<(Instant, u64)>,
+    /// Set by a file step: when it began and finished writing, and how many reloads had happened before.
+    last_write: Option<(Instant, Instant, u64)>,
     /// A `wait-reload` step in progress: its deadline.
     waiting: Option<Instant>,
     pending_frames: u32,
@@ -139,7 +139,7 @@ impl ApplicationHandler<UserEvent> for App {
     fn user_event(&mut self, _event_loop: &ActiveEventLoop, event: UserEvent) {
         let Some(running) = &mut self.running else { return };
         match event {
-            UserEvent::Built(done, covers) => running.built(*done, covers),
+            UserEvent::Built(done) => running.built(*done),
         }
         running.window.request_redraw();
     }
@@ -247,11 +247,11 @@ impl Running {
         let session = LiveSession::open(&gpu, &options.pipeline, output_size(size.width, size.height, scale))?;
         let job_proxy = proxy.clone();
         let job_gpu = gpu.clone();
-        let run_job: Arc<Run> = Arc::new(move |job, covers| {
+        let run_job: Arc<Run> = Arc::new(move |job| {
             let (gpu, proxy) = (job_gpu.clone(), job_proxy.clone());
             let spawned = std::thread::Builder::new().name("pipewright reload".into()).spawn(move || {
                 let done = job.run(&gpu);
-                let _ = proxy.send_event(UserEvent::Built(Box::new(done), covers));
+                let _ = proxy.send_event(UserEvent::Built(Box::new(done)));
             });
             if let Err(e) = spawned {
                 log::error!("cannot start a reload thread: {e}");
@@ -287,7 +287,7 @@ impl Running {
             session,
             starter,
             run_job,
-            reload_covers: None,
+            reload_started: None,
             deferred: Vec::new(),
             cursor: None,
             remembered: None,
@@ -331,11 +331,11 @@ impl Running {
     }
 
     /// A reload came back from the worker: swap it in (or keep the error), watch what it read, go on.
-    fn built(&mut self, done: ReloadDone, covers: Instant) {
-        self.reload_covers = Some(covers);
+    fn built(&mut self, done: ReloadDone) {
+        self.reload_started = Some(done.started);
         // Latency counts from the scripted write when there was one, else from the watcher's first event.
         let noticed = done.noticed;
-        let started = self.last_write.map_or(noticed, |(written, _)| written);
+        let started = self.last_write.map_or(noticed, |(written, _, _)| written);
         let outcome = self.session.finish_reload(done);
         let names: Vec<String> = outcome.changed.iter().map(|p| p.display().to_string()).collect();
         eprintln!(
@@ -459,9 +459,9 @@ impl Running {
                 println!("saved output {}", path.display());
             }
             step if step.writes() => {
-                // Marked before writing: every event of this write comes after the mark.
-                self.last_write = Some((Instant::now(), self.session.reloads));
+                let (before, reloads) = (Instant::now(), self.session.reloads);
                 step.apply_to_files().map_err(|e| Error::Usage(format!("script: {e}")))?;
+                self.last_write = Some((before, Instant::now(), reloads));
             }
             Step::Expect(ok) => {
                 let good = self.session.error.is_none() && self.session.last_reload.as_ref().is_none_or(|r| r.ok);
@@ -550,8 +550,10 @@ impl Running {
     }
 
     fn reloaded_since_write(&self) -> bool {
-        self.last_write.is_none_or(|(written, before)| {
-            self.session.reloads > before && self.reload_covers.is_some_and(|covers| covers >= written)
+        // Only a reload that began reading after the write was complete has read what it wrote (a reload set off
+        // by a late event of an earlier save may finish in between).
+        self.last_write.is_none_or(|(_, written, before)| {
+            self.session.reloads > before && self.reload_started.is_some_and(|started| started >= written)
         })
     }
 

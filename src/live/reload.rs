@@ -79,6 +79,8 @@ pub struct ReloadDone {
     pub changed: Vec<PathBuf>,
     /// When the watcher noticed the change.
     pub noticed: Instant,
+    /// When the job began reading files: a file written before this is in what it read.
+    pub started: Instant,
     /// Time spent loading, compiling and building (all attempts).
     pub rebuild: Duration,
     /// Attempts made (more than one when a file was caught half-written).
@@ -162,6 +164,7 @@ impl ReloadJob {
             cache: self.cache,
             changed: self.changed,
             noticed: self.noticed,
+            started,
             rebuild: started.elapsed(),
             attempts,
             files,

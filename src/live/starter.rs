@@ -5,13 +5,12 @@
 
 use std::path::PathBuf;
 use std::sync::Mutex;
-use std::time::Instant;
 
 use super::reload::ReloadJob;
 use super::watch::Burst;
 
-/// Runs a job (on a worker thread); the instant is the last event it covers.
-pub type Run = dyn Fn(ReloadJob, Instant) + Send + Sync;
+/// Runs a job (on a worker thread).
+pub type Run = dyn Fn(ReloadJob) + Send + Sync;
 
 /// The ready job, or the bursts waiting for one.
 #[derive(Default)]
@@ -27,7 +26,7 @@ struct State {
 
 fn start(mut job: ReloadJob, burst: Burst, run: &Run) {
     job.add_changes(&burst.files, burst.first);
-    run(job, burst.last);
+    run(job);
 }
 
 impl Starter {
