@@ -13,7 +13,7 @@ use winit::window::{Window, WindowId};
 
 use super::orbit::Orbit;
 use super::panel::{self, Action, PanelState};
-use super::reload::ReloadDone;
+use super::reload::{FileState, ReloadDone, file_state};
 use super::script::{self, FrameCheck, Step};
 use super::session::LiveSession;
 use super::starter::{Run, Starter};
@@ -85,8 +85,8 @@ struct Running {
     starter: Arc<Starter>,
     /// Runs a job on a worker thread and sends the result to the event loop.
     run_job: Arc<Run>,
-    /// When the last finished reload began reading files.
-    reload_started: Option<Instant>,
+    /// The changed files as the last finished reload read them.
+    reload_read: Vec<(PathBuf, FileState)>,
     /// Panel edits made while a reload ran, applied after it.
     deferred: Vec<Action>,
     /// Where the pointer is (physical pixels), to keep panel input away from the camera.
@@ -111,8 +111,8 @@ struct Running {
     orbit: Orbit,
     frames: u32,
     script: VecDeque<Step>,
-    /// Set by a file step: when it began and finished writing, and how many reloads had happened before.
-    last_write: Option<(Instant, Instant, u64)>,
+    /// Set by a file step: when it wrote, the file and its state after, and how many reloads had happened before.
+    last_write: Option<(Instant, PathBuf, FileState, u64)>,
     /// A `wait-reload` step in progress: its deadline.
     waiting: Option<Instant>,
     pending_frames: u32,
@@ -287,7 +287,7 @@ impl Running {
             session,
             starter,
             run_job,
-            reload_started: None,
+            reload_read: Vec::new(),
             deferred: Vec::new(),
             cursor: None,
             remembered: None,
@@ -332,10 +332,10 @@ impl Running {
 
     /// A reload came back from the worker: swap it in (or keep the error), watch what it read, go on.
     fn built(&mut self, done: ReloadDone) {
-        self.reload_started = Some(done.started);
+        self.reload_read = done.read.clone();
         // Latency counts from the scripted write when there was one, else from the watcher's first event.
         let noticed = done.noticed;
-        let started = self.last_write.map_or(noticed, |(written, _, _)| written);
+        let started = self.last_write.as_ref().map_or(noticed, |(written, ..)| *written);
         let outcome = self.session.finish_reload(done);
         let names: Vec<String> = outcome.changed.iter().map(|p| p.display().to_string()).collect();
         eprintln!(
@@ -461,7 +461,10 @@ impl Running {
             step if step.writes() => {
                 let (before, reloads) = (Instant::now(), self.session.reloads);
                 step.apply_to_files().map_err(|e| Error::Usage(format!("script: {e}")))?;
-                self.last_write = Some((before, Instant::now(), reloads));
+                if let Some(target) = step.target() {
+                    let target = super::watch::canonical(target);
+                    self.last_write = Some((before, target.clone(), file_state(&target), reloads));
+                }
             }
             Step::Expect(ok) => {
                 let good = self.session.error.is_none() && self.session.last_reload.as_ref().is_none_or(|r| r.ok);
@@ -550,10 +553,11 @@ impl Running {
     }
 
     fn reloaded_since_write(&self) -> bool {
-        // Only a reload that began reading after the write was complete has read what it wrote (a reload set off
-        // by a late event of an earlier save may finish in between).
-        self.last_write.is_none_or(|(_, written, before)| {
-            self.session.reloads > before && self.reload_started.is_some_and(|started| started >= written)
+        // Only a reload that read the file as the write left it counts (a reload set off by a late event of an
+        // earlier save, or one that read the file mid-write, may finish in between).
+        self.last_write.as_ref().is_none_or(|(_, target, state, before)| {
+            self.session.reloads > *before
+                && self.reload_read.iter().any(|(path, read)| super::watch::canonical(path) == *target && read == state)
         })
     }
 

@@ -79,8 +79,8 @@ pub struct ReloadDone {
     pub changed: Vec<PathBuf>,
     /// When the watcher noticed the change.
     pub noticed: Instant,
-    /// When the job began reading files: a file written before this is in what it read.
-    pub started: Instant,
+    /// The changed files as they were when the last attempt began reading them.
+    pub read: Vec<(PathBuf, FileState)>,
     /// Time spent loading, compiling and building (all attempts).
     pub rebuild: Duration,
     /// Attempts made (more than one when a file was caught half-written).
@@ -129,9 +129,16 @@ pub fn scene_camera(pipeline: &Pipeline) -> Option<CameraSpec> {
     pipeline.loaded.scene.as_ref().map(|s| s.spec.camera)
 }
 
-/// Size and modification time of each file (`None`: missing), to tell a file still being written.
-fn snapshot(files: &[PathBuf]) -> Vec<Option<(u64, Option<SystemTime>)>> {
-    files.iter().map(|f| std::fs::metadata(f).ok().map(|m| (m.len(), m.modified().ok()))).collect()
+/// A file's size and modification time (`None`: missing), to tell a file still being written.
+pub type FileState = Option<(u64, Option<SystemTime>)>;
+
+/// The state of `path` now.
+pub fn file_state(path: &Path) -> FileState {
+    std::fs::metadata(path).ok().map(|m| (m.len(), m.modified().ok()))
+}
+
+fn snapshot(files: &[PathBuf]) -> Vec<FileState> {
+    files.iter().map(|f| file_state(f)).collect()
 }
 
 impl ReloadJob {
@@ -149,14 +156,15 @@ impl ReloadJob {
     pub fn run(mut self, gpu: &Gpu) -> ReloadDone {
         let started = Instant::now();
         let mut attempts = 0;
-        let (files, result) = loop {
+        let (files, result, read) = loop {
             attempts += 1;
             let before = snapshot(&self.changed);
+            let read: Vec<(PathBuf, FileState)> = self.changed.iter().cloned().zip(before.iter().cloned()).collect();
             let (files, result) = self.attempt(gpu);
             let after = snapshot(&self.changed);
             let half_written = after.iter().any(|s| matches!(s, None | Some((0, _)))) || before != after;
             if result.is_ok() || !half_written || started.elapsed() + RETRY_PAUSE > self.retry_window {
-                break (files, result);
+                break (files, result, read);
             }
             std::thread::sleep(RETRY_PAUSE);
         };
@@ -164,7 +172,7 @@ impl ReloadJob {
             cache: self.cache,
             changed: self.changed,
             noticed: self.noticed,
-            started,
+            read,
             rebuild: started.elapsed(),
             attempts,
             files,

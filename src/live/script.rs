@@ -92,6 +92,14 @@ impl Step {
         matches!(self, Step::Save(..) | Step::Truncate(_) | Step::Delete(_))
     }
 
+    /// The file a file step writes.
+    pub fn target(&self) -> Option<&Path> {
+        match self {
+            Step::Save(_, _, to) | Step::Truncate(to) | Step::Delete(to) => Some(to),
+            _ => None,
+        }
+    }
+
     /// Runs a file step (`writes()`); other steps do nothing here.
     pub fn apply_to_files(&self) -> Result<(), String> {
         let io = |path: &Path, e: std::io::Error| format!("{}: {e}", path.display());
