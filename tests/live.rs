@@ -284,7 +284,7 @@ fn the_watch_set_is_every_file_the_running_and_the_last_attempted_load_read_afte
     assert_eq!(watched(&session), all, "after a shader that does not parse");
     std::fs::write(&shader, std::fs::read_to_string(live_support::root().join("shaders/toon_lighting.wgsl")).unwrap())
         .expect("write");
-    assert!(session.reload(support::gpu(), &[shader.clone()], Instant::now()).ok, "{:?}", session.error);
+    assert!(session.reload(support::gpu(), std::slice::from_ref(&shader), Instant::now()).ok, "{:?}", session.error);
 
     assert!(!edit_and_reload(&mut session, &pipeline, |s| s.replacen("passes: [", "passes: [[", 1)));
     assert_eq!(watched(&session), all, "after a pipeline file that does not parse");
@@ -300,7 +300,7 @@ fn the_watch_set_is_every_file_the_running_and_the_last_attempted_load_read_afte
     expected.extend(live_support::canonical([fresh.clone(), not_yet.clone()]));
     assert_eq!(watched(&session), expected, "the running pipeline's files and the failed load's, missing one included");
     std::fs::copy(t.join("shaders/common.wgsl"), &not_yet).expect("create the include");
-    assert!(session.reload(support::gpu(), &[not_yet.clone()], Instant::now()).ok, "{:?}", session.error);
+    assert!(session.reload(support::gpu(), std::slice::from_ref(&not_yet), Instant::now()).ok, "{:?}", session.error);
     let mut now_read = all.clone();
     now_read.remove(&live_support::canonical([t.join("shaders/outline_paper.wgsl")]).pop_first().unwrap());
     now_read.extend(live_support::canonical([fresh, not_yet]));
@@ -313,7 +313,7 @@ fn the_watch_set_is_every_file_the_running_and_the_last_attempted_load_read_afte
     with_missing.extend(live_support::canonical([missing.clone()]));
     assert_eq!(watched(&session), with_missing, "the failed scene's missing mesh");
     std::fs::write(&missing, live_support::box_obj(0.5)).expect("create the mesh");
-    assert!(session.reload(support::gpu(), &[missing.clone()], Instant::now()).ok, "{:?}", session.error);
+    assert!(session.reload(support::gpu(), std::slice::from_ref(&missing), Instant::now()).ok, "{:?}", session.error);
     let mut final_set = now_read;
     final_set.remove(&live_support::canonical([mesh]).pop_first().unwrap());
     final_set.extend(live_support::canonical([missing]));
