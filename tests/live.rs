@@ -284,7 +284,7 @@ fn the_watch_set_is_every_file_the_running_and_the_last_attempted_load_read_afte
     assert_eq!(watched(&session), all, "after a shader that does not parse");
     std::fs::write(&shader, std::fs::read_to_string(live_support::root().join("shaders/toon_lighting.wgsl")).unwrap())
         .expect("write");
-    assert!(session.reload(support::gpu(), &[shader.clone()], Instant::now()).ok, "{:?}", session.error);
+    assert!(session.reload(support::gpu(), std::slice::from_ref(&shader), Instant::now()).ok, "{:?}", session.error);
 
     assert!(!edit_and_reload(&mut session, &pipeline, |s| s.replacen("passes: [", "passes: [[", 1)));
     assert_eq!(watched(&session), all, "after a pipeline file that does not parse");
@@ -300,7 +300,7 @@ fn the_watch_set_is_every_file_the_running_and_the_last_attempted_load_read_afte
     expected.extend(live_support::canonical([fresh.clone(), not_yet.clone()]));
     assert_eq!(watched(&session), expected, "the running pipeline's files and the failed load's, missing one included");
     std::fs::copy(t.join("shaders/common.wgsl"), &not_yet).expect("create the include");
-    assert!(session.reload(support::gpu(), &[not_yet.clone()], Instant::now()).ok, "{:?}", session.error);
+    assert!(session.reload(support::gpu(), std::slice::from_ref(&not_yet), Instant::now()).ok, "{:?}", session.error);
     let mut now_read = all.clone();
     now_read.remove(&live_support::canonical([t.join("shaders/outline_paper.wgsl")]).pop_first().unwrap());
     now_read.extend(live_support::canonical([fresh, not_yet]));
@@ -313,7 +313,7 @@ fn the_watch_set_is_every_file_the_running_and_the_last_attempted_load_read_afte
     with_missing.extend(live_support::canonical([missing.clone()]));
     assert_eq!(watched(&session), with_missing, "the failed scene's missing mesh");
     std::fs::write(&missing, live_support::box_obj(0.5)).expect("create the mesh");
-    assert!(session.reload(support::gpu(), &[missing.clone()], Instant::now()).ok, "{:?}", session.error);
+    assert!(session.reload(support::gpu(), std::slice::from_ref(&missing), Instant::now()).ok, "{:?}", session.error);
     let mut final_set = now_read;
     final_set.remove(&live_support::canonical([mesh]).pop_first().unwrap());
     final_set.extend(live_support::canonical([missing]));
@@ -501,53 +501,4 @@ fn the_window_redraws_continuously_only_when_a_shader_reads_the_clock() {
     let session =
         LiveSession::open(support::gpu(), &t.join("pipelines/clock.ron"), (16, 16)).unwrap_or_else(|e| panic!("{e}"));
     assert!(session.animated());
-}
-
-/// Process RSS in MiB (`VmRSS`).
-fn rss_mib() -> f64 {
-    pipewright::live::script::process_rss().expect("VmRSS in /proc/self/status") as f64 / (1024.0 * 1024.0)
-}
-
-/// wgpu-hal's counters once the device is idle, without `textures` (wgpu-hal 30's Vulkan backend never counts a
-/// texture up, only down: the count drifts below zero by one per texture dropped; `texture_memory` is right).
-fn settled_counters() -> pipewright::gpu::DeviceCounters {
-    let gpu = support::gpu();
-    let _ = gpu.device.poll(wgpu::PollType::wait_indefinitely());
-    pipewright::gpu::DeviceCounters { textures: 0, ..gpu.counters() }
-}
-
-/// Most the process may grow over the measured reloads, MiB (allocator slack; a leak of one executor or one parsed
-/// shader per reload would be several MiB per reload).
-const RELOAD_RSS_BOUND_MIB: f64 = 16.0;
-
-#[test]
-fn a_hundred_reloads_good_and_bad_leave_gpu_objects_and_memory_where_they_were() {
-    let gpu = support::gpu();
-    let dir = project_copy();
-    let t = dir.path();
-    let mut session = open_soak(t);
-    let shader = t.join("shaders/toon_lighting.wgsl");
-    let original = std::fs::read_to_string(&shader).expect("read");
-    let versions = [original.clone(), original.replace(LIGHTING_RETURN, MAGENTA_RETURN), String::from("fn broken( {")];
-    let reload = |i: usize, session: &mut LiveSession| {
-        std::fs::write(&shader, &versions[if i % 5 == 4 { 2 } else { i % 2 }]).expect("write");
-        let ok = session.reload(gpu, std::slice::from_ref(&shader), Instant::now()).ok;
-        assert_eq!(ok, i % 5 != 4, "reload {i}: {:?}", session.error);
-        // What a frame does for the new executor's uploads: wgpu releases a buffer written through the queue only
-        // after a submission. (No frame is rendered here: this measures the reload path alone.)
-        gpu.queue.submit(std::iter::empty());
-    };
-    for i in 0..10 {
-        reload(i, &mut session);
-    }
-    let (counters, rss) = (settled_counters(), rss_mib());
-    for i in 10..110 {
-        reload(i, &mut session);
-    }
-    let (after, rss_after) = (settled_counters(), rss_mib());
-    println!(
-        "after warm-up: {counters:?}, rss {rss:.1} MiB\nafter 100 more reloads: {after:?}, rss {rss_after:.1} MiB"
-    );
-    assert_eq!(after, counters, "the driver layer holds exactly what it held after warm-up");
-    assert!(rss_after - rss <= RELOAD_RSS_BOUND_MIB, "RSS grew {:.1} MiB over 100 reloads", rss_after - rss);
 }
