@@ -276,9 +276,8 @@ fn main() -> ExitCode {
             pipewright::scaffold::resolve_default(&pipeline)
                 .and_then(|pipeline| run_live(pipeline, size, frames, screenshot, script.as_deref()))
         }
-        Some(Command::New { name }) => pipewright::scaffold::new_project(&name).map(|pipeline| {
-            outln!("wrote {}; run it with `pipewright run {}`", name.display(), pipeline.display())
-        }),
+        Some(Command::New { name }) => pipewright::scaffold::new_project(&name)
+            .map(|pipeline| outln!("wrote {}; run it with `pipewright run {}`", name.display(), pipeline.display())),
         Some(Command::Render { pipeline, output, size, texture, sets, scene, frames, timings }) => {
             let job = RenderJob { texture: texture.as_deref(), sets: &sets, scene: scene.as_deref(), frames, timings };
             render(&pipeline, &output, size, &job)

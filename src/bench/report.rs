@@ -943,7 +943,10 @@ mod tests {
         assert!(text.contains("with AO RMSE 0.100 (occluded 0.300, skill 0.840"), "{text}");
         assert!(text.contains("**cheaper_same** is 2.0× cheaper at equal or lower error"), "{text}");
         assert!(text.contains("**accurate**, 3.0× the paper's time"), "{text}");
-        assert!(text.contains("(1.00 (0.950–1.05) ms, CPU 4.00 ms a frame against the paper's 8.00, RMSE 0.0900)"), "{text}");
+        assert!(
+            text.contains("(1.00 (0.950–1.05) ms, CPU 4.00 ms a frame against the paper's 8.00, RMSE 0.0900)"),
+            "{text}"
+        );
 
         // Nothing beats the paper: it is the cheapest at its error, and nothing reaches half of it.
         let alone = [paper("paper", 1.0, 0.1), point("worse", 2.0, 0.2)];
@@ -987,7 +990,7 @@ mod tests {
         assert_ne!(best_at_error(&points, 1.0), Some(no_ao));
         assert!(unplottable(&points).is_empty(), "the no-AO row is not a failed measurement");
         let table = markdown_table(&points);
-        let last_row = table.lines().filter(|l| l.starts_with("| ")).next_back().expect("rows");
+        let last_row = table.lines().rfind(|l| l.starts_with("| ")).expect("rows");
         assert!(last_row.starts_with(&format!("| {NO_AO} | — | — | — | — | 0.0100 |")), "{last_row}");
         let text = summary(&points);
         assert!(text.contains("Doing nothing (AO ≡ 1) scores RMSE 0.0100 (0.0300 over occluded pixels, 140 of 1000"));

@@ -54,7 +54,14 @@ pub struct CompileOptions {
 impl CompileOptions {
     /// Compile at `width`×`height` for the file's own output.
     pub fn new(width: u32, height: u32) -> Self {
-        Self { output_size: (width, height), output: None, stop_after: None, reuse: true, retained: Vec::new(), limits: Default::default() }
+        Self {
+            output_size: (width, height),
+            output: None,
+            stop_after: None,
+            reuse: true,
+            retained: Vec::new(),
+            limits: Default::default(),
+        }
     }
 
     /// Also retain `textures` (names of the file's textures) for reading back after the frame; see
