@@ -13,7 +13,7 @@ pub const SCENE_DIR: &str = "assets/scenes/hard";
 
 /// A mesh path in a hard scene that starts with this reads from the shared models folder: the suite replaces the
 /// prefix with [`super::SuiteOptions::models`] (from `PIPEWRIGHT_MODELS`), so no model is ever copied into the repo.
-pub const MODELS_PREFIX: &str = "$PIPEWRIGHT_MODELS/";
+pub const MODELS_PREFIX: &str = crate::scene::MODELS_PREFIX;
 
 /// The uniforms that are lengths in view units, scaled with a scene's length scale and with the scale variants.
 /// Every other uniform of the pipeline files is a count, a ratio, an angle cosine, a colour or relative to depth
