@@ -30,8 +30,12 @@ cmp -s "$work/a.wgsl" "$work/b.wgsl" && { echo "the edit did not apply: update t
     echo "frames 5"
     for i in $(seq "$per_round"); do
         if [ $((i % 2)) -eq 1 ]; then v=b; else v=a; fi
-        # A few frames between edits: the edit lands on a window that is drawing, as when a person saves.
-        echo "copy $work/$v.wgsl $shader"; echo "wait-reload 60"; echo "expect ok"; echo "frames 3"
+        # Every edit is new text (a numbered comment), as when a person types: no compiled pipeline of an earlier
+        # edit can serve it, so the edited pass compiles each time (the others come from the pipeline cache).
+        { cat "$work/$v.wgsl"; echo "// edit $i"; } > "$work/edit-$i.wgsl"
+        # A few frames between edits; the script's `wait-reload` leaves the window idle, as it is while a person
+        # saves in the editor (it redraws on a change only).
+        echo "copy $work/edit-$i.wgsl $shader"; echo "wait-reload 60"; echo "expect ok"; echo "frames 3"
     done
     echo "quit"
 } > "$work/script.txt"

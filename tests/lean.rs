@@ -248,3 +248,97 @@ fn a_disabled_pass_builds_nothing() {
     assert_eq!(without_blur.bind_groups, all.bind_groups - 2, "the blur's two ping-pong bind groups are gone");
     assert!(without_blur.texture_bytes < all.texture_bytes, "the AO's ping-pong partner is gone");
 }
+
+/// Executor builds share compiled pipelines (`gpu::pipeline_cache`): a second build of an unchanged plan compiles no
+/// render pipeline, and one after an edit of one shader compiles exactly that pass's. Counted by wgpu-hal while both
+/// executors are alive (a shared pipeline counts once), and the cached build's output is bit-identical to a build
+/// from a cold cache.
+#[test]
+fn a_rebuild_compiles_only_the_pipelines_whose_description_changed() {
+    let _serial = exclusive();
+    let gpu = support::gpu();
+    let dir = tempfile::tempdir().expect("temp dir");
+    let project = dir.path();
+    for sub in ["pipelines", "shaders", "assets"] {
+        copy_dir(&root().join(sub), &project.join(sub));
+    }
+    let path = project.join("pipelines/ssao_toon.ron");
+    let build = || {
+        let pipeline = pipewright::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let plan = pipeline.compile(&CompileOptions::new(64, 36)).unwrap_or_else(|e| panic!("{e}")).plan;
+        let mut renderer = pipewright::Renderer::new(gpu, &pipeline, plan).unwrap_or_else(|e| panic!("{e}"));
+        renderer.render(gpu, 1, false).unwrap_or_else(|e| panic!("{e}"));
+        renderer
+    };
+    let pipelines = || settled(gpu).render_pipelines;
+    gpu.clear_pipeline_cache();
+    let cold = build();
+    let cold_image = cold.read_output(gpu).expect("read").texels;
+    let after_cold = pipelines();
+    let warm = build();
+    assert_eq!(pipelines(), after_cold, "an unchanged plan compiled pipelines again");
+    assert_eq!(warm.read_output(gpu).expect("read").texels, cold_image, "the cached build renders differently");
+
+    let lighting = project.join("shaders/toon_lighting.wgsl");
+    let text = std::fs::read_to_string(&lighting).expect("read");
+    let edited =
+        text.replace("return vec4<f32>(s.albedo * i * u.light_color, 1.0);", "return vec4<f32>(i, i, i, 1.0);");
+    assert_ne!(edited, text, "the edit applies");
+    std::fs::write(&lighting, edited).expect("write");
+    let after_edit = build();
+    assert_eq!(pipelines(), after_cold + 1, "an edit of one shader compiles that pass's pipeline only");
+    let edited_image = after_edit.read_output(gpu).expect("read").texels;
+    assert_ne!(edited_image, cold_image, "the edit shows");
+    drop((warm, after_edit));
+    gpu.clear_pipeline_cache();
+    let cold_edited = build();
+    assert_eq!(cold_edited.read_output(gpu).expect("read").texels, edited_image, "cached and cold builds differ");
+    drop(cold);
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).expect("mkdir");
+    for entry in std::fs::read_dir(from).expect("read dir") {
+        let entry = entry.expect("entry");
+        let target = to.join(entry.file_name());
+        if entry.file_type().expect("type").is_dir() {
+            copy_dir(&entry.path(), &target);
+        } else {
+            std::fs::copy(entry.path(), &target).expect("copy");
+        }
+    }
+}
+
+/// A reload that keeps the scene draws from the running executor's mesh buffers (`Executor::with_meshes`): the
+/// second executor allocates every buffer the first did except the meshes' vertex and index buffers (counted by
+/// wgpu-hal while both are alive), and renders the same image.
+#[test]
+fn an_executor_of_the_same_scene_shares_the_mesh_buffers() {
+    let _serial = exclusive();
+    let gpu = support::gpu();
+    let path = root().join("pipelines/ssao_toon.ron");
+    let pipeline = pipewright::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let plan = || pipeline.compile(&CompileOptions::new(64, 36)).unwrap_or_else(|e| panic!("{e}")).plan;
+    let first_plan = plan();
+    let scene = pipeline.load_scene(&first_plan).unwrap_or_else(|e| panic!("{e}")).expect("a scene");
+    let mesh_buffers = scene.meshes.len() * (first_plan.attributes.len() + 1);
+    assert!(mesh_buffers > 0, "the scene has meshes");
+    let buffers = || settled(gpu).buffers;
+    let before = buffers();
+    let mut first = pipewright::gpu::Executor::new(gpu, first_plan, Some(scene.clone())).expect("build");
+    let after_first = buffers();
+    let shared = first.mesh_buffers();
+    assert!(shared.is_some(), "a scene plan hands its meshes on");
+    let mut second = pipewright::gpu::Executor::with_meshes(gpu, plan(), Some(scene), shared).expect("build");
+    let after_second = buffers();
+    assert_eq!(
+        (after_first - before) - (after_second - after_first),
+        mesh_buffers as isize,
+        "the second executor made its own mesh buffers"
+    );
+    let image = |e: &mut pipewright::gpu::Executor| {
+        e.render_frame(gpu, pipewright::gpu::TimingMode::Off).expect("frame");
+        e.read_output(gpu).expect("read").texels
+    };
+    assert_eq!(image(&mut first), image(&mut second), "shared meshes render differently");
+}

@@ -62,7 +62,9 @@ fn edited_files(dir: &Path) -> Vec<Edited> {
         wgsl(
             "shaders/ssao_paper.wgsl",
             "return vec4<f32>(ao, ao, ao, 1.0);",
-            "return vec4<f32>(ao * 0.5, ao, ao, 1.0);",
+            // Inverted, not scaled: with the include's `ceil` bands and the larger `ambient2`, a halved AO can stay
+            // inside every pixel's band at this size (seen in the 1000-save run).
+            "return vec4<f32>(1.0 - ao, ao, ao, 1.0);",
         ),
         wgsl("shaders/blur_gauss3x3.wgsl", "return vec4<f32>(v, v, v, 1.0);", "return vec4<f32>(v * 0.8, v, v, 1.0);"),
         wgsl(

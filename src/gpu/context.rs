@@ -101,6 +101,8 @@ pub struct Gpu {
     /// Whether uniform blocks are bound as read-only storage buffers (a lavapipe workaround, see
     /// [`super::workaround`]).
     pub storage_uniforms: bool,
+    /// Pipelines reused across executor builds (see [`super::pipeline_cache`]).
+    pub(crate) pipelines: super::pipeline_cache::PipelineCache,
 }
 
 impl Gpu {
@@ -154,7 +156,27 @@ impl Gpu {
                 list.push(error.to_string());
             }
         }));
-        Ok(Self { instance, adapter, device, queue, info, timestamps, uncaptured, storage_uniforms })
+        Ok(Self {
+            instance,
+            adapter,
+            device,
+            queue,
+            info,
+            timestamps,
+            uncaptured,
+            storage_uniforms,
+            pipelines: Default::default(),
+        })
+    }
+
+    /// The pipeline cache's hits, misses and size since the device opened.
+    pub fn pipeline_cache_stats(&self) -> super::PipelineCacheStats {
+        self.pipelines.stats()
+    }
+
+    /// Drops every cached pipeline (for measurements that must start from a cold device).
+    pub fn clear_pipeline_cache(&self) {
+        self.pipelines.clear();
     }
 
     /// One line naming the adapter, driver and backend (logged with every image made or checked).

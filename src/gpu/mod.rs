@@ -6,12 +6,14 @@
 pub mod context;
 pub mod executor;
 pub mod formats;
+pub mod pipeline_cache;
 pub mod readback;
 pub mod timings;
 pub mod uniforms;
 pub mod workaround;
 
 pub use context::{DeviceCounters, Gpu, GpuError, INSTALL_HINT};
-pub use executor::{Executor, FrameStats, MAX_FRAMES_IN_FLIGHT, ResourceReport};
+pub use executor::{Executor, FrameStats, MAX_FRAMES_IN_FLIGHT, MeshBuffers, ResourceReport};
+pub use pipeline_cache::PipelineCacheStats;
 pub use readback::TextureData;
 pub use timings::{FrameTimings, PassTiming, RING_SLOTS, TimingMode, TimingSource, TimingStats, median};

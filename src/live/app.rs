@@ -198,11 +198,16 @@ impl ApplicationHandler<UserEvent> for App {
         }
     }
 
-    fn about_to_wait(&mut self, _event_loop: &ActiveEventLoop) {
-        if let Some(running) = &self.running
-            && running.keep_drawing(&self.options)
-        {
+    fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
+        let Some(running) = &self.running else { return };
+        if running.keep_drawing(&self.options) {
             running.window.request_redraw();
+        }
+        // A script waiting for a reload sleeps until the reload's event or its deadline, then checks again.
+        match running.waiting {
+            Some(deadline) if Instant::now() >= deadline => running.window.request_redraw(),
+            Some(deadline) => event_loop.set_control_flow(ControlFlow::WaitUntil(deadline)),
+            None => event_loop.set_control_flow(ControlFlow::Wait),
         }
     }
 }
@@ -372,9 +377,23 @@ impl Running {
         self.cursor.is_some_and(|(x, _)| x >= view_width) || self.egui_ctx.egui_wants_pointer_input()
     }
 
+    /// Whether frames wait for the reload in progress: on a CPU adapter (lavapipe) the "GPU" is the cores the
+    /// rebuild runs on, so a frame drawn meanwhile only delays the new pipeline; the window keeps the last frame, and
+    /// the finished reload asks for the next one. A real GPU keeps drawing. A pipeline just swapped in is drawn once
+    /// first, so saves that keep coming cannot starve the window.
+    fn yields_to_rebuild(&self) -> bool {
+        self.gpu.is_cpu() && self.building() && self.rendered == Some(self.session.generation())
+    }
+
     /// Whether to draw again without waiting for an event.
     fn keep_drawing(&self, options: &LiveOptions) -> bool {
-        let scripted = !self.script.is_empty() || self.pending_frames > 0 || self.waiting.is_some();
+        if self.yields_to_rebuild() {
+            return false;
+        }
+        if self.waiting.is_some() {
+            return false;
+        }
+        let scripted = !self.script.is_empty() || self.pending_frames > 0;
         scripted || options.frames.is_some() || self.session.animated() || self.egui_repaint
     }
 
@@ -538,10 +557,25 @@ impl Running {
             FrameCheck::Changed => self.remembered.as_ref().is_some_and(|r| *r != live),
         };
         if !verdict {
-            return Err(Error::Usage(format!("script: expect-frame {check:?} failed")));
+            return Err(Error::Usage(format!("script: expect-frame {check:?} failed{}", self.why_unchanged(check)?)));
         }
         println!("expect-frame {check:?}: yes");
         Ok(())
+    }
+
+    /// For a failed `expect-frame changed`: whether the files on disk render differently from the last good frame
+    /// (the reload did not show) or the same (the edit changes no pixel: the script's problem, not the loop's).
+    fn why_unchanged(&self, check: FrameCheck) -> Result<&'static str, Error> {
+        if check != FrameCheck::Changed {
+            return Ok("");
+        }
+        let fresh = crate::render_file(&self.gpu, self.session.path(), self.session.plan().output_size, &[])?;
+        Ok(if self.remembered.as_ref() == Some(&fresh.texels) {
+            ": a fresh render of the files on disk equals the last good frame too, so the edit changes no pixel \
+             (the script's edit is invisible here; the reload itself is not at fault)"
+        } else {
+            ": a fresh render of the files on disk differs from the frame shown, so the reload did not show"
+        })
     }
 
     /// Process RSS and wgpu-hal's texture + buffer memory, bytes.
@@ -578,6 +612,11 @@ impl Running {
     fn frame(&mut self, options: &LiveOptions) -> Result<Continue, Error> {
         if let Continue::No = self.run_script(options)? {
             return Ok(Continue::No);
+        }
+        // A script waiting for a reload leaves the window idle, as it is while a person saves in an editor (the
+        // window redraws on a change only): the finished reload wakes it.
+        if self.yields_to_rebuild() || self.waiting.is_some() {
+            return Ok(Continue::Yes);
         }
         let started = Instant::now();
         // Timestamps go into the executor's ring; figures of an earlier frame show up once the GPU finished it.

@@ -11,7 +11,7 @@ use std::time::{Duration, Instant, SystemTime};
 
 use super::overlay::Overlay;
 use crate::diag::Sources;
-use crate::gpu::{Executor, Gpu};
+use crate::gpu::{Executor, Gpu, MeshBuffers};
 use crate::graph::{Attribute, CompileOptions, ShaderCache};
 use crate::scene::Scene;
 use crate::spec::{CameraSpec, LoadedPipeline, MeshSpec, PipelineSpec, SceneSpec};
@@ -31,6 +31,8 @@ pub struct SceneReuse {
     pub scene: Scene,
     /// The attributes it was loaded with.
     pub attributes: Vec<Attribute>,
+    /// Its meshes on the device, drawn from by the new executor too (a shader edit uploads nothing).
+    pub meshes: Option<MeshBuffers>,
 }
 
 /// Everything a reload needs, owned, so it can run on a worker thread.
@@ -101,11 +103,11 @@ pub fn build(
 ) -> Result<(Executor, Option<Scene>), Error> {
     let options = CompileOptions::new(output_size.0, output_size.1);
     let plan = pipeline.compile_with_cache(&options, cache)?.plan;
-    let scene = match reuse {
-        Some(reuse) if plan.attributes == reuse.attributes => Some(reuse.scene.clone()),
-        _ => pipeline.load_scene(&plan)?,
+    let (scene, meshes) = match reuse {
+        Some(reuse) if plan.attributes == reuse.attributes => (Some(reuse.scene.clone()), reuse.meshes.clone()),
+        _ => (pipeline.load_scene(&plan)?, None),
     };
-    let executor = Executor::new(gpu, plan, scene.clone())?;
+    let executor = Executor::with_meshes(gpu, plan, scene.clone(), meshes)?;
     Ok((executor, scene))
 }
 

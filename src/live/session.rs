@@ -231,6 +231,7 @@ impl LiveSession {
                 spec: source.spec.clone(),
                 scene: scene.clone(),
                 attributes: self.plan().attributes.clone(),
+                meshes: self.executor.mesh_buffers(),
             }),
             _ => None,
         };
@@ -352,6 +353,7 @@ impl LiveSession {
                 spec: source.spec.clone(),
                 scene: scene.clone(),
                 attributes: self.plan().attributes.clone(),
+                meshes: self.executor.mesh_buffers(),
             }),
             _ => None,
         };

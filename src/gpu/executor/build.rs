@@ -7,8 +7,8 @@ use std::collections::{BTreeSet, HashMap, VecDeque};
 use super::super::context::{Gpu, GpuError};
 use super::super::formats::{encode_texels, init_texels, wgpu_format};
 use super::super::timings::TimestampRing;
-use super::meshes::{GpuMesh, upload_meshes};
-use super::pass::{BlockBinding, GpuPass, Shared, build_pass, shader_modules};
+use super::meshes::{GpuMesh, MeshBuffers, upload_meshes};
+use super::pass::{BlockBinding, GpuPass, ShaderModules, Shared, build_pass};
 use super::{Executor, FULLSCREEN_VS, FrameStats, MAX_FRAMES_IN_FLIGHT, ResourceReport, default_camera};
 use crate::graph::{PhysicalTexture, Plan};
 use crate::scene::Scene;
@@ -17,18 +17,31 @@ use crate::spec::{AddressMode, Filter, TextureInit};
 impl Executor {
     /// Allocates and builds everything `plan` needs. `scene` must be given when the plan draws it.
     pub fn new(gpu: &Gpu, plan: Plan, scene: Option<Scene>) -> Result<Self, GpuError> {
+        Self::with_meshes(gpu, plan, scene, None)
+    }
+
+    /// As [`Executor::new`], drawing from `meshes` (another executor's, see [`Executor::mesh_buffers`]) instead of
+    /// uploading the scene again, when they were made from this scene with the attributes this plan reads. The
+    /// caller promises `scene` is the scene those buffers came from (unchanged files); mesh and index counts are
+    /// checked, and anything that does not fit is uploaded anew.
+    pub fn with_meshes(
+        gpu: &Gpu,
+        plan: Plan,
+        scene: Option<Scene>,
+        meshes: Option<MeshBuffers>,
+    ) -> Result<Self, GpuError> {
         check_limits(gpu, &plan)?;
         if plan.draws_scene && scene.is_none() {
             return Err(GpuError::Unsupported("the plan draws a scene but none was loaded".into()));
         }
         let (textures, views) = create_textures(gpu, &plan)?;
         let samplers = create_samplers(gpu, &plan)?;
-        let meshes = match &scene {
-            Some(scene) if plan.draws_scene => upload_meshes(gpu, scene, &plan.attributes)?,
+        let meshes = match (&scene, meshes) {
+            (Some(scene), Some(given)) if plan.draws_scene && given.fits(scene, &plan.attributes) => given.meshes,
+            (Some(scene), _) if plan.draws_scene => upload_meshes(gpu, scene, &plan.attributes)?,
             _ => Vec::new(),
         };
         let fullscreen_vs = gpu.builtin_shader("fullscreen_vs", FULLSCREEN_VS)?;
-        let modules = shader_modules(gpu, &plan)?;
         let shared = Shared {
             gpu,
             plan: &plan,
@@ -38,14 +51,11 @@ impl Executor {
             binding: BlockBinding::for_device(gpu),
             object_count: scene.as_ref().map_or(1, |s| s.objects.len().max(1)) as u64,
         };
+        let mut modules = ShaderModules::default();
         let mut passes = Vec::with_capacity(plan.passes.len());
         for pass in &plan.passes {
-            let module = modules
-                .get(&std::sync::Arc::as_ptr(&pass.shader))
-                .ok_or_else(|| GpuError::Unsupported(format!("no shader module for pass `{}`", pass.name)))?;
-            passes.push(build_pass(&shared, pass, module)?);
+            passes.push(build_pass(&shared, pass, &mut modules)?);
         }
-        upload_init_content(gpu, &plan, &textures)?;
         let timer = if gpu.timestamps && !plan.passes.is_empty() {
             Some(TimestampRing::new(gpu, plan.passes.iter().map(|p| p.name.clone()).collect())?)
         } else {
@@ -68,6 +78,10 @@ impl Executor {
             frame: 0,
             time: 0.0,
             stats: FrameStats::default(),
+            // Written by the first frame, on the thread that renders: a queue write here would wait for the frame
+            // another thread has in flight (lavapipe runs a submission inside `submit`), so a reload built beside a
+            // running frame would take a frame longer.
+            init_pending: std::sync::atomic::AtomicBool::new(true),
         })
     }
 }
@@ -178,7 +192,7 @@ fn create_samplers(gpu: &Gpu, plan: &Plan) -> Result<Vec<wgpu::Sampler>, GpuErro
 }
 
 /// Uploads the initial content (`init:`) of every texture that has one.
-fn upload_init_content(gpu: &Gpu, plan: &Plan, textures: &[wgpu::Texture]) -> Result<(), GpuError> {
+pub(super) fn upload_init_content(gpu: &Gpu, plan: &Plan, textures: &[wgpu::Texture]) -> Result<(), GpuError> {
     for (index, physical) in plan.physical.iter().enumerate() {
         let Some(init) = &physical.init else { continue };
         let texels = init_texels(init, physical.size.0, physical.size.1);

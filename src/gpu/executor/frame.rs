@@ -30,6 +30,7 @@ impl Executor {
     /// frames back (a no-op while the GPU keeps up), so work queued on the device stays bounded.
     pub fn render_frame(&mut self, gpu: &Gpu, mode: TimingMode) -> Result<Option<FrameTimings>, GpuError> {
         self.throttle(gpu)?;
+        self.write_initial_content(gpu)?;
         let slot = self.timing_slot(gpu, mode)?;
         let cpu_fallback = mode == TimingMode::Wait && self.timer.is_none();
         let encode_started = Instant::now();

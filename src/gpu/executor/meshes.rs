@@ -7,6 +7,7 @@ use crate::graph::Attribute;
 use crate::scene::Scene;
 
 /// One mesh's buffers.
+#[derive(Clone)]
 pub(super) struct GpuMesh {
     pub vertex_buffers: HashMap<Attribute, wgpu::Buffer>,
     pub index_buffer: wgpu::Buffer,
@@ -56,4 +57,30 @@ pub(super) fn upload_meshes(gpu: &Gpu, scene: &Scene, attributes: &[Attribute]) 
         meshes.push(GpuMesh { vertex_buffers, index_buffer, index_count: mesh.indices.len() as u32 });
     }
     Ok(meshes)
+}
+
+/// The meshes of a scene as uploaded, to hand to the next executor of the same scene (a reload that changed no scene
+/// file): GPU buffers are immutable once uploaded, so two executors can draw from the same ones, and a shader edit
+/// uploads nothing. Valid only for the scene and attributes it was made with, which [`MeshBuffers::fits`] checks.
+#[derive(Clone)]
+pub struct MeshBuffers {
+    pub(super) attributes: Vec<Attribute>,
+    /// Vertex and index count of each mesh, in order (what the buffers were made from).
+    pub(super) shapes: Vec<(usize, usize)>,
+    pub(super) meshes: Vec<GpuMesh>,
+}
+
+impl MeshBuffers {
+    pub(super) fn new(scene: &Scene, attributes: &[Attribute], meshes: Vec<GpuMesh>) -> Self {
+        Self { attributes: attributes.to_vec(), shapes: shapes(scene), meshes }
+    }
+
+    /// Whether these buffers were made from `scene`'s meshes with exactly `attributes`.
+    pub(super) fn fits(&self, scene: &Scene, attributes: &[Attribute]) -> bool {
+        self.attributes == attributes && self.shapes == shapes(scene)
+    }
+}
+
+fn shapes(scene: &Scene) -> Vec<(usize, usize)> {
+    scene.meshes.iter().map(|m| (m.positions.len(), m.indices.len())).collect()
 }

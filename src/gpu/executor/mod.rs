@@ -12,6 +12,7 @@ use std::collections::VecDeque;
 
 use self::build::upload_texels;
 use self::meshes::GpuMesh;
+pub use self::meshes::MeshBuffers;
 use self::pass::GpuPass;
 use super::context::{Gpu, GpuError};
 use super::readback::{TextureData, read_texture};
@@ -97,6 +98,8 @@ pub struct Executor {
     camera: Camera,
     resources: ResourceReport,
     stats: FrameStats,
+    /// Whether the initial content is still to be written (see [`Executor::write_initial_content`]).
+    init_pending: std::sync::atomic::AtomicBool,
     /// Render-pass labels, per pass and iteration, made once so a frame formats nothing.
     labels: Vec<Vec<String>>,
 }
@@ -128,6 +131,8 @@ impl Executor {
     /// the texture), e.g. to feed a pass with data computed elsewhere. Only textures with initial content (never
     /// aliased, never written before they are read) keep it across frames; others are overwritten by their writer.
     pub fn upload(&self, gpu: &Gpu, texture: TextureId, texels: &[[f32; 4]]) -> Result<(), GpuError> {
+        // The initial content goes first, so it cannot overwrite these texels later.
+        self.write_initial_content(gpu)?;
         let logical = &self.plan.textures[texture.0];
         let expected = logical.size.0 as usize * logical.size.1 as usize;
         if texels.len() != expected {
@@ -143,6 +148,22 @@ impl Executor {
             upload_texels(gpu, &self.plan.physical[physical.0], &self.textures[physical.0], texels, false)?;
         }
         Ok(())
+    }
+
+    /// Writes every texture's initial content (`init:`) if no frame, upload or read has yet; the executor is built
+    /// without touching the queue (see `build.rs`).
+    pub(super) fn write_initial_content(&self, gpu: &Gpu) -> Result<(), GpuError> {
+        if self.init_pending.swap(false, std::sync::atomic::Ordering::AcqRel) {
+            self::build::upload_init_content(gpu, &self.plan, &self.textures)?;
+        }
+        Ok(())
+    }
+
+    /// The scene's mesh buffers as uploaded, for the next executor of the same scene ([`Executor::with_meshes`]);
+    /// `None` when the plan draws no scene.
+    pub fn mesh_buffers(&self) -> Option<MeshBuffers> {
+        let scene = self.scene.as_ref().filter(|_| self.plan.draws_scene)?;
+        Some(MeshBuffers::new(scene, &self.plan.attributes, self.meshes.clone()))
     }
 
     /// The plan this executor runs.
@@ -205,6 +226,7 @@ impl Executor {
 
     /// Reads a GPU texture back.
     pub fn read_physical(&self, gpu: &Gpu, physical: PhysicalId) -> Result<TextureData, GpuError> {
+        self.write_initial_content(gpu)?;
         let p = &self.plan.physical[physical.0];
         read_texture(gpu, &self.textures[physical.0], p.format, p.size, &p.label)
     }

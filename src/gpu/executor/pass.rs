@@ -9,6 +9,7 @@ use std::num::NonZeroU64;
 
 use super::super::context::{Gpu, GpuError};
 use super::super::formats::wgpu_format;
+use super::super::pipeline_cache::{CachedKind, CachedPipeline};
 use crate::graph::{Attribute, Builtin, FieldSource, Plan, PlannedPass, PlannedPassKind};
 use crate::shader::TextureKind;
 use crate::spec::Cull;
@@ -91,15 +92,57 @@ pub(super) struct Shared<'a> {
     pub object_count: u64,
 }
 
-/// Builds `pass` with its shader module `module`.
+/// Builds `pass`. Its pipeline comes from the device's cache when the same description was built before (see
+/// `gpu::pipeline_cache`); otherwise `modules` gives the shader module and the pipeline is compiled and kept.
 pub(super) fn build_pass(
     shared: &Shared,
     pass: &PlannedPass,
-    module: &wgpu::ShaderModule,
+    modules: &mut ShaderModules,
 ) -> Result<GpuPass, GpuError> {
-    let gpu = shared.gpu;
     let blocks = uniform_blocks(shared, pass)?;
-    let layouts = bind_group_layouts(gpu, pass, shared.binding.ty)?;
+    let entries = layout_entries(pass, shared.binding.ty);
+    let description = RenderDescription::of(shared, pass);
+    let key = pipeline_key(shared.gpu, pass, &entries, &description);
+    let cache = &shared.gpu.pipelines;
+    let cached = match cache.get(&key) {
+        Some(cached) => cached,
+        None => {
+            let module = modules.get(shared.gpu, pass)?;
+            let layouts = bind_group_layouts(shared.gpu, pass, entries)?;
+            let pipeline_layout = pipeline_layout(shared.gpu, pass, &layouts)?;
+            let pipeline = render_pipeline(shared, pass, &description, &module, &pipeline_layout)?;
+            let cached = CachedPipeline { pipeline: CachedKind::Render(pipeline), layouts };
+            cache.insert(key, cached.clone());
+            cached
+        }
+    };
+    let pipeline = match cached.pipeline {
+        CachedKind::Render(pipeline) => GpuPipeline::Render(pipeline),
+    };
+    let bind_groups = bind_groups(shared, pass, &cached.layouts, &blocks)?;
+    let attributes = description.vertex_attributes.iter().map(|(a, _)| *a).collect();
+    Ok(GpuPass { pipeline, blocks, bind_groups, attributes })
+}
+
+/// Everything that decides a pass's pipeline, written out: equal keys build equal pipelines.
+fn pipeline_key(
+    gpu: &Gpu,
+    pass: &PlannedPass,
+    entries: &BTreeMap<u32, Vec<wgpu::BindGroupLayoutEntry>>,
+    description: &RenderDescription,
+) -> String {
+    format!(
+        "{}\0storage uniforms {}\0{}\0{:?}\0{:?}",
+        pass.name, gpu.storage_uniforms, pass.shader.source.text, entries, description
+    )
+}
+
+/// The pipeline layout over `layouts`, with an empty layout in any group index the shader skips.
+fn pipeline_layout(
+    gpu: &Gpu,
+    pass: &PlannedPass,
+    layouts: &BTreeMap<u32, wgpu::BindGroupLayout>,
+) -> Result<wgpu::PipelineLayout, GpuError> {
     let empty = gpu.scoped(&format!("empty bind group layout of pass `{}`", pass.name), |d| {
         d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some(&format!("{} empty group", pass.name)),
@@ -110,21 +153,13 @@ pub(super) fn build_pass(
         Some(max) => (0..=max).map(|g| Some(layouts.get(&g).unwrap_or(&empty))).collect(),
         None => Vec::new(),
     };
-    let pipeline_layout = gpu.scoped(&format!("pipeline layout of pass `{}`", pass.name), |d| {
+    gpu.scoped(&format!("pipeline layout of pass `{}`", pass.name), |d| {
         d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some(&pass.name),
             bind_group_layouts: &layout_refs,
             immediate_size: 0,
         })
-    })?;
-    let (pipeline, attributes) = match &pass.kind {
-        PlannedPassKind::Scene { .. } | PlannedPassKind::Fullscreen => {
-            let (pipeline, attributes) = render_pipeline(shared, pass, module, &pipeline_layout)?;
-            (GpuPipeline::Render(pipeline), attributes)
-        }
-    };
-    let bind_groups = bind_groups(shared, pass, &layouts, &blocks)?;
-    Ok(GpuPass { pipeline, blocks, bind_groups, attributes })
+    })
 }
 
 /// One buffer per uniform block, sized for its copies (per object of the scene, per iteration when it reads
@@ -216,10 +251,10 @@ fn layout_entries(
 fn bind_group_layouts(
     gpu: &Gpu,
     pass: &PlannedPass,
-    block_ty: wgpu::BufferBindingType,
+    entries: BTreeMap<u32, Vec<wgpu::BindGroupLayoutEntry>>,
 ) -> Result<BTreeMap<u32, wgpu::BindGroupLayout>, GpuError> {
     let mut layouts = BTreeMap::new();
-    for (group, list) in layout_entries(pass, block_ty) {
+    for (group, list) in entries {
         let label = format!("{} group {group}", pass.name);
         let layout = gpu.scoped(&format!("bind group layout {group} of pass `{}`", pass.name), |d| {
             d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(&label), entries: &list })
@@ -234,39 +269,90 @@ fn entry_name(pass: &PlannedPass, stage: naga::ShaderStage) -> String {
     pass.shader.interface.entry(stage).first().map(|e| e.name.clone()).unwrap_or_default()
 }
 
-/// The render pipeline of a scene or fullscreen pass, and its vertex-buffer slot order.
+/// What a scene or fullscreen pass's render pipeline is made of, as owned values (also the cache key's tail).
+#[derive(Debug)]
+struct RenderDescription {
+    color_targets: Vec<Option<wgpu::ColorTargetState>>,
+    /// Vertex-buffer slot order and each slot's attribute (scene passes).
+    vertex_attributes: Vec<(Attribute, [wgpu::VertexAttribute; 1])>,
+    /// The pass's own vertex entry point, or `None` for the built-in fullscreen triangle.
+    vertex_entry: Option<String>,
+    fragment_entry: String,
+    primitive: wgpu::PrimitiveState,
+    depth_stencil: Option<wgpu::DepthStencilState>,
+}
+
+impl RenderDescription {
+    fn of(shared: &Shared, pass: &PlannedPass) -> Self {
+        let color_targets = pass
+            .writes
+            .iter()
+            .map(|t| {
+                Some(wgpu::ColorTargetState {
+                    format: wgpu_format(shared.plan.textures[t.0].format),
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })
+            })
+            .collect();
+        let fragment_entry = entry_name(pass, naga::ShaderStage::Fragment);
+        match &pass.kind {
+            PlannedPassKind::Scene { attributes, depth, cull, .. } => {
+                let vertex_attributes = attributes
+                    .iter()
+                    .map(|(location, attribute)| {
+                        let format = if *attribute == Attribute::Uv {
+                            wgpu::VertexFormat::Float32x2
+                        } else {
+                            wgpu::VertexFormat::Float32x3
+                        };
+                        (*attribute, [wgpu::VertexAttribute { format, offset: 0, shader_location: *location }])
+                    })
+                    .collect();
+                let cull_mode = match cull {
+                    Cull::Back => Some(wgpu::Face::Back),
+                    Cull::Front => Some(wgpu::Face::Front),
+                    Cull::None => None,
+                };
+                let depth_stencil = depth.map(|p| wgpu::DepthStencilState {
+                    format: wgpu_format(shared.plan.physical[p.0].format),
+                    depth_write_enabled: Some(true),
+                    // Reversed-Z: nearer is larger.
+                    depth_compare: Some(wgpu::CompareFunction::Greater),
+                    stencil: wgpu::StencilState::default(),
+                    bias: wgpu::DepthBiasState::default(),
+                });
+                Self {
+                    color_targets,
+                    vertex_attributes,
+                    vertex_entry: Some(entry_name(pass, naga::ShaderStage::Vertex)),
+                    fragment_entry,
+                    primitive: wgpu::PrimitiveState { cull_mode, ..Default::default() },
+                    depth_stencil,
+                }
+            }
+            PlannedPassKind::Fullscreen => Self {
+                color_targets,
+                vertex_attributes: Vec::new(),
+                vertex_entry: None,
+                fragment_entry,
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: None,
+            },
+        }
+    }
+}
+
+/// Compiles the render pipeline `description` describes.
 fn render_pipeline(
     shared: &Shared,
     pass: &PlannedPass,
+    description: &RenderDescription,
     module: &wgpu::ShaderModule,
     layout: &wgpu::PipelineLayout,
-) -> Result<(wgpu::RenderPipeline, Vec<Attribute>), GpuError> {
-    let color_targets: Vec<Option<wgpu::ColorTargetState>> = pass
-        .writes
-        .iter()
-        .map(|t| {
-            Some(wgpu::ColorTargetState {
-                format: wgpu_format(shared.plan.textures[t.0].format),
-                blend: None,
-                write_mask: wgpu::ColorWrites::ALL,
-            })
-        })
-        .collect();
-    let vertex_attributes: Vec<(Attribute, [wgpu::VertexAttribute; 1])> = match &pass.kind {
-        PlannedPassKind::Scene { attributes, .. } => attributes
-            .iter()
-            .map(|(location, attribute)| {
-                let format = if *attribute == Attribute::Uv {
-                    wgpu::VertexFormat::Float32x2
-                } else {
-                    wgpu::VertexFormat::Float32x3
-                };
-                (*attribute, [wgpu::VertexAttribute { format, offset: 0, shader_location: *location }])
-            })
-            .collect(),
-        PlannedPassKind::Fullscreen => Vec::new(),
-    };
-    let vertex_layouts: Vec<Option<wgpu::VertexBufferLayout>> = vertex_attributes
+) -> Result<wgpu::RenderPipeline, GpuError> {
+    let vertex_layouts: Vec<Option<wgpu::VertexBufferLayout>> = description
+        .vertex_attributes
         .iter()
         .map(|(attribute, attrs)| {
             Some(wgpu::VertexBufferLayout {
@@ -276,53 +362,33 @@ fn render_pipeline(
             })
         })
         .collect();
-    let fragment_entry = entry_name(pass, naga::ShaderStage::Fragment);
-    let (vertex_module, vertex_entry, primitive, depth_stencil) = match &pass.kind {
-        PlannedPassKind::Scene { depth, cull, .. } => {
-            let cull_mode = match cull {
-                Cull::Back => Some(wgpu::Face::Back),
-                Cull::Front => Some(wgpu::Face::Front),
-                Cull::None => None,
-            };
-            let depth_stencil = depth.map(|p| wgpu::DepthStencilState {
-                format: wgpu_format(shared.plan.physical[p.0].format),
-                depth_write_enabled: Some(true),
-                // Reversed-Z: nearer is larger.
-                depth_compare: Some(wgpu::CompareFunction::Greater),
-                stencil: wgpu::StencilState::default(),
-                bias: wgpu::DepthBiasState::default(),
-            });
-            let primitive = wgpu::PrimitiveState { cull_mode, ..Default::default() };
-            (module, entry_name(pass, naga::ShaderStage::Vertex), primitive, depth_stencil)
-        }
-        PlannedPassKind::Fullscreen => {
-            (shared.fullscreen_vs, "fullscreen_vs".to_owned(), wgpu::PrimitiveState::default(), None)
-        }
+    let (vertex_module, vertex_entry) = match &description.vertex_entry {
+        Some(entry) => (module, entry.as_str()),
+        None => (shared.fullscreen_vs, "fullscreen_vs"),
     };
-    let pipeline = shared.gpu.scoped(&format!("render pipeline of pass `{}`", pass.name), |d| {
+    shared.gpu.scoped(&format!("render pipeline of pass `{}`", pass.name), |d| {
         d.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some(&pass.name),
             layout: Some(layout),
             vertex: wgpu::VertexState {
                 module: vertex_module,
-                entry_point: Some(&vertex_entry),
+                entry_point: Some(vertex_entry),
                 compilation_options: Default::default(),
                 buffers: &vertex_layouts,
             },
-            primitive,
-            depth_stencil,
+            primitive: description.primitive,
+            depth_stencil: description.depth_stencil.clone(),
             multisample: wgpu::MultisampleState::default(),
             fragment: Some(wgpu::FragmentState {
                 module,
-                entry_point: Some(&fragment_entry),
+                entry_point: Some(&description.fragment_entry),
                 compilation_options: Default::default(),
-                targets: &color_targets,
+                targets: &description.color_targets,
             }),
             multiview_mask: None,
             cache: None,
         })
-    })?;
-    Ok((pipeline, vertex_attributes.iter().map(|(a, _)| *a).collect()))
+    })
 }
 
 /// One set of bind groups per iteration target set: the textures each iteration reads, the samplers, the blocks.
@@ -378,17 +444,18 @@ fn bind_groups(
     Ok(sets)
 }
 
-/// One shader module per distinct shader of the plan (passes running one shader share it), with uniform blocks
-/// rewritten to storage where the device needs it.
-pub(super) fn shader_modules(
-    gpu: &Gpu,
-    plan: &Plan,
-) -> Result<HashMap<*const crate::shader::Shader, wgpu::ShaderModule>, GpuError> {
-    let mut modules = HashMap::new();
-    for pass in &plan.passes {
+/// The plan's shader modules, made the first time a pass needs one (a pass whose pipeline comes from the cache needs
+/// none); passes running one shader share it. Uniform blocks are rewritten to storage where the device needs it.
+#[derive(Default)]
+pub(super) struct ShaderModules {
+    made: HashMap<*const crate::shader::Shader, wgpu::ShaderModule>,
+}
+
+impl ShaderModules {
+    fn get(&mut self, gpu: &Gpu, pass: &PlannedPass) -> Result<wgpu::ShaderModule, GpuError> {
         let key = std::sync::Arc::as_ptr(&pass.shader);
-        if modules.contains_key(&key) {
-            continue;
+        if let Some(module) = self.made.get(&key) {
+            return Ok(module.clone());
         }
         let label = pass.shader.path.display().to_string();
         let mut naga_module = pass.shader.module.clone();
@@ -401,7 +468,7 @@ pub(super) fn shader_modules(
                 source: wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(naga_module)),
             })
         })?;
-        modules.insert(key, module);
+        self.made.insert(key, module.clone());
+        Ok(module)
     }
-    Ok(modules)
 }
