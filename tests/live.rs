@@ -502,3 +502,42 @@ fn the_window_redraws_continuously_only_when_a_shader_reads_the_clock() {
         LiveSession::open(support::gpu(), &t.join("pipelines/clock.ron"), (16, 16)).unwrap_or_else(|e| panic!("{e}"));
     assert!(session.animated());
 }
+
+/// An OBJ's material library decides its colour, so it is watched with the OBJ, and editing it reloads the mesh
+/// (the scene is not reused) and shows, equal to a fresh render of the files.
+#[test]
+fn an_edit_of_a_mesh_material_library_is_watched_and_shows() {
+    let dir = project_copy();
+    let t = dir.path();
+    let obj = live_support::box_obj(0.8).replacen("o box\n", "mtllib box.mtl\no box\nusemtl paint\n", 1);
+    std::fs::write(t.join("assets/meshes/box.obj"), obj).expect("write");
+    let mtl = t.join("assets/meshes/box.mtl");
+    std::fs::write(&mtl, "newmtl paint\nKd 0.9 0.1 0.1\n").expect("write");
+    let scene = t.join("assets/scenes/with_mesh.ron");
+    let text = std::fs::read_to_string(&scene).expect("read");
+    let uncoloured = text.replace(", color: Some((0.6, 0.3, 0.7))", "");
+    assert_ne!(uncoloured, text, "the box takes its colour from the material");
+    std::fs::write(&scene, uncoloured).expect("write");
+
+    // Large enough for the box to cover pixels (at 96×54 it is too far off to the side).
+    let size = (320, 180);
+    let mut session =
+        LiveSession::open(support::gpu(), &t.join("pipelines/soak.ron"), size).unwrap_or_else(|e| panic!("{e}"));
+    assert!(watched(&session).contains(&live_support::canonical([mtl.clone()]).into_iter().next().expect("one")));
+    let before = render(&mut session);
+    assert!(
+        edit_and_reload(&mut session, &mtl, |s| s.replace("Kd 0.9 0.1 0.1", "Kd 0.1 0.9 0.1")),
+        "{:?}",
+        session.error
+    );
+    let after = render(&mut session);
+    let fresh = pipewright::render_file(support::gpu(), &t.join("pipelines/soak.ron"), size, &[])
+        .unwrap_or_else(|e| panic!("{e}"));
+    let differ = |a: &TextureData, b: &TextureData| a.texels.iter().zip(&b.texels).filter(|(x, y)| x != y).count();
+    assert!(
+        differ(&before, &after) > 0,
+        "the material edit shows (a fresh render differs from before in {} texels)",
+        differ(&before, &fresh)
+    );
+    assert_eq!(differ(&after, &fresh), 0, "the reloaded frame equals a fresh render of the files");
+}

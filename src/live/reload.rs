@@ -112,10 +112,16 @@ pub fn build(
 }
 
 /// Every file a load read or tried to read: the pipeline file, its scene, shaders and includes (from the load's
-/// `sources`), and the scene's mesh files.
-pub fn files_read(path: &Path, sources: &Sources, loaded: Option<&LoadedPipeline>) -> BTreeSet<PathBuf> {
+/// `sources`), the scene's mesh files, and the material libraries of the meshes `scene` loaded.
+pub fn files_read(
+    path: &Path,
+    sources: &Sources,
+    loaded: Option<&LoadedPipeline>,
+    scene: Option<&Scene>,
+) -> BTreeSet<PathBuf> {
     let mut files: BTreeSet<PathBuf> = sources.read_paths().into_iter().collect();
     files.insert(path.to_path_buf());
+    files.extend(scene.iter().flat_map(|s| s.mesh_files.iter().cloned()));
     if let Some(scene) = loaded.and_then(|l| l.scene.as_ref()) {
         for object in &scene.spec.objects {
             if let MeshSpec::Obj { path, .. } = &object.mesh {
@@ -186,7 +192,7 @@ impl ReloadJob {
         let sources = Sources::new();
         let loaded = match crate::spec::load_pipeline_into(&sources, &self.path) {
             Ok(loaded) => loaded,
-            Err(report) => return (files_read(&self.path, &sources, None), Err(report.into())),
+            Err(report) => return (files_read(&self.path, &sources, None, None), Err(report.into())),
         };
         let file = loaded.doc.value.clone();
         let mut overlay = self.overlay.clone();
@@ -200,7 +206,8 @@ impl ReloadJob {
             unchanged && !meshes_changed
         });
         let result = build(gpu, &pipeline, self.output_size, &mut self.cache, reuse);
-        let files = files_read(&self.path, &sources, Some(&pipeline.loaded));
+        let scene = result.as_ref().ok().and_then(|(_, scene)| scene.as_ref());
+        let files = files_read(&self.path, &sources, Some(&pipeline.loaded), scene);
         let result =
             result.map(|(executor, scene)| Built { file, pipeline, executor, scene, overlay, dropped_uniforms });
         (files, result)

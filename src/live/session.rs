@@ -102,7 +102,7 @@ impl LiveSession {
         let sources = Sources::new();
         let pipeline = Pipeline { loaded: crate::spec::load_pipeline_into(&sources, path)? };
         let (executor, scene) = reload::build(gpu, &pipeline, output_size, &mut cache, None)?;
-        let files = reload::files_read(path, &sources, Some(&pipeline.loaded));
+        let files = reload::files_read(path, &sources, Some(&pipeline.loaded), scene.as_ref());
         Ok(Self {
             path: path.to_path_buf(),
             output_size,

@@ -35,6 +35,9 @@ pub struct LoadedObj {
     /// Dropped degenerate triangles, replaced normals, missing material libraries and the like, in the order
     /// found. Repeats of one kind past the first 20 are summarised in one warning at the end.
     pub warnings: Vec<MeshWarning>,
+    /// Every material library the file names (`mtllib`), resolved beside it, whether or not it could be read: the
+    /// files that decide the meshes' colours, which live mode watches with the OBJ.
+    pub material_libraries: Vec<PathBuf>,
 }
 
 /// Loads every object in the OBJ file at `path`, triangulated (polygons as fans) and single-indexed.
@@ -117,7 +120,9 @@ pub fn load_obj(path: &Path, options: &ObjOptions) -> Result<LoadedObj, MeshErro
     if meshes.is_empty() {
         return Err(MeshError::Empty { path: path.to_owned() });
     }
-    Ok(LoadedObj { meshes, warnings: warnings.finish() })
+    let mut material_libraries: Vec<PathBuf> = libraries.keys().map(|name| directory.join(name)).collect();
+    material_libraries.sort();
+    Ok(LoadedObj { meshes, warnings: warnings.finish(), material_libraries })
 }
 
 /// Marks an absent attribute index in a face corner.

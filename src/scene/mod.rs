@@ -178,6 +178,7 @@ pub fn build_scene_within(
                         let obj = crate::mesh::load_obj(&full, &options)
                             .map_err(|e| error(at.field("mesh"), e.to_string(), "this mesh"))?;
                         warnings.extend(obj.warnings);
+                        mesh_files.extend(obj.material_libraries);
                         obj.meshes
                     }
                     MeshSpec::Procedural(procedural) => {
