@@ -438,7 +438,7 @@ impl Timestamps {
 
     fn new(gpu: &Gpu) -> Self {
         let buffer = |label, usage| {
-            gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            gpu.device().create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
                 size: u64::from(Self::COUNT) * 8,
                 usage,
@@ -446,14 +446,14 @@ impl Timestamps {
             })
         };
         Self {
-            queries: gpu.device.create_query_set(&wgpu::QuerySetDescriptor {
+            queries: gpu.device().create_query_set(&wgpu::QuerySetDescriptor {
                 label: Some("pass timestamps"),
                 ty: wgpu::QueryType::Timestamp,
                 count: Self::COUNT,
             }),
             resolve: buffer("timestamp resolve", wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC),
             readback: buffer("timestamp readback", wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ),
-            period_ns: f64::from(gpu.queue.get_timestamp_period()),
+            period_ns: f64::from(gpu.queue().get_timestamp_period()),
         }
     }
 
@@ -484,7 +484,7 @@ fn map_read(gpu: &Gpu, buffer: &wgpu::Buffer) -> Result<wgpu::BufferView> {
     buffer.map_async(wgpu::MapMode::Read, .., move |r| {
         let _ = sender.send(r);
     });
-    gpu.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| anyhow!("device poll: {e}"))?;
+    gpu.device().poll(wgpu::PollType::wait_indefinitely()).map_err(|e| anyhow!("device poll: {e}"))?;
     receiver.recv().context("map callback dropped")?.map_err(|e| anyhow!("buffer map: {e}"))?;
     buffer.slice(..).get_mapped_range().map_err(|e| anyhow!("mapped range: {e}"))
 }
@@ -524,7 +524,7 @@ impl HandWritten {
     fn new(gpu: &Gpu, root: &Path, scene: Scene, size: (u32, u32)) -> Result<Self> {
         use wgpu::TextureFormat as F;
         use wgpu::util::DeviceExt;
-        let device = &gpu.device;
+        let device = gpu.device();
         // One scope around the whole setup: wgpu reports validation errors asynchronously.
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
 
@@ -583,7 +583,7 @@ impl HandWritten {
         let noise_bytes: Vec<u8> =
             noise_texels.iter().flatten().flat_map(|c| f16::from_f32(*c).to_le_bytes()).collect();
         let noise = device.create_texture_with_data(
-            &gpu.queue,
+            gpu.queue(),
             &wgpu::TextureDescriptor {
                 label: Some("noise"),
                 size: wgpu::Extent3d { width: 4, height: 4, depth_or_array_layers: 1 },
@@ -848,9 +848,9 @@ impl HandWritten {
     /// waits for the timestamps.
     fn frame(&mut self, gpu: &Gpu) -> Result<Sample> {
         let started = Instant::now();
-        self.write_uniforms(&gpu.queue);
+        self.write_uniforms(gpu.queue());
         let uniforms_ms = started.elapsed().as_secs_f64() * 1e3;
-        let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+        let mut encoder = gpu.device().create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
         let ts = &self.timestamps;
 
         {
@@ -914,7 +914,7 @@ impl HandWritten {
 
         encoder.resolve_query_set(&ts.queries, 0..Timestamps::COUNT, &ts.resolve, 0);
         encoder.copy_buffer_to_buffer(&ts.resolve, 0, &ts.readback, 0, u64::from(Timestamps::COUNT) * 8);
-        gpu.queue.submit([encoder.finish()]);
+        gpu.queue().submit([encoder.finish()]);
         let cpu_encode_ms = started.elapsed().as_secs_f64() * 1e3;
         let passes = ts.read(gpu)?;
         Ok(Sample { passes, cpu_encode_ms, uniforms_ms, wall_ms: started.elapsed().as_secs_f64() * 1e3 })
@@ -925,14 +925,14 @@ impl HandWritten {
         let (w, h) = self.size;
         let row = w * 4;
         let padded = row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        let buffer = gpu.device().create_buffer(&wgpu::BufferDescriptor {
             label: Some("final readback"),
             size: u64::from(padded) * u64::from(h),
             usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
             mapped_at_creation: false,
         });
         let mut encoder =
-            gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
+            gpu.device().create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
         encoder.copy_texture_to_buffer(
             self.final_.texture.as_image_copy(),
             wgpu::TexelCopyBufferInfo {
@@ -941,7 +941,7 @@ impl HandWritten {
             },
             wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
         );
-        gpu.queue.submit([encoder.finish()]);
+        gpu.queue().submit([encoder.finish()]);
         let mapped = map_read(gpu, &buffer)?;
         let bytes = mapped.chunks_exact(padded as usize).flat_map(|line| &line[..row as usize]).copied().collect();
         drop(mapped);

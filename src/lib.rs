@@ -2,28 +2,34 @@
 //! passes; WGSL shaders bind to them by name. The data flows one way:
 //!
 //! [`spec`] (RON → typed values with spans) → [`shader`] (naga parse, validate, reflect) → [`graph`] (checked
-//! [`graph::Plan`], no GPU) → [`gpu`] (wgpu executor) → front ends (CLI, tests).
+//! [`graph::Plan`], no GPU) → [`gpu`] (the GPU executor) → front ends (CLI, tests).
 //!
 //! The library entry points are [`load`], [`Pipeline::compile`] and [`Renderer`].
 
 #![warn(missing_docs)]
 
+#[cfg(feature = "bench")]
 pub mod bench;
+pub mod check;
 pub mod diag;
 pub mod fsio;
 pub mod gpu;
 pub mod graph;
+#[cfg(feature = "hard-cases")]
 pub mod hard_cases;
 pub mod limits;
+#[cfg(feature = "live")]
 pub mod live;
 
 pub mod mesh;
 pub mod output;
+#[cfg(feature = "reference")]
 pub mod reference;
 pub mod scaffold;
 pub mod scene;
 pub mod shader;
 pub mod spec;
+pub mod texture_data;
 
 use std::path::Path;
 
@@ -41,9 +47,56 @@ pub enum Error {
     /// The GPU could not do what the plan asked.
     #[error("{0}")]
     Gpu(#[from] GpuError),
-    /// A bad command-line value (`--set`, `--size`...).
+    /// A bad command-line value (`--set`, `--size`, `--ao`, `--sweep`...).
     #[error("{0}")]
     Usage(String),
+    /// The OS refused to read, write or list a path.
+    #[error("cannot {action} {}: {source}", path.display())]
+    Io {
+        /// What was being done, as the user reads it (`read`, `write`, `list`).
+        action: &'static str,
+        /// The path.
+        path: std::path::PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// A user file could not be read within its bounds ([`fsio::read_text`]).
+    #[error(transparent)]
+    Read(#[from] fsio::TextError),
+    /// An output is not allowed where it was asked for, or could not be written ([`fsio::check_output`]).
+    #[error(transparent)]
+    Write(#[from] fsio::WriteError),
+    /// An image or float file could not be read, encoded or written.
+    #[error(transparent)]
+    Output(#[from] output::OutputError),
+    /// The window system refused (live mode): no display, no window, the event loop, the file watcher.
+    #[error("{what}: {reason}")]
+    Window {
+        /// What failed, as the user reads it.
+        what: &'static str,
+        /// The window system's reason.
+        reason: String,
+    },
+    /// A live-mode script (`--script`): a line that does not parse, or a step that failed.
+    #[error("{}{reason}", script_place(file.as_deref(), *line))]
+    Script {
+        /// The script file, when the error is about its text.
+        file: Option<std::path::PathBuf>,
+        /// The 1-based line, when the error is about one.
+        line: Option<usize>,
+        /// What went wrong.
+        reason: String,
+    },
+}
+
+/// The start of a script error: `FILE: script line N: `, `script line N: ` or `script: `.
+fn script_place(file: Option<&Path>, line: Option<usize>) -> String {
+    let file = file.map(|f| format!("{}: ", f.display())).unwrap_or_default();
+    match line {
+        Some(line) => format!("{file}script line {line}: "),
+        None if file.is_empty() => "script: ".to_owned(),
+        None => file,
+    }
 }
 
 /// A pipeline file loaded with its scene; compile it for a size.
@@ -106,14 +159,7 @@ impl Pipeline {
 
 /// The limits of `gpu`'s device, to compile and load against ([`graph::CompileOptions::limits`]).
 pub fn device_limits(gpu: &Gpu) -> limits::DeviceLimits {
-    let device = gpu.device.limits();
-    limits::DeviceLimits {
-        max_texture_side: device.max_texture_dimension_2d,
-        max_buffer_bytes: device.max_buffer_size,
-        max_color_attachments: device.max_color_attachments,
-        max_sampled_textures: device.max_sampled_textures_per_shader_stage,
-        source: limits::LimitsSource::Adapter(gpu.info.name.clone()),
-    }
+    gpu.device_limits()
 }
 
 /// A compiled pipeline running on a device.

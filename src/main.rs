@@ -31,7 +31,7 @@ fn stdout_line(args: std::fmt::Arguments) {
 }
 
 #[derive(Parser)]
-#[command(name = "pipewright", version, about = "Runs shader pipelines described as data (RON + WGSL) on wgpu")]
+#[command(name = "pipewright", version, about = "Runs shader pipelines described as data (RON + WGSL) on the GPU")]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -352,11 +352,7 @@ fn run_live(
     script: Option<&Path>,
 ) -> Result<(), Error> {
     let script = match script {
-        Some(path) => {
-            let text = pipewright::fsio::read_text(path, pipewright::fsio::FileKind::Script)
-                .map_err(|e| Error::Usage(e.to_string()))?;
-            pipewright::live::script::parse(&text).map_err(|e| Error::Usage(format!("{}: {e}", path.display())))?
-        }
+        Some(path) => pipewright::live::script::read(path)?,
         None => Vec::new(),
     };
     pipewright::live::run(pipewright::live::LiveOptions { pipeline, size, frames, screenshot, script })
@@ -420,7 +416,7 @@ fn render(path: &Path, out: &Path, size: (u32, u32), job: &RenderJob) -> Result<
     let frame_timings = renderer.render(&gpu, frames, timings)?;
     let data = renderer.read_output(&gpu)?;
     let mapping = output::auto_mapping(&data);
-    output::save_png(&data, mapping, out).map_err(Error::Usage)?;
+    output::save_png(&data, mapping, out)?;
     let plan = renderer.executor.plan();
     let shown = &plan.textures[plan.output.0.0];
     outln!(
@@ -454,61 +450,30 @@ fn print_mesh_warnings(warnings: &[pipewright::mesh::MeshWarning]) {
 
 /// [`pipewright::fsio::check_output`] as a CLI error.
 fn check_output(path: &Path, kind: pipewright::fsio::OutputKind, inputs: &[PathBuf]) -> Result<(), Error> {
-    pipewright::fsio::check_output(path, kind, inputs).map_err(|e| Error::Usage(e.to_string()))
-}
-
-/// Most bytes of a montage canvas (RGBA8) held in memory.
-const MAX_MONTAGE_BYTES: u64 = 1 << 30;
-
-/// Montage canvas size for `panels` panels of `size` in `columns` columns with `gutter` pixels between them.
-fn montage_size(panels: usize, size: (u32, u32), columns: u32, gutter: u32) -> Result<(u32, u32), Error> {
-    let panels = u32::try_from(panels).map_err(|_| Error::Usage("too many panels".into()))?;
-    let columns = columns.clamp(1, panels.max(1));
-    let rows = panels.div_ceil(columns);
-    let side =
-        |count: u32, panel: u32| count.checked_mul(panel).and_then(|n| n.checked_add((count - 1).checked_mul(gutter)?));
-    let too_big = || Error::Usage(format!("montage of {panels} panels of {}×{} is too large", size.0, size.1));
-    let (width, height) = (side(columns, size.0).ok_or_else(too_big)?, side(rows, size.1).ok_or_else(too_big)?);
-    if u64::from(width) * u64::from(height) * 4 > MAX_MONTAGE_BYTES {
-        return Err(Error::Usage(format!(
-            "montage would be {width}×{height} pixels, more than the {MAX_MONTAGE_BYTES} bytes allowed; pass a \
-             smaller --size"
-        )));
-    }
-    Ok((width, height))
+    Ok(pipewright::fsio::check_output(path, kind, inputs)?)
 }
 
 fn montage(out: &Path, paths: &[PathBuf], size: (u32, u32), columns: u32) -> Result<(), Error> {
+    use pipewright::output::montage::{Layout, Montage};
     check_output(out, pipewright::fsio::write::PNG, paths)?;
-    // A 2 px white gutter between panels.
-    let gutter = 2;
-    let (width, height) = montage_size(paths.len(), size, columns, gutter)?;
-    let columns = columns.clamp(1, paths.len().max(1) as u32);
-    let mut canvas = image::RgbaImage::from_pixel(width, height, image::Rgba([255, 255, 255, 255]));
+    let layout = Layout::new(paths.len(), size, columns)?;
+    let mut montage = Montage::new(layout);
     let gpu = Gpu::new()?;
     eprintln!("adapter: {}", gpu.describe());
     for (index, path) in paths.iter().enumerate() {
-        let data = pipewright::render_file(&gpu, path, size, &[])?;
-        let pixels = output::to_rgba8(&data, output::auto_mapping(&data));
-        let panel = image::RgbaImage::from_raw(data.width, data.height, pixels)
-            .ok_or_else(|| Error::Usage("panel buffer has the wrong size".into()))?;
-        let (column, row) = (index as u32 % columns, index as u32 / columns);
-        image::imageops::overlay(
-            &mut canvas,
-            &panel,
-            i64::from(column * (size.0 + gutter)),
-            i64::from(row * (size.1 + gutter)),
-        );
+        montage.place(index, &pipewright::render_file(&gpu, path, size, &[])?)?;
+        let (row, column) = layout.cell(index);
         outln!("panel {}: {} (row {}, column {})", index + 1, path.display(), row + 1, column + 1);
     }
-    output::write_png(out, canvas.as_raw(), width, height).map_err(Error::Usage)?;
-    outln!("wrote {} ({width}×{height})", out.display());
+    montage.save(out)?;
+    outln!("wrote {} ({}×{})", out.display(), layout.width, layout.height);
     Ok(())
 }
 
 fn all_pipelines() -> Result<Vec<PathBuf>, Error> {
     let dir = Path::new("pipelines");
-    let entries = std::fs::read_dir(dir).map_err(|e| Error::Usage(format!("cannot list {}: {e}", dir.display())))?;
+    let entries =
+        std::fs::read_dir(dir).map_err(|source| Error::Io { action: "list", path: dir.to_path_buf(), source })?;
     let mut paths: Vec<PathBuf> = entries
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|x| x == "ron"))
@@ -536,7 +501,7 @@ fn profile(pipelines: Vec<PathBuf>, size: (u32, u32), frames: u32, out: Option<&
     let text = pipewright::bench::profile::markdown(&rows, &gpu.describe(), &command);
     outln!("{text}");
     if let Some(out) = out {
-        std::fs::write(out, &text).map_err(|e| Error::Usage(format!("cannot write {}: {e}", out.display())))?;
+        write_file(out, text.as_bytes())?;
         eprintln!("wrote {}", out.display());
     }
     Ok(())
@@ -544,12 +509,12 @@ fn profile(pipelines: Vec<PathBuf>, size: (u32, u32), frames: u32, out: Option<&
 
 /// Writes a whole file atomically (a temporary file beside it, renamed into place).
 fn write_file(path: &Path, bytes: &[u8]) -> Result<(), Error> {
-    pipewright::fsio::write_atomic(path, bytes).map_err(|e| Error::Usage(e.to_string()))
+    Ok(pipewright::fsio::write_atomic(path, bytes)?)
 }
 
 /// Writes a reference's float file and its PNG preview (AO as grey; sky is 1, white).
 fn save_reference(image: &pipewright::reference::ReferenceImage, path: &Path) -> Result<PathBuf, Error> {
-    image.to_float_buffer().save(path).map_err(Error::Usage)?;
+    image.to_float_buffer().save(path)?;
     let preview = path.with_extension("png");
     let data = pipewright::gpu::TextureData {
         width: image.width,
@@ -557,7 +522,7 @@ fn save_reference(image: &pipewright::reference::ReferenceImage, path: &Path) ->
         format: pipewright::spec::Format::R32Float,
         texels: image.ao_texels(),
     };
-    output::save_png(&data, output::Mapping::Unit, &preview).map_err(Error::Usage)?;
+    output::save_png(&data, output::Mapping::Unit, &preview)?;
     Ok(preview)
 }
 
@@ -620,35 +585,10 @@ fn bench(options: &pipewright::bench::run::BenchOptions, out: &Path) -> Result<(
     }
     let csv = out.join("bench.csv");
     let plot = out.join("bench.svg");
-    report::write_csv(&result.points, &csv)
-        .map_err(|e| Error::Usage(format!("cannot write {}: {e}", csv.display())))?;
-    report::plot_svg(&result.points, &plot, "AO error against GPU time").map_err(Error::Usage)?;
+    report::write_csv(&result.points, &csv)?;
+    report::plot_svg(&result.points, &plot, "AO error against GPU time")?;
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let mut text = format!(
-        "Generated by `pipewright bench` (`src/bench/`); do not edit by hand. Regenerate with:\n\n```sh\ncargo run \
-         --release -- {}\n```\n\nAdapter: {adapter}.\n\nReference: {} spp, radius {}, seed {}; errors over geometry \
-         pixels, unfitted unless a column says otherwise; AO texture `{}`{}.\n\n",
-        args.join(" "),
-        options.spp,
-        options.radius,
-        options.seed,
-        options.ao,
-        options.raw_ao.as_ref().map(|r| format!(", raw `{r}`")).unwrap_or_default()
-    );
-    text.push_str(&report::summary(&result.points));
-    text.push_str("\n\n");
-    text.push_str(&report::markdown_table(&result.points));
-    let scenes = report::scene_table(&result.points);
-    if !scenes.is_empty() {
-        text.push_str("\nPer scene (times above are on the first scene):\n\n");
-        text.push_str(&scenes);
-    }
-    if !result.notes.is_empty() {
-        text.push_str("\nNotes:\n");
-        for note in &result.notes {
-            text.push_str(&format!("- {note}\n"));
-        }
-    }
+    let text = report::bench_markdown(&result, options, &adapter, &args.join(" "));
     let table = out.join("bench.md");
     write_file(&table, text.as_bytes())?;
     outln!("{text}");
@@ -674,50 +614,26 @@ fn check_limits() -> pipewright::limits::DeviceLimits {
     }
 }
 
-/// What `check` finds in one file: what `render` would reject (the scene's meshes included), or the warnings.
-fn check_one(
-    path: &Path,
-    size: (u32, u32),
-    limits: &pipewright::limits::DeviceLimits,
-) -> Result<(Pipeline, pipewright::graph::Compiled, Vec<pipewright::mesh::MeshWarning>), Error> {
-    let pipeline = pipewright::load(path)?;
-    let mut options = CompileOptions::new(size.0, size.1);
-    options.limits = limits.clone();
-    let compiled = pipeline.compile(&options)?;
-    let scene = pipeline.load_scene_within(&compiled.plan, Some(limits))?;
-    let mesh_warnings = scene.map(|scene| scene.warnings).unwrap_or_default();
-    Ok((pipeline, compiled, mesh_warnings))
-}
-
 fn check(paths: &[PathBuf], json: bool, size: (u32, u32)) -> ExitCode {
     let mut failed = false;
     let mut reports = Vec::new();
     let limits = check_limits();
     for path in paths {
-        match check_one(path, size, &limits) {
-            Ok((pipeline, compiled, mesh_warnings)) => {
-                let warnings: Vec<_> = compiled.warnings.iter().map(|w| w.to_diagnostic()).collect();
-                if json {
-                    let mut entry = json_entry(path, true, &pipeline.loaded.sources, &warnings);
-                    if let Some(list) = entry["diagnostics"].as_array_mut() {
-                        list.extend(mesh_warnings.iter().map(mesh_warning_json));
-                    }
-                    reports.push(entry);
-                } else {
-                    if !warnings.is_empty() {
-                        pipewright::Report { diagnostics: warnings, sources: pipeline.loaded.sources.clone() }.eprint();
-                    }
-                    print_mesh_warnings(&mesh_warnings);
-                    outln!("ok: {}", path.display());
+        match pipewright::check::check_file(path, size, &limits) {
+            Ok(checked) if json => reports.push(checked.json(path)),
+            Ok(checked) => {
+                let warnings = checked.warnings();
+                if !warnings.is_empty() {
+                    let sources = checked.pipeline.loaded.sources.clone();
+                    pipewright::Report { diagnostics: warnings, sources }.eprint();
                 }
+                print_mesh_warnings(&checked.mesh_warnings);
+                outln!("ok: {}", path.display());
             }
             Err(error) => {
                 failed = true;
                 if json {
-                    match &error {
-                        Error::File(report) => reports.push(json_entry(path, false, &report.sources, &report.diagnostics)),
-                        other => reports.push(serde_json::json!({"file": path, "ok": false, "diagnostics": [{"severity": "error", "message": other.to_string()}]})),
-                    }
+                    reports.push(pipewright::check::error_json(path, &error));
                 } else {
                     report(&error);
                     outln!("FAILED: {}", path.display());
@@ -729,47 +645,6 @@ fn check(paths: &[PathBuf], json: bool, size: (u32, u32)) -> ExitCode {
         outln!("{}", serde_json::to_string_pretty(&reports).unwrap_or_default());
     }
     if failed { ExitCode::FAILURE } else { ExitCode::SUCCESS }
-}
-
-fn mesh_warning_json(warning: &pipewright::mesh::MeshWarning) -> serde_json::Value {
-    serde_json::json!({
-        "severity": "warning",
-        "message": warning.message,
-        "file": warning.path.display().to_string(),
-        "line": (warning.line > 0).then_some(warning.line),
-        "column": serde_json::Value::Null,
-        "notes": [],
-    })
-}
-
-fn json_entry(
-    path: &Path,
-    ok: bool,
-    sources: &pipewright::diag::Sources,
-    diagnostics: &[codespan_reporting::diagnostic::Diagnostic<usize>],
-) -> serde_json::Value {
-    let items: Vec<serde_json::Value> = diagnostics
-        .iter()
-        .map(|d| {
-            let label = d.labels.first();
-            let (file, line, column) = match label {
-                Some(l) => {
-                    let (line, column) = sources.line_column(l.file_id, l.range.start);
-                    (Some(sources.path(l.file_id).display().to_string()), Some(line), Some(column))
-                }
-                None => (None, None, None),
-            };
-            serde_json::json!({
-                "severity": format!("{:?}", d.severity).to_lowercase(),
-                "message": d.message,
-                "file": file,
-                "line": line,
-                "column": column,
-                "notes": d.notes,
-            })
-        })
-        .collect();
-    serde_json::json!({"file": path, "ok": ok, "diagnostics": items})
 }
 
 /// `pipewright hard-cases`.

@@ -37,7 +37,7 @@ pub fn new_project(dir: &Path) -> Result<PathBuf, Error> {
 }
 
 fn write_files(dir: &Path) -> Result<(), Error> {
-    let io = |path: &Path, e: std::io::Error| Error::Usage(format!("cannot write {}: {e}", path.display()));
+    let io = |path: &Path, source: std::io::Error| Error::Io { action: "write", path: path.to_path_buf(), source };
     for (relative, text) in FILES {
         let path = dir.join(relative);
         if let Some(parent) = path.parent() {

@@ -417,3 +417,33 @@ fn retaining_an_unknown_texture_says_did_you_mean() {
     assert!(text.contains("help: did you mean `b`?"), "{text}");
     assert!(text.contains("pipeline.ron:2:"), "points at the file's textures: {text}");
 }
+
+/// An OBJ error renders as a snippet of the OBJ file at its line and column (the file registered in the scene's
+/// `Sources`), with the scene's `mesh` as the second label, not as plain text hung on the scene.
+#[test]
+fn an_obj_error_is_a_snippet_of_the_obj_line() {
+    let fixture = Fixture::new();
+    let obj = fixture.write("bad.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n\no Tri\nf 1 2 7\n");
+    let scene = fixture.write(
+        "scene.ron",
+        &format!(
+            "(\n    camera: (eye: (2.0, 2.0, 2.0), target: (0.0, 0.0, 0.0), fov_y_degrees: 45.0),\n    light: \
+             (towards_light: (0.5, 1.0, 0.4)),\n    objects: [(mesh: Obj(path: \"{}\"))],\n)\n",
+            obj.display()
+        ),
+    );
+    pipewright::diag::set_color_mode(pipewright::diag::ColorMode::Never);
+    let sources = pipewright::diag::Sources::new();
+    let source = pipewright::spec::load_scene_file(&sources, &scene, None).unwrap_or_else(|e| panic!("{e}"));
+    let needs = pipewright::mesh::AttributeNeeds { normals: false, uvs: false };
+    let error = match pipewright::scene::build_scene(&source, needs, &sources) {
+        Ok(_) => panic!("face index 7 of 3 vertices must not load"),
+        Err(report) => report.render(),
+    };
+    println!("{error}");
+    assert!(error.contains("error: face index 7 is past the 3 vertices"), "the OBJ's message: {error}");
+    assert!(error.contains("bad.obj:6:7"), "the OBJ's file:line:col: {error}");
+    assert!(error.contains("6 │ f 1 2 7"), "the OBJ line itself: {error}");
+    assert!(error.contains("scene.ron:4:"), "the scene's mesh as the second label: {error}");
+    assert!(error.contains("the mesh this scene loads"), "{error}");
+}

@@ -345,7 +345,7 @@ fn colour_only_on_a_terminal_or_when_asked() {
 fn script_arguments_are_validated_with_their_line() {
     for bad in ["wait-reload inf", "wait-reload NaN", "wait-reload -1", "frames -3", "frames 1e9"] {
         let text = format!("frames 1\n{bad}\n");
-        let error = pipewright::live::script::parse(&text).expect_err(bad);
+        let error = pipewright::live::script::parse(&text).expect_err(bad).to_string();
         assert!(error.starts_with("script line 2:"), "{bad}: {error}");
     }
     let project = Project::new();

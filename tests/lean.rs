@@ -24,8 +24,7 @@ fn exclusive() -> std::sync::MutexGuard<'static, ()> {
 
 fn settled(gpu: &Gpu) -> DeviceCounters {
     // wgpu frees dropped resources at the next submission it sees complete: submit nothing, then wait.
-    gpu.queue.submit([]);
-    let _ = gpu.device.poll(wgpu::PollType::wait_indefinitely());
+    gpu.settle();
     gpu.counters()
 }
 

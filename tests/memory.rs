@@ -44,8 +44,7 @@ fn rss_kib() -> u64 {
 
 /// Counters once the GPU finished everything submitted (wgpu frees what finished work held when it sees it done).
 fn settled(gpu: &Gpu) -> DeviceCounters {
-    gpu.queue.submit([]);
-    let _ = gpu.device.poll(wgpu::PollType::wait_indefinitely());
+    gpu.settle();
     gpu.counters()
 }
 

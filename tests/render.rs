@@ -232,7 +232,8 @@ fn a_broken_obj_gives_a_clear_error() {
         Err(e) => e.to_string(),
     };
     println!("{error}");
-    assert!(error.contains("invalid_index.obj:12:7: face index 7 is past the 6 vertices"), "{error}");
+    assert!(error.contains("error: face index 7 is past the 6 vertices"), "{error}");
+    assert!(error.contains("invalid_index.obj:12:7"), "a snippet of the OBJ line: {error}");
     assert!(error.contains("scene.ron:"), "names the scene line too: {error}");
 }
 

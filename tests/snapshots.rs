@@ -74,13 +74,13 @@ fn snapshot_output(path: &Path, name: &str) -> Result<(), String> {
     let actual = Rgb8::from_texture(&data);
     let golden = golden_png(name);
     if support::blessing() {
-        actual.save(&golden)?;
+        actual.save(&golden).map_err(|e| e.to_string())?;
         println!("blessed {} ({}×{}, {})", golden.display(), actual.width, actual.height, gpu.describe());
         return Ok(());
     }
     let actual_path = artifact(&format!("{name}-actual.png"));
     if !golden.exists() {
-        actual.save(&actual_path)?;
+        actual.save(&actual_path).map_err(|e| e.to_string())?;
         return Err(format!(
             "no golden {} (the render is at {}); bless it with `{}`",
             golden.display(),
@@ -88,9 +88,9 @@ fn snapshot_output(path: &Path, name: &str) -> Result<(), String> {
             support::BLESS_COMMAND
         ));
     }
-    let reference = Rgb8::load(&golden)?;
+    let reference = Rgb8::load(&golden).map_err(|e| e.to_string())?;
     if (reference.width, reference.height) != (actual.width, actual.height) {
-        actual.save(&actual_path)?;
+        actual.save(&actual_path).map_err(|e| e.to_string())?;
         return Err(format!(
             "golden {} is {}×{}, the render {}×{} (actual: {})",
             golden.display(),
@@ -107,8 +107,8 @@ fn snapshot_output(path: &Path, name: &str) -> Result<(), String> {
         return Ok(());
     }
     let difference_path = artifact(&format!("{name}-difference.png"));
-    actual.save(&actual_path)?;
-    result.difference_image().save(&difference_path)?;
+    actual.save(&actual_path).map_err(|e| e.to_string())?;
+    result.difference_image().save(&difference_path).map_err(|e| e.to_string())?;
     Err(format!(
         "{} differs from {}\n    {}\n    actual:     {}\n    difference: {}",
         path.display(),
@@ -126,7 +126,7 @@ fn snapshot_intermediate(path: &Path, name: &str, texture: &str) -> Result<(), S
     let actual = FloatBuffer::from_texture(&data);
     let golden = golden_bin(name, texture);
     if support::blessing() {
-        actual.save(&golden)?;
+        actual.save(&golden).map_err(|e| e.to_string())?;
         println!(
             "blessed {} ({}×{}×{} f32, {:?}, {})",
             golden.display(),
@@ -142,8 +142,8 @@ fn snapshot_intermediate(path: &Path, name: &str, texture: &str) -> Result<(), S
     let actual_png = artifact(&format!("{label}-actual.png"));
     let actual_bin = artifact(&format!("{label}-actual.bin"));
     let save_actual = || -> Result<(), String> {
-        actual.save(&actual_bin)?;
-        FloatBuffer::preview(&data).save(&actual_png)
+        actual.save(&actual_bin).map_err(|e| e.to_string())?;
+        FloatBuffer::preview(&data).save(&actual_png).map_err(|e| e.to_string())
     };
     if !golden.exists() {
         save_actual()?;
@@ -154,7 +154,7 @@ fn snapshot_intermediate(path: &Path, name: &str, texture: &str) -> Result<(), S
             support::BLESS_COMMAND
         ));
     }
-    let reference = FloatBuffer::load(&golden)?;
+    let reference = FloatBuffer::load(&golden).map_err(|e| e.to_string())?;
     let (rmse, max) = match reference.rmse(&actual) {
         Ok(figures) => figures,
         Err(shape) => {
@@ -169,7 +169,7 @@ fn snapshot_intermediate(path: &Path, name: &str, texture: &str) -> Result<(), S
     }
     save_actual()?;
     let difference = artifact(&format!("{label}-difference.png"));
-    reference.difference_image(&actual).save(&difference)?;
+    reference.difference_image(&actual).save(&difference).map_err(|e| e.to_string())?;
     Err(format!(
         "{label} differs from {}\n    {figures}\n    actual:     {} ({})\n    difference: {} (|Δ| scaled to white)",
         golden.display(),

@@ -258,7 +258,7 @@ fn rss_mib() -> f64 {
 /// texture up, only down: the count drifts below zero by one per texture dropped; `texture_memory` is right).
 fn settled_counters() -> pipewright::gpu::DeviceCounters {
     let gpu = support::gpu();
-    let _ = gpu.device.poll(wgpu::PollType::wait_indefinitely());
+    gpu.wait_idle();
     pipewright::gpu::DeviceCounters { textures: 0, ..gpu.counters() }
 }
 
@@ -287,7 +287,7 @@ fn a_hundred_reloads_good_and_bad_leave_gpu_objects_and_memory_where_they_were()
         assert_eq!(ok, i % 5 != 4, "reload {i}: {:?}", session.error);
         // What a frame does for the new executor's uploads: wgpu releases a buffer written through the queue only
         // after a submission. (No frame is rendered here: this measures the reload path alone.)
-        gpu.queue.submit(std::iter::empty());
+        gpu.submit_nothing();
     };
     for i in 0..10 {
         reload(i, &mut session);

@@ -26,9 +26,9 @@ pub struct ProfileRow {
     pub culled_passes: usize,
     /// What the executor holds (its own records).
     pub resources: ResourceReport,
-    /// Device memory wgpu-hal allocated for the executor's textures, bytes (driver padding included).
+    /// Device memory the driver layer allocated for the executor's textures, bytes (driver padding included).
     pub device_texture_bytes: i64,
-    /// Device memory wgpu-hal allocated for its buffers, bytes (vertex, index, uniform, timestamp buffers).
+    /// Device memory the driver layer allocated for its buffers, bytes (vertex, index, uniform, timestamp buffers).
     pub device_buffer_bytes: i64,
     /// Median over the timed frames.
     pub timings: FrameTimings,
@@ -45,9 +45,7 @@ pub struct ProfileRow {
 
 /// Settles the device (destroys what earlier executors dropped) and reads its counters.
 fn settled_counters(gpu: &Gpu) -> DeviceCounters {
-    // wgpu frees dropped resources at the next submission it sees complete: submit nothing, then wait.
-    gpu.queue.submit([]);
-    let _ = gpu.device.poll(wgpu::PollType::wait_indefinitely());
+    gpu.settle();
     gpu.counters()
 }
 
@@ -132,7 +130,7 @@ pub fn markdown(rows: &[ProfileRow], adapter: &str, command: &str) -> String {
         "### Memory (MiB)\n\n\"Without reuse\" is one GPU texture per version (every texture each pass iteration \
          writes, so the paper's `repeat: 10` blur counts ten); \"ping-pong\" gives each texture one GPU texture, two \
          when a pass reads and writes it; \"aliased\" also lets same-format, same-size textures with disjoint \
-         lifetimes share one. \"Driver\" is what wgpu-hal allocated for the textures (padding included).\n"
+         lifetimes share one. \"Driver\" is what the driver layer allocated for the textures (padding included).\n"
     );
     let _ = writeln!(
         out,

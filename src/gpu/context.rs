@@ -31,6 +31,14 @@ pub enum GpuError {
     /// Something the plan needs that this device cannot do.
     #[error("{0}")]
     Unsupported(String),
+    /// A window's surface could not be created or configured (live mode).
+    #[error("{what}: {reason}")]
+    Surface {
+        /// What failed, as the user reads it.
+        what: &'static str,
+        /// wgpu's reason, or the adapter that cannot present.
+        reason: String,
+    },
     /// Reading a texture back failed.
     #[error("readback of `{texture}` failed: {reason}")]
     Readback {
@@ -84,14 +92,15 @@ pub struct DeviceCounters {
 
 /// A device ready to run plans.
 pub struct Gpu {
-    /// The instance (kept for surfaces in live mode).
-    pub instance: wgpu::Instance,
-    /// The adapter.
-    pub adapter: wgpu::Adapter,
-    /// The device.
-    pub device: wgpu::Device,
+    /// The instance the adapter came from, held as long as the device.
+    _instance: wgpu::Instance,
+    /// The adapter (read by the window's surface configuration, feature `live`).
+    #[cfg_attr(not(feature = "live"), allow(dead_code))]
+    pub(super) adapter: wgpu::Adapter,
+    /// The device; only `gpu/` creates objects on it (see [`Gpu::device`] for code outside the crate).
+    pub(super) device: wgpu::Device,
     /// Its queue.
-    pub queue: wgpu::Queue,
+    pub(super) queue: wgpu::Queue,
     /// What the adapter says it is.
     pub info: wgpu::AdapterInfo,
     /// Whether per-pass GPU timestamps are available.
@@ -154,7 +163,48 @@ impl Gpu {
                 list.push(error.to_string());
             }
         }));
-        Ok(Self { instance, adapter, device, queue, info, timestamps, uncaptured, storage_uniforms })
+        Ok(Self { _instance: instance, adapter, device, queue, info, timestamps, uncaptured, storage_uniforms })
+    }
+
+    /// The device, for hand-written GPU code beside the harness (`benches/handwritten.rs` times the paper's
+    /// pipeline written directly against it). Nothing in the library outside `gpu/` uses it.
+    pub fn device(&self) -> &wgpu::Device {
+        &self.device
+    }
+
+    /// The queue, for the same hand-written code as [`Gpu::device`].
+    pub fn queue(&self) -> &wgpu::Queue {
+        &self.queue
+    }
+
+    /// The device's limits as plain data, to compile and load against ([`crate::graph::CompileOptions::limits`]).
+    pub fn device_limits(&self) -> crate::limits::DeviceLimits {
+        let device = self.device.limits();
+        crate::limits::DeviceLimits {
+            max_texture_side: device.max_texture_dimension_2d,
+            max_buffer_bytes: device.max_buffer_size,
+            max_color_attachments: device.max_color_attachments,
+            max_sampled_textures: device.max_sampled_textures_per_shader_stage,
+            source: crate::limits::LimitsSource::Adapter(self.info.name.clone()),
+        }
+    }
+
+    /// Waits until the device is idle (objects dropped before are released then).
+    pub fn wait_idle(&self) {
+        // A poll error means the device is lost; the next submission reports that.
+        let _ = self.device.poll(wgpu::PollType::wait_indefinitely());
+    }
+
+    /// Submits an empty batch and waits for the device: resources dropped since (and buffers written through the
+    /// queue) are freed at the next submission the device sees complete, so counters read after this are settled.
+    pub fn settle(&self) {
+        self.queue.submit([]);
+        self.wait_idle();
+    }
+
+    /// Submits nothing, without waiting: what a frame does for a new executor's uploads, without a frame.
+    pub fn submit_nothing(&self) {
+        self.queue.submit([]);
     }
 
     /// One line naming the adapter, driver and backend (logged with every image made or checked).

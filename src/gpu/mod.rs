@@ -7,11 +7,17 @@ pub mod context;
 pub mod executor;
 pub mod formats;
 pub mod readback;
+#[cfg(feature = "live")]
+pub mod surface;
 pub mod timings;
 pub mod uniforms;
+pub mod viewer_blit;
 pub mod workaround;
 
 pub use context::{DeviceCounters, Gpu, GpuError, INSTALL_HINT};
 pub use executor::{Executor, FrameStats, MAX_FRAMES_IN_FLIGHT, ResourceReport};
 pub use readback::TextureData;
+#[cfg(feature = "live")]
+pub use surface::{PanelDraw, Shown, WindowSurface};
 pub use timings::{FrameTimings, PassTiming, RING_SLOTS, TimingMode, TimingSource, TimingStats, median};
+pub use viewer_blit::{ViewMapping, ViewerBlit};

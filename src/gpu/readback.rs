@@ -5,31 +5,7 @@ use half::f16;
 use super::context::{Gpu, GpuError};
 use crate::graph::format::TexelKind;
 use crate::spec::Format;
-
-/// A texture read back: RGBA f32 per texel, row-major, top row first. Missing channels read as 0 (alpha as 1).
-#[derive(Clone, Debug, PartialEq)]
-pub struct TextureData {
-    /// Width in pixels.
-    pub width: u32,
-    /// Height in pixels.
-    pub height: u32,
-    /// The format it was stored in.
-    pub format: Format,
-    /// `width × height` texels.
-    pub texels: Vec<[f32; 4]>,
-}
-
-impl TextureData {
-    /// The texel at (x, y), 0-based from the top left.
-    pub fn at(&self, x: u32, y: u32) -> [f32; 4] {
-        self.texels[(y * self.width + x) as usize]
-    }
-
-    /// One channel of every texel.
-    pub fn channel(&self, c: usize) -> Vec<f32> {
-        self.texels.iter().map(|t| t[c]).collect()
-    }
-}
+pub use crate::texture_data::TextureData;
 
 /// Reads `texture` (of `format`, `size`) back. Blocks until the GPU is done.
 pub fn read_texture(

@@ -47,7 +47,7 @@ pub struct LogicalTexture {
 /// A GPU texture.
 #[derive(Clone, Debug)]
 pub struct PhysicalTexture {
-    /// Label for wgpu (the RON name, `#1` for the ping-pong partner).
+    /// Label for the GPU object (the RON name, `#1` for the ping-pong partner).
     pub label: String,
     /// The logical texture it holds.
     pub logical: TextureId,

@@ -14,7 +14,7 @@ use crate::gpu::TextureData;
 pub enum Check {
     /// No NaN or ±Inf in any texel of any GPU texture of the plan (every ping-pong partner included).
     Finite,
-    /// Every texel of every texture whose name starts with `ao` is within [0, 1].
+    /// Every texel of every AO texture the contract names (`ao_range` in `assets/hard-cases.ron`) is within [0, 1].
     AoRange,
     /// Pixels of the open plane region (see `PlaneRegion`) whose AO reads occluded.
     PlaneAo,
@@ -168,7 +168,7 @@ pub const TRANSLATE_FLIP_MEAN_MAX: f64 = 0.005;
 
 pub use crate::output::Rgb8;
 
-/// FLIP mean of `actual` against `reference` (the pixels-per-degree of the wgpu project's image tests), or `None`
+/// FLIP mean of `actual` against `reference` (FLIP's default pixels-per-degree), or `None`
 /// when the sizes differ.
 pub fn flip_mean(reference: &Rgb8, actual: &Rgb8) -> Option<f32> {
     if (reference.width, reference.height) != (actual.width, actual.height) {

@@ -6,12 +6,15 @@
 //! - [`scenes`]: the scene list, what each provokes, the in-memory variants (scaled, translated).
 //! - [`checks`]: the checks, their bounds and the image measurements.
 //! - [`table`]: the markdown report.
+//! - [`contract`]: what the suite reads from a pipeline by name (its AO, shaded and depth textures, its length
+//!   uniforms), from `assets/hard-cases.ron`.
 //!
 //! Failures that are properties of the paper's method are listed in [`KNOWN_PROPERTIES`], each by the shader that
 //! has it and the shader that fixes it, matched against the shaders each case's plan runs (never against pipeline
 //! file names); everything else must pass.
 
 pub mod checks;
+pub mod contract;
 pub mod scenes;
 pub mod table;
 
@@ -22,6 +25,7 @@ use crate::graph::{CompileOptions, ShaderCache};
 use crate::scene::Camera;
 use crate::{Error, Pipeline, Renderer};
 pub use checks::Check;
+pub use contract::Contract;
 pub use scenes::{HARD_SCENES, HardScene, Variant};
 
 /// Failures of the suite itself (not of a check).
@@ -34,8 +38,8 @@ pub enum HardCaseError {
         pipeline: String,
         /// Hard scene.
         scene: String,
-        /// What went wrong.
-        source: Error,
+        /// What went wrong (boxed: the suite's error stays small).
+        source: Box<Error>,
     },
     /// A scene reads the shared models but no folder was given.
     #[error("scene `{scene}` reads ../shared/models: set PIPEWRIGHT_MODELS to that folder")]
@@ -50,6 +54,14 @@ pub enum HardCaseError {
         scene: String,
         /// The missing file.
         path: PathBuf,
+    },
+    /// The pipeline contract (`assets/hard-cases.ron`) could not be read.
+    #[error("cannot read the hard-case contract {}: {reason}", path.display())]
+    Contract {
+        /// The contract file.
+        path: PathBuf,
+        /// Why.
+        reason: String,
     },
     /// A directory could not be listed.
     #[error("cannot read {}: {source}", path.display())]
@@ -72,13 +84,15 @@ pub struct SuiteOptions {
     pub scenes: Vec<&'static HardScene>,
     /// The shared models folder (`PIPEWRIGHT_MODELS`); scenes that need it are skipped when `None`.
     pub models: Option<PathBuf>,
+    /// Which textures and uniforms of a pipeline the checks read ([`contract::CONTRACT_FILE`]).
+    pub contract: Contract,
 }
 
 /// Default base size: small enough for the whole suite to run in CI on lavapipe, large enough for 12-px margins.
 pub const DEFAULT_SIZE: (u32, u32) = (160, 90);
 
 impl SuiteOptions {
-    /// Every pipeline under `root/pipelines`, every scene (those needing models only when `models` is given; a
+    /// Every pipeline under `root/pipelines`, the contract of `root`, every scene (those needing models only when `models` is given; a
     /// relative `models` is taken relative to the current directory).
     pub fn all(root: &Path, models: Option<PathBuf>) -> Result<Self, HardCaseError> {
         let dir = root.join("pipelines");
@@ -93,7 +107,8 @@ impl SuiteOptions {
         // A relative folder (`PIPEWRIGHT_MODELS=../shared/models`) means relative to where the command runs, not to
         // the scene file the prefix is substituted into.
         let models = models.map(|m| std::path::absolute(&m).unwrap_or(m));
-        Ok(Self { size: DEFAULT_SIZE, pipelines, scenes, models })
+        let contract = Contract::load(root)?;
+        Ok(Self { size: DEFAULT_SIZE, pipelines, scenes, models, contract })
     }
 }
 
@@ -191,6 +206,8 @@ pub struct SuiteReport {
     pub skipped: Vec<&'static str>,
     /// Wall time of the run, seconds.
     pub seconds: f64,
+    /// The contract the run read.
+    pub contract: Contract,
 }
 
 impl SuiteReport {
@@ -323,7 +340,8 @@ pub fn run_suite(gpu: &Gpu, root: &Path, options: &SuiteOptions) -> Result<Suite
             cases.push(run_case(gpu, root, pipeline, scene, options, &mut cache)?);
         }
     }
-    Ok(SuiteReport { size: options.size, cases, skipped, seconds: started.elapsed().as_secs_f64() })
+    let seconds = started.elapsed().as_secs_f64();
+    Ok(SuiteReport { size: options.size, cases, skipped, seconds, contract: options.contract.clone() })
 }
 
 /// A render with the textures the checks read.
@@ -331,12 +349,12 @@ struct Rendered {
     output: TextureData,
     /// Non-finite texels over every GPU texture of the plan.
     non_finite: usize,
-    /// AO texels outside [0, 1] over the textures named `ao*`; `None` without any.
+    /// AO texels outside [0, 1] over the contract's `ao_range` textures; `None` without any.
     ao_outside: Option<usize>,
     ao: Option<TextureData>,
-    /// The shaded image before any outline (texture `lit`).
+    /// The shaded image before any outline (the contract's `shaded` texture).
     shaded: Option<TextureData>,
-    /// `lit` when something after it produced the output (an outline pass).
+    /// `shaded` when something after it produced the output (an outline pass).
     lit: Option<TextureData>,
     view_depth: Option<TextureData>,
     camera: Option<Camera>,
@@ -364,7 +382,7 @@ fn render(
     let wrap = |source: Error| HardCaseError::Render {
         pipeline: stem(pipeline_path),
         scene: format!("{} ({})", scene.name, variant.label()),
-        source,
+        source: Box::new(source),
     };
     let mut pipeline = loaded.clone();
     let mut camera = None;
@@ -373,8 +391,10 @@ fn render(
         variant.apply(&mut source.spec);
         camera = Some(Camera::from_spec(&source.spec.camera));
     }
+    let contract = &options.contract;
     scenes::scale_length_uniforms(
         &mut pipeline.loaded.doc.value.uniforms,
+        &contract.length_uniforms,
         scene.length_scale * variant.length_factor(),
     );
     let mut compile = CompileOptions::new(size.0, size.1);
@@ -397,7 +417,7 @@ fn render(
     for (index, physical) in plan.physical.iter().enumerate() {
         let data = executor.read_physical(gpu, crate::graph::PhysicalId(index)).map_err(|e| wrap(e.into()))?;
         non_finite += checks::non_finite(&data);
-        if plan.textures[physical.logical.0].name.starts_with("ao") {
+        if contract.ao_range.contains(&plan.textures[physical.logical.0].name) {
             *ao_outside.get_or_insert(0) += checks::outside_unit(&data);
         }
     }
@@ -411,16 +431,16 @@ fn render(
     };
     let output = renderer.read_output(gpu).map_err(wrap)?;
     let output_name = &plan.textures[plan.output.0.0].name;
-    let shaded = read("lit")?;
-    // `lit` only counts as "before the outline" when something after it produced the output.
-    let lit = if output_name == "lit" { None } else { shaded.clone() };
+    let shaded = read(&contract.shaded)?;
+    // The shaded image only counts as "before the outline" when something after it produced the output.
+    let lit = if *output_name == contract.shaded { None } else { shaded.clone() };
     Ok(Rendered {
         non_finite,
         ao_outside,
-        ao: read("ao")?,
+        ao: read(&contract.ao)?,
         shaded,
         lit,
-        view_depth: read("view_depth")?,
+        view_depth: read(&contract.view_depth)?,
         output,
         camera,
         shaders,
@@ -436,8 +456,11 @@ fn run_case(
     cache: &mut ShaderCache,
 ) -> Result<CaseReport, HardCaseError> {
     let size = options.size;
-    let wrap =
-        |source: Error| HardCaseError::Render { pipeline: stem(pipeline_path), scene: scene.name.to_owned(), source };
+    let wrap = |source: Error| HardCaseError::Render {
+        pipeline: stem(pipeline_path),
+        scene: scene.name.to_owned(),
+        source: Box::new(source),
+    };
     let mut loaded: Pipeline = crate::load(pipeline_path).map_err(wrap)?;
     loaded.replace_scene(&scene.path(root)).map_err(wrap)?;
     let go = |variant: Variant, size: (u32, u32), cache: &mut ShaderCache| {

@@ -15,12 +15,6 @@ pub const SCENE_DIR: &str = "assets/scenes/hard";
 /// prefix with [`super::SuiteOptions::models`] (from `PIPEWRIGHT_MODELS`), so no model is ever copied into the repo.
 pub const MODELS_PREFIX: &str = crate::scene::MODELS_PREFIX;
 
-/// The uniforms that are lengths in view units, scaled with a scene's length scale and with the scale variants.
-/// Every other uniform of the pipeline files is a count, a ratio, an angle cosine, a colour or relative to depth
-/// (`ssao_bias_relative`, `bilateral_depth_sigma`, `outline_relative_threshold`) and must not change with scale.
-pub const LENGTH_UNIFORMS: &[&str] =
-    &["ssao_radius", "ssao_bias", "outline_depth_threshold", "debug_depth_max", "gtao_radius"];
-
 /// A flat open region of a scene that must stay free of occlusion, outlines and depth error: the part of the plane
 /// `y = height` within `half_extent` of `centre` (world X, Z), seen beyond `min_depth` view units.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -44,7 +38,7 @@ pub struct HardScene {
     /// What it provokes, one line (the table's scene list).
     pub provokes: &'static str,
     /// Length scale of the scene relative to the ~5-unit scenes the pipelines' length uniforms are tuned for; the
-    /// suite multiplies every [`LENGTH_UNIFORMS`] member by it (the Cornell box at 550 units: 100; `tiny`: 1e-3).
+    /// suite multiplies every length uniform of the contract ([`super::Contract::length_uniforms`]) by it (the Cornell box at 550 units: 100; `tiny`: 1e-3).
     pub length_scale: f32,
     /// The open plane checked for occlusion, outlines and depth error (`open plane` and `distant floor` checks).
     pub plane: Option<PlaneRegion>,
@@ -146,7 +140,7 @@ pub enum Variant {
     /// The scene as written.
     Base,
     /// Everything scaled by the factor about the camera eye: target, objects' positions and sizes, near and far,
-    /// and the pipeline's [`LENGTH_UNIFORMS`] (light direction and angles unchanged). The image must not change.
+    /// and the pipeline's length uniforms ([`super::Contract::length_uniforms`]; light direction and angles unchanged). The image must not change.
     Scaled(f32),
     /// Camera and objects moved by the offset (world units). The image must not change.
     Translated([f32; 3]),
@@ -204,9 +198,13 @@ impl Variant {
 
 /// Multiplies the length-like uniforms of a pipeline spec by `factor` (value and range alike, so the range check of
 /// `--set` and the live sliders still hold).
-pub fn scale_length_uniforms(uniforms: &mut std::collections::BTreeMap<String, UniformSpec>, factor: f32) {
-    for name in LENGTH_UNIFORMS {
-        if let Some(UniformSpec::F32 { value, min, max, step }) = uniforms.get_mut(*name) {
+pub fn scale_length_uniforms(
+    uniforms: &mut std::collections::BTreeMap<String, UniformSpec>,
+    lengths: &[String],
+    factor: f32,
+) {
+    for name in lengths {
+        if let Some(UniformSpec::F32 { value, min, max, step }) = uniforms.get_mut(name) {
             *value *= factor;
             for b in [min, max, step].into_iter().flatten() {
                 *b *= factor;

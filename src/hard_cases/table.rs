@@ -124,10 +124,23 @@ impl fmt::Display for SuiteReport {
              `{}`), translated by (1e4, 0, 1e4) (the far scenes by minus their offset, back to the origin). Plane \
              checks measure over the pixels whose centre ray hits the scene's plane region (computed in f64 from the \
              camera), minus a {}-pixel margin next to anything else.\n",
-            super::scenes::LENGTH_UNIFORMS.join("`, `"),
+            self.contract.length_uniforms.join("`, `"),
             checks::PLANE_MARGIN_PX,
         )?;
 
+        let c = &self.contract;
+        writeln!(
+            f,
+            "## The pipeline contract (`assets/hard-cases.ron`)\n\nThe suite knows no pipeline by name. What it reads \
+             from a pipeline's plan by name is data: the AO texture `{}` (judged by the AO checks), the AO textures \
+             `{}` (range-checked), the shaded image before any outline `{}`, the view depth `{}`, and the length \
+             uniforms above. A pipeline whose plan lacks one of these textures reads n/a in the checks that need it; \
+             the known properties below are matched against the shaders its plan runs.\n",
+            c.ao,
+            c.ao_range.join("`, `"),
+            c.shaded,
+            c.view_depth,
+        )?;
         writeln!(f, "## Checks and bounds\n")?;
         writeln!(f, "| check | measures | bound | where the bound comes from |\n|---|---|---|---|")?;
         for c in Check::ALL {

@@ -17,10 +17,9 @@ use super::reload::{FileState, ReloadDone, file_state};
 use super::script::{self, FrameCheck, Step};
 use super::session::LiveSession;
 use super::starter::{Run, Starter};
-use super::view::{TextureView, ViewMapping};
 use super::watch::Watcher;
 use crate::Error;
-use crate::gpu::{Gpu, TimingMode};
+use crate::gpu::{Gpu, PanelDraw, Shown, TimingMode, ViewMapping, WindowSurface};
 
 /// Width of the side panel, logical pixels.
 pub const PANEL_WIDTH: f32 = 320.0;
@@ -40,11 +39,9 @@ pub struct LiveOptions {
     pub script: Vec<Step>,
 }
 
-/// Reads a script file.
+/// Reads a script file (see [`script::read`]).
 pub fn read_script(path: &Path) -> Result<Vec<Step>, Error> {
-    let text =
-        std::fs::read_to_string(path).map_err(|e| Error::Usage(format!("cannot read {}: {e}", path.display())))?;
-    script::parse(&text).map_err(Error::Usage)
+    script::read(path)
 }
 
 enum UserEvent {
@@ -57,11 +54,11 @@ enum UserEvent {
 pub fn run(options: LiveOptions) -> Result<(), Error> {
     let event_loop = EventLoop::<UserEvent>::with_user_event()
         .build()
-        .map_err(|e| Error::Usage(format!("cannot open a window (is a display available?): {e}")))?;
+        .map_err(|e| window_error("cannot open a window (is a display available?)", e))?;
     // Frames are drawn on a change (input, reload, panel edit), continuously only while something animates.
     event_loop.set_control_flow(ControlFlow::Wait);
     let mut app = App { options, proxy: event_loop.create_proxy(), running: None, failure: None };
-    event_loop.run_app(&mut app).map_err(|e| Error::Usage(format!("window event loop failed: {e}")))?;
+    event_loop.run_app(&mut app).map_err(|e| window_error("window event loop failed", e))?;
     match app.failure {
         Some(failure) => Err(failure),
         None => Ok(()),
@@ -77,8 +74,8 @@ struct App {
 
 struct Running {
     window: Arc<Window>,
-    surface: wgpu::Surface<'static>,
-    config: wgpu::SurfaceConfiguration,
+    /// The surface, the composed frame and the draws into it.
+    surface: WindowSurface,
     gpu: Arc<Gpu>,
     session: LiveSession,
     /// The ready reload job the watcher starts (see [`Starter`]).
@@ -97,16 +94,11 @@ struct Running {
     rendered: Option<u64>,
     /// egui asked to be drawn again at once (an animation, a widget settling).
     egui_repaint: bool,
-    /// `mark-memory`: RSS and wgpu-hal texture + buffer bytes.
+    /// `mark-memory`: RSS and the driver's texture + buffer bytes.
     memory_mark: Option<(u64, i64, u32)>,
     watcher: Watcher,
     egui_ctx: egui::Context,
     egui_state: egui_winit::State,
-    egui_renderer: egui_wgpu::Renderer,
-    frame_texture: wgpu::Texture,
-    frame_view: wgpu::TextureView,
-    compose: TextureView,
-    present: TextureView,
     panel: PanelState,
     orbit: Orbit,
     frames: u32,
@@ -119,8 +111,6 @@ struct Running {
     /// A reload finished; the next presented frame measures write → first frame: (write, noticed, built, rebuild).
     measure_from: Option<(Instant, Instant, Instant, Duration)>,
 }
-
-const FRAME_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
 impl ApplicationHandler<UserEvent> for App {
     fn resumed(&mut self, event_loop: &ActiveEventLoop) {
@@ -223,26 +213,12 @@ impl Running {
         let attributes = Window::default_attributes()
             .with_title(format!("pipewright — {}", options.pipeline.display()))
             .with_inner_size(winit::dpi::PhysicalSize::new(width, options.size.1));
-        let window = Arc::new(
-            event_loop.create_window(attributes).map_err(|e| Error::Usage(format!("cannot create a window: {e}")))?,
-        );
-        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-        let surface = instance
-            .create_surface(window.clone())
-            .map_err(|e| Error::Usage(format!("cannot create a surface for the window: {e}")))?;
-        let gpu = Arc::new(Gpu::with_instance(instance, Some(&surface))?);
+        let window =
+            Arc::new(event_loop.create_window(attributes).map_err(|e| window_error("cannot create a window", e))?);
+        let (gpu, surface) = WindowSurface::open(window.clone())?;
+        let gpu = Arc::new(gpu);
         eprintln!("adapter: {}", gpu.describe());
         let size = window.inner_size();
-        let mut config = surface
-            .get_default_config(&gpu.adapter, size.width.max(1), size.height.max(1))
-            .ok_or_else(|| Error::Usage("the adapter cannot present to this window".into()))?;
-        // egui and the pipeline's 8-bit outputs hold display values: present them without another sRGB encode.
-        let caps = surface.get_capabilities(&gpu.adapter);
-        if let Some(linear) = caps.formats.iter().find(|f| !f.is_srgb()) {
-            config.format = *linear;
-        }
-        config.present_mode = wgpu::PresentMode::AutoVsync;
-        surface.configure(&gpu.device, &config);
 
         let session = LiveSession::open(&gpu, &options.pipeline, output_size(size.width, size.height, scale))?;
         let job_proxy = proxy.clone();
@@ -261,11 +237,11 @@ impl Running {
         let starter = Arc::new(Starter::default());
         starter.ready(session.begin_reload(&[], Instant::now()), &*run_job);
         let (watch_starter, watch_run) = (starter.clone(), run_job.clone());
-        let mut watcher = Watcher::new(move |burst| watch_starter.burst(burst, &*watch_run)).map_err(Error::Usage)?;
+        let mut watcher = Watcher::new(move |burst| watch_starter.burst(burst, &*watch_run))?;
         watcher.set_files(&session.watched_files());
 
         let egui_ctx = egui::Context::default();
-        let max_side = gpu.device.limits().max_texture_dimension_2d as usize;
+        let max_side = gpu.device_limits().max_texture_side as usize;
         let egui_state = egui_winit::State::new(
             egui_ctx.clone(),
             egui::ViewportId::ROOT,
@@ -274,15 +250,10 @@ impl Running {
             None,
             Some(max_side),
         );
-        let egui_renderer = egui_wgpu::Renderer::new(&gpu.device, FRAME_FORMAT, egui_wgpu::RendererOptions::default());
-        let (frame_texture, frame_view) = frame_target(&gpu, size.width, size.height);
-        let compose = TextureView::new(&gpu, FRAME_FORMAT)?;
-        let present = TextureView::new(&gpu, config.format)?;
         let orbit = Orbit::default();
         Ok(Self {
             window,
             surface,
-            config,
             gpu,
             session,
             starter,
@@ -297,11 +268,6 @@ impl Running {
             watcher,
             egui_ctx,
             egui_state,
-            egui_renderer,
-            frame_texture,
-            frame_view,
-            compose,
-            present,
             panel: PanelState::default(),
             orbit,
             frames: 0,
@@ -353,7 +319,8 @@ impl Running {
         }
         self.watcher.set_files(&self.session.watched_files());
         // The window may have been resized while the job planned for the old size.
-        let wanted = output_size(self.config.width, self.config.height, 1.0);
+        let (width, height) = self.surface.size();
+        let wanted = output_size(width, height, 1.0);
         if self.session.plan().output_size != wanted
             && let Err(error) = self.session.resize(&self.gpu, wanted)
         {
@@ -368,26 +335,41 @@ impl Running {
 
     /// Whether the pointer is over the panel (its input is the panel's, never the camera's).
     fn over_panel(&self) -> bool {
-        let view_width = self.config.width as f32 - PANEL_WIDTH;
+        let view_width = self.surface.size().0 as f32 - PANEL_WIDTH;
         self.cursor.is_some_and(|(x, _)| x >= view_width) || self.egui_ctx.egui_wants_pointer_input()
     }
 
     /// Whether to draw again without waiting for an event.
     fn keep_drawing(&self, options: &LiveOptions) -> bool {
         let scripted = !self.script.is_empty() || self.pending_frames > 0 || self.waiting.is_some();
-        scripted || options.frames.is_some() || self.session.animated() || self.egui_repaint
+        let shown_changed = self.panel.shown.as_deref() != self.session.shown();
+        scripted || options.frames.is_some() || self.session.animated() || self.egui_repaint || shown_changed
+    }
+
+    /// Re-plans with the texture the panel shows retained when the running plan does not keep it intact (the
+    /// viewer never shows memory a later texture reused). Waits while a reload runs: it plans for the old choice,
+    /// and the first frame after it checks again.
+    fn sync_shown(&mut self) {
+        let wanted = self.panel.shown.clone();
+        if self.building() || (wanted.as_deref() == self.session.shown() && self.session.shown_intact()) {
+            return;
+        }
+        self.with_job_held(|this| {
+            if let Err(error) = this.session.show(&this.gpu, wanted) {
+                this.panel.shown = None;
+                this.panel.message = Some(format!("cannot show that texture: {error}"));
+            }
+        });
     }
 
     fn resize(&mut self, width: u32, height: u32) {
         if width == 0 || height == 0 {
             return;
         }
-        self.config.width = width;
-        self.config.height = height;
-        self.surface.configure(&self.gpu.device, &self.config);
-        let (texture, view) = frame_target(&self.gpu, width, height);
-        self.frame_texture = texture;
-        self.frame_view = view;
+        if let Err(error) = self.surface.resize(&self.gpu, width, height) {
+            self.panel.message = Some(format!("cannot resize the window's surface: {error}"));
+            return;
+        }
         self.with_job_held(|this| {
             if let Err(error) = this.session.resize(&this.gpu, output_size(width, height, 1.0)) {
                 this.panel.message = Some(format!("cannot re-plan at the new size: {error}"));
@@ -405,7 +387,7 @@ impl Running {
             if self.reloaded_since_write() {
                 self.waiting = None;
             } else if Instant::now() > deadline {
-                return Err(Error::Usage("script: no reload happened before the wait timed out".into()));
+                return Err(script_error("no reload happened before the wait timed out".into()));
             } else {
                 return Ok(Continue::Yes);
             }
@@ -450,17 +432,17 @@ impl Running {
 
     /// A script step that neither renders nor waits: file steps, checks, saves.
     fn check_step(&mut self, step: Step) -> Result<(), Error> {
-        let fail = |message: String| Err(Error::Usage(format!("script: {message}")));
+        let fail = |message: String| Err(script_error(message));
         match step {
             Step::Screenshot(path) => self.screenshot(&path)?,
             Step::SaveOutput(path) => {
                 let data = self.session.executor().read_output(&self.gpu)?;
-                crate::output::save_png(&data, crate::output::auto_mapping(&data), &path).map_err(Error::Usage)?;
+                crate::output::save_png(&data, crate::output::auto_mapping(&data), &path)?;
                 println!("saved output {}", path.display());
             }
             step if step.writes() => {
                 let (before, reloads) = (Instant::now(), self.session.reloads);
-                step.apply_to_files().map_err(|e| Error::Usage(format!("script: {e}")))?;
+                step.apply_to_files()?;
                 if let Some(target) = step.target() {
                     let target = super::watch::canonical(target);
                     self.last_write = Some((before, target.clone(), file_state(&target), reloads));
@@ -526,8 +508,8 @@ impl Running {
                 let fresh = crate::render_file(&self.gpu, self.session.path(), self.session.plan().output_size, &[])?;
                 let differ = fresh.texels.iter().zip(&live).filter(|(a, b)| a != b).count();
                 if differ > 0 {
-                    return Err(Error::Usage(format!(
-                        "script: expect-frame headless failed: {differ} of {} texels differ from a fresh render",
+                    return Err(script_error(format!(
+                        "expect-frame headless failed: {differ} of {} texels differ from a fresh render",
                         live.len()
                     )));
                 }
@@ -538,16 +520,16 @@ impl Running {
             FrameCheck::Changed => self.remembered.as_ref().is_some_and(|r| *r != live),
         };
         if !verdict {
-            return Err(Error::Usage(format!("script: expect-frame {check:?} failed")));
+            return Err(script_error(format!("expect-frame {check:?} failed")));
         }
         println!("expect-frame {check:?}: yes");
         Ok(())
     }
 
-    /// Process RSS and wgpu-hal's texture + buffer memory, bytes.
+    /// Process RSS and the driver's texture + buffer memory, bytes.
     fn memory(&self) -> (u64, i64) {
         // Dropped objects are released once the device is idle.
-        let _ = self.gpu.device.poll(wgpu::PollType::wait_indefinitely());
+        self.gpu.wait_idle();
         let counters = self.gpu.counters();
         (script::process_rss().unwrap_or(0), (counters.texture_memory + counters.buffer_memory) as i64)
     }
@@ -562,15 +544,8 @@ impl Running {
     }
 
     fn screenshot(&self, path: &Path) -> Result<(), Error> {
-        let size = (self.config.width, self.config.height);
-        let data = crate::gpu::readback::read_texture(
-            &self.gpu,
-            &self.frame_texture,
-            crate::spec::Format::Rgba8Unorm,
-            size,
-            "window",
-        )?;
-        crate::output::save_png(&data, crate::output::Mapping::Unit, path).map_err(Error::Usage)?;
+        let data = self.surface.screenshot(&self.gpu)?;
+        crate::output::save_png(&data, crate::output::Mapping::Unit, path)?;
         println!("screenshot {}", path.display());
         Ok(())
     }
@@ -580,6 +555,7 @@ impl Running {
             return Ok(Continue::No);
         }
         let started = Instant::now();
+        self.sync_shown();
         // Timestamps go into the executor's ring; figures of an earlier frame show up once the GPU finished it.
         let executor = self.session.executor_mut();
         let rendered = executor.render_frame(&self.gpu, TimingMode::Async);
@@ -606,79 +582,24 @@ impl Running {
             self.apply(action);
         }
 
-        // Compose: the shown texture on the left, the panel on the right, into the offscreen frame.
-        let mut encoder =
-            self.gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("window") });
+        // Compose: the shown texture on the left, the panel on the right, into the offscreen frame; present it.
         let plan = self.session.plan();
+        // Only what the plan keeps intact to the end of the frame (the shown texture is retained, see
+        // `sync_shown`); anything else shows the output.
         let (physical, mapping) = match self.panel.shown.as_ref().and_then(|name| plan.texture_by_name(name)) {
-            Some(id) => match plan.textures[id.0].last {
-                Some(p) => (p, self.panel.mapping),
-                None => (plan.output.1, ViewMapping::default()),
+            Some(id) => match plan.readable(id) {
+                Ok(p) => (p, self.panel.mapping),
+                Err(_) => (plan.output.1, ViewMapping::default()),
             },
             None => (plan.output.1, ViewMapping { channel: None, ..ViewMapping::default() }),
         };
-        let view_width = (self.config.width as f32 - PANEL_WIDTH).max(1.0);
-        self.compose.draw(
-            &self.gpu,
-            &mut encoder,
-            self.session.executor().view(physical),
-            &self.frame_view,
-            (0.0, 0.0, view_width, self.config.height as f32),
-            mapping,
-        );
-        let screen = egui_wgpu::ScreenDescriptor {
-            size_in_pixels: [self.config.width, self.config.height],
-            pixels_per_point: 1.0,
-        };
+        let width = self.surface.size().0 as f32 - PANEL_WIDTH;
+        let shown = Shown { executor: self.session.executor(), physical, mapping, width };
         let primitives = self.egui_ctx.tessellate(output.shapes, output.pixels_per_point);
-        let mut textures_delta = output.textures_delta;
-        for (id, deltas) in &textures_delta.set {
-            for delta in deltas {
-                self.egui_renderer.update_texture(&self.gpu.device, &self.gpu.queue, *id, delta);
-            }
-        }
-        self.egui_renderer.update_buffers(&self.gpu.device, &self.gpu.queue, &mut encoder, &primitives, &screen);
-        {
-            let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("panel"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &self.frame_view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations { load: wgpu::LoadOp::Load, store: wgpu::StoreOp::Store },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            let mut pass = pass.forget_lifetime();
-            self.egui_renderer.render(&mut pass, &primitives, &screen);
-        }
-        for id in &textures_delta.free {
-            self.egui_renderer.free_texture(id);
-        }
-        // egui insists the deltas were consumed.
-        textures_delta.clear();
-
-        // Present.
-        let surface_texture = match self.surface.get_current_texture() {
-            wgpu::CurrentSurfaceTexture::Success(t) | wgpu::CurrentSurfaceTexture::Suboptimal(t) => Some(t),
-            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
-                self.surface.configure(&self.gpu.device, &self.config);
-                None
-            }
-            _ => None,
-        };
-        if let Some(texture) = &surface_texture {
-            let target = texture.texture.create_view(&wgpu::TextureViewDescriptor::default());
-            let full = (0.0, 0.0, self.config.width as f32, self.config.height as f32);
-            self.present.draw(&self.gpu, &mut encoder, &self.frame_view, &target, full, ViewMapping::default());
-        }
-        self.gpu.queue.submit([encoder.finish()]);
-        if let Some(texture) = surface_texture {
-            self.window.pre_present_notify();
-            self.gpu.queue.present(texture);
+        let mut textures = output.textures_delta;
+        let panel = PanelDraw { primitives: &primitives, textures: &mut textures };
+        if let Err(error) = self.surface.draw(&self.gpu, &self.window, shown, panel) {
+            self.panel.message = Some(format!("cannot draw the window: {error}"));
         }
         self.frames += 1;
         if let Some((written, noticed, built, rebuild)) = self.measure_from.take() {
@@ -728,19 +649,12 @@ fn output_size(width: u32, height: u32, scale: f32) -> (u32, u32) {
     (((width as f32 - PANEL_WIDTH * scale).max(16.0)) as u32, height.max(16))
 }
 
-fn frame_target(gpu: &Gpu, width: u32, height: u32) -> (wgpu::Texture, wgpu::TextureView) {
-    let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("window frame"),
-        size: wgpu::Extent3d { width: width.max(1), height: height.max(1), depth_or_array_layers: 1 },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: FRAME_FORMAT,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-            | wgpu::TextureUsages::TEXTURE_BINDING
-            | wgpu::TextureUsages::COPY_SRC,
-        view_formats: &[],
-    });
-    let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-    (texture, view)
+/// A window-system failure.
+fn window_error(what: &'static str, reason: impl std::fmt::Display) -> Error {
+    Error::Window { what, reason: reason.to_string() }
+}
+
+/// A script step that failed (the step's own text is not known here).
+fn script_error(reason: String) -> Error {
+    Error::Script { file: None, line: None, reason }
 }

@@ -12,7 +12,6 @@ pub mod save;
 pub mod script;
 pub mod session;
 pub mod starter;
-pub mod view;
 pub mod watch;
 
 pub use app::{LiveOptions, run};

@@ -3,8 +3,8 @@
 //! applies them through the reload transaction.
 
 use crate::gpu::FrameTimings;
+use crate::gpu::ViewMapping;
 use crate::live::session::{LiveSession, PassEdit};
-use crate::live::view::ViewMapping;
 use crate::spec::UniformSpec;
 
 /// What the user asked for this frame.

@@ -39,6 +39,8 @@ pub struct ReloadJob {
     pub path: PathBuf,
     /// Output size to plan for.
     pub output_size: (u32, u32),
+    /// The texture the viewer shows, retained by the plan (see [`build`]).
+    pub shown: Option<String>,
     /// The shader cache (moved in and handed back).
     pub cache: ShaderCache,
     /// The panel's edits when the job started.
@@ -91,15 +93,20 @@ pub struct ReloadDone {
     pub result: Result<Built, Error>,
 }
 
-/// Plans and builds `pipeline`, reusing `reuse`'s loaded scene when the plan reads the same attributes.
+/// Plans and builds `pipeline`, reusing `reuse`'s loaded scene when the plan reads the same attributes. The texture
+/// the viewer shows (`shown`) is retained, so its memory is never shared with a later texture and what the window
+/// shows is that texture's content; a name the file no longer declares is ignored (the viewer falls back to the
+/// output).
 pub fn build(
     gpu: &Gpu,
     pipeline: &Pipeline,
     output_size: (u32, u32),
+    shown: Option<&str>,
     cache: &mut ShaderCache,
     reuse: Option<&SceneReuse>,
 ) -> Result<(Executor, Option<Scene>), Error> {
-    let options = CompileOptions::new(output_size.0, output_size.1);
+    let declared = shown.filter(|name| pipeline.loaded.doc.value.textures.contains_key(*name));
+    let options = CompileOptions::new(output_size.0, output_size.1).retaining(declared);
     let plan = pipeline.compile_with_cache(&options, cache)?.plan;
     let scene = match reuse {
         Some(reuse) if plan.attributes == reuse.attributes => Some(reuse.scene.clone()),
@@ -197,7 +204,7 @@ impl ReloadJob {
                 reuse.scene.mesh_files.iter().any(|m| self.changed.iter().any(|c| super::session::same_file(c, m)));
             unchanged && !meshes_changed
         });
-        let result = build(gpu, &pipeline, self.output_size, &mut self.cache, reuse);
+        let result = build(gpu, &pipeline, self.output_size, self.shown.as_deref(), &mut self.cache, reuse);
         let files = files_read(&self.path, &sources, Some(&pipeline.loaded));
         let result =
             result.map(|(executor, scene)| Built { file, pipeline, executor, scene, overlay, dropped_uniforms });

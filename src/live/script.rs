@@ -18,13 +18,15 @@
 //! | `expect error` | fail unless the panel shows exactly one distinct error, with a file:line:column |
 //! | `expect-frame headless` | fail unless the output equals a fresh headless render of the files on disk; remember it |
 //! | `expect-frame unchanged` / `expect-frame changed` | compare the output with the last remembered one |
-//! | `mark-memory` | remember process RSS and wgpu-hal's texture and buffer memory |
+//! | `mark-memory` | remember process RSS and the driver's texture and buffer memory |
 //! | `expect-memory RSS_MIB GPU_MIB` | fail if RSS grew more than RSS_MIB, or GPU memory more than GPU_MIB, since the mark |
 //! | `quit` | close the window |
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
+
+use crate::Error;
 
 /// Longest `wait-reload`, seconds.
 pub const MAX_WAIT_SECONDS: f32 = 3600.0;
@@ -101,11 +103,15 @@ impl Step {
     }
 
     /// Runs a file step (`writes()`); other steps do nothing here.
-    pub fn apply_to_files(&self) -> Result<(), String> {
-        let io = |path: &Path, e: std::io::Error| format!("{}: {e}", path.display());
+    pub fn apply_to_files(&self) -> Result<(), Error> {
+        let io = |path: &Path, source: std::io::Error| Error::Io { action: "write", path: path.to_path_buf(), source };
         match self {
             Step::Save(kind, from, to) => {
-                let text = std::fs::read(from).map_err(|e| io(from, e))?;
+                let text = std::fs::read(from).map_err(|source| Error::Io {
+                    action: "read",
+                    path: from.to_path_buf(),
+                    source,
+                })?;
                 match kind {
                     SaveKind::Rename => {
                         let tmp = to.with_extension("tmp-save");
@@ -134,6 +140,15 @@ impl Step {
     }
 }
 
+/// Reads and parses the script file at `path` (a bounded read, see [`crate::fsio`]); an error names the file.
+pub fn read(path: &Path) -> Result<Vec<Step>, Error> {
+    let text = crate::fsio::read_text(path, crate::fsio::FileKind::Script)?;
+    parse(&text).map_err(|error| match error {
+        Error::Script { line, reason, .. } => Error::Script { file: Some(path.to_path_buf()), line, reason },
+        other => other,
+    })
+}
+
 /// The process's resident set size in bytes (`VmRSS` of `/proc/self/status`; `None` where there is none).
 pub fn process_rss() -> Option<u64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
@@ -142,15 +157,15 @@ pub fn process_rss() -> Option<u64> {
     Some(kib * 1024)
 }
 
-fn write_in_place(path: &Path, text: &[u8]) -> Result<(), String> {
-    let io = |e: std::io::Error| format!("{}: {e}", path.display());
+fn write_in_place(path: &Path, text: &[u8]) -> Result<(), Error> {
+    let io = |source: std::io::Error| Error::Io { action: "write", path: path.to_path_buf(), source };
     let mut file = std::fs::OpenOptions::new().write(true).truncate(true).create(true).open(path).map_err(io)?;
     file.write_all(text).map_err(io)?;
     file.flush().map_err(io)
 }
 
-/// Parses a script; errors name the 1-based line.
-pub fn parse(text: &str) -> Result<Vec<Step>, String> {
+/// Parses a script; an error names the 1-based line ([`Error::Script`] without a file: see [`read`]).
+pub fn parse(text: &str) -> Result<Vec<Step>, Error> {
     let mut steps = Vec::new();
     for (index, raw) in text.lines().enumerate() {
         let line = raw.split('#').next().unwrap_or("").trim();
@@ -158,7 +173,8 @@ pub fn parse(text: &str) -> Result<Vec<Step>, String> {
             continue;
         }
         let words: Vec<&str> = line.split_whitespace().collect();
-        let at = |why: String| format!("script line {}: {why} in `{line}`", index + 1);
+        let at =
+            |why: String| Error::Script { file: None, line: Some(index + 1), reason: format!("{why} in `{line}`") };
         steps.push(parse_step(&words).map_err(at)?);
     }
     Ok(steps)
@@ -247,7 +263,10 @@ mod tests {
         assert_eq!(steps[4], Step::Save(SaveKind::EmptyThenFull, "a".into(), "b".into()));
         assert_eq!(steps[7], Step::WaitReload(Duration::from_secs(5)));
         assert_eq!(steps[12], Step::ExpectMemory(64.0, 8.0));
-        assert_eq!(parse("frames x").unwrap_err(), "script line 1: `x` is not a number (a frame count) in `frames x`");
+        assert_eq!(
+            parse("frames x").unwrap_err().to_string(),
+            "script line 1: `x` is not a number (a frame count) in `frames x`"
+        );
     }
 
     #[test]
@@ -265,7 +284,7 @@ mod tests {
             ("copy a", "wrong arguments for `copy`"),
             ("teleport", "unknown step `teleport`"),
         ] {
-            let error = parse(&format!("frames 1\n\n{text}\n")).expect_err(text);
+            let error = parse(&format!("frames 1\n\n{text}\n")).expect_err(text).to_string();
             assert!(error.starts_with("script line 3: ") && error.contains(why), "{text}: {error}");
         }
     }

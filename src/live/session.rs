@@ -66,6 +66,8 @@ pub struct ReloadOutcome {
 pub struct LiveSession {
     path: PathBuf,
     output_size: (u32, u32),
+    /// The texture the viewer shows (`None`: the output), retained by every plan (see [`reload::build`]).
+    shown: Option<String>,
     /// The working cache; lent to a reload job while one runs.
     cache: ShaderCache,
     /// The shaders of the running pipeline, for re-planning it without reading files (edits, resizes).
@@ -101,11 +103,12 @@ impl LiveSession {
         let mut cache = ShaderCache::default();
         let sources = Sources::new();
         let pipeline = Pipeline { loaded: crate::spec::load_pipeline_into(&sources, path)? };
-        let (executor, scene) = reload::build(gpu, &pipeline, output_size, &mut cache, None)?;
+        let (executor, scene) = reload::build(gpu, &pipeline, output_size, None, &mut cache, None)?;
         let files = reload::files_read(path, &sources, Some(&pipeline.loaded));
         Ok(Self {
             path: path.to_path_buf(),
             output_size,
+            shown: None,
             good: cache.frozen(),
             cache,
             file: pipeline.loaded.doc.value.clone(),
@@ -237,6 +240,7 @@ impl LiveSession {
         ReloadJob {
             path: self.path.clone(),
             output_size: self.output_size,
+            shown: self.shown.clone(),
             cache: std::mem::take(&mut self.cache),
             overlay: self.overlay.clone(),
             old_file: self.file.clone(),
@@ -345,6 +349,34 @@ impl LiveSession {
         Ok(())
     }
 
+    /// Shows `texture` in the viewer (`None`: the output): re-plans with it retained unless the running plan already
+    /// keeps its content intact to the end of the frame.
+    pub fn show(&mut self, gpu: &Gpu, texture: Option<String>) -> Result<(), Error> {
+        let before = std::mem::replace(&mut self.shown, texture);
+        if self.shown_intact() {
+            return Ok(());
+        }
+        let rebuilt = self.rebuild(gpu, self.pipeline.clone(), self.output_size);
+        if rebuilt.is_err() {
+            self.shown = before;
+        }
+        rebuilt
+    }
+
+    /// The texture the viewer shows (`None`: the output).
+    pub fn shown(&self) -> Option<&str> {
+        self.shown.as_deref()
+    }
+
+    /// Whether the running plan keeps the shown texture's content to the end of the frame: false only when a later
+    /// texture reuses its memory (true for the output, and for a name the plan has no GPU texture for: the viewer
+    /// shows the output then).
+    pub fn shown_intact(&self) -> bool {
+        let plan = self.plan();
+        let id = self.shown.as_deref().and_then(|name| plan.texture_by_name(name));
+        id.is_none_or(|id| !matches!(plan.readable(id), Err(crate::graph::ReadError::Overwritten { .. })))
+    }
+
     /// Re-plans the running pipeline's files (edited or resized) from the shaders it already runs.
     fn rebuild(&mut self, gpu: &Gpu, pipeline: Pipeline, output_size: (u32, u32)) -> Result<(), Error> {
         let reuse = match (&self.scene, &self.pipeline.loaded.scene) {
@@ -356,7 +388,8 @@ impl LiveSession {
             _ => None,
         };
         let mut cache = self.good.clone();
-        let (mut executor, scene) = reload::build(gpu, &pipeline, output_size, &mut cache, reuse.as_ref())?;
+        let shown = self.shown.as_deref();
+        let (mut executor, scene) = reload::build(gpu, &pipeline, output_size, shown, &mut cache, reuse.as_ref())?;
         executor.set_camera(self.executor.camera());
         executor.time = self.executor.time;
         self.executor = executor;

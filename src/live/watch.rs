@@ -59,7 +59,7 @@ fn changes_content(kind: &EventKind) -> bool {
 
 impl Watcher {
     /// Starts watching; `on_change` runs on the watcher's settle thread.
-    pub fn new(on_change: impl Fn(Burst) + Send + 'static) -> Result<Self, String> {
+    pub fn new(on_change: impl Fn(Burst) + Send + 'static) -> Result<Self, crate::Error> {
         let files: Arc<Mutex<BTreeSet<PathBuf>>> = Arc::default();
         let filter = files.clone();
         let (sender, receiver) = mpsc::channel::<(Vec<PathBuf>, Instant)>();
@@ -75,11 +75,14 @@ impl Watcher {
                 let _ = sender.send((hits, Instant::now()));
             }
         })
-        .map_err(|e| format!("cannot start the file watcher: {e}"))?;
+        .map_err(|e| crate::Error::Window { what: "cannot start the file watcher", reason: e.to_string() })?;
         std::thread::Builder::new()
             .name("pipewright watch".into())
             .spawn(move || settle(&receiver, &on_change))
-            .map_err(|e| format!("cannot start the file watcher's thread: {e}"))?;
+            .map_err(|e| crate::Error::Window {
+                what: "cannot start the file watcher's thread",
+                reason: e.to_string(),
+            })?;
         Ok(Self { watcher, files, dirs: BTreeSet::new() })
     }
 

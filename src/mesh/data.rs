@@ -16,7 +16,7 @@ pub struct MeshData {
     pub normals: Vec<[f32; 3]>,
     /// Texture coordinates, one per position, when present and asked for.
     ///
-    /// Origin at the image's top-left, `v` growing downwards (wgpu's convention; OBJ `vt` values are flipped
+    /// Origin at the image's top-left, `v` growing downwards (the GPU's texture convention; OBJ `vt` values are flipped
     /// on load). `None` when not asked for ([`AttributeNeeds::uvs`] `== false`) or when the source has none.
     pub uvs: Option<Vec<[f32; 2]>>,
     /// Triangle list: every three entries are one triangle's 0-based vertex indices, counter-clockwise when

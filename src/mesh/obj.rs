@@ -41,7 +41,7 @@ pub struct LoadedObj {
 ///
 /// Per mesh: positions; normals when `options.needs.normals` (the file's when every face has them, otherwise
 /// computed angle-weighted with `options.crease_degrees`; zero-length or non-finite file normals are replaced by
-/// computed ones with a warning); UVs when `options.needs.uvs` and every face has them (flipped to wgpu's
+/// computed ones with a warning); UVs when `options.needs.uvs` and every face has them (flipped to the GPU's
 /// top-left origin); the object's material `Kd` from its MTL library when that loads. Negative (relative)
 /// indices are resolved. Indices must refer to data defined on earlier lines, as the OBJ format says.
 ///
@@ -507,7 +507,7 @@ impl Scan {
         }
         if plan.uvs {
             for uv in &self.texcoords {
-                // OBJ puts v = 0 at the image's bottom, wgpu at its top.
+                // OBJ puts v = 0 at the image's bottom, the GPU at its top.
                 let uv = if uv.iter().all(|c| c.is_finite()) { *uv } else { [0.0; 2] };
                 let _ = writeln!(out, "vt {:?} {:?}", uv[0], 1.0 - uv[1]);
             }

@@ -2,7 +2,8 @@
 
 use std::path::Path;
 
-use crate::gpu::TextureData;
+use super::OutputError;
+use crate::texture_data::TextureData;
 
 /// A read-back texture stored losslessly: magic `PWF32\0\0\0` (8 bytes), then width, height and channel count as
 /// little-endian u32, then width × height × channels little-endian f32, row-major, top row first. Every texture
@@ -67,14 +68,14 @@ impl FloatBuffer {
     }
 
     /// Reads a `.bin` file (a regular file, at most [`crate::fsio::FileKind::FloatBuffer`]'s cap).
-    pub fn load(path: &Path) -> Result<Self, String> {
-        let bytes = crate::fsio::read_bytes(path, crate::fsio::FileKind::FloatBuffer).map_err(|e| e.to_string())?;
-        Self::from_bytes(&bytes).map_err(|e| format!("{}: {e}", path.display()))
+    pub fn load(path: &Path) -> Result<Self, OutputError> {
+        let bytes = crate::fsio::read_bytes(path, crate::fsio::FileKind::FloatBuffer)?;
+        Self::from_bytes(&bytes).map_err(|reason| OutputError::Format { path: path.to_path_buf(), reason })
     }
 
     /// Writes a `.bin`, atomically (a temp file beside it, then a rename), creating the directory.
-    pub fn save(&self, path: &Path) -> Result<(), String> {
-        crate::fsio::write_atomic(path, &self.to_bytes()).map_err(|e| e.to_string())
+    pub fn save(&self, path: &Path) -> Result<(), OutputError> {
+        Ok(crate::fsio::write_atomic(path, &self.to_bytes())?)
     }
 
     /// RMSE and largest absolute difference against `other` (same shape), NaN-aware: a NaN on one side only counts

@@ -2,16 +2,17 @@
 //! range.
 
 mod float_buffer;
+pub mod montage;
 mod rgb8;
 #[cfg(test)]
 mod tests;
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 pub use float_buffer::FloatBuffer;
 pub use rgb8::Rgb8;
 
-use crate::gpu::TextureData;
+use crate::texture_data::TextureData;
 
 /// How values were mapped to 0–255.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -94,19 +95,58 @@ pub fn to_rgba8(data: &TextureData, mapping: Mapping) -> Vec<u8> {
 
 /// Writes `data` to a PNG under `mapping`, atomically (see [`crate::fsio::write_atomic`]): the whole image is
 /// encoded first, and an existing file is only replaced once the new one is complete. The path must end in `.png`.
-pub fn save_png(data: &TextureData, mapping: Mapping, path: &Path) -> Result<(), String> {
+pub fn save_png(data: &TextureData, mapping: Mapping, path: &Path) -> Result<(), OutputError> {
     let pixels = to_rgba8(data, mapping);
     write_png(path, &pixels, data.width, data.height)
 }
 
 /// Encodes RGBA8 `pixels` (`width` × `height`) as PNG and writes them to `path` atomically; `path` must end in
 /// `.png` and must not be a directory or device.
-pub fn write_png(path: &Path, pixels: &[u8], width: u32, height: u32) -> Result<(), String> {
+pub fn write_png(path: &Path, pixels: &[u8], width: u32, height: u32) -> Result<(), OutputError> {
     use image::ImageEncoder;
-    crate::fsio::check_output(path, crate::fsio::write::PNG, &[]).map_err(|e| e.to_string())?;
+    crate::fsio::check_output(path, crate::fsio::write::PNG, &[])?;
     let mut bytes = Vec::new();
     image::codecs::png::PngEncoder::new(&mut bytes)
         .write_image(pixels, width, height, image::ExtendedColorType::Rgba8)
-        .map_err(|e| format!("cannot encode {}: {e}", path.display()))?;
-    crate::fsio::write_atomic(path, &bytes).map_err(|e| e.to_string())
+        .map_err(|e| OutputError::Image { action: "encode", path: path.to_path_buf(), reason: e.to_string() })?;
+    Ok(crate::fsio::write_atomic(path, &bytes)?)
+}
+
+/// Why an image or float file could not be read or written.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    /// The output is not allowed (extension, an input, a directory) or writing it failed.
+    #[error(transparent)]
+    Write(#[from] crate::fsio::WriteError),
+    /// The file could not be read.
+    #[error(transparent)]
+    Read(#[from] crate::fsio::ReadError),
+    /// The image codec refused (encoding, decoding or writing through it).
+    #[error("cannot {action} {}: {reason}", path.display())]
+    Image {
+        /// `encode`, `read` or `write`.
+        action: &'static str,
+        /// The file.
+        path: PathBuf,
+        /// The codec's message.
+        reason: String,
+    },
+    /// The OS refused a step of a write (creating the directory, renaming the temporary file into place).
+    #[error("cannot {action} {}: {source}", path.display())]
+    Io {
+        /// What was being done, as the user reads it (`create`, `move a temporary file to`).
+        action: &'static str,
+        /// The file or directory.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// The bytes are not a float buffer.
+    #[error("{}: {reason}", path.display())]
+    Format {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it.
+        reason: String,
+    },
 }

@@ -2,7 +2,8 @@
 
 use std::path::Path;
 
-use crate::gpu::TextureData;
+use super::OutputError;
+use crate::texture_data::TextureData;
 
 /// An RGB8 image (what FLIP compares).
 #[derive(Clone, Debug, PartialEq)]
@@ -44,21 +45,31 @@ impl Rgb8 {
     }
 
     /// Reads a PNG (any colour type; alpha is dropped).
-    pub fn load(path: &Path) -> Result<Self, String> {
-        let image = image::open(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?.into_rgb8();
+    pub fn load(path: &Path) -> Result<Self, OutputError> {
+        let image = image::open(path)
+            .map_err(|e| OutputError::Image { action: "read", path: path.to_path_buf(), reason: e.to_string() })?
+            .into_rgb8();
         Ok(Self { width: image.width(), height: image.height(), pixels: image.into_raw() })
     }
 
     /// Writes an 8-bit RGB PNG, creating the directory; atomically (a temp file beside it, then a rename), so a
     /// reader never sees half a PNG.
-    pub fn save(&self, path: &Path) -> Result<(), String> {
+    pub fn save(&self, path: &Path) -> Result<(), OutputError> {
         let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-        std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+        std::fs::create_dir_all(dir).map_err(|source| OutputError::Io {
+            action: "create",
+            path: dir.into(),
+            source,
+        })?;
         let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
         // Keep the extension last: `image` picks the encoder from it.
         let tmp = dir.join(format!(".{name}.{}.tmp.png", std::process::id()));
         image::save_buffer(&tmp, &self.pixels, self.width, self.height, image::ExtendedColorType::Rgb8)
-            .map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
-        std::fs::rename(&tmp, path).map_err(|e| format!("cannot move {} to {}: {e}", tmp.display(), path.display()))
+            .map_err(|e| OutputError::Image { action: "write", path: tmp.clone(), reason: e.to_string() })?;
+        std::fs::rename(&tmp, path).map_err(|source| OutputError::Io {
+            action: "move the temporary file into place at",
+            path: path.to_path_buf(),
+            source,
+        })
     }
 }

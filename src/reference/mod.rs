@@ -3,15 +3,15 @@
 //! `AO(p) = (1/π) ∫_Ω V_R(p, ω) (n·ω) dω`: the cosine-weighted fraction of the hemisphere around the normal `n`
 //! from which a ray of length `R` escapes. 1 means unoccluded; every pixel that shows sky is 1.
 //!
-//! Conventions (they match the wgpu/Vulkan rasteriser):
+//! Conventions (they match the WebGPU/Vulkan rasteriser):
 //! - World space is right-handed; the view matrix maps it to a right-handed view space where the camera looks down
 //!   -Z (glam 0.34's `camera::rh::view::look_at_mat4`). Triangles are counter-clockwise front faces, as `FrontFace::Ccw`.
 //! - Pixel `(x, y)` is sampled at its centre: NDC x = (x + 0.5) / w · 2 − 1, NDC y = 1 − (y + 0.5) / h · 2, so
 //!   row 0 is the top. Images are row-major.
-//! - Depth is wgpu's [0, 1] clip range. Near and far come from the projection itself (see [`ReferenceCamera`]), so
+//! - Depth is WebGPU's [0, 1] clip range. Near and far come from the projection itself (see [`ReferenceCamera`]), so
 //!   reversed-Z (`glam::camera::rh::proj::directx::perspective(fov_y, aspect, far, near)`, the glam 0.34 form of
 //!   `Mat4::perspective_rh(fov_y, aspect, far, near)`), infinite reversed-Z, standard-Z and orthographic all work.
-//!   Use glam's `directx` projections (Y-up NDC, as wgpu); its `vulkan` ones flip Y, here as on the GPU.
+//!   Use glam's `directx` projections (Y-up NDC, as WebGPU); its `vulkan` ones flip Y, here as on the GPU.
 //! - Occlusion rays are blocked by both faces of every triangle; back-face culling only applies to primary rays.
 //!
 //! Sampling is stratified (one jittered sample per cell of an `a × b = N` grid) and cosine-weighted, seeded per
@@ -47,7 +47,7 @@ pub struct ReferenceCamera {
     /// World → view transform (right-handed, camera looks down -Z). May include a reflection: front faces are
     /// decided as the rasteriser would, from the winding after both matrices.
     pub view: Mat4,
-    /// View → clip transform, wgpu depth range [0, 1]; typically reversed-Z
+    /// View → clip transform, WebGPU depth range [0, 1]; typically reversed-Z
     /// `glam::camera::rh::proj::directx::perspective(fov_y, aspect, far, near)`.
     pub proj: Mat4,
     /// Image width in pixels.

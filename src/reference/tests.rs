@@ -316,7 +316,7 @@ fn camera_conventions_match_the_rasteriser() {
     let image = trace_ao(&ReferenceScene::new(screen_rect(-1e3, 1e3, -1e3, 1e3, 5.0)), &standard, &FEW, false);
     assert!(image.view_depth.iter().all(|&d| (d - 5.0).abs() <= 1e-4));
 
-    // glam's `vulkan` projections flip Y, so on wgpu (Y-up NDC) they render upside down; so does the reference.
+    // glam's `vulkan` projections flip Y, so on WebGPU (Y-up NDC) they render upside down; so does the reference.
     let flipped =
         ReferenceCamera { proj: vulkan::perspective(60f32.to_radians(), w as f32 / h as f32, 100.0, 0.1), ..cam };
     let image = trace_ao(&ReferenceScene::new(screen_rect(-1e3, 0.0, 0.0, 1e3, 5.0)), &flipped, &FEW, false);

@@ -1,5 +1,5 @@
 //! Mesh sizes against the device's buffer limit, checked while the scene is built so that an oversized mesh is an
-//! error at the object that names it instead of a failure (or a panic) inside wgpu's buffer creation.
+//! error at the object that names it instead of a failure (or a panic) inside the GPU layer's buffer creation.
 
 use crate::limits::DeviceLimits;
 use crate::mesh::{AttributeNeeds, MeshData, ProceduralMesh};

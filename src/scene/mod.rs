@@ -53,7 +53,7 @@ impl Camera {
 
     /// View → clip, reversed-Z: `near` maps to depth 1 and `far` to 0, which spreads float depth precision evenly
     /// over distance. (glam's right-handed, depth-0..1, Y-up perspective with near and far swapped; glam calls
-    /// that convention `directx`, and it is wgpu's too.)
+    /// that convention `directx`, and it is WebGPU's too.)
     pub fn proj(&self, aspect: f32) -> Mat4 {
         glam::camera::rh::proj::directx::perspective(self.fov_y, aspect, self.far, self.near)
     }
@@ -176,7 +176,7 @@ pub fn build_scene_within(
                         mesh_files.push(full.clone());
                         let options = ObjOptions { needs, crease_degrees: *crease_degrees };
                         let obj = crate::mesh::load_obj(&full, &options)
-                            .map_err(|e| error(at.field("mesh"), e.to_string(), "this mesh"))?;
+                            .map_err(|e| mesh_file_error(sources, source.span(&at.field("mesh")), e))?;
                         warnings.extend(obj.warnings);
                         obj.meshes
                     }
@@ -244,6 +244,30 @@ pub fn build_scene_within(
 pub const MODELS_PREFIX: &str = "$PIPEWRIGHT_MODELS/";
 
 /// Where an OBJ path of a scene file in `dir` points: [`MODELS_PREFIX`] expanded, anything else relative to `dir`.
+/// A mesh file's error as a report: an OBJ (or MTL) error at a line renders as a snippet of that file, at its line
+/// and column, with the scene's `mesh` as the secondary label; any other error hangs on the scene's `mesh`.
+fn mesh_file_error(sources: &Sources, mesh: diag::Span, error: crate::mesh::MeshError) -> Report {
+    if let crate::mesh::MeshError::Obj { path, line, column, message } = &error
+        && *line > 0
+        && let Ok(text) = crate::fsio::read_text(path, crate::fsio::FileKind::Obj)
+    {
+        let start = diag::offset_of(&text, *line, *column);
+        // The token at the column (up to the next blank), at least one character.
+        let token = text[start..].find(char::is_whitespace).unwrap_or(text.len() - start);
+        let end = start + token.max(text[start..].chars().next().map_or(0, char::len_utf8));
+        let file = sources.add(path, text);
+        let diagnostic = Diagnostic::error().with_message(message.clone()).with_labels(vec![
+            diag::primary(&diag::Span::new(file, start..end), "here"),
+            diag::secondary(&mesh, "the mesh this scene loads"),
+        ]);
+        return Report::single(sources, diagnostic);
+    }
+    Report::single(
+        sources,
+        Diagnostic::error().with_message(error.to_string()).with_labels(vec![diag::primary(&mesh, "this mesh")]),
+    )
+}
+
 fn mesh_path(dir: &std::path::Path, path: &str) -> Result<std::path::PathBuf, String> {
     let Some(rest) = path.strip_prefix(MODELS_PREFIX) else {
         return Ok(crate::spec::resolve(dir, path));

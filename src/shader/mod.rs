@@ -25,7 +25,7 @@ pub struct Shader {
     pub path: PathBuf,
     /// Expanded text and source map.
     pub source: ExpandedSource,
-    /// The validated module, handed to wgpu as is (no second parse).
+    /// The validated module, handed to the GPU layer as is (no second parse).
     pub module: naga::Module,
     /// What it declares.
     pub interface: Interface,
@@ -192,7 +192,7 @@ fn parse_and_validate(source: &ExpandedSource) -> Result<(naga::Module, Interfac
     Ok((module, interface))
 }
 
-/// What shaders may use: what wgpu's device gives on every adapter the runner targets.
+/// What shaders may use: what the device gives on every adapter the runner targets.
 fn capabilities() -> naga::valid::Capabilities {
     naga::valid::Capabilities::empty()
 }

@@ -83,7 +83,7 @@ pub enum TextureInit {
     Constant([f32; 4]),
 }
 
-/// Texel formats a pipeline may declare (a subset of wgpu's, named as wgpu names them).
+/// Texel formats a pipeline may declare (a subset of WebGPU's, named as WebGPU names them).
 #[allow(missing_docs)]
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Hash)]
 pub enum Format {

@@ -226,7 +226,7 @@ pub enum ImageCheck {
 
 /// Compares `actual` with the golden PNG at `golden` (which must exist).
 pub fn check_image(golden: &Path, actual: &Rgb8) -> Result<ImageCheck, String> {
-    let reference = Rgb8::load(golden)?;
+    let reference = Rgb8::load(golden).map_err(|e| e.to_string())?;
     if (reference.width, reference.height) != (actual.width, actual.height) {
         return Ok(ImageCheck::Fail(format!(
             "size changed: golden {} is {}×{}, the render is {}×{}",

@@ -1,7 +1,8 @@
-//! Showing a texture of the plan on screen: a full-screen draw that maps the chosen channels and value range to
-//! display colours (the texture viewer), and the same draw used to present the composed frame.
+//! The texture viewer's draw: a full-screen pass that maps the chosen channels and value range of one float
+//! texture to display colours (live mode's view of any texture of the plan), and the same draw used to present the
+//! composed window frame.
 
-use crate::gpu::{Gpu, GpuError};
+use super::{Gpu, GpuError};
 
 /// The fragment stage of the viewer; the vertex stage is the executor's fullscreen triangle.
 const VIEW_FS: &str = r#"
@@ -60,7 +61,7 @@ struct Cached {
 }
 
 /// A draw of one float texture into a target of one format.
-pub struct TextureView {
+pub struct ViewerBlit {
     pipeline: wgpu::RenderPipeline,
     layout: wgpu::BindGroupLayout,
     uniforms: wgpu::Buffer,
@@ -68,43 +69,42 @@ pub struct TextureView {
     cached: std::cell::RefCell<Cached>,
 }
 
-impl TextureView {
-    /// A viewer that draws into targets of `format`.
+impl ViewerBlit {
+    /// A viewer that draws into targets of `format`; its objects are created in one error scope.
     pub fn new(gpu: &Gpu, format: wgpu::TextureFormat) -> Result<Self, GpuError> {
-        let shader =
-            gpu.builtin_shader("texture view", &format!("{}{VIEW_FS}", crate::gpu::executor::FULLSCREEN_VS))?;
-        let layout = gpu.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("texture view"),
-            entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
+        let shader = gpu.builtin_shader("texture view", &format!("{}{VIEW_FS}", super::executor::FULLSCREEN_VS))?;
+        gpu.scoped("texture view", |d| {
+            let layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("texture view"),
+                entries: &[
+                    wgpu::BindGroupLayoutEntry {
+                        binding: 0,
+                        visibility: wgpu::ShaderStages::FRAGMENT,
+                        ty: wgpu::BindingType::Buffer {
+                            ty: wgpu::BufferBindingType::Uniform,
+                            has_dynamic_offset: false,
+                            min_binding_size: None,
+                        },
+                        count: None,
                     },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
+                    wgpu::BindGroupLayoutEntry {
+                        binding: 1,
+                        visibility: wgpu::ShaderStages::FRAGMENT,
+                        ty: wgpu::BindingType::Texture {
+                            sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                            view_dimension: wgpu::TextureViewDimension::D2,
+                            multisampled: false,
+                        },
+                        count: None,
                     },
-                    count: None,
-                },
-            ],
-        });
-        let pipeline_layout = gpu.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("texture view"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
-        let pipeline = gpu.scoped("texture view pipeline", |d| {
-            d.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                ],
+            });
+            let pipeline_layout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("texture view"),
+                bind_group_layouts: &[Some(&layout)],
+                immediate_size: 0,
+            });
+            let pipeline = d.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some("texture view"),
                 layout: Some(&pipeline_layout),
                 vertex: wgpu::VertexState {
@@ -124,18 +124,19 @@ impl TextureView {
                 }),
                 multiview_mask: None,
                 cache: None,
-            })
-        })?;
-        let uniforms = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("texture view mapping"),
-            size: 16,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        Ok(Self { pipeline, layout, uniforms, cached: Default::default() })
+            });
+            let uniforms = d.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("texture view mapping"),
+                size: 16,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            Self { pipeline, layout, uniforms, cached: Default::default() }
+        })
     }
 
     /// Draws `source` over `target` (clearing it first) with `mapping`, inside `viewport` (x, y, w, h in pixels).
+    /// A new `source` gets its bind group built in an error scope.
     pub fn draw(
         &self,
         gpu: &Gpu,
@@ -144,7 +145,7 @@ impl TextureView {
         target: &wgpu::TextureView,
         viewport: (f32, f32, f32, f32),
         mapping: ViewMapping,
-    ) {
+    ) -> Result<(), GpuError> {
         let mut cached = self.cached.borrow_mut();
         if cached.mapping != Some(mapping) {
             let channel: i32 = mapping.channel.map_or(-1, i32::from);
@@ -156,17 +157,19 @@ impl TextureView {
             cached.mapping = Some(mapping);
         }
         if cached.source.as_ref().is_none_or(|(view, _)| view != source) {
-            let bind_group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("texture view"),
-                layout: &self.layout,
-                entries: &[
-                    wgpu::BindGroupEntry { binding: 0, resource: self.uniforms.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(source) },
-                ],
-            });
+            let bind_group = gpu.scoped("texture view bind group", |d| {
+                d.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("texture view"),
+                    layout: &self.layout,
+                    entries: &[
+                        wgpu::BindGroupEntry { binding: 0, resource: self.uniforms.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(source) },
+                    ],
+                })
+            })?;
             cached.source = Some((source.clone(), bind_group));
         }
-        let Some((_, bind_group)) = &cached.source else { return };
+        let Some((_, bind_group)) = &cached.source else { return Ok(()) };
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("texture view"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -187,5 +190,6 @@ impl TextureView {
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, bind_group, &[]);
         pass.draw(0..3, 0..1);
+        Ok(())
     }
 }

@@ -1,0 +1,106 @@
+//! Montages: rendered panels side by side on one canvas, in rows of `columns`, with a white gutter between them
+//! (`pipewright montage`).
+
+use crate::Error;
+use crate::texture_data::TextureData;
+
+/// Pixels of white between panels.
+pub const GUTTER: u32 = 2;
+
+/// Most bytes of a montage canvas (RGBA8) held in memory.
+pub const MAX_MONTAGE_BYTES: u64 = 1 << 30;
+
+/// A montage laid out: canvas size and the grid.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Layout {
+    /// Canvas width, pixels.
+    pub width: u32,
+    /// Canvas height, pixels.
+    pub height: u32,
+    /// Panels per row.
+    pub columns: u32,
+    /// One panel's size.
+    pub panel: (u32, u32),
+}
+
+impl Layout {
+    /// The canvas for `panels` panels of `panel` size in `columns` columns (at least one, at most `panels`), or a
+    /// usage error when it would not fit in memory ([`MAX_MONTAGE_BYTES`]).
+    pub fn new(panels: usize, panel: (u32, u32), columns: u32) -> Result<Self, Error> {
+        let panels = u32::try_from(panels).map_err(|_| Error::Usage("too many panels".into()))?;
+        let columns = columns.clamp(1, panels.max(1));
+        let rows = panels.div_ceil(columns);
+        let side = |count: u32, size: u32| {
+            count.checked_mul(size).and_then(|n| n.checked_add(count.saturating_sub(1).checked_mul(GUTTER)?))
+        };
+        let too_big = || Error::Usage(format!("montage of {panels} panels of {}×{} is too large", panel.0, panel.1));
+        let (width, height) = (side(columns, panel.0).ok_or_else(too_big)?, side(rows, panel.1).ok_or_else(too_big)?);
+        if u64::from(width) * u64::from(height) * 4 > MAX_MONTAGE_BYTES {
+            return Err(Error::Usage(format!(
+                "montage would be {width}×{height} pixels, more than the {MAX_MONTAGE_BYTES} bytes allowed; pass a \
+                 smaller --size"
+            )));
+        }
+        Ok(Self { width, height, columns, panel })
+    }
+
+    /// Row and column (0-based) of panel `index`.
+    pub fn cell(&self, index: usize) -> (u32, u32) {
+        let index = index as u32;
+        (index / self.columns, index % self.columns)
+    }
+}
+
+/// A canvas being filled panel by panel.
+pub struct Montage {
+    layout: Layout,
+    canvas: image::RgbaImage,
+}
+
+impl Montage {
+    /// A white canvas for `layout`.
+    pub fn new(layout: Layout) -> Self {
+        Self { layout, canvas: image::RgbaImage::from_pixel(layout.width, layout.height, image::Rgba([255; 4])) }
+    }
+
+    /// Draws `data` (mapped to display colours as `render` does, [`super::auto_mapping`]) as panel `index`.
+    pub fn place(&mut self, index: usize, data: &TextureData) -> Result<(), Error> {
+        let pixels = super::to_rgba8(data, super::auto_mapping(data));
+        let panel = image::RgbaImage::from_raw(data.width, data.height, pixels).ok_or_else(|| {
+            Error::Usage(format!(
+                "panel {} is {}×{} but holds a different number of texels",
+                index + 1,
+                data.width,
+                data.height
+            ))
+        })?;
+        let (row, column) = self.layout.cell(index);
+        let (x, y) = (column * (self.layout.panel.0 + GUTTER), row * (self.layout.panel.1 + GUTTER));
+        image::imageops::overlay(&mut self.canvas, &panel, i64::from(x), i64::from(y));
+        Ok(())
+    }
+
+    /// Writes the canvas as a PNG, atomically.
+    pub fn save(&self, path: &std::path::Path) -> Result<(), Error> {
+        Ok(super::write_png(path, self.canvas.as_raw(), self.layout.width, self.layout.height)?)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn panels_lay_out_in_rows_with_gutters() {
+        let layout = Layout::new(5, (10, 4), 2).expect("fits");
+        assert_eq!((layout.width, layout.height), (2 * 10 + GUTTER, 3 * 4 + 2 * GUTTER));
+        assert_eq!(layout.cell(3), (1, 1));
+        assert_eq!(Layout::new(3, (10, 4), 9).expect("fits").columns, 3, "at most one column per panel");
+    }
+
+    #[test]
+    fn a_canvas_too_large_is_a_usage_error() {
+        let error = Layout::new(4, (60000, 60000), 2).expect_err("too large").to_string();
+        assert!(error.contains("more than the") || error.contains("too large"), "{error}");
+    }
+}
