@@ -502,3 +502,27 @@ fn the_window_redraws_continuously_only_when_a_shader_reads_the_clock() {
         LiveSession::open(support::gpu(), &t.join("pipelines/clock.ron"), (16, 16)).unwrap_or_else(|e| panic!("{e}"));
     assert!(session.animated());
 }
+
+/// The texture viewer's choice is retained by every plan the session compiles (issue 16): in the aliasing fixture
+/// `ao` shares its memory with the later `y` until it is shown; shown, the plan keeps it intact to the end of the
+/// frame, a reload keeps retaining it, and showing the output again needs no re-plan.
+#[test]
+fn the_shown_texture_is_retained_by_the_sessions_plans() {
+    let gpu = support::gpu();
+    let path = support::root().join("tests/fixtures/aliasing/pipeline.ron");
+    let mut session = LiveSession::open(gpu, &path, (64, 36)).unwrap_or_else(|e| panic!("{e}"));
+    let ao_readable = |session: &LiveSession| {
+        let plan = session.plan();
+        plan.readable(plan.texture_by_name("ao").expect("the fixture has `ao`")).is_ok()
+    };
+    assert!(!ao_readable(&session), "the fixture must alias `ao` with `y` for this to prove anything");
+    session.show(gpu, Some("ao".into())).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(session.shown(), Some("ao"));
+    assert!(ao_readable(&session) && session.shown_intact(), "shown, `ao` is retained");
+    let outcome = session.reload(gpu, std::slice::from_ref(&path), Instant::now());
+    assert!(outcome.ok, "reload: {:?}", session.error);
+    assert!(ao_readable(&session), "a reload plans with the shown texture retained");
+    let generation = session.generation();
+    session.show(gpu, None).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(session.generation(), generation, "the output is always intact: no re-plan");
+}

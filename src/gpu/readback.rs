@@ -24,12 +24,15 @@ pub fn read_texture(
     let bytes_per_texel = format.bytes_per_texel();
     let unpadded = size.0 * bytes_per_texel;
     let padded = unpadded.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-    let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some(&format!("{label} readback")),
-        size: u64::from(padded) * u64::from(size.1),
-        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-        mapped_at_creation: false,
-    });
+    let buffer_label = format!("{label} readback");
+    let buffer = gpu.scoped(&buffer_label, |d| {
+        d.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(&buffer_label),
+            size: u64::from(padded) * u64::from(size.1),
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        })
+    })?;
     let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
     let aspect = if format.is_depth() { wgpu::TextureAspect::DepthOnly } else { wgpu::TextureAspect::All };
     encoder.copy_texture_to_buffer(

@@ -112,7 +112,9 @@ impl WindowSurface {
             _ => None,
         };
         if let Some(texture) = &surface_texture {
-            let target = texture.texture.create_view(&wgpu::TextureViewDescriptor::default());
+            let target = texture
+                .texture
+                .create_view(&wgpu::TextureViewDescriptor { label: Some("window surface"), ..Default::default() });
             let full = (0.0, 0.0, width as f32, height as f32);
             self.present.draw(gpu, &mut encoder, &self.frame.view, &target, full, ViewMapping::default())?;
         }

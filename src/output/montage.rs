@@ -94,7 +94,7 @@ mod tests {
     fn panels_lay_out_in_rows_with_gutters() {
         let layout = Layout::new(5, (10, 4), 2).expect("fits");
         assert_eq!((layout.width, layout.height), (2 * 10 + GUTTER, 3 * 4 + 2 * GUTTER));
-        assert_eq!(layout.cell(3), (1, 1));
+        assert_eq!((layout.cell(1), layout.cell(4)), ((0, 1), (2, 0)), "row-major: (row, column)");
         assert_eq!(Layout::new(3, (10, 4), 9).expect("fits").columns, 3, "at most one column per panel");
     }
 
