@@ -1,6 +1,6 @@
 //! The hard-case suite (`src/hard_cases/`): every pipeline file × every hard scene, on the adapter the environment
 //! pins (lavapipe in CI). Every check must pass except the documented properties of the paper's method
-//! (`pipewright::hard_cases::KNOWN_PROPERTIES`, matched by the shaders each plan runs), and for each of those every
+//! (`known_properties` in `assets/hard-cases.ron`, matched by the shaders each plan runs), and for each of those every
 //! pipeline running the shader named as its fix (instead of the one with the property) must pass the same check on
 //! the same scene. The report is written to `<target>/hard-cases/*.md` for inspection;
 //! `docs/hard-cases.md` is regenerated with `pipewright hard-cases` (see the doc's header).
@@ -34,7 +34,8 @@ fn assert_passes(report: &SuiteReport, label: &str) {
     // failure, not a skip.
     for case in &report.cases {
         for result in case.checks.iter().filter(|r| r.status == Status::Known) {
-            let known = hard_cases::known_property(&case.shaders, &case.scene, result.check).expect("known property");
+            let known =
+                report.contract.known_property(&case.shaders, &case.scene, result.check).expect("known property");
             let fixes: Vec<_> =
                 report.cases.iter().filter(|c| c.scene == case.scene && known.fixed_in(&c.shaders)).collect();
             assert!(
@@ -79,13 +80,15 @@ fn hard_scene_list_matches_the_folder() {
     let mut listed: Vec<String> = HARD_SCENES.iter().map(|s| s.name.to_owned()).collect();
     listed.sort();
     assert_eq!(files, listed, "every scene file must be in HARD_SCENES (with what it provokes) and vice versa");
-    for known in hard_cases::KNOWN_PROPERTIES {
-        for shader in [known.shader, known.fixed_by] {
+    let contract = hard_cases::Contract::load(support::root()).unwrap_or_else(|e| panic!("{e}"));
+    assert!(!contract.known_properties.is_empty(), "the contract lists the paper's known properties");
+    for known in &contract.known_properties {
+        for shader in [&known.shader, &known.fixed_by] {
             let path = support::root().join("shaders").join(shader);
             assert!(path.is_file(), "known property names {shader}, which is not in shaders/: {}", known.why);
         }
-        for scene in known.scenes {
-            assert!(HARD_SCENES.iter().any(|s| s.name == *scene), "known property names unknown scene {scene}");
+        for scene in &known.scenes {
+            assert!(HARD_SCENES.iter().any(|s| s.name == scene), "known property names unknown scene {scene}");
         }
     }
 }

@@ -9,8 +9,8 @@ use std::fmt;
 
 use crate::gpu::TextureData;
 
-/// One check of the suite.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+/// One check of the suite (named as in `assets/hard-cases.ron`'s known properties).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Deserialize)]
 pub enum Check {
     /// No NaN or ±Inf in any texel of any GPU texture of the plan (every ping-pong partner included).
     Finite,

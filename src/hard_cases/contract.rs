@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use super::HardCaseError;
+use super::{Check, HardCaseError};
 
 /// The contract file, relative to the project root.
 pub const CONTRACT_FILE: &str = "assets/hard-cases.ron";
@@ -25,6 +25,38 @@ pub struct Contract {
     pub view_depth: String,
     /// Uniforms that are lengths in view units (scaled with the scene).
     pub length_uniforms: Vec<String>,
+    /// The documented properties of the paper's method that the table shows as failures (the first match is the
+    /// one a failure is attributed to).
+    pub known_properties: Vec<KnownProperty>,
+}
+
+/// A failure that is a property of the paper's method (or of a variant that keeps that part of it), not a bug: the
+/// suite reports it as [`super::Status::Known`] for every pipeline whose plan runs `shader`; a pipeline running
+/// `fixed_by` instead passes the same check on the same scenes.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct KnownProperty {
+    /// The shader (file name under `shaders/`) that has the property.
+    pub shader: String,
+    /// Scenes where it shows.
+    pub scenes: Vec<String>,
+    /// The checks it fails.
+    pub checks: Vec<Check>,
+    /// Why, in a sentence.
+    pub why: String,
+    /// The shader (file name) that fixes it.
+    pub fixed_by: String,
+}
+
+impl KnownProperty {
+    fn covers(&self, shaders: &[String], scene: &str, check: Check) -> bool {
+        shaders.contains(&self.shader) && self.scenes.iter().any(|s| s == scene) && self.checks.contains(&check)
+    }
+
+    /// Whether a pipeline whose plan runs `shaders` is one of this property's fixes (runs `fixed_by`, not `shader`).
+    pub fn fixed_in(&self, shaders: &[String]) -> bool {
+        shaders.contains(&self.fixed_by) && !shaders.contains(&self.shader)
+    }
 }
 
 impl Contract {
@@ -34,6 +66,11 @@ impl Contract {
         let failed = |reason: String| HardCaseError::Contract { path: path.clone(), reason };
         let text = crate::fsio::read_text(&path, crate::fsio::FileKind::Scene).map_err(|e| failed(e.to_string()))?;
         Self::parse(&text).map_err(failed)
+    }
+
+    /// The known property covering a failure of `check` on `scene` by a pipeline whose plan runs `shaders`, if any.
+    pub fn known_property(&self, shaders: &[String], scene: &str, check: Check) -> Option<&KnownProperty> {
+        self.known_properties.iter().find(|k| k.covers(shaders, scene, check))
     }
 
     /// Parses the contract's RON text; the error names line and column.
@@ -53,13 +90,18 @@ mod tests {
         assert_eq!(contract.ao, "ao");
         assert!(contract.ao_range.contains(&contract.ao), "the judged AO is range-checked too");
         assert!(!contract.length_uniforms.is_empty());
+        let toon = contract.known_property(&["toon_lighting.wgsl".into()], "toon_band_edge", Check::BandEdge);
+        assert_eq!(toon.map(|k| k.fixed_by.as_str()), Some("toon_lighting_stable.wgsl"));
+        assert!(
+            contract.known_property(&["toon_lighting_stable.wgsl".into()], "toon_band_edge", Check::BandEdge).is_none()
+        );
     }
 
     #[test]
     fn an_unknown_role_is_an_error_with_its_place() {
         let error = Contract::parse(
-            "(ao: \"ao\", ao_range: [], shaded: \"lit\", view_depth: \"d\", \
-                                     length_uniforms: [], albedo: \"x\")",
+            "(ao: \"ao\", ao_range: [], shaded: \"lit\", view_depth: \"d\", length_uniforms: [], \
+             known_properties: [], albedo: \"x\")",
         )
         .expect_err("unknown field");
         assert!(error.starts_with("1:") && error.contains("albedo"), "{error}");

@@ -9,9 +9,10 @@
 //! - [`contract`]: what the suite reads from a pipeline by name (its AO, shaded and depth textures, its length
 //!   uniforms), from `assets/hard-cases.ron`.
 //!
-//! Failures that are properties of the paper's method are listed in [`KNOWN_PROPERTIES`], each by the shader that
-//! has it and the shader that fixes it, matched against the shaders each case's plan runs (never against pipeline
-//! file names); everything else must pass.
+//! Failures that are properties of the paper's method are listed in the contract
+//! ([`Contract::known_properties`], data in `assets/hard-cases.ron`), each by the shader that has it and the shader
+//! that fixes it, matched against the shaders each case's plan runs (never against pipeline file names); everything
+//! else must pass.
 
 pub mod checks;
 pub mod contract;
@@ -25,7 +26,7 @@ use crate::graph::{CompileOptions, ShaderCache};
 use crate::scene::Camera;
 use crate::{Error, Pipeline, Renderer};
 pub use checks::Check;
-pub use contract::Contract;
+pub use contract::{Contract, KnownProperty};
 pub use scenes::{HARD_SCENES, HardScene, Variant};
 
 /// Failures of the suite itself (not of a check).
@@ -119,7 +120,7 @@ pub enum Status {
     Pass,
     /// Outside its bound, and not a known property.
     Fail,
-    /// Outside its bound as a documented property of the paper's method ([`KNOWN_PROPERTIES`]).
+    /// Outside its bound as a documented property of the paper's method ([`Contract::known_properties`]).
     Known,
     /// The check does not apply (no AO texture, no outline pass, no plane in the scene).
     NotApplicable,
@@ -138,13 +139,14 @@ pub enum Measure {
 }
 
 impl Measure {
-    /// The outcome of this measure of `check` on `scene` for a pipeline whose plan runs `shaders`.
-    pub fn status(self, shaders: &[String], scene: &str, check: Check) -> Status {
+    /// The outcome of this measure of `check` on `scene` for a pipeline whose plan runs `shaders`, with the known
+    /// properties of `contract`.
+    pub fn status(self, contract: &Contract, shaders: &[String], scene: &str, check: Check) -> Status {
         match self {
             Measure::NotApplicable(_) => Status::NotApplicable,
             Measure::EmptyRegion => Status::Fail,
             Measure::Value(value) if value <= check.bound() => Status::Pass,
-            Measure::Value(value) if !value.is_nan() && known_property(shaders, scene, check).is_some() => {
+            Measure::Value(value) if !value.is_nan() && contract.known_property(shaders, scene, check).is_some() => {
                 Status::Known
             }
             Measure::Value(_) => Status::Fail,
@@ -182,7 +184,7 @@ pub struct CaseReport {
     pub scene: String,
     /// Pixels the plane checks measured over (0 when the scene has no plane).
     pub plane_pixels: usize,
-    /// The shaders its plan runs (file names, in pass order, each once): what [`KNOWN_PROPERTIES`] match.
+    /// The shaders its plan runs (file names, in pass order, each once): what [`Contract::known_properties`] match.
     pub shaders: Vec<String>,
     /// The results, in [`Check::ALL`] order.
     pub checks: Vec<CheckResult>,
@@ -228,101 +230,6 @@ impl SuiteReport {
     pub fn case(&self, pipeline: &str, scene: &str) -> Option<&CaseReport> {
         self.cases.iter().find(|c| c.pipeline == pipeline && c.scene == scene)
     }
-}
-
-/// A failure that is a property of the paper's method (or of a variant that keeps that part of it), not a bug: the
-/// suite reports it as [`Status::Known`] for every pipeline whose plan runs `shader`; a pipeline running `fixed_by`
-/// instead passes the same check on the same scenes.
-#[derive(Clone, Copy, Debug)]
-pub struct KnownProperty {
-    /// The shader (file name under `shaders/`) that has the property.
-    pub shader: &'static str,
-    /// Scenes where it shows.
-    pub scenes: &'static [&'static str],
-    /// The checks it fails.
-    pub checks: &'static [Check],
-    /// Why, in a sentence.
-    pub why: &'static str,
-    /// The shader (file name) that fixes it.
-    pub fixed_by: &'static str,
-}
-
-/// Scenes with an open plane region.
-const PLANE_SCENES: &[&str] = &["near_far_horizon", "grazing_80", "grazing_85", "grazing_89_5", "toon_band_edge"];
-/// Every hard scene.
-const ALL_SCENES: &[&str] = &[
-    "near_far_horizon",
-    "grazing_80",
-    "grazing_85",
-    "grazing_89_5",
-    "far_1e4",
-    "far_1e5",
-    "tiny",
-    "thin_and_touching",
-    "sky_small_object",
-    "edge_cut",
-    "degenerate",
-    "toon_band_edge",
-    "bunny",
-    "fandisk",
-    "cornell_box",
-];
-
-/// The documented properties of the paper's method that the table shows as failures (the first match is the one
-/// a failure is attributed to).
-pub const KNOWN_PROPERTIES: &[KnownProperty] = &[
-    KnownProperty {
-        shader: "toon_lighting.wgsl",
-        scenes: &["toon_band_edge"],
-        checks: &[Check::BandEdge, Check::Resolution],
-        why: "the paper quantises with floor(i·4)/4: a uniformly lit floor whose intensity is exactly 3/4 gets \
-              last-bit noise from the interpolated normal and the view-space light, and floor() turns it into \
-              speckle of two bands, which also differs between resolutions",
-        fixed_by: "toon_lighting_stable.wgsl",
-    },
-    KnownProperty {
-        shader: "ssao_paper.wgsl",
-        scenes: PLANE_SCENES,
-        checks: &[Check::PlaneAo],
-        why: "the paper's SSAO samples a full sphere with a fixed absolute bias and no normal: at a grazing angle \
-              or far away the samples below the plane land behind the stored depth of neighbouring pixels; the \
-              threshold of 5 of 8 throws most of it out, but what survives (with the bilateral blur, which does not \
-              average it away) darkens an open plane",
-        fixed_by: "ssao_hemisphere.wgsl",
-    },
-    KnownProperty {
-        shader: "outline_paper.wgsl",
-        scenes: PLANE_SCENES,
-        checks: &[Check::PlaneOutline],
-        why: "the paper's depth outline compares neighbours against a fixed absolute threshold; a smooth plane's own \
-              neighbour step grows as z·(rad/px)·tanθ, so distant and grazing floors are painted black",
-        fixed_by: "outline_relative.wgsl",
-    },
-    KnownProperty {
-        shader: "outline_paper.wgsl",
-        scenes: ALL_SCENES,
-        checks: &[Check::Resolution],
-        why: "the paper's outline is a hard, 1-pixel line at `outline_width` pixels: at twice the size it is half as \
-              wide in the scene, so the downsampled 2× render shows grey half-lines where the 1× render has black \
-              ones (FLIP 0.15–0.34 wherever there are outlines)",
-        fixed_by: "outline_relative.wgsl",
-    },
-];
-
-impl KnownProperty {
-    fn covers(&self, shaders: &[String], scene: &str, check: Check) -> bool {
-        shaders.iter().any(|s| s == self.shader) && self.scenes.contains(&scene) && self.checks.contains(&check)
-    }
-
-    /// Whether a pipeline whose plan runs `shaders` is one of this property's fixes (runs `fixed_by`, not `shader`).
-    pub fn fixed_in(&self, shaders: &[String]) -> bool {
-        shaders.iter().any(|s| s == self.fixed_by) && !shaders.iter().any(|s| s == self.shader)
-    }
-}
-
-/// The known property covering a failure of a pipeline whose plan runs `shaders`, if any.
-pub fn known_property(shaders: &[String], scene: &str, check: Check) -> Option<&'static KnownProperty> {
-    KNOWN_PROPERTIES.iter().find(|k| k.covers(shaders, scene, check))
 }
 
 /// Runs every pipeline of `options` on every scene of `options` (scene files under `root`).
@@ -530,7 +437,11 @@ fn run_case(
     let pipeline = stem(pipeline_path);
     let checks = values
         .into_iter()
-        .map(|(check, value)| CheckResult { check, value, status: value.status(&base.shaders, scene.name, check) })
+        .map(|(check, value)| CheckResult {
+            check,
+            value,
+            status: value.status(&options.contract, &base.shaders, scene.name, check),
+        })
         .collect();
     Ok(CaseReport { pipeline, scene: scene.name.to_owned(), plane_pixels, shaders: base.shaders, checks })
 }

@@ -5,7 +5,7 @@
 use std::fmt;
 
 use super::checks::{self, Check};
-use super::{HARD_SCENES, KNOWN_PROPERTIES, Measure, Status, SuiteReport};
+use super::{HARD_SCENES, Measure, Status, SuiteReport};
 
 /// The command that regenerates `docs/hard-cases.md`.
 pub const REGENERATE: &str = "PIPEWRIGHT_MODELS=../shared/models WGPU_BACKEND=vulkan WGPU_ADAPTER_NAME=llvmpipe \
@@ -135,7 +135,7 @@ impl fmt::Display for SuiteReport {
              from a pipeline's plan by name is data: the AO texture `{}` (judged by the AO checks), the AO textures \
              `{}` (range-checked), the shaded image before any outline `{}`, the view depth `{}`, and the length \
              uniforms above. A pipeline whose plan lacks one of these textures reads n/a in the checks that need it; \
-             the known properties below are matched against the shaders its plan runs.\n",
+             the known properties below, listed in the same file, are matched against the shaders its plan runs.\n",
             c.ao,
             c.ao_range.join("`, `"),
             c.shaded,
@@ -149,7 +149,7 @@ impl fmt::Display for SuiteReport {
         writeln!(f)?;
 
         writeln!(f, "## Known properties of the paper's method\n")?;
-        for k in KNOWN_PROPERTIES {
+        for k in &self.contract.known_properties {
             let checks: Vec<&str> = k.checks.iter().map(|c| c.header()).collect();
             writeln!(
                 f,
@@ -159,7 +159,7 @@ impl fmt::Display for SuiteReport {
                 k.scenes.iter().map(|s| format!("`{s}`")).collect::<Vec<_>>().join(", "),
                 k.why,
                 k.shader,
-                self.pipelines_where(|shaders| shaders.iter().any(|s| s == k.shader)),
+                self.pipelines_where(|shaders| shaders.contains(&k.shader)),
                 k.fixed_by,
                 self.pipelines_where(|shaders| k.fixed_in(shaders)),
             )?;
