@@ -5,31 +5,7 @@ use half::f16;
 use super::context::{Gpu, GpuError};
 use crate::graph::format::TexelKind;
 use crate::spec::Format;
-
-/// A texture read back: RGBA f32 per texel, row-major, top row first. Missing channels read as 0 (alpha as 1).
-#[derive(Clone, Debug, PartialEq)]
-pub struct TextureData {
-    /// Width in pixels.
-    pub width: u32,
-    /// Height in pixels.
-    pub height: u32,
-    /// The format it was stored in.
-    pub format: Format,
-    /// `width × height` texels.
-    pub texels: Vec<[f32; 4]>,
-}
-
-impl TextureData {
-    /// The texel at (x, y), 0-based from the top left.
-    pub fn at(&self, x: u32, y: u32) -> [f32; 4] {
-        self.texels[(y * self.width + x) as usize]
-    }
-
-    /// One channel of every texel.
-    pub fn channel(&self, c: usize) -> Vec<f32> {
-        self.texels.iter().map(|t| t[c]).collect()
-    }
-}
+pub use crate::texture_data::TextureData;
 
 /// Reads `texture` (of `format`, `size`) back. Blocks until the GPU is done.
 pub fn read_texture(
@@ -48,12 +24,15 @@ pub fn read_texture(
     let bytes_per_texel = format.bytes_per_texel();
     let unpadded = size.0 * bytes_per_texel;
     let padded = unpadded.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-    let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some(&format!("{label} readback")),
-        size: u64::from(padded) * u64::from(size.1),
-        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-        mapped_at_creation: false,
-    });
+    let buffer_label = format!("{label} readback");
+    let buffer = gpu.scoped(&buffer_label, |d| {
+        d.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(&buffer_label),
+            size: u64::from(padded) * u64::from(size.1),
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        })
+    })?;
     let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
     let aspect = if format.is_depth() { wgpu::TextureAspect::DepthOnly } else { wgpu::TextureAspect::All };
     encoder.copy_texture_to_buffer(

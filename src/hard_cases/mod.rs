@@ -6,12 +6,16 @@
 //! - [`scenes`]: the scene list, what each provokes, the in-memory variants (scaled, translated).
 //! - [`checks`]: the checks, their bounds and the image measurements.
 //! - [`table`]: the markdown report.
+//! - [`contract`]: what the suite reads from a pipeline by name (its AO, shaded and depth textures, its length
+//!   uniforms), from `assets/hard-cases.ron`.
 //!
-//! Failures that are properties of the paper's method are listed in [`KNOWN_PROPERTIES`], each by the shader that
-//! has it and the shader that fixes it, matched against the shaders each case's plan runs (never against pipeline
-//! file names); everything else must pass.
+//! Failures that are properties of the paper's method are listed in the contract
+//! ([`Contract::known_properties`], data in `assets/hard-cases.ron`), each by the shader that has it and the shader
+//! that fixes it, matched against the shaders each case's plan runs (never against pipeline file names); everything
+//! else must pass.
 
 pub mod checks;
+pub mod contract;
 pub mod scenes;
 pub mod table;
 
@@ -22,6 +26,7 @@ use crate::graph::{CompileOptions, ShaderCache};
 use crate::scene::Camera;
 use crate::{Error, Pipeline, Renderer};
 pub use checks::Check;
+pub use contract::{Contract, KnownProperty};
 pub use scenes::{HARD_SCENES, HardScene, Variant};
 
 /// Failures of the suite itself (not of a check).
@@ -34,8 +39,8 @@ pub enum HardCaseError {
         pipeline: String,
         /// Hard scene.
         scene: String,
-        /// What went wrong.
-        source: Error,
+        /// What went wrong (boxed: the suite's error stays small).
+        source: Box<Error>,
     },
     /// A scene reads the shared models but no folder was given.
     #[error("scene `{scene}` reads ../shared/models: set PIPEWRIGHT_MODELS to that folder")]
@@ -50,6 +55,14 @@ pub enum HardCaseError {
         scene: String,
         /// The missing file.
         path: PathBuf,
+    },
+    /// The pipeline contract (`assets/hard-cases.ron`) could not be read.
+    #[error("cannot read the hard-case contract {}: {reason}", path.display())]
+    Contract {
+        /// The contract file.
+        path: PathBuf,
+        /// Why.
+        reason: String,
     },
     /// A directory could not be listed.
     #[error("cannot read {}: {source}", path.display())]
@@ -72,13 +85,15 @@ pub struct SuiteOptions {
     pub scenes: Vec<&'static HardScene>,
     /// The shared models folder (`PIPEWRIGHT_MODELS`); scenes that need it are skipped when `None`.
     pub models: Option<PathBuf>,
+    /// Which textures and uniforms of a pipeline the checks read ([`contract::CONTRACT_FILE`]).
+    pub contract: Contract,
 }
 
 /// Default base size: small enough for the whole suite to run in CI on lavapipe, large enough for 12-px margins.
 pub const DEFAULT_SIZE: (u32, u32) = (160, 90);
 
 impl SuiteOptions {
-    /// Every pipeline under `root/pipelines`, every scene (those needing models only when `models` is given; a
+    /// Every pipeline under `root/pipelines`, the contract of `root`, every scene (those needing models only when `models` is given; a
     /// relative `models` is taken relative to the current directory).
     pub fn all(root: &Path, models: Option<PathBuf>) -> Result<Self, HardCaseError> {
         let dir = root.join("pipelines");
@@ -93,7 +108,8 @@ impl SuiteOptions {
         // A relative folder (`PIPEWRIGHT_MODELS=../shared/models`) means relative to where the command runs, not to
         // the scene file the prefix is substituted into.
         let models = models.map(|m| std::path::absolute(&m).unwrap_or(m));
-        Ok(Self { size: DEFAULT_SIZE, pipelines, scenes, models })
+        let contract = Contract::load(root)?;
+        Ok(Self { size: DEFAULT_SIZE, pipelines, scenes, models, contract })
     }
 }
 
@@ -104,7 +120,7 @@ pub enum Status {
     Pass,
     /// Outside its bound, and not a known property.
     Fail,
-    /// Outside its bound as a documented property of the paper's method ([`KNOWN_PROPERTIES`]).
+    /// Outside its bound as a documented property of the paper's method ([`Contract::known_properties`]).
     Known,
     /// The check does not apply (no AO texture, no outline pass, no plane in the scene).
     NotApplicable,
@@ -123,13 +139,14 @@ pub enum Measure {
 }
 
 impl Measure {
-    /// The outcome of this measure of `check` on `scene` for a pipeline whose plan runs `shaders`.
-    pub fn status(self, shaders: &[String], scene: &str, check: Check) -> Status {
+    /// The outcome of this measure of `check` on `scene` for a pipeline whose plan runs `shaders`, with the known
+    /// properties of `contract`.
+    pub fn status(self, contract: &Contract, shaders: &[String], scene: &str, check: Check) -> Status {
         match self {
             Measure::NotApplicable(_) => Status::NotApplicable,
             Measure::EmptyRegion => Status::Fail,
             Measure::Value(value) if value <= check.bound() => Status::Pass,
-            Measure::Value(value) if !value.is_nan() && known_property(shaders, scene, check).is_some() => {
+            Measure::Value(value) if !value.is_nan() && contract.known_property(shaders, scene, check).is_some() => {
                 Status::Known
             }
             Measure::Value(_) => Status::Fail,
@@ -167,7 +184,7 @@ pub struct CaseReport {
     pub scene: String,
     /// Pixels the plane checks measured over (0 when the scene has no plane).
     pub plane_pixels: usize,
-    /// The shaders its plan runs (file names, in pass order, each once): what [`KNOWN_PROPERTIES`] match.
+    /// The shaders its plan runs (file names, in pass order, each once): what [`Contract::known_properties`] match.
     pub shaders: Vec<String>,
     /// The results, in [`Check::ALL`] order.
     pub checks: Vec<CheckResult>,
@@ -191,6 +208,8 @@ pub struct SuiteReport {
     pub skipped: Vec<&'static str>,
     /// Wall time of the run, seconds.
     pub seconds: f64,
+    /// The contract the run read.
+    pub contract: Contract,
 }
 
 impl SuiteReport {
@@ -213,101 +232,6 @@ impl SuiteReport {
     }
 }
 
-/// A failure that is a property of the paper's method (or of a variant that keeps that part of it), not a bug: the
-/// suite reports it as [`Status::Known`] for every pipeline whose plan runs `shader`; a pipeline running `fixed_by`
-/// instead passes the same check on the same scenes.
-#[derive(Clone, Copy, Debug)]
-pub struct KnownProperty {
-    /// The shader (file name under `shaders/`) that has the property.
-    pub shader: &'static str,
-    /// Scenes where it shows.
-    pub scenes: &'static [&'static str],
-    /// The checks it fails.
-    pub checks: &'static [Check],
-    /// Why, in a sentence.
-    pub why: &'static str,
-    /// The shader (file name) that fixes it.
-    pub fixed_by: &'static str,
-}
-
-/// Scenes with an open plane region.
-const PLANE_SCENES: &[&str] = &["near_far_horizon", "grazing_80", "grazing_85", "grazing_89_5", "toon_band_edge"];
-/// Every hard scene.
-const ALL_SCENES: &[&str] = &[
-    "near_far_horizon",
-    "grazing_80",
-    "grazing_85",
-    "grazing_89_5",
-    "far_1e4",
-    "far_1e5",
-    "tiny",
-    "thin_and_touching",
-    "sky_small_object",
-    "edge_cut",
-    "degenerate",
-    "toon_band_edge",
-    "bunny",
-    "fandisk",
-    "cornell_box",
-];
-
-/// The documented properties of the paper's method that the table shows as failures (the first match is the one
-/// a failure is attributed to).
-pub const KNOWN_PROPERTIES: &[KnownProperty] = &[
-    KnownProperty {
-        shader: "toon_lighting.wgsl",
-        scenes: &["toon_band_edge"],
-        checks: &[Check::BandEdge, Check::Resolution],
-        why: "the paper quantises with floor(i·4)/4: a uniformly lit floor whose intensity is exactly 3/4 gets \
-              last-bit noise from the interpolated normal and the view-space light, and floor() turns it into \
-              speckle of two bands, which also differs between resolutions",
-        fixed_by: "toon_lighting_stable.wgsl",
-    },
-    KnownProperty {
-        shader: "ssao_paper.wgsl",
-        scenes: PLANE_SCENES,
-        checks: &[Check::PlaneAo],
-        why: "the paper's SSAO samples a full sphere with a fixed absolute bias and no normal: at a grazing angle \
-              or far away the samples below the plane land behind the stored depth of neighbouring pixels; the \
-              threshold of 5 of 8 throws most of it out, but what survives (with the bilateral blur, which does not \
-              average it away) darkens an open plane",
-        fixed_by: "ssao_hemisphere.wgsl",
-    },
-    KnownProperty {
-        shader: "outline_paper.wgsl",
-        scenes: PLANE_SCENES,
-        checks: &[Check::PlaneOutline],
-        why: "the paper's depth outline compares neighbours against a fixed absolute threshold; a smooth plane's own \
-              neighbour step grows as z·(rad/px)·tanθ, so distant and grazing floors are painted black",
-        fixed_by: "outline_relative.wgsl",
-    },
-    KnownProperty {
-        shader: "outline_paper.wgsl",
-        scenes: ALL_SCENES,
-        checks: &[Check::Resolution],
-        why: "the paper's outline is a hard, 1-pixel line at `outline_width` pixels: at twice the size it is half as \
-              wide in the scene, so the downsampled 2× render shows grey half-lines where the 1× render has black \
-              ones (FLIP 0.15–0.34 wherever there are outlines)",
-        fixed_by: "outline_relative.wgsl",
-    },
-];
-
-impl KnownProperty {
-    fn covers(&self, shaders: &[String], scene: &str, check: Check) -> bool {
-        shaders.iter().any(|s| s == self.shader) && self.scenes.contains(&scene) && self.checks.contains(&check)
-    }
-
-    /// Whether a pipeline whose plan runs `shaders` is one of this property's fixes (runs `fixed_by`, not `shader`).
-    pub fn fixed_in(&self, shaders: &[String]) -> bool {
-        shaders.iter().any(|s| s == self.fixed_by) && !shaders.iter().any(|s| s == self.shader)
-    }
-}
-
-/// The known property covering a failure of a pipeline whose plan runs `shaders`, if any.
-pub fn known_property(shaders: &[String], scene: &str, check: Check) -> Option<&'static KnownProperty> {
-    KNOWN_PROPERTIES.iter().find(|k| k.covers(shaders, scene, check))
-}
-
 /// Runs every pipeline of `options` on every scene of `options` (scene files under `root`).
 pub fn run_suite(gpu: &Gpu, root: &Path, options: &SuiteOptions) -> Result<SuiteReport, HardCaseError> {
     let started = std::time::Instant::now();
@@ -323,7 +247,8 @@ pub fn run_suite(gpu: &Gpu, root: &Path, options: &SuiteOptions) -> Result<Suite
             cases.push(run_case(gpu, root, pipeline, scene, options, &mut cache)?);
         }
     }
-    Ok(SuiteReport { size: options.size, cases, skipped, seconds: started.elapsed().as_secs_f64() })
+    let seconds = started.elapsed().as_secs_f64();
+    Ok(SuiteReport { size: options.size, cases, skipped, seconds, contract: options.contract.clone() })
 }
 
 /// A render with the textures the checks read.
@@ -331,12 +256,12 @@ struct Rendered {
     output: TextureData,
     /// Non-finite texels over every GPU texture of the plan.
     non_finite: usize,
-    /// AO texels outside [0, 1] over the textures named `ao*`; `None` without any.
+    /// AO texels outside [0, 1] over the contract's `ao_range` textures; `None` without any.
     ao_outside: Option<usize>,
     ao: Option<TextureData>,
-    /// The shaded image before any outline (texture `lit`).
+    /// The shaded image before any outline (the contract's `shaded` texture).
     shaded: Option<TextureData>,
-    /// `lit` when something after it produced the output (an outline pass).
+    /// `shaded` when something after it produced the output (an outline pass).
     lit: Option<TextureData>,
     view_depth: Option<TextureData>,
     camera: Option<Camera>,
@@ -364,7 +289,7 @@ fn render(
     let wrap = |source: Error| HardCaseError::Render {
         pipeline: stem(pipeline_path),
         scene: format!("{} ({})", scene.name, variant.label()),
-        source,
+        source: Box::new(source),
     };
     let mut pipeline = loaded.clone();
     let mut camera = None;
@@ -373,8 +298,10 @@ fn render(
         variant.apply(&mut source.spec);
         camera = Some(Camera::from_spec(&source.spec.camera));
     }
+    let contract = &options.contract;
     scenes::scale_length_uniforms(
         &mut pipeline.loaded.doc.value.uniforms,
+        &contract.length_uniforms,
         scene.length_scale * variant.length_factor(),
     );
     let mut compile = CompileOptions::new(size.0, size.1);
@@ -397,7 +324,7 @@ fn render(
     for (index, physical) in plan.physical.iter().enumerate() {
         let data = executor.read_physical(gpu, crate::graph::PhysicalId(index)).map_err(|e| wrap(e.into()))?;
         non_finite += checks::non_finite(&data);
-        if plan.textures[physical.logical.0].name.starts_with("ao") {
+        if contract.ao_range.contains(&plan.textures[physical.logical.0].name) {
             *ao_outside.get_or_insert(0) += checks::outside_unit(&data);
         }
     }
@@ -411,16 +338,16 @@ fn render(
     };
     let output = renderer.read_output(gpu).map_err(wrap)?;
     let output_name = &plan.textures[plan.output.0.0].name;
-    let shaded = read("lit")?;
-    // `lit` only counts as "before the outline" when something after it produced the output.
-    let lit = if output_name == "lit" { None } else { shaded.clone() };
+    let shaded = read(&contract.shaded)?;
+    // The shaded image only counts as "before the outline" when something after it produced the output.
+    let lit = if *output_name == contract.shaded { None } else { shaded.clone() };
     Ok(Rendered {
         non_finite,
         ao_outside,
-        ao: read("ao")?,
+        ao: read(&contract.ao)?,
         shaded,
         lit,
-        view_depth: read("view_depth")?,
+        view_depth: read(&contract.view_depth)?,
         output,
         camera,
         shaders,
@@ -436,8 +363,11 @@ fn run_case(
     cache: &mut ShaderCache,
 ) -> Result<CaseReport, HardCaseError> {
     let size = options.size;
-    let wrap =
-        |source: Error| HardCaseError::Render { pipeline: stem(pipeline_path), scene: scene.name.to_owned(), source };
+    let wrap = |source: Error| HardCaseError::Render {
+        pipeline: stem(pipeline_path),
+        scene: scene.name.to_owned(),
+        source: Box::new(source),
+    };
     let mut loaded: Pipeline = crate::load(pipeline_path).map_err(wrap)?;
     loaded.replace_scene(&scene.path(root)).map_err(wrap)?;
     let go = |variant: Variant, size: (u32, u32), cache: &mut ShaderCache| {
@@ -507,7 +437,11 @@ fn run_case(
     let pipeline = stem(pipeline_path);
     let checks = values
         .into_iter()
-        .map(|(check, value)| CheckResult { check, value, status: value.status(&base.shaders, scene.name, check) })
+        .map(|(check, value)| CheckResult {
+            check,
+            value,
+            status: value.status(&options.contract, &base.shaders, scene.name, check),
+        })
         .collect();
     Ok(CaseReport { pipeline, scene: scene.name.to_owned(), plane_pixels, shaders: base.shaders, checks })
 }
