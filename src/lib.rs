@@ -112,6 +112,14 @@ pub fn device_limits(gpu: &Gpu) -> limits::DeviceLimits {
         max_buffer_bytes: device.max_buffer_size,
         max_color_attachments: device.max_color_attachments,
         max_sampled_textures: device.max_sampled_textures_per_shader_stage,
+        max_storage_textures: device.max_storage_textures_per_shader_stage,
+        max_workgroup_size: [
+            device.max_compute_workgroup_size_x,
+            device.max_compute_workgroup_size_y,
+            device.max_compute_workgroup_size_z,
+        ],
+        max_workgroup_invocations: device.max_compute_invocations_per_workgroup,
+        max_workgroups_per_dimension: device.max_compute_workgroups_per_dimension,
         source: limits::LimitsSource::Adapter(gpu.info.name.clone()),
     }
 }

@@ -22,6 +22,14 @@ pub struct DeviceLimits {
     pub max_color_attachments: u32,
     /// Most textures one shader stage may sample.
     pub max_sampled_textures: u32,
+    /// Most storage textures one shader stage may bind (what a compute pass writes).
+    pub max_storage_textures: u32,
+    /// Largest `@workgroup_size` on x, y and z.
+    pub max_workgroup_size: [u32; 3],
+    /// Most invocations in one workgroup (x · y · z).
+    pub max_workgroup_invocations: u32,
+    /// Most workgroups one dispatch may have on each axis.
+    pub max_workgroups_per_dimension: u32,
     /// Where these limits came from.
     pub source: LimitsSource,
 }
@@ -34,13 +42,18 @@ impl Default for DeviceLimits {
 
 impl DeviceLimits {
     /// The WebGPU default limits (`maxTextureDimension2D` 8192, `maxBufferSize` 256 MiB, 8 colour attachments,
-    /// 16 sampled textures per stage).
+    /// 16 sampled and 4 storage textures per stage, workgroups of at most 256×256×64 and 256 invocations, 65535
+    /// workgroups per dispatch axis).
     pub fn webgpu_default() -> Self {
         Self {
             max_texture_side: 8192,
             max_buffer_bytes: 256 << 20,
             max_color_attachments: 8,
             max_sampled_textures: 16,
+            max_storage_textures: 4,
+            max_workgroup_size: [256, 256, 64],
+            max_workgroup_invocations: 256,
+            max_workgroups_per_dimension: 65535,
             source: LimitsSource::WebGpuDefault,
         }
     }

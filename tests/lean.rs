@@ -29,12 +29,12 @@ fn settled(gpu: &Gpu) -> DeviceCounters {
     gpu.counters()
 }
 
-fn objects(c: &DeviceCounters) -> [isize; 5] {
-    [c.textures, c.buffers, c.bind_groups, c.render_pipelines, c.shader_modules]
+fn objects(c: &DeviceCounters) -> [isize; 6] {
+    [c.textures, c.buffers, c.bind_groups, c.render_pipelines, c.compute_pipelines, c.shader_modules]
 }
 
 /// Every pipeline file: after a warm-up frame, five more frames create and destroy no texture, buffer, bind group,
-/// pipeline or shader module, allocate no device memory, and write no uniform buffer whose bytes did not change. A
+/// render or compute pipeline or shader module, allocate no device memory, and write no uniform buffer whose bytes did not change. A
 /// changed uniform is written once, on the next frame only.
 #[test]
 fn the_steady_state_creates_nothing_and_rewrites_only_changed_uniforms() {
@@ -247,4 +247,24 @@ fn a_disabled_pass_builds_nothing() {
     assert_eq!(without_blur.pipelines, all.pipelines - 1);
     assert_eq!(without_blur.bind_groups, all.bind_groups - 2, "the blur's two ping-pong bind groups are gone");
     assert!(without_blur.texture_bytes < all.texture_bytes, "the AO's ping-pong partner is gone");
+}
+
+/// A compute pass is built once, into one compute pipeline (wgpu-hal's counter, not the executor's records), and
+/// its frames create nothing: the steady-state test above then covers it through `pipelines/compute_blur.ron`.
+#[test]
+fn a_compute_pass_is_one_compute_pipeline_built_once() {
+    let _serial = exclusive();
+    let gpu = support::gpu();
+    let pipeline = pipewright::load(&root().join("pipelines/compute_blur.ron")).unwrap_or_else(|e| panic!("{e}"));
+    let plan = pipeline.compile(&CompileOptions::new(96, 54)).unwrap_or_else(|e| panic!("{e}")).plan;
+    let compute_passes =
+        plan.passes.iter().filter(|p| matches!(p.kind, pipewright::graph::PlannedPassKind::Compute { .. })).count();
+    assert_eq!(compute_passes, 1, "compute_blur.ron has one compute pass");
+    let before = settled(gpu);
+    let mut renderer = pipewright::Renderer::new(gpu, &pipeline, plan).unwrap_or_else(|e| panic!("{e}"));
+    renderer.render(gpu, 1, true).unwrap_or_else(|e| panic!("{e}"));
+    let built = settled(gpu);
+    assert_eq!(built.compute_pipelines - before.compute_pipelines, 1, "one compute pipeline for the compute pass");
+    renderer.render(gpu, 5, true).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(objects(&settled(gpu)), objects(&built), "frames of a compute pass create no GPU object");
 }

@@ -272,6 +272,7 @@ macro_rules! snapshot_tests {
 snapshot_tests!(
     blur_bilateral,
     blur_separable,
+    compute_blur,
     debug_views,
     gtao_toon,
     outline_relative,

@@ -52,7 +52,7 @@ fn settled_counters(gpu: &Gpu) -> DeviceCounters {
 }
 
 fn object_count(c: &DeviceCounters) -> i64 {
-    (c.textures + c.buffers + c.bind_groups + c.render_pipelines) as i64
+    (c.textures + c.buffers + c.bind_groups + c.render_pipelines + c.compute_pipelines) as i64
 }
 
 /// Uniform blocks whose bytes change every frame because they read the `frame` built-in.

@@ -243,7 +243,7 @@ fn prepare(
         .iter()
         .find_map(|p| match p.kind {
             PlannedPassKind::Scene { cull, .. } => Some(cull),
-            PlannedPassKind::Fullscreen => None,
+            PlannedPassKind::Fullscreen | PlannedPassKind::Compute { .. } => None,
         })
         .unwrap_or(Cull::Back);
     let mut renderer = Renderer::new(gpu, pipeline, plan)?;

@@ -57,6 +57,8 @@ pub struct DeviceCounters {
     pub bind_groups: isize,
     /// Render pipelines.
     pub render_pipelines: isize,
+    /// Compute pipelines.
+    pub compute_pipelines: isize,
     /// Shader modules.
     pub shader_modules: isize,
     /// Texture views.
@@ -182,6 +184,7 @@ impl Gpu {
             buffers: hal.buffers.read(),
             bind_groups: hal.bind_groups.read(),
             render_pipelines: hal.render_pipelines.read(),
+            compute_pipelines: hal.compute_pipelines.read(),
             shader_modules: hal.shader_modules.read(),
             texture_views: hal.texture_views.read(),
             samplers: hal.samplers.read(),

@@ -117,6 +117,41 @@ mod tests {
         }
     }
 
+    /// The compiler's storage rules (`graph::format`, no wgpu there) agree with what wgpu guarantees without
+    /// optional features, for every format a pipeline can declare.
+    #[test]
+    fn storage_formats_agree_with_wgpu_guarantees() {
+        use Format::*;
+        let all = [
+            R8Unorm,
+            Rg8Unorm,
+            Rgba8Unorm,
+            Rgba8UnormSrgb,
+            Bgra8Unorm,
+            R16Float,
+            Rg16Float,
+            Rgba16Float,
+            R32Float,
+            Rg32Float,
+            Rgba32Float,
+            R32Uint,
+            Rgba32Uint,
+            Rgb10a2Unorm,
+            Rg11b10Ufloat,
+            Rgb9e5Ufloat,
+            Depth32Float,
+            Depth24Plus,
+            Depth16Unorm,
+        ];
+        for format in all {
+            let features = wgpu_format(format).guaranteed_format_features(wgpu::Features::empty());
+            let storage = features.allowed_usages.contains(wgpu::TextureUsages::STORAGE_BINDING);
+            let read_write = features.flags.contains(wgpu::TextureFormatFeatureFlags::STORAGE_READ_WRITE);
+            assert_eq!(format.is_storage(), storage, "{format:?} storage");
+            assert_eq!(format.is_storage_read_write(), read_write, "{format:?} read_write");
+        }
+    }
+
     #[test]
     fn texels_encode_little_endian_per_channel() {
         let texel = [[1.0, -0.5, 0.25, 1.0]];

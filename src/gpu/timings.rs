@@ -270,6 +270,15 @@ impl TimestampRing {
         })
     }
 
+    /// The timestamp writes of compute pass `pass` (all its iterations record into one compute pass).
+    pub fn compute_writes(&self, slot: usize, pass: usize) -> wgpu::ComputePassTimestampWrites<'_> {
+        wgpu::ComputePassTimestampWrites {
+            query_set: &self.slots[slot].queries,
+            beginning_of_pass_write_index: Some(2 * pass as u32),
+            end_of_pass_write_index: Some(2 * pass as u32 + 1),
+        }
+    }
+
     /// Records the resolve of `slot`'s queries and the copy to its mappable buffer at the end of a frame.
     pub fn resolve(&self, slot: usize, encoder: &mut wgpu::CommandEncoder) {
         let s = &self.slots[slot];

@@ -14,7 +14,7 @@ pub fn lifetimes(plan: &Plan) -> Vec<Option<(usize, usize)>> {
     };
     for (at, pass) in plan.passes.iter().enumerate() {
         for targets in &pass.targets {
-            targets.reads.iter().chain(&targets.writes).for_each(|p| touch(*p, at));
+            targets.reads.iter().chain(&targets.writes).chain(&targets.storage).for_each(|p| touch(*p, at));
         }
         if let PlannedPassKind::Scene { depth: Some(d), .. } = &pass.kind {
             touch(*d, at);

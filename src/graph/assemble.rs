@@ -47,7 +47,7 @@ impl Compiler<'_> {
             .iter()
             .flat_map(|p| match &p.kind {
                 PlannedPassKind::Scene { attributes, .. } => attributes.iter().map(|(_, a)| *a).collect(),
-                PlannedPassKind::Fullscreen => Vec::new(),
+                PlannedPassKind::Fullscreen | PlannedPassKind::Compute { .. } => Vec::new(),
             })
             .collect::<BTreeSet<_>>()
             .into_iter()

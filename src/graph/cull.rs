@@ -25,7 +25,7 @@ pub(super) fn needed(checked: &[Option<Checked>], resolved: &Resolved) -> Vec<bo
                 for written in pass.written() {
                     needed.remove(&written);
                 }
-                needed.extend(pass.reads.iter().map(|(_, read)| *read));
+                needed.extend(pass.read());
             }
         }
         let next: BTreeSet<TextureId> = needed.into_iter().filter(|t| textures[t.0].persistent).collect();

@@ -104,6 +104,31 @@ impl Format {
         }
     }
 
+    /// Whether a compute shader may bind it as a storage texture on any WebGPU device (no optional features):
+    /// `rgba8unorm`, `rgba16float`, `r32float`, `rg32float`, `rgba32float`, `r32uint`, `rgba32uint` of the formats a
+    /// pipeline declares. `rgba8unorm-srgb`, `bgra8unorm`, the 8- and 16-bit single/dual-channel and packed formats
+    /// need adapter-specific features.
+    pub fn is_storage(self) -> bool {
+        use Format::*;
+        matches!(self, Rgba8Unorm | Rgba16Float | R32Float | Rg32Float | Rgba32Float | R32Uint | Rgba32Uint)
+    }
+
+    /// Whether WebGPU allows `read_write` storage access to it without optional features (the single-channel
+    /// 32-bit formats only).
+    pub fn is_storage_read_write(self) -> bool {
+        matches!(self, Format::R32Float | Format::R32Uint)
+    }
+
+    /// The formats [`Format::is_storage`] accepts, in WGSL's spelling, for messages.
+    pub fn storage_formats_wgsl() -> &'static str {
+        "rgba8unorm, rgba16float, r32float, rg32float, rgba32float, r32uint, rgba32uint"
+    }
+
+    /// The format as a WGSL storage texel format is spelled (`Rgba16Float` → `rgba16float`).
+    pub fn wgsl(self) -> String {
+        format!("{self:?}").to_lowercase()
+    }
+
     /// Whether the fragment output for this target is an unsigned integer vector rather than a float one.
     pub fn is_uint(self) -> bool {
         matches!(self, Format::R32Uint | Format::Rgba32Uint)

@@ -1,12 +1,12 @@
-//! The plan against the device limits ([`crate::limits`]) before the GPU sees it: texture sides, colour targets and
-//! sampled textures per pass, as errors at the texture or pass. Mesh buffer sizes are checked in
+//! The plan against the device limits ([`crate::limits`]) before the GPU sees it: texture sides, colour targets (or
+//! storage textures of a compute pass) and sampled textures per pass, as errors at the texture or pass. Mesh buffer sizes are checked in
 //! [`crate::scene::limits`].
 
 pub use crate::limits::{DeviceLimits, LimitsSource};
 
 use super::error::GraphError;
 use super::plan::LogicalTexture;
-use crate::spec::{LoadedPipeline, SpecPath};
+use crate::spec::{LoadedPipeline, PassKind, SpecPath};
 
 /// Errors for textures larger than the device allows, and passes with more targets or reads than it allows.
 pub fn check_plan_limits(
@@ -37,7 +37,22 @@ pub fn check_plan_limits(
     for (index, pass) in doc.value.passes.iter().enumerate() {
         let at = root.field("passes").index(index);
         let common = &pass.common;
-        if common.writes.len() > limits.max_color_attachments as usize {
+        if let PassKind::Compute { .. } = pass.kind {
+            if common.writes.len() > limits.max_storage_textures as usize {
+                errors.push(GraphError::Invalid {
+                    message: format!(
+                        "pass `{}` writes {} storage textures; at most {} are allowed in one stage ({})",
+                        common.name,
+                        common.writes.len(),
+                        limits.max_storage_textures,
+                        limits.describe()
+                    ),
+                    at: doc.span(&at.field("writes")),
+                    label: "these textures".into(),
+                    help: Some("split the pass in two".into()),
+                });
+            }
+        } else if common.writes.len() > limits.max_color_attachments as usize {
             errors.push(GraphError::Invalid {
                 message: format!(
                     "pass `{}` writes {} colour targets; at most {} are allowed ({})",

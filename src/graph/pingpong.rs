@@ -47,6 +47,7 @@ impl PingPong {
                 size: logical.size,
                 render_target: false,
                 sampled: false,
+                storage: false,
                 init: if copy == 0 { logical.init.clone() } else { None },
             });
             self.of[t.0].push(PhysicalId(self.physical.len() - 1));
@@ -61,11 +62,10 @@ impl PingPong {
         pass: &Checked,
         repeat: u32,
     ) -> (Vec<IterationTargets>, Option<PhysicalId>) {
-        let feedback: BTreeSet<TextureId> =
-            pass.writes.iter().copied().filter(|w| pass.reads.iter().any(|(_, r)| r == w)).collect();
+        let feedback: BTreeSet<TextureId> = pass.feedback().collect();
         let copies = |t: &TextureId| if feedback.contains(t) { 2 } else { 1 };
-        for (_, t) in &pass.reads {
-            self.ensure(textures, *t, copies(t));
+        for t in pass.read() {
+            self.ensure(textures, t, copies(&t));
         }
         for t in pass.written() {
             self.ensure(textures, t, copies(&t));
@@ -75,19 +75,19 @@ impl PingPong {
         let now = |state: &HashMap<TextureId, usize>, t: &TextureId| *state.get(t).unwrap_or(&0);
         let mut targets = Vec::new();
         for _ in 0..sets {
-            let reads = pass.reads.iter().map(|(_, t)| self.of[t.0][now(&state, t)]).collect();
-            let writes = pass
-                .writes
-                .iter()
-                .map(|t| {
-                    let slot = if feedback.contains(t) { 1 - now(&state, t) } else { now(&state, t) };
-                    self.of[t.0][slot]
-                })
-                .collect();
+            let read = |t: &TextureId| self.of[t.0][now(&state, t)];
+            let written = |t: &TextureId| {
+                let slot = if feedback.contains(t) { 1 - now(&state, t) } else { now(&state, t) };
+                self.of[t.0][slot]
+            };
+            let reads = pass.reads.iter().map(|(_, t)| read(t)).collect();
+            let writes = pass.writes.iter().map(written).collect();
+            let storage =
+                pass.storage.iter().map(|(b, t)| if b.access.writes() { written(t) } else { read(t) }).collect();
             for t in &feedback {
                 state.insert(*t, 1 - now(&state, t));
             }
-            targets.push(IterationTargets { reads, writes });
+            targets.push(IterationTargets { reads, writes, storage });
         }
         // After `repeat` iterations each feedback texture flipped `repeat` times.
         for t in &feedback {
@@ -98,8 +98,13 @@ impl PingPong {
             for p in &target.reads {
                 self.physical[p.0].sampled = true;
             }
-            for p in &target.writes {
-                self.physical[p.0].render_target = true;
+            if pass.dispatch.is_none() {
+                for p in &target.writes {
+                    self.physical[p.0].render_target = true;
+                }
+            }
+            for p in &target.storage {
+                self.physical[p.0].storage = true;
             }
         }
         let depth = pass.depth.map(|t| {

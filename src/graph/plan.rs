@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use crate::graph::builtins::{Attribute, Builtin};
 use crate::graph::error::ReadError;
-use crate::shader::{Shader, Slot, TextureKind};
+use crate::shader::{Shader, Slot, StorageAccess, TextureKind};
 use crate::spec::{Cull, Format, SamplerSpec, TextureInit, UniformSpec};
 
 /// A logical texture of the pipeline file (what the RON names).
@@ -59,6 +59,8 @@ pub struct PhysicalTexture {
     pub render_target: bool,
     /// Sampled by some pass.
     pub sampled: bool,
+    /// Bound as a storage texture by some compute pass.
+    pub storage: bool,
     /// Upload the initial content into it.
     pub init: Option<TextureInit>,
 }
@@ -143,8 +145,10 @@ pub struct SamplerBindingPlan {
 pub struct IterationTargets {
     /// For each texture binding (same order as [`PlannedPass::textures`]), the GPU texture read.
     pub reads: Vec<PhysicalId>,
-    /// For each colour target, the GPU texture written.
+    /// For each colour target (a compute pass: each written texture), the GPU texture written.
     pub writes: Vec<PhysicalId>,
+    /// For each storage binding (same order as the compute kind's `storage`), the GPU texture bound.
+    pub storage: Vec<PhysicalId>,
 }
 
 /// Kind-specific fields of a planned pass.
@@ -163,6 +167,26 @@ pub enum PlannedPassKind {
     },
     /// A full-screen triangle.
     Fullscreen,
+    /// A compute dispatch per iteration.
+    Compute {
+        /// Workgroups on x, y and z.
+        groups: [u32; 3],
+        /// Storage-texture bindings.
+        storage: Vec<StorageBindingPlan>,
+    },
+}
+
+/// A storage-texture binding of a compute pass.
+#[derive(Clone, Debug)]
+pub struct StorageBindingPlan {
+    /// Where it binds.
+    pub slot: Slot,
+    /// The logical texture.
+    pub texture: TextureId,
+    /// Its format (the shader declares the same).
+    pub format: Format,
+    /// Read, write or both.
+    pub access: StorageAccess,
 }
 
 /// A pass that survived culling.
@@ -356,22 +380,28 @@ impl fmt::Display for Plan {
         )?;
         writeln!(f, "passes:")?;
         for pass in &self.passes {
-            let kind = match pass.kind {
-                PlannedPassKind::Scene { .. } => "scene",
-                PlannedPassKind::Fullscreen => "fullscreen",
+            let (kind, groups) = match &pass.kind {
+                PlannedPassKind::Scene { .. } => ("scene", String::new()),
+                PlannedPassKind::Fullscreen => ("fullscreen", String::new()),
+                PlannedPassKind::Compute { groups: [x, y, z], .. } => ("compute", format!("  groups {x}×{y}×{z}")),
             };
-            let reads: Vec<&str> = pass.textures.iter().map(|t| self.textures[t.texture.0].name.as_str()).collect();
+            let mut reads: Vec<&str> = pass.textures.iter().map(|t| self.textures[t.texture.0].name.as_str()).collect();
+            if let PlannedPassKind::Compute { storage, .. } = &pass.kind {
+                let loaded = storage.iter().filter(|s| s.access != StorageAccess::Write);
+                reads.extend(loaded.map(|s| self.textures[s.texture.0].name.as_str()));
+            }
             let writes: Vec<&str> = pass.writes.iter().map(|t| self.textures[t.0].name.as_str()).collect();
             let repeat = if pass.repeat > 1 { format!(" ×{}", pass.repeat) } else { String::new() };
             writeln!(
                 f,
-                "  {:>2}. {:<16} {:<10}{:<5} reads [{}] writes [{}]  {}",
+                "  {:>2}. {:<16} {:<10}{:<5} reads [{}] writes [{}]{}  {}",
                 pass.index + 1,
                 pass.name,
                 kind,
                 repeat,
                 reads.join(", "),
                 writes.join(", "),
+                groups,
                 pass.shader.path.display()
             )?;
         }

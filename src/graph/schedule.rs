@@ -8,7 +8,9 @@ use super::check::Checked;
 use super::compile::Compiler;
 use super::error::GraphError;
 use super::pingpong::PingPong;
-use super::plan::{CullReason, CulledPass, PlannedPass, PlannedPassKind, TextureBindingPlan, TextureId, UniformId};
+use super::plan::{
+    CullReason, CulledPass, PlannedPass, PlannedPassKind, StorageBindingPlan, TextureBindingPlan, TextureId, UniformId,
+};
 use super::resolve::{Resolved, Tables};
 use crate::shader::TextureKind;
 use crate::spec::{PassKind, SpecPath};
@@ -85,19 +87,19 @@ impl Compiler<'_> {
     ) {
         let passes = &self.pipeline.doc.value.passes;
         let Some(pass) = &checked[index] else { return };
-        for (_, texture) in &pass.reads {
+        for texture in pass.read() {
             let t = &tables.textures[texture.0];
-            let static_init = t.init.is_some() && !written_by_kept.contains(texture);
-            if written.contains(texture) || t.persistent || static_init {
+            let static_init = t.init.is_some() && !written_by_kept.contains(&texture);
+            if written.contains(&texture) || t.persistent || static_init {
                 continue;
             }
             let path = SpecPath::root().field("passes").index(index).field("reads");
-            let at = self.span(&match pass.listed.iter().position(|r| r == texture) {
+            let at = self.span(&match pass.listed.iter().position(|r| *r == texture) {
                 Some(i) => path.index(i),
                 None => path,
             });
             let writer = (index + 1..checked.len())
-                .find(|&later| checked[later].as_ref().is_some_and(|c| c.written().any(|w| w == *texture)));
+                .find(|&later| checked[later].as_ref().is_some_and(|c| c.written().any(|w| w == texture)));
             let name = &passes[index].common.name;
             let help = match writer {
                 Some(w) => format!("`{}` writes it, but later: move that pass before `{name}`", passes[w].common.name),
@@ -122,6 +124,19 @@ impl Compiler<'_> {
                 PlannedPassKind::Scene { depth, clear: *clear, cull: *cull, attributes: pass.attributes.clone() }
             }
             PassKind::Fullscreen => PlannedPassKind::Fullscreen,
+            PassKind::Compute { .. } => PlannedPassKind::Compute {
+                groups: pass.dispatch.unwrap_or([1, 1, 1]),
+                storage: pass
+                    .storage
+                    .iter()
+                    .map(|(binding, t)| StorageBindingPlan {
+                        slot: binding.slot,
+                        texture: *t,
+                        format: tables.textures[t.0].format,
+                        access: binding.access,
+                    })
+                    .collect(),
+            },
         };
         let target_size = pass.written().next().map_or(self.options.output_size, |t| tables.textures[t.0].size);
         let textures = pass

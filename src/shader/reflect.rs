@@ -1,9 +1,11 @@
-//! What a validated naga module declares, in the terms the graph compiler binds by: textures, samplers and uniform
-//! members by name, vertex inputs and fragment outputs by name and location, and the WGSL span of each.
+//! What a validated naga module declares, in the terms the graph compiler binds by: textures, storage textures,
+//! samplers and uniform members by name, compute workgroup sizes, vertex inputs and fragment outputs by name and location, and the WGSL span of each.
 
 use std::ops::Range;
 
 use naga::{AddressSpace, Binding, ImageClass, ScalarKind, ShaderStage, TypeInner, VectorSize};
+
+use crate::spec::Format;
 
 /// The type of a uniform-struct member or an inter-stage value, as far as binding by name cares.
 #[allow(missing_docs)]
@@ -99,6 +101,57 @@ pub struct TextureBinding {
     pub span: Range<usize>,
 }
 
+/// What a shader does with a storage texture (`texture_storage_2d<FORMAT, ACCESS>`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StorageAccess {
+    /// `read`: loads only.
+    Read,
+    /// `write`: stores only.
+    Write,
+    /// `read_write`: loads and stores the same texels in place.
+    ReadWrite,
+}
+
+impl StorageAccess {
+    /// WGSL spelling.
+    pub fn wgsl(self) -> &'static str {
+        match self {
+            StorageAccess::Read => "read",
+            StorageAccess::Write => "write",
+            StorageAccess::ReadWrite => "read_write",
+        }
+    }
+
+    /// Whether the shader stores into it (the texture is then one the pass writes).
+    pub fn writes(self) -> bool {
+        self != StorageAccess::Read
+    }
+}
+
+/// A `texture_storage_2d` global.
+#[derive(Clone, Debug)]
+pub struct StorageTextureBinding {
+    /// The WGSL variable name.
+    pub name: String,
+    /// Where it binds.
+    pub slot: Slot,
+    /// The texel format, when it is one a pipeline file can declare.
+    pub format: Option<Format>,
+    /// The texel format as WGSL spells it (`rgba16float`).
+    pub format_wgsl: String,
+    /// Read, write or both.
+    pub access: StorageAccess,
+    /// Byte range in the expanded source.
+    pub span: Range<usize>,
+}
+
+impl StorageTextureBinding {
+    /// The declared type as WGSL spells it.
+    pub fn wgsl(&self) -> String {
+        format!("texture_storage_2d<{}, {}>", self.format_wgsl, self.access.wgsl())
+    }
+}
+
 /// A sampler global.
 #[derive(Clone, Debug)]
 pub struct SamplerBinding {
@@ -162,6 +215,8 @@ pub struct EntryPoint {
     pub inputs: Vec<Interstage>,
     /// `@location` outputs (colour targets for a fragment stage).
     pub outputs: Vec<Interstage>,
+    /// `@workgroup_size(x, y, z)` of a compute stage (`[0; 3]` for other stages).
+    pub workgroup_size: [u32; 3],
 }
 
 /// Everything the graph compiler binds against.
@@ -171,6 +226,8 @@ pub struct Interface {
     pub entry_points: Vec<EntryPoint>,
     /// Texture globals.
     pub textures: Vec<TextureBinding>,
+    /// Storage texture globals.
+    pub storage_textures: Vec<StorageTextureBinding>,
     /// Sampler globals.
     pub samplers: Vec<SamplerBinding>,
     /// Uniform struct globals.
@@ -196,6 +253,23 @@ pub fn reflect(module: &naga::Module, text: &str) -> Interface {
         let slot = Slot { group: binding.group, binding: binding.binding };
         let inner = &module.types[global.ty].inner;
         match (global.space, inner) {
+            (
+                AddressSpace::Handle,
+                TypeInner::Image {
+                    dim: naga::ImageDimension::D2,
+                    arrayed: false,
+                    class: ImageClass::Storage { format, access },
+                },
+            ) => {
+                interface.storage_textures.push(StorageTextureBinding {
+                    name,
+                    slot,
+                    format: spec_format(*format),
+                    format_wgsl: format!("{format:?}").to_lowercase(),
+                    access: storage_access(*access),
+                    span,
+                });
+            }
             (AddressSpace::Handle, TypeInner::Image { dim, arrayed, class }) => {
                 let kind = match class {
                     ImageClass::Sampled { kind: ScalarKind::Float, multi: false } => Some(TextureKind::Float),
@@ -210,7 +284,7 @@ pub fn reflect(module: &naga::Module, text: &str) -> Interface {
                     }
                     _ => interface.unsupported.push((
                         name,
-                        "only 2D, non-arrayed, single-sampled sampled or depth textures are bound".into(),
+                        "only 2D, non-arrayed, single-sampled sampled, depth or storage textures are bound".into(),
                         span,
                     )),
                 }
@@ -239,7 +313,7 @@ pub fn reflect(module: &naga::Module, text: &str) -> Interface {
                 "a var<uniform> must be a struct whose members bind uniforms by name".into(),
                 span,
             )),
-            _ => interface.unsupported.push((name, "storage bindings are not supported yet".into(), span)),
+            _ => interface.unsupported.push((name, "storage buffers are not supported yet".into(), span)),
         }
     }
     for entry in &module.entry_points {
@@ -253,9 +327,49 @@ pub fn reflect(module: &naga::Module, text: &str) -> Interface {
         }
         inputs.sort_by_key(|i| i.location);
         outputs.sort_by_key(|o| o.location);
-        interface.entry_points.push(EntryPoint { name: entry.name.clone(), stage: entry.stage, inputs, outputs });
+        let workgroup_size = if entry.stage == ShaderStage::Compute { entry.workgroup_size } else { [0; 3] };
+        interface.entry_points.push(EntryPoint {
+            name: entry.name.clone(),
+            stage: entry.stage,
+            inputs,
+            outputs,
+            workgroup_size,
+        });
     }
     interface
+}
+
+/// The pipeline format of a WGSL storage format, when a pipeline file can declare it.
+fn spec_format(format: naga::StorageFormat) -> Option<Format> {
+    use naga::StorageFormat as S;
+    Some(match format {
+        S::R8Unorm => Format::R8Unorm,
+        S::Rg8Unorm => Format::Rg8Unorm,
+        S::Rgba8Unorm => Format::Rgba8Unorm,
+        S::Bgra8Unorm => Format::Bgra8Unorm,
+        S::R16Float => Format::R16Float,
+        S::Rg16Float => Format::Rg16Float,
+        S::Rgba16Float => Format::Rgba16Float,
+        S::R32Float => Format::R32Float,
+        S::Rg32Float => Format::Rg32Float,
+        S::Rgba32Float => Format::Rgba32Float,
+        S::R32Uint => Format::R32Uint,
+        S::Rgba32Uint => Format::Rgba32Uint,
+        S::Rgb10a2Unorm => Format::Rgb10a2Unorm,
+        S::Rg11b10Ufloat => Format::Rg11b10Ufloat,
+        _ => return None,
+    })
+}
+
+/// naga's access flags as the three WGSL access modes.
+fn storage_access(access: naga::StorageAccess) -> StorageAccess {
+    let load = access.contains(naga::StorageAccess::LOAD);
+    let store = access.contains(naga::StorageAccess::STORE);
+    match (load, store) {
+        (true, true) => StorageAccess::ReadWrite,
+        (true, false) => StorageAccess::Read,
+        _ => StorageAccess::Write,
+    }
 }
 
 fn collect_locations(

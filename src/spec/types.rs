@@ -220,6 +220,20 @@ pub enum PassKind {
     },
     /// Runs a fragment shader over the written targets (the runner supplies the vertex stage).
     Fullscreen,
+    /// Runs the shader's one `@compute` entry point; it writes its textures through `texture_storage_2d` globals.
+    Compute {
+        /// How many workgroups each iteration dispatches.
+        dispatch: Dispatch,
+    },
+}
+
+/// The workgroup count of a compute pass.
+#[derive(Clone, Debug, PartialEq, Eq, Deserialize)]
+pub enum Dispatch {
+    /// One invocation per texel of this texture: `ceil(size / @workgroup_size)` groups on x and y, one on z.
+    PerPixel(String),
+    /// This many workgroups on x, y and z.
+    Groups(u32, u32, u32),
 }
 
 /// Fields every pass kind has.
@@ -231,7 +245,7 @@ pub struct PassCommon {
     pub shader: String,
     /// Textures this pass samples.
     pub reads: Vec<String>,
-    /// Colour targets, in `@location` order.
+    /// Colour targets, in `@location` order (compute passes: the textures its storage globals write).
     pub writes: Vec<String>,
     /// WGSL global name → texture name, for shaders reused on differently named textures.
     pub bind: BTreeMap<String, String>,
@@ -247,6 +261,7 @@ impl PassSpec {
         match self.kind {
             PassKind::Scene { .. } => "Scene",
             PassKind::Fullscreen => "Fullscreen",
+            PassKind::Compute { .. } => "Compute",
         }
     }
 }
@@ -290,6 +305,21 @@ enum RawPass {
         #[serde(default = "yes")]
         enabled: bool,
     },
+    Compute {
+        name: String,
+        shader: String,
+        #[serde(default)]
+        reads: Vec<String>,
+        #[serde(default)]
+        writes: Vec<String>,
+        #[serde(default)]
+        bind: BTreeMap<String, String>,
+        #[serde(default = "one")]
+        repeat: u32,
+        #[serde(default = "yes")]
+        enabled: bool,
+        dispatch: Dispatch,
+    },
 }
 
 impl From<RawPass> for PassSpec {
@@ -302,6 +332,10 @@ impl From<RawPass> for PassSpec {
             RawPass::Fullscreen { name, shader, reads, writes, bind, repeat, enabled } => PassSpec {
                 common: PassCommon { name, shader, reads, writes, bind, repeat, enabled },
                 kind: PassKind::Fullscreen,
+            },
+            RawPass::Compute { name, shader, reads, writes, bind, repeat, enabled, dispatch } => PassSpec {
+                common: PassCommon { name, shader, reads, writes, bind, repeat, enabled },
+                kind: PassKind::Compute { dispatch },
             },
         }
     }

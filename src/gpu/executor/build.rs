@@ -127,6 +127,11 @@ fn create_textures(gpu: &Gpu, plan: &Plan) -> Result<(Vec<wgpu::Texture>, Vec<wg
         if physical.format.is_color_renderable() || physical.format.is_depth() {
             usage |= wgpu::TextureUsages::RENDER_ATTACHMENT;
         }
+        // Only where a compute pass binds it: most formats (sRGB, depth, 16-bit single-channel) cannot be storage.
+        let storage = plan.physical.iter().enumerate().any(|(i, p)| p.storage && allocation_of(plan, i) == allocation);
+        if storage {
+            usage |= wgpu::TextureUsages::STORAGE_BINDING;
+        }
         let (texture, view) = gpu.scoped(&format!("texture `{label}`"), |d| {
             let texture = d.create_texture(&wgpu::TextureDescriptor {
                 label: Some(&label),

@@ -14,7 +14,7 @@ use crate::graph::{PlannedPass, PlannedPassKind};
 const MAX_COLOR_TARGETS: usize = 8;
 
 /// wgpu's default limit on dynamic uniform buffers per pipeline layout.
-const MAX_DYNAMIC_BLOCKS: usize = 8;
+pub(super) const MAX_DYNAMIC_BLOCKS: usize = 8;
 
 impl Executor {
     /// Runs one frame. With `timed`, waits for the GPU and returns this frame's per-pass times
@@ -49,6 +49,7 @@ impl Executor {
             let started = Instant::now();
             match &self.passes[p].pipeline {
                 GpuPipeline::Render(pipeline) => self.record_render_pass(&mut encoder, p, pipeline, slot),
+                GpuPipeline::Compute(pipeline) => self.record_compute_pass(&mut encoder, p, pipeline, slot),
             }
             if cpu_fallback {
                 // Without timestamps, time each pass by submitting it alone and waiting.
@@ -115,7 +116,7 @@ impl Executor {
                 PlannedPassKind::Scene { clear, .. } => {
                     wgpu::Color { r: clear[0], g: clear[1], b: clear[2], a: clear[3] }
                 }
-                PlannedPassKind::Fullscreen => wgpu::Color::TRANSPARENT,
+                PlannedPassKind::Fullscreen | PlannedPassKind::Compute { .. } => wgpu::Color::TRANSPARENT,
             };
             // On the stack: wgpu allows at most 8 colour attachments (the compiler checks the count).
             let mut attachments: [Option<wgpu::RenderPassColorAttachment>; MAX_COLOR_TARGETS] = Default::default();
@@ -151,6 +152,7 @@ impl Executor {
                     render_pass.draw(0..3, 0..1);
                 }
                 PlannedPassKind::Scene { .. } => self.draw_scene(&mut render_pass, gpu_pass, set, iteration),
+                PlannedPassKind::Compute { .. } => {}
             }
         }
     }

@@ -1,8 +1,9 @@
 //! Runs a [`Plan`] on a device: allocates its textures, builds pipelines and bind groups once (`build`, `pass`,
-//! `meshes`), writes uniform buffers only when their bytes change and records one frame into one submit (`frame`),
+//! `compute` for compute passes, `meshes`), writes uniform buffers only when their bytes change and records one frame into one submit (`frame`),
 //! times passes through the timestamp ring without waiting (`timing`), reads textures back (here).
 
 mod build;
+mod compute;
 mod frame;
 mod meshes;
 mod pass;
@@ -60,7 +61,7 @@ pub struct ResourceReport {
     pub uniform_buffers: usize,
     /// Their bytes.
     pub uniform_bytes: u64,
-    /// Render pipelines (one per surviving pass).
+    /// Render and compute pipelines (one per surviving pass).
     pub pipelines: usize,
     /// Bind groups (per pass, group and ping-pong parity).
     pub bind_groups: usize,

@@ -2,7 +2,8 @@
 //! ping-pong parity). Every object is made inside an error scope and labelled with the pass's name.
 //!
 //! A pass kind decides its pipeline ([`GpuPipeline`]) and how a frame records it (`frame.rs`); layouts, uniform
-//! blocks and bind groups are shared by every kind, so a compute pass adds a variant and a pipeline builder here.
+//! blocks and bind groups are shared by every kind; a compute pass's pipeline, storage bindings and recording are
+//! in `compute.rs`.
 
 use std::collections::{BTreeMap, HashMap};
 use std::num::NonZeroU64;
@@ -61,6 +62,8 @@ pub(super) struct GpuBlock {
 pub(super) enum GpuPipeline {
     /// A render pipeline (scene and fullscreen passes).
     Render(wgpu::RenderPipeline),
+    /// A compute pipeline (compute passes; `compute.rs`).
+    Compute(wgpu::ComputePipeline),
 }
 
 /// One bind group of a pass: its group index, the group, and the blocks whose dynamic offsets it takes, in order.
@@ -122,6 +125,10 @@ pub(super) fn build_pass(
             let (pipeline, attributes) = render_pipeline(shared, pass, module, &pipeline_layout)?;
             (GpuPipeline::Render(pipeline), attributes)
         }
+        PlannedPassKind::Compute { .. } => (
+            GpuPipeline::Compute(super::compute::compute_pipeline(shared, pass, module, &pipeline_layout)?),
+            Vec::new(),
+        ),
     };
     let bind_groups = bind_groups(shared, pass, &layouts, &blocks)?;
     Ok(GpuPass { pipeline, blocks, bind_groups, attributes })
@@ -166,7 +173,13 @@ fn layout_entries(
     block_ty: wgpu::BufferBindingType,
 ) -> BTreeMap<u32, Vec<wgpu::BindGroupLayoutEntry>> {
     let mut entries: BTreeMap<u32, Vec<wgpu::BindGroupLayoutEntry>> = BTreeMap::new();
-    let visibility = wgpu::ShaderStages::VERTEX_FRAGMENT;
+    let visibility = match &pass.kind {
+        PlannedPassKind::Compute { storage, .. } => {
+            super::compute::storage_layout_entries(storage, &mut entries);
+            wgpu::ShaderStages::COMPUTE
+        }
+        _ => wgpu::ShaderStages::VERTEX_FRAGMENT,
+    };
     for t in &pass.textures {
         let sample_type = match t.kind {
             TextureKind::Float => wgpu::TextureSampleType::Float { filterable: t.filterable },
@@ -230,7 +243,7 @@ fn bind_group_layouts(
 }
 
 /// The name of the shader's first entry point of `stage` (the compiler checked there is one).
-fn entry_name(pass: &PlannedPass, stage: naga::ShaderStage) -> String {
+pub(super) fn entry_name(pass: &PlannedPass, stage: naga::ShaderStage) -> String {
     pass.shader.interface.entry(stage).first().map(|e| e.name.clone()).unwrap_or_default()
 }
 
@@ -264,7 +277,7 @@ fn render_pipeline(
                 (*attribute, [wgpu::VertexAttribute { format, offset: 0, shader_location: *location }])
             })
             .collect(),
-        PlannedPassKind::Fullscreen => Vec::new(),
+        PlannedPassKind::Fullscreen | PlannedPassKind::Compute { .. } => Vec::new(),
     };
     let vertex_layouts: Vec<Option<wgpu::VertexBufferLayout>> = vertex_attributes
         .iter()
@@ -295,7 +308,7 @@ fn render_pipeline(
             let primitive = wgpu::PrimitiveState { cull_mode, ..Default::default() };
             (module, entry_name(pass, naga::ShaderStage::Vertex), primitive, depth_stencil)
         }
-        PlannedPassKind::Fullscreen => {
+        PlannedPassKind::Fullscreen | PlannedPassKind::Compute { .. } => {
             (shared.fullscreen_vs, "fullscreen_vs".to_owned(), wgpu::PrimitiveState::default(), None)
         }
     };
@@ -344,6 +357,9 @@ fn bind_groups(
                     binding: t.slot.binding,
                     resource: wgpu::BindingResource::TextureView(view),
                 });
+            }
+            if let PlannedPassKind::Compute { storage, .. } = &pass.kind {
+                super::compute::storage_group_entries(storage, *group, &targets.storage, shared.views, &mut entries);
             }
             for s in pass.samplers.iter().filter(|s| s.slot.group == *group) {
                 entries.push(wgpu::BindGroupEntry {

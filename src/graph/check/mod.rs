@@ -4,11 +4,14 @@
 //! pass, loads the shader and checks its entry points.
 //!
 //! The texture, sampler and uniform checkers only need the shader's interface, so they serve any pass kind; the
-//! target, entry-point, vertex and output checks are those of the raster kinds (`Scene`, `Fullscreen`). A new kind
-//! (compute) adds its own target and entry-point checks here and reuses the rest.
+//! target, entry-point, vertex and output checks are those of the raster kinds (`Scene`, `Fullscreen`). A compute
+//! pass has its own entry-point and dispatch check (`compute`) and storage-texture check (`storage`), and reuses
+//! the rest.
 
+mod compute;
 mod outputs;
 mod samplers;
+mod storage;
 mod targets;
 mod textures;
 mod uniforms;
@@ -48,12 +51,32 @@ pub(super) struct Checked {
     pub(super) attributes: Vec<(u32, Attribute)>,
     /// Pipeline uniforms its shader reads.
     pub(super) used_uniforms: Vec<UniformId>,
+    /// Storage-texture bindings and the texture each binds (compute passes).
+    pub(super) storage: Vec<(shader::StorageTextureBinding, TextureId)>,
+    /// Workgroups per dispatch (compute passes).
+    pub(super) dispatch: Option<[u32; 3]>,
 }
 
 impl Checked {
-    /// Every texture it writes: colour targets, then depth.
+    /// Every texture it writes: colour targets (or storage textures), then depth.
     pub(super) fn written(&self) -> impl Iterator<Item = TextureId> + '_ {
         self.writes.iter().chain(self.depth.iter()).copied()
+    }
+
+    /// Every texture whose earlier content it reads: sampled textures, read-only and read-write storage textures.
+    pub(super) fn read(&self) -> impl Iterator<Item = TextureId> + '_ {
+        let loaded = self.storage.iter().filter(|(b, _)| b.access != shader::StorageAccess::Write).map(|(_, t)| *t);
+        self.reads.iter().map(|(_, t)| *t).chain(loaded)
+    }
+
+    /// Textures it reads and writes as two versions (ping-pong): written, and sampled or read as read-only storage
+    /// (a `read_write` storage texture is modified in place instead).
+    pub(super) fn feedback(&self) -> impl Iterator<Item = TextureId> + '_ {
+        let read_only = |t: &TextureId| {
+            self.reads.iter().any(|(_, r)| r == t)
+                || self.storage.iter().any(|(b, s)| s == t && b.access == shader::StorageAccess::Read)
+        };
+        self.writes.iter().copied().filter(move |t| read_only(t))
     }
 }
 
@@ -78,6 +101,11 @@ impl PassAt<'_> {
     /// Whether it draws the scene.
     pub(super) fn is_scene(&self) -> bool {
         matches!(self.spec.kind, PassKind::Scene { .. })
+    }
+
+    /// Whether it is a compute pass.
+    pub(super) fn is_compute(&self) -> bool {
+        matches!(self.spec.kind, PassKind::Compute { .. })
     }
 }
 
@@ -104,7 +132,11 @@ impl Compiler<'_> {
         let at = PassAt { spec: pass, base, shader_at, errors_before: self.errors.len() };
         self.check_repeat(&at);
         let listed = self.resolve_reads(&at, tables);
-        let (writes, depth) = self.check_targets(&at, tables, &listed);
+        let (writes, depth) = if at.is_compute() {
+            (self.check_storage_targets(&at, tables), None)
+        } else {
+            self.check_targets(&at, tables, &listed)
+        };
 
         let path = crate::spec::resolve(self.pipeline.doc.dir(), &pass.common.shader);
         let shader = match cached_shader(cache, self.pipeline, path, at.shader_at.clone()) {
@@ -114,21 +146,41 @@ impl Compiler<'_> {
                 return None;
             }
         };
-        let (vertex, fragment) = self.check_entry_points(&at, &shader)?;
+        let (raster, dispatch) = if at.is_compute() {
+            let entry = self.check_compute_entry(&at, &shader)?;
+            (None, self.check_dispatch(&at, tables, &shader, entry))
+        } else {
+            (Some(self.check_entry_points(&at, &shader)?), None)
+        };
         self.check_unsupported_globals(&at, &shader);
-        let reads = self.check_textures(&at, tables, &shader, &listed);
+        let storage = self.check_storage_textures(&at, tables, &shader, &listed, &writes);
+        let reads = self.check_textures(&at, tables, &shader, &listed, &storage);
         let samplers = self.check_samplers(&at, tables, &shader, &reads);
         let (uniforms, used_uniforms) = self.check_uniforms(&at, tables, &shader);
-        let attributes = match vertex {
-            Some(vertex) => self.check_vertex_inputs(&at, &shader, vertex),
-            None => Vec::new(),
-        };
-        self.check_outputs(&at, tables, &shader, fragment, &writes);
+        let mut attributes = Vec::new();
+        if let Some((vertex, fragment)) = raster {
+            if let Some(vertex) = vertex {
+                attributes = self.check_vertex_inputs(&at, &shader, vertex);
+            }
+            self.check_outputs(&at, tables, &shader, fragment, &writes);
+        }
 
         if self.errors.len() > at.errors_before {
             return None;
         }
-        Some(Checked { shader, reads, listed, writes, depth, samplers, uniforms, attributes, used_uniforms })
+        Some(Checked {
+            shader,
+            reads,
+            listed,
+            writes,
+            depth,
+            samplers,
+            uniforms,
+            attributes,
+            used_uniforms,
+            storage,
+            dispatch,
+        })
     }
 
     fn check_repeat(&mut self, at: &PassAt) {

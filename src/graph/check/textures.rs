@@ -7,7 +7,7 @@ use crate::graph::compile::Compiler;
 use crate::graph::error::{GraphError, Warning};
 use crate::graph::plan::TextureId;
 use crate::graph::resolve::Tables;
-use crate::shader::{Shader, TextureBinding};
+use crate::shader::{Shader, StorageTextureBinding, TextureBinding};
 use crate::spec::SpecPath;
 
 impl Compiler<'_> {
@@ -18,6 +18,7 @@ impl Compiler<'_> {
         tables: &Tables,
         shader: &Shader,
         listed: &[TextureId],
+        storage: &[(StorageTextureBinding, TextureId)],
     ) -> Vec<(TextureBinding, TextureId)> {
         let mut bound = Vec::new();
         for binding in &shader.interface.textures {
@@ -28,6 +29,7 @@ impl Compiler<'_> {
         for (i, read) in at.spec.common.reads.iter().enumerate() {
             if let Some(t) = tables.texture(read)
                 && !bound.iter().any(|(_, b)| *b == t)
+                && !storage.iter().any(|(_, s)| *s == t)
                 && self.errors.len() == at.errors_before
             {
                 self.warnings.push(Warning {
@@ -40,7 +42,10 @@ impl Compiler<'_> {
             }
         }
         for wgsl_name in at.spec.common.bind.keys() {
-            if !shader.interface.textures.iter().any(|t| &t.name == wgsl_name) {
+            let interface = &shader.interface;
+            if !interface.textures.iter().any(|t| &t.name == wgsl_name)
+                && !interface.storage_textures.iter().any(|t| &t.name == wgsl_name)
+            {
                 self.errors.push(GraphError::Invalid {
                     message: format!("`bind` renames `{wgsl_name}`, but the shader declares no texture of that name"),
                     at: self.span(&at.base.field("bind").key_name(wgsl_name)),

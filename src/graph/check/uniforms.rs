@@ -69,7 +69,7 @@ impl Compiler<'_> {
             self.errors.push(GraphError::Mismatch {
                 message: format!("`{}` is a per-object built-in, only scene passes have it", member.name),
                 ron: at.shader_at.clone(),
-                ron_label: format!("`{}` is a fullscreen pass", at.name()),
+                ron_label: format!("`{}` is a {} pass", at.name(), at.spec.kind_name().to_lowercase()),
                 wgsl,
                 wgsl_label: "declared here".into(),
                 help: None,
