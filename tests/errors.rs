@@ -417,3 +417,50 @@ fn retaining_an_unknown_texture_says_did_you_mean() {
     assert!(text.contains("help: did you mean `b`?"), "{text}");
     assert!(text.contains("pipeline.ron:2:"), "points at the file's textures: {text}");
 }
+
+const SAMPLING_SHADER: &str = "@group(0) @binding(0) var src: texture_2d<f32>;
+@group(0) @binding(1) var linear_clamp: sampler;
+@group(0) @binding(2) var nearest_clamp: sampler;
+@fragment
+fn main(@location(0) uv: vec2<f32>) -> @location(0) vec4<f32> {
+    return textureSample(src, linear_clamp, uv);
+}
+";
+
+/// What wgpu refuses at pipeline creation (a filtering sampler used with a non-filterable texture), `check` refuses
+/// first, on both sides; the same texture sampled with a nearest sampler (declared beside it) is fine.
+#[test]
+fn a_filtering_sampler_on_r32float_is_refused_on_both_sides() {
+    let f = good_fixture();
+    let textures = "        \"a\": (format: R32Float),\n        \"b\": (format: Rgba8Unorm),";
+    f.write("pipeline.ron", &two_pass(textures, "", ""));
+    f.write("scale.wgsl", SAMPLING_SHADER);
+    let text = f.error((64, 64));
+    assert!(
+        text.contains("pass `scale` samples `a` (R32Float, not filterable) with the filtering sampler `linear_clamp`"),
+        "{text}"
+    );
+    assert!(text.contains("pipeline.ron:3:23"), "the format in the file: {text}");
+    assert!(text.contains("scale.wgsl:1:"), "the texture in the shader: {text}");
+    f.write(
+        "scale.wgsl",
+        &SAMPLING_SHADER.replace("textureSample(src, linear_clamp", "textureSample(src, nearest_clamp"),
+    );
+    compile(&f.dir.path().join("pipeline.ron"), (64, 64)).expect("a nearest sampler filters nothing");
+}
+
+/// A fullscreen pass draws the runner's triangle: a shader's own @vertex would be silently ignored, so it is refused.
+#[test]
+fn a_fullscreen_shader_with_its_own_vertex_stage_is_refused() {
+    let f = good_fixture();
+    let with_vertex = format!(
+        "{GEN_SHADER}@vertex\nfn vs(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {{\n    return \
+         vec4<f32>(0.0);\n}}\n"
+    );
+    f.write("gen.wgsl", &with_vertex);
+    let text = f.error((64, 64));
+    assert!(text.contains("a Fullscreen pass runs the runner's vertex stage, not the shader's own"), "{text}");
+    assert!(text.contains("gen.wgsl:6:1"), "the `fn vs`: {text}");
+    assert!(text.contains("pipeline.ron:10:"), "the pass's shader: {text}");
+    assert!(text.contains("@vertex `vs` would be ignored"), "{text}");
+}

@@ -174,7 +174,7 @@ fn parse_and_validate(source: &ExpandedSource) -> Result<(naga::Module, Interfac
         ShaderError::Parse { message: error.message().to_owned(), labels, notes }
     })?;
     let mut validator = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), capabilities());
-    validator.validate(&module).map_err(|error| {
+    let info = validator.validate(&module).map_err(|error| {
         let mut notes = Vec::new();
         let mut cause: Option<&dyn std::error::Error> = std::error::Error::source(error.as_inner());
         while let Some(next) = cause {
@@ -188,7 +188,7 @@ fn parse_and_validate(source: &ExpandedSource) -> Result<(naga::Module, Interfac
         }
         ShaderError::Validation { message: error.as_inner().to_string(), labels, notes }
     })?;
-    let interface = reflect(&module, &source.text);
+    let interface = reflect(&module, &info, &source.text);
     Ok((module, interface))
 }
 

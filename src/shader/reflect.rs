@@ -217,6 +217,8 @@ pub struct EntryPoint {
     pub outputs: Vec<Interstage>,
     /// `@workgroup_size(x, y, z)` of a compute stage (`[0; 3]` for other stages).
     pub workgroup_size: [u32; 3],
+    /// Byte range of `fn NAME` in the expanded source (empty at 0 when not found).
+    pub span: Range<usize>,
 }
 
 /// Everything the graph compiler binds against.
@@ -232,6 +234,9 @@ pub struct Interface {
     pub samplers: Vec<SamplerBinding>,
     /// Uniform struct globals.
     pub uniforms: Vec<UniformBlock>,
+    /// (texture global, sampler global) pairs some entry point samples together (`textureSample(t, s, ...)`), from
+    /// naga's analysis: what decides whether a filtering sampler meets a non-filterable texture.
+    pub sampled_with: Vec<(String, String)>,
     /// Globals the runner cannot bind (storage buffers, storage textures, arrays...), with a reason.
     pub unsupported: Vec<(String, String, Range<usize>)>,
 }
@@ -243,9 +248,21 @@ impl Interface {
     }
 }
 
-/// Reads the interface off a validated module. `text` is the expanded source the spans refer to.
-pub fn reflect(module: &naga::Module, text: &str) -> Interface {
+/// Reads the interface off a validated module (`info` is its validation result). `text` is the expanded source the
+/// spans refer to.
+pub fn reflect(module: &naga::Module, info: &naga::valid::ModuleInfo, text: &str) -> Interface {
     let mut interface = Interface::default();
+    let global_name =
+        |h: naga::Handle<naga::GlobalVariable>| module.global_variables[h].name.clone().unwrap_or_default();
+    for index in 0..module.entry_points.len() {
+        for key in &info.get_entry_point(index).sampling_set {
+            let pair = (global_name(key.image), global_name(key.sampler));
+            if !interface.sampled_with.contains(&pair) {
+                interface.sampled_with.push(pair);
+            }
+        }
+    }
+    interface.sampled_with.sort();
     for (handle, global) in module.global_variables.iter() {
         let name = global.name.clone().unwrap_or_default();
         let span = module.global_variables.get_span(handle).to_range().unwrap_or(0..0);
@@ -334,6 +351,7 @@ pub fn reflect(module: &naga::Module, text: &str) -> Interface {
             inputs,
             outputs,
             workgroup_size,
+            span: fn_span(text, &entry.name),
         });
     }
     interface
@@ -437,6 +455,18 @@ fn scalar_name(scalar: naga::Scalar) -> &'static str {
         (ScalarKind::Bool, _) => "bool",
         _ => "scalar",
     }
+}
+
+/// `fn NAME` in `text` (followed by its parameter list), or `0..0`.
+fn fn_span(text: &str, name: &str) -> Range<usize> {
+    let needle = format!("fn {name}");
+    text.match_indices(&needle)
+        .map(|(i, _)| i)
+        .find(|&i| {
+            let before_ok = i == 0 || !is_ident(text.as_bytes()[i - 1]);
+            before_ok && text[i + needle.len()..].trim_start().starts_with('(')
+        })
+        .map_or(0..0, |i| i..i + needle.len())
 }
 
 /// naga keeps one span per struct, not per member: find `name :` inside the struct's text.

@@ -60,7 +60,7 @@ impl Compiler<'_> {
                 ),
                 ron: at.shader_at.clone(),
                 ron_label: format!("pass `{}` uses this shader", at.name()),
-                wgsl: shader.span(workgroup_size_span(&shader.source.text, &entry.name)),
+                wgsl: shader.span(workgroup_size_span(&shader.source.text, &entry.span)),
                 wgsl_label: "this workgroup size".into(),
                 help: Some("8×8 (64 invocations) suits a per-pixel pass".into()),
             });
@@ -101,22 +101,15 @@ impl Compiler<'_> {
     }
 }
 
-/// The `@workgroup_size(...)` attribute of entry point `name` in `text` (the last one before `fn name`), or the
-/// `fn name` itself, or nothing.
-fn workgroup_size_span(text: &str, name: &str) -> std::ops::Range<usize> {
-    let needle = format!("fn {name}");
-    let Some(fn_at) = text
-        .match_indices(&needle)
-        .map(|(i, _)| i)
-        .find(|&i| text[i + needle.len()..].trim_start().starts_with(['(', '<']))
-    else {
-        return 0..0;
-    };
-    match text[..fn_at].rfind("@workgroup_size") {
+/// The `@workgroup_size(...)` attribute before the entry point at `entry` (the last one before its `fn`), or the
+/// `fn NAME` itself.
+fn workgroup_size_span(text: &str, entry: &std::ops::Range<usize>) -> std::ops::Range<usize> {
+    let fn_at = entry.start;
+    match text.get(..fn_at).and_then(|before| before.rfind("@workgroup_size")) {
         Some(start) => {
             let end = text[start..fn_at].find(')').map_or(fn_at, |close| start + close + 1);
             start..end
         }
-        None => fn_at..fn_at + needle.len(),
+        None => entry.clone(),
     }
 }

@@ -195,8 +195,8 @@ impl Compiler<'_> {
         }
     }
 
-    /// A scene pass needs one vertex and one fragment entry point, a fullscreen pass one fragment entry point.
-    /// Returns them (the vertex one for scene passes only).
+    /// A scene pass needs one vertex and one fragment entry point, a fullscreen pass one fragment entry point and
+    /// no vertex one (it would be silently ignored). Returns them (the vertex one for scene passes only).
     fn check_entry_points<'s>(
         &mut self,
         at: &PassAt,
@@ -216,6 +216,21 @@ impl Compiler<'_> {
                 wgsl_label: format!("has {} vertex and {} fragment entry points", vertex.len(), fragment.len()),
                 help: (!is_scene && !vertex.is_empty())
                     .then(|| "fullscreen passes get their vertex stage from the runner; drop the @vertex".into()),
+            });
+            return None;
+        }
+        if let (false, Some(own)) = (is_scene, vertex.first()) {
+            self.errors.push(GraphError::Mismatch {
+                message: format!("a {} pass runs the runner's vertex stage, not the shader's own", at.spec.kind_name()),
+                ron: at.shader_at.clone(),
+                ron_label: format!("pass `{}` uses this shader", at.name()),
+                wgsl: shader.span(own.span.clone()),
+                wgsl_label: format!("@vertex `{}` would be ignored", own.name),
+                help: Some(
+                    "drop the @vertex (the runner draws a full-screen triangle with `uv` at @location(0)), or draw \
+                     the scene with a Scene pass"
+                        .into(),
+                ),
             });
             return None;
         }

@@ -1,14 +1,15 @@
 //! Samplers: each sampler global of the shader binds the pipeline sampler of its name; comparison samplers are
-//! refused. A filtering sampler next to a non-filterable float texture is a warning naming both (pipeline creation
-//! on the GPU would fail with a vaguer message).
+//! refused. A filtering sampler that the shader samples a non-filterable float texture with (`R32Float` and
+//! friends; naga's sampling pairs) is an error naming the texture's format in the file and the texture and sampler
+//! in the shader: wgpu would refuse the pipeline with a vaguer message and no file.
 
 use super::PassAt;
 use crate::graph::compile::Compiler;
-use crate::graph::error::{GraphError, Warning};
+use crate::graph::error::GraphError;
 use crate::graph::plan::{SamplerBindingPlan, SamplerId, TextureId};
 use crate::graph::resolve::Tables;
 use crate::shader::{Shader, TextureBinding, TextureKind};
-use crate::spec::Filter;
+use crate::spec::{Filter, SpecPath};
 
 impl Compiler<'_> {
     /// The sampler bindings of the shader.
@@ -45,31 +46,42 @@ impl Compiler<'_> {
                 }
             }
         }
-        if plans.iter().any(|s| s.filtering) {
-            self.warn_unfilterable(at, tables, shader, bound);
-        }
+        self.check_filtering_pairs(at, tables, shader, bound);
         plans
     }
 
-    fn warn_unfilterable(
+    /// Every (texture, sampler) pair the shader samples together: a filtering sampler needs a filterable texture.
+    fn check_filtering_pairs(
         &mut self,
         at: &PassAt,
         tables: &Tables,
         shader: &Shader,
         bound: &[(TextureBinding, TextureId)],
     ) {
-        for (binding, t) in bound {
-            let format = tables.textures[t.0].format;
-            if binding.kind == TextureKind::Float && !format.is_filterable() {
-                self.warnings.push(Warning {
-                    message: format!(
-                        "pass `{}` has a filtering sampler and reads `{}` ({format:?}, not filterable): sample it with textureLoad or a nearest sampler",
-                        at.name(),
-                        tables.textures[t.0].name
-                    ),
-                    at: Some(shader.span(binding.span.clone())),
-                });
+        for (texture_global, sampler_global) in &shader.interface.sampled_with {
+            let Some((binding, t)) = bound.iter().find(|(b, _)| &b.name == texture_global) else { continue };
+            let filtering = tables.samplers.iter().any(|(n, s)| n == sampler_global && s.filter == Filter::Linear);
+            let texture = &tables.textures[t.0];
+            let format = texture.format;
+            if !filtering || binding.kind != TextureKind::Float || format.is_filterable() {
+                continue;
             }
+            self.errors.push(GraphError::Mismatch {
+                message: format!(
+                    "pass `{}` samples `{}` ({format:?}, not filterable) with the filtering sampler `{sampler_global}`",
+                    at.name(),
+                    texture.name
+                ),
+                ron: self.span(&SpecPath::root().field("textures").key(&texture.name).field("format")),
+                ron_label: format!("{format:?} cannot be filtered"),
+                wgsl: shader.span(binding.span.clone()),
+                wgsl_label: format!("sampled with `{sampler_global}`"),
+                help: Some(
+                    "read it with textureLoad, sample it with a Nearest sampler (`nearest_clamp`), or declare a \
+                     filterable format such as Rgba16Float"
+                        .into(),
+                ),
+            });
         }
     }
 }
