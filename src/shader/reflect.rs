@@ -237,7 +237,7 @@ pub struct Interface {
     /// (texture global, sampler global) pairs some entry point samples together (`textureSample(t, s, ...)`), from
     /// naga's analysis: what decides whether a filtering sampler meets a non-filterable texture.
     pub sampled_with: Vec<(String, String)>,
-    /// Globals the runner cannot bind (storage buffers, storage textures, arrays...), with a reason.
+    /// Globals the runner cannot bind (storage buffers, arrayed, 3D or multisampled textures...), with a reason.
     pub unsupported: Vec<(String, String, Range<usize>)>,
 }
 
