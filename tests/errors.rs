@@ -464,3 +464,31 @@ fn a_fullscreen_shader_with_its_own_vertex_stage_is_refused() {
     assert!(text.contains("pipeline.ron:10:"), "the pass's shader: {text}");
     assert!(text.contains("@vertex `vs` would be ignored"), "{text}");
 }
+
+#[test]
+fn a_pass_value_for_no_member_says_did_you_mean() {
+    let f = good_fixture();
+    f.write("pipeline.ron", &two_pass(TEXTURES, UNIFORMS, r#", set: {"gainn": F32(2.0)}"#));
+    let text = f.error((64, 64));
+    assert!(text.contains("error: unknown uniform member `gainn`"), "{text}");
+    assert!(text.contains("pipeline.ron:11:"), "the key in `set`: {text}");
+    assert!(text.contains("help: did you mean `gain`?"), "{text}");
+}
+
+#[test]
+fn a_pass_value_of_the_wrong_type_names_both_sides() {
+    let f = good_fixture();
+    f.write("pipeline.ron", &two_pass(TEXTURES, UNIFORMS, r#", set: {"gain": Vec2((1.0, 0.0))}"#));
+    let text = f.error((64, 64));
+    assert!(text.contains("pass `scale` sets `gain` to a vec2<f32>, but the shader declares it f32"), "{text}");
+    assert!(text.contains("pipeline.ron:11:") && text.contains("scale.wgsl:1:12"), "{text}");
+}
+
+#[test]
+fn a_pass_cannot_set_a_built_in() {
+    let f = good_fixture();
+    f.write("pipeline.ron", &two_pass(TEXTURES, UNIFORMS, r#", set: {"time": F32(1.0)}"#));
+    let text = f.error((64, 64));
+    assert!(text.contains("pass `scale` sets `time`, a built-in the runner fills"), "{text}");
+    assert!(text.contains("pipeline.ron:11:"), "{text}");
+}

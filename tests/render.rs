@@ -401,3 +401,46 @@ fn reading_an_overwritten_texture_is_an_error() {
     assert!(error.contains("CompileOptions::retained"), "says how to read it: {error}");
     renderer.executor.read(gpu, y).unwrap_or_else(|e| panic!("y reused ao's memory and must read fine: {e}"));
 }
+
+/// One shader in two passes with different `set` values (and no file uniform of that name): `gain` 2 then 0.25 halve
+/// the generated gradient, against the CPU's.
+#[test]
+fn one_shader_serves_two_passes_with_their_own_values() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let write = |name: &str, text: &str| std::fs::write(dir.path().join(name), text).expect("write");
+    write(
+        "gen.wgsl",
+        "@fragment\nfn main(@location(0) uv: vec2<f32>) -> @location(0) vec4<f32> {\n    return vec4<f32>(uv, 0.0, 1.0);\n}\n",
+    );
+    write(
+        "scale.wgsl",
+        "struct P { gain: f32 }\n@group(0) @binding(0) var<uniform> p: P;\n@group(0) @binding(1) var src: texture_2d<f32>;\n\
+         @fragment\nfn main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {\n    return \
+         textureLoad(src, vec2<i32>(frag.xy), 0) * p.gain;\n}\n",
+    );
+    write(
+        "pipeline.ron",
+        r#"(
+    textures: { "a": (format: Rgba16Float), "b": (format: Rgba16Float), "c": (format: Rgba16Float) },
+    passes: [
+        Fullscreen(name: "gen", shader: "gen.wgsl", writes: ["a"]),
+        Fullscreen(name: "double", shader: "scale.wgsl", reads: ["a"], writes: ["b"], bind: {"src": "a"}, set: {"gain": F32(2.0)}),
+        Fullscreen(name: "quarter", shader: "scale.wgsl", reads: ["b"], writes: ["c"], bind: {"src": "b"}, set: {"gain": F32(0.25)}),
+    ],
+    output: "c",
+)
+"#,
+    );
+    let (w, h) = (24u32, 16u32);
+    let data = render_texture(support::gpu(), &dir.path().join("pipeline.ron"), (w, h), "c");
+    for y in 0..h {
+        for x in 0..w {
+            let (u, v) = ((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32);
+            let expected = [u * 0.5, v * 0.5, 0.0, 0.5];
+            let got = data.texels[(y * w + x) as usize];
+            for (g, e) in got.iter().zip(expected) {
+                assert!((g - e).abs() <= 1e-3, "({x}, {y}): {got:?}, expected {expected:?}");
+            }
+        }
+    }
+}

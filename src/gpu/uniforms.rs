@@ -1,4 +1,4 @@
-//! Filling uniform-buffer bytes at naga's offsets from built-ins and pipeline uniforms.
+//! Filling uniform-buffer bytes at naga's offsets from built-ins, pipeline uniforms and a pass's own values.
 
 use glam::{Mat4, Vec2, Vec3, Vec4};
 
@@ -48,15 +48,12 @@ pub fn fill_block(
     for field in &block.fields {
         let at = field.offset as usize;
         match field.source {
-            FieldSource::Uniform(id) => match &uniforms[id.0] {
-                UniformSpec::F32 { value, .. } => put(out, at, bytemuck::bytes_of(value)),
-                UniformSpec::I32 { value, .. } => put(out, at, bytemuck::bytes_of(value)),
-                UniformSpec::U32 { value, .. } => put(out, at, bytemuck::bytes_of(value)),
-                UniformSpec::Bool { value } => put(out, at, bytemuck::bytes_of(&u32::from(*value))),
-                UniformSpec::Vec2 { value } => put(out, at, bytemuck::cast_slice(value)),
-                UniformSpec::Vec3 { value } => put(out, at, bytemuck::cast_slice(value)),
-                UniformSpec::Vec4 { value } | UniformSpec::Color { value } => put(out, at, bytemuck::cast_slice(value)),
-            },
+            FieldSource::Uniform(id) => put_value(out, at, &uniforms[id.0]),
+            FieldSource::Set(index) => {
+                if let Some(value) = block.set.get(index) {
+                    put_value(out, at, value);
+                }
+            }
             FieldSource::Builtin(builtin) => {
                 let size = Vec2::new(copy.target_size.0 as f32, copy.target_size.1 as f32);
                 let object_model = copy.object.map_or(Mat4::IDENTITY, |(_, o)| o.model);
@@ -96,6 +93,18 @@ pub fn fill_block(
                 }
             }
         }
+    }
+}
+
+fn put_value(out: &mut [u8], at: usize, value: &UniformSpec) {
+    match value {
+        UniformSpec::F32 { value, .. } => put(out, at, bytemuck::bytes_of(value)),
+        UniformSpec::I32 { value, .. } => put(out, at, bytemuck::bytes_of(value)),
+        UniformSpec::U32 { value, .. } => put(out, at, bytemuck::bytes_of(value)),
+        UniformSpec::Bool { value } => put(out, at, bytemuck::bytes_of(&u32::from(*value))),
+        UniformSpec::Vec2 { value } => put(out, at, bytemuck::cast_slice(value)),
+        UniformSpec::Vec3 { value } => put(out, at, bytemuck::cast_slice(value)),
+        UniformSpec::Vec4 { value } | UniformSpec::Color { value } => put(out, at, bytemuck::cast_slice(value)),
     }
 }
 
@@ -163,6 +172,7 @@ mod tests {
                 crate::graph::UniformField { offset: offsets[4], source: FieldSource::Builtin(Builtin::Resolution) },
             ],
             per_object: false,
+            set: Vec::new(),
         };
         let uniforms = [
             UniformSpec::F32 { value: 0.5, min: None, max: None, step: None },

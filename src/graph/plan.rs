@@ -90,6 +90,8 @@ pub enum FieldSource {
     Builtin(Builtin),
     /// A pipeline uniform.
     Uniform(UniformId),
+    /// The pass's own value (`set`): an index into [`UniformBlockPlan::set`].
+    Set(usize),
 }
 
 /// One member to write into a uniform buffer.
@@ -114,6 +116,8 @@ pub struct UniformBlockPlan {
     pub fields: Vec<UniformField>,
     /// Whether a member is per object (a scene pass then writes one copy per object).
     pub per_object: bool,
+    /// The pass's own values of members (`set`), which [`FieldSource::Set`] indexes.
+    pub set: Vec<UniformSpec>,
 }
 
 /// A texture binding of a pass.

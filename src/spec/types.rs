@@ -253,6 +253,40 @@ pub struct PassCommon {
     pub repeat: u32,
     /// A disabled pass is skipped as if absent.
     pub enabled: bool,
+    /// Values for members of the shader's uniform structs in this pass only (over the file's uniform of the name).
+    pub set: BTreeMap<String, PassValue>,
+}
+
+/// A value a pass gives one uniform member (`set: {"direction": Vec2((1.0, 0.0))}`); typed like [`UniformSpec`].
+#[allow(missing_docs)]
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+pub enum PassValue {
+    F32(f32),
+    I32(i32),
+    U32(u32),
+    Vec2([f32; 2]),
+    Vec3([f32; 3]),
+    Vec4([f32; 4]),
+    /// Linear RGBA; a `vec4<f32>` in WGSL.
+    Color([f32; 4]),
+    /// A `u32` 0 or 1 in WGSL.
+    Bool(bool),
+}
+
+impl PassValue {
+    /// The same value as a uniform (no range).
+    pub fn to_uniform(self) -> UniformSpec {
+        match self {
+            PassValue::F32(value) => UniformSpec::F32 { value, min: None, max: None, step: None },
+            PassValue::I32(value) => UniformSpec::I32 { value, min: None, max: None },
+            PassValue::U32(value) => UniformSpec::U32 { value, min: None, max: None },
+            PassValue::Vec2(value) => UniformSpec::Vec2 { value },
+            PassValue::Vec3(value) => UniformSpec::Vec3 { value },
+            PassValue::Vec4(value) => UniformSpec::Vec4 { value },
+            PassValue::Color(value) => UniformSpec::Color { value },
+            PassValue::Bool(value) => UniformSpec::Bool { value },
+        }
+    }
 }
 
 impl PassSpec {
@@ -285,6 +319,8 @@ enum RawPass {
         #[serde(default = "yes")]
         enabled: bool,
         #[serde(default)]
+        set: BTreeMap<String, PassValue>,
+        #[serde(default)]
         depth: Option<String>,
         #[serde(default)]
         clear: [f64; 4],
@@ -304,6 +340,8 @@ enum RawPass {
         repeat: u32,
         #[serde(default = "yes")]
         enabled: bool,
+        #[serde(default)]
+        set: BTreeMap<String, PassValue>,
     },
     Compute {
         name: String,
@@ -318,6 +356,8 @@ enum RawPass {
         repeat: u32,
         #[serde(default = "yes")]
         enabled: bool,
+        #[serde(default)]
+        set: BTreeMap<String, PassValue>,
         dispatch: Dispatch,
     },
 }
@@ -325,16 +365,18 @@ enum RawPass {
 impl From<RawPass> for PassSpec {
     fn from(raw: RawPass) -> Self {
         match raw {
-            RawPass::Scene { name, shader, reads, writes, bind, repeat, enabled, depth, clear, cull } => PassSpec {
-                common: PassCommon { name, shader, reads, writes, bind, repeat, enabled },
-                kind: PassKind::Scene { depth, clear, cull },
-            },
-            RawPass::Fullscreen { name, shader, reads, writes, bind, repeat, enabled } => PassSpec {
-                common: PassCommon { name, shader, reads, writes, bind, repeat, enabled },
+            RawPass::Scene { name, shader, reads, writes, bind, repeat, enabled, set, depth, clear, cull } => {
+                PassSpec {
+                    common: PassCommon { name, shader, reads, writes, bind, repeat, enabled, set },
+                    kind: PassKind::Scene { depth, clear, cull },
+                }
+            }
+            RawPass::Fullscreen { name, shader, reads, writes, bind, repeat, enabled, set } => PassSpec {
+                common: PassCommon { name, shader, reads, writes, bind, repeat, enabled, set },
                 kind: PassKind::Fullscreen,
             },
-            RawPass::Compute { name, shader, reads, writes, bind, repeat, enabled, dispatch } => PassSpec {
-                common: PassCommon { name, shader, reads, writes, bind, repeat, enabled },
+            RawPass::Compute { name, shader, reads, writes, bind, repeat, enabled, set, dispatch } => PassSpec {
+                common: PassCommon { name, shader, reads, writes, bind, repeat, enabled, set },
                 kind: PassKind::Compute { dispatch },
             },
         }

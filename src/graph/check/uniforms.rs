@@ -1,5 +1,6 @@
-//! Uniform-struct members: each binds a built-in the runner fills (per-object ones only in scene passes) or the
-//! pipeline uniform of the same name, with the same type; the offsets are naga's.
+//! Uniform-struct members: each binds a built-in the runner fills (per-object ones only in scene passes), the pass's
+//! own value (`set`, which must name a non-built-in member), or the pipeline uniform of the same name, with the same
+//! type; the offsets are naga's.
 
 use super::PassAt;
 use crate::graph::builtins::Builtin;
@@ -8,7 +9,7 @@ use crate::graph::error::GraphError;
 use crate::graph::plan::{FieldSource, UniformBlockPlan, UniformField, UniformId};
 use crate::graph::resolve::Tables;
 use crate::shader::{Shader, UniformBlock, UniformMember};
-use crate::spec::SpecPath;
+use crate::spec::{SpecPath, UniformSpec};
 
 impl Compiler<'_> {
     /// The uniform buffers of the shader, and the pipeline uniforms they read.
@@ -23,7 +24,52 @@ impl Compiler<'_> {
         for block in &shader.interface.uniforms {
             blocks.push(self.check_block(at, tables, shader, block, &mut used));
         }
+        self.check_set_names(at, shader);
         (blocks, used)
+    }
+
+    /// Every `set` entry names a member of the shader's uniform structs that is not a built-in.
+    fn check_set_names(&mut self, at: &PassAt, shader: &Shader) {
+        let members = || shader.interface.uniforms.iter().flat_map(|b| &b.members);
+        for name in at.spec.common.set.keys() {
+            let span = self.span(&at.base.field("set").key_name(name));
+            if let Some(builtin) = Builtin::from_name(name) {
+                self.invalid(
+                    span,
+                    format!("pass `{}` sets `{name}`, a built-in the runner fills", at.name()),
+                    "a built-in",
+                    Some(format!("`{}` is filled every frame; rename the shader's member", builtin.name())),
+                );
+            } else if !members().any(|m| &m.name == name) {
+                let context = Some((at.shader_at.clone(), format!("pass `{}` uses this shader", at.name())));
+                let candidates = members().map(|m| m.name.as_str()).filter(|n| Builtin::from_name(n).is_none());
+                self.unknown("uniform member", name, span, candidates, context);
+            }
+        }
+    }
+
+    /// The pass's own value of `member`, when `set` gives one, with its type checked against the member's.
+    fn set_member(&mut self, at: &PassAt, shader: &Shader, member: &UniformMember) -> Option<Option<UniformSpec>> {
+        let value = at.spec.common.set.get(&member.name)?.to_uniform();
+        let declared = uniform_type(&value);
+        if declared == member.ty {
+            return Some(Some(value));
+        }
+        self.errors.push(GraphError::Mismatch {
+            message: format!(
+                "pass `{}` sets `{}` to a {}, but the shader declares it {}",
+                at.name(),
+                member.name,
+                declared.wgsl(),
+                member.ty.wgsl()
+            ),
+            ron: self.span(&at.base.field("set").key(&member.name)),
+            ron_label: format!("a {} here", declared.wgsl()),
+            wgsl: shader.span(member.span.clone()),
+            wgsl_label: format!("a {} here", member.ty.wgsl()),
+            help: None,
+        });
+        Some(None)
     }
 
     fn check_block(
@@ -35,8 +81,18 @@ impl Compiler<'_> {
         used: &mut Vec<UniformId>,
     ) -> UniformBlockPlan {
         let mut fields = Vec::new();
+        let mut set = Vec::new();
         let mut per_object = false;
         for member in &block.members {
+            if Builtin::from_name(&member.name).is_none()
+                && let Some(value) = self.set_member(at, shader, member)
+            {
+                if let Some(value) = value {
+                    fields.push(UniformField { offset: member.offset, source: FieldSource::Set(set.len()) });
+                    set.push(value);
+                }
+                continue;
+            }
             let source = match Builtin::from_name(&member.name) {
                 Some(builtin) => self.builtin_member(at, shader, member, builtin).map(FieldSource::Builtin),
                 None => self.uniform_member(tables, shader, member).map(FieldSource::Uniform),
@@ -45,6 +101,7 @@ impl Compiler<'_> {
             match source {
                 FieldSource::Builtin(builtin) => per_object |= builtin.per_object(),
                 FieldSource::Uniform(u) => used.push(u),
+                FieldSource::Set(_) => {}
             }
             fields.push(UniformField { offset: member.offset, source });
         }
@@ -54,6 +111,7 @@ impl Compiler<'_> {
             size: block.size,
             fields,
             per_object: per_object && at.is_scene(),
+            set,
         }
     }
 
