@@ -130,6 +130,9 @@ pub struct Renderer {
     pub executor: Executor,
     /// Non-fatal notes from loading the scene's meshes (dropped faces, unusable material colours...).
     pub scene_warnings: Vec<mesh::MeshWarning>,
+    /// Seconds the `time` built-in advances after each frame [`Renderer::render`] runs (0: time stands still; a
+    /// headless `render --fps N` sets 1/N, so an animation renders deterministically).
+    pub frame_seconds: f32,
 }
 
 impl Renderer {
@@ -137,14 +140,17 @@ impl Renderer {
     pub fn new(gpu: &Gpu, pipeline: &Pipeline, plan: Plan) -> Result<Self, Error> {
         let scene = pipeline.load_scene_within(&plan, Some(&device_limits(gpu)))?;
         let scene_warnings = scene.as_ref().map(|s| s.warnings.clone()).unwrap_or_default();
-        Ok(Self { executor: Executor::new(gpu, plan, scene)?, scene_warnings })
+        Ok(Self { executor: Executor::new(gpu, plan, scene)?, scene_warnings, frame_seconds: 0.0 })
     }
 
     /// Renders `frames` frames (at least one). When `timed`, returns the per-pass median over the frames after the
     /// first (the first pays for shader compilation and first-touch allocation; with one frame, that frame).
     pub fn render(&mut self, gpu: &Gpu, frames: u32, timed: bool) -> Result<Option<FrameTimings>, Error> {
         let mut timings = Vec::new();
-        for _ in 0..frames.max(1) {
+        for frame in 0..frames.max(1) {
+            if frame > 0 {
+                self.executor.time += self.frame_seconds;
+            }
             if let Some(t) = self.executor.render(gpu, timed)? {
                 timings.push(t);
             }

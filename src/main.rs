@@ -99,6 +99,13 @@ enum Command {
         /// Print per-pass GPU times: the median over the frames after the first (use with --frames 6 or more).
         #[arg(long)]
         timings: bool,
+        /// The `time` built-in of the first frame, in seconds.
+        #[arg(long, default_value_t = 0.0, value_parser = parse_seconds)]
+        time: f32,
+        /// Frames per second of `time`: each further frame of --frames advances it by 1/FPS (default: time stands
+        /// still).
+        #[arg(long, value_parser = parse_fps)]
+        fps: Option<f32>,
     },
     /// Validate pipeline files and their shaders without a GPU; exit 0 when every file is clean of errors.
     Check {
@@ -262,6 +269,22 @@ fn parse_size(text: &str) -> Result<(u32, u32), String> {
     Ok((w, h))
 }
 
+/// `--time`: finite seconds, not negative.
+fn parse_seconds(text: &str) -> Result<f32, String> {
+    match text.trim().parse::<f32>() {
+        Ok(t) if t.is_finite() && t >= 0.0 => Ok(t),
+        _ => Err(format!("expected seconds (a finite number ≥ 0), got `{text}`")),
+    }
+}
+
+/// `--fps`: a finite rate above 0.
+fn parse_fps(text: &str) -> Result<f32, String> {
+    match text.trim().parse::<f32>() {
+        Ok(fps) if fps.is_finite() && fps > 0.0 => Ok(fps),
+        _ => Err(format!("expected frames per second (a finite number > 0), got `{text}`")),
+    }
+}
+
 fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
     let cli = Cli::parse();
@@ -278,8 +301,10 @@ fn main() -> ExitCode {
         }
         Some(Command::New { name }) => pipewright::scaffold::new_project(&name)
             .map(|pipeline| outln!("wrote {}; run it with `pipewright run {}`", name.display(), pipeline.display())),
-        Some(Command::Render { pipeline, output, size, texture, sets, scene, frames, timings }) => {
-            let job = RenderJob { texture: texture.as_deref(), sets: &sets, scene: scene.as_deref(), frames, timings };
+        Some(Command::Render { pipeline, output, size, texture, sets, scene, frames, timings, time, fps }) => {
+            let clock = (time, fps.map_or(0.0, |fps| 1.0 / fps));
+            let job =
+                RenderJob { texture: texture.as_deref(), sets: &sets, scene: scene.as_deref(), frames, timings, clock };
             render(&pipeline, &output, size, &job)
         }
         Some(Command::Check { pipelines, json, size }) => return check(&pipelines, json, size),
@@ -375,7 +400,7 @@ fn run_default() -> Result<(), Error> {
         false => pipeline.with_extension("png"),
     };
     outln!("no command given and no display: rendering {} headless (see `pipewright --help`)", pipeline.display());
-    let job = RenderJob { texture: None, sets: &[], scene: None, frames: 1, timings: true };
+    let job = RenderJob { texture: None, sets: &[], scene: None, frames: 1, timings: true, clock: (0.0, 0.0) };
     render(&pipeline, &out, (1280, 720), &job)
 }
 
@@ -387,6 +412,8 @@ struct RenderJob<'a> {
     scene: Option<&'a Path>,
     frames: u32,
     timings: bool,
+    /// `time` of the first frame and seconds per further frame.
+    clock: (f32, f32),
 }
 
 fn load_with_sets(path: &Path, sets: &[String], scene: Option<&Path>) -> Result<Pipeline, Error> {
@@ -402,7 +429,7 @@ fn load_with_sets(path: &Path, sets: &[String], scene: Option<&Path>) -> Result<
 }
 
 fn render(path: &Path, out: &Path, size: (u32, u32), job: &RenderJob) -> Result<(), Error> {
-    let RenderJob { texture, sets, scene, frames, timings } = *job;
+    let RenderJob { texture, sets, scene, frames, timings, clock } = *job;
     let started = Instant::now();
     check_output(out, pipewright::fsio::write::PNG, &[])?;
     let pipeline = load_with_sets(path, sets, scene)?;
@@ -417,6 +444,7 @@ fn render(path: &Path, out: &Path, size: (u32, u32), job: &RenderJob) -> Result<
     let compiled = pipeline.compile(&options)?;
     let mut renderer = Renderer::new(&gpu, &pipeline, compiled.plan)?;
     print_mesh_warnings(&renderer.scene_warnings);
+    (renderer.executor.time, renderer.frame_seconds) = clock;
     let frame_timings = renderer.render(&gpu, frames, timings)?;
     let data = renderer.read_output(&gpu)?;
     let mapping = output::auto_mapping(&data);

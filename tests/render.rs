@@ -444,3 +444,36 @@ fn one_shader_serves_two_passes_with_their_own_values() {
         }
     }
 }
+
+/// `render --time T --fps F --frames N` renders the last frame at `time` = T + (N − 1)/F, and `--time` alone at T:
+/// a shader writing `fract(time)` into an R8Unorm output reads back as that value (the PNG's byte).
+#[test]
+fn headless_time_is_set_by_time_and_fps() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let write = |name: &str, text: &str| std::fs::write(dir.path().join(name), text).expect("write");
+    write(
+        "clock.wgsl",
+        "struct F { time: f32 }\n@group(0) @binding(0) var<uniform> f: F;\n@fragment\nfn main() -> @location(0) \
+         vec4<f32> {\n    return vec4<f32>(fract(f.time));\n}\n",
+    );
+    write(
+        "pipeline.ron",
+        r#"(textures: {"t": (format: R8Unorm)}, passes: [Fullscreen(name: "clock", shader: "clock.wgsl", writes: ["t"])], output: "t")"#,
+    );
+    let byte = |args: &[&str]| -> u8 {
+        let png = dir.path().join("out.png");
+        let _ = std::fs::remove_file(&png);
+        let result = Command::new(env!("CARGO_BIN_EXE_pipewright"))
+            .args(["render", &dir.path().join("pipeline.ron").to_string_lossy(), "--size", "4x4", "-o"])
+            .arg(&png)
+            .args(args)
+            .output()
+            .expect("run pipewright");
+        assert!(result.status.success(), "{args:?}: {}", String::from_utf8_lossy(&result.stderr));
+        image::open(&png).expect("a PNG").to_rgba8().as_raw()[0]
+    };
+    assert_eq!(byte(&[]), 0, "time 0 without --time");
+    assert_eq!(byte(&["--time", "0.25"]), 64, "fract(0.25) · 255 = 63.75");
+    assert_eq!(byte(&["--time", "0.25", "--frames", "3"]), 64, "without --fps time stands still");
+    assert_eq!(byte(&["--time", "0.25", "--fps", "4", "--frames", "3"]), 191, "0.25 + 2/4 = 0.75");
+}
