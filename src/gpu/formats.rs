@@ -117,8 +117,8 @@ mod tests {
         }
     }
 
-    /// The compiler's storage rules (`graph::format`, no wgpu there) agree with what wgpu guarantees without
-    /// optional features, for every format a pipeline can declare.
+    /// The compiler's storage and blending rules (`graph::format`, no wgpu there) agree with what wgpu guarantees
+    /// without optional features, for every format a pipeline can declare.
     #[test]
     fn storage_formats_agree_with_wgpu_guarantees() {
         use Format::*;
@@ -149,6 +149,11 @@ mod tests {
             let read_write = features.flags.contains(wgpu::TextureFormatFeatureFlags::STORAGE_READ_WRITE);
             assert_eq!(format.is_storage(), storage, "{format:?} storage");
             assert_eq!(format.is_storage_read_write(), read_write, "{format:?} read_write");
+            let renderable = features.allowed_usages.contains(wgpu::TextureUsages::RENDER_ATTACHMENT);
+            let blendable = features.flags.contains(wgpu::TextureFormatFeatureFlags::BLENDABLE);
+            if renderable && !format.is_depth() {
+                assert_eq!(format.is_blendable(), blendable, "{format:?} blendable");
+            }
         }
     }
 

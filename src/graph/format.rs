@@ -104,6 +104,12 @@ impl Format {
         }
     }
 
+    /// Whether a colour target of this format can blend without optional device features (renderable and
+    /// filterable: not the 32-bit float or integer formats).
+    pub fn is_blendable(self) -> bool {
+        self.is_color_renderable() && self.is_filterable()
+    }
+
     /// Whether a compute shader may bind it as a storage texture on any WebGPU device (no optional features):
     /// `rgba8unorm`, `rgba16float`, `r32float`, `rg32float`, `rgba32float`, `r32uint`, `rgba32uint` of the formats a
     /// pipeline declares. `rgba8unorm-srgb`, `bgra8unorm`, the 8- and 16-bit single/dual-channel and packed formats

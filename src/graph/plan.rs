@@ -7,7 +7,7 @@ use std::sync::Arc;
 use crate::graph::builtins::{Attribute, Builtin};
 use crate::graph::error::ReadError;
 use crate::shader::{Shader, Slot, StorageAccess, TextureKind};
-use crate::spec::{Cull, Format, SamplerSpec, TextureInit, UniformSpec};
+use crate::spec::{Blend, Cull, Format, SamplerSpec, TextureInit, UniformSpec};
 
 /// A logical texture of the pipeline file (what the RON names).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -218,6 +218,10 @@ pub struct PlannedPass {
     pub targets: Vec<IterationTargets>,
     /// Size of the colour targets in pixels.
     pub target_size: (u32, u32),
+    /// How the output combines with the colour targets.
+    pub blend: Blend,
+    /// The value the colour targets are cleared to first, or `None` when the pass loads what they hold.
+    pub clear: Option<[f64; 4]>,
 }
 
 impl PlannedPass {

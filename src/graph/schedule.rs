@@ -13,7 +13,7 @@ use super::plan::{
 };
 use super::resolve::{Resolved, Tables};
 use crate::shader::TextureKind;
-use crate::spec::{PassKind, SpecPath};
+use crate::spec::{Load, PassKind, SpecPath};
 
 /// The passes in execution order, what was dropped, and the GPU textures so far.
 pub(super) struct Scheduled {
@@ -149,7 +149,15 @@ impl Compiler<'_> {
                 filterable: tables.textures[t.0].format.is_filterable() && binding.kind == TextureKind::Float,
             })
             .collect();
+        let clear = match (&spec.kind, spec.common.load) {
+            (_, Some(Load::Load)) => None,
+            (PassKind::Scene { clear, .. }, _) => Some(*clear),
+            (_, Some(Load::Clear(clear))) => Some(clear),
+            (_, None) => Some([0.0; 4]),
+        };
         PlannedPass {
+            blend: spec.common.blend,
+            clear,
             name: spec.common.name.clone(),
             index,
             kind,

@@ -227,6 +227,29 @@ pub enum PassKind {
     },
 }
 
+/// How what a pass writes combines with what its colour targets hold (every colour target of the pass).
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+pub enum Blend {
+    /// The written value replaces the target's.
+    #[default]
+    Replace,
+    /// `src + dst` (colour and alpha).
+    Additive,
+    /// `src.rgb · src.a + dst.rgb · (1 − src.a)`; alpha `src.a + dst.a · (1 − src.a)`.
+    Alpha,
+    /// Premultiplied alpha: `src + dst · (1 − src.a)` (colour and alpha).
+    Premultiplied,
+}
+
+/// What a pass's colour targets hold when it starts.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+pub enum Load {
+    /// Cleared to this RGBA value.
+    Clear([f64; 4]),
+    /// What the target holds (what the last pass that wrote it left): the pass reads it.
+    Load,
+}
+
 /// The workgroup count of a compute pass.
 #[derive(Clone, Debug, PartialEq, Eq, Deserialize)]
 pub enum Dispatch {
@@ -255,6 +278,10 @@ pub struct PassCommon {
     pub enabled: bool,
     /// Values for members of the shader's uniform structs in this pass only (over the file's uniform of the name).
     pub set: BTreeMap<String, PassValue>,
+    /// How the pass's output combines with its colour targets (raster passes).
+    pub blend: Blend,
+    /// What the colour targets hold when the pass starts (`None`: cleared; raster passes).
+    pub load: Option<Load>,
 }
 
 /// A value a pass gives one uniform member (`set: {"direction": Vec2((1.0, 0.0))}`); typed like [`UniformSpec`].
@@ -321,6 +348,10 @@ enum RawPass {
         #[serde(default)]
         set: BTreeMap<String, PassValue>,
         #[serde(default)]
+        blend: Blend,
+        #[serde(default)]
+        load: Option<Load>,
+        #[serde(default)]
         depth: Option<String>,
         #[serde(default)]
         clear: [f64; 4],
@@ -342,6 +373,10 @@ enum RawPass {
         enabled: bool,
         #[serde(default)]
         set: BTreeMap<String, PassValue>,
+        #[serde(default)]
+        blend: Blend,
+        #[serde(default)]
+        load: Option<Load>,
     },
     Compute {
         name: String,
@@ -365,18 +400,41 @@ enum RawPass {
 impl From<RawPass> for PassSpec {
     fn from(raw: RawPass) -> Self {
         match raw {
-            RawPass::Scene { name, shader, reads, writes, bind, repeat, enabled, set, depth, clear, cull } => {
-                PassSpec {
-                    common: PassCommon { name, shader, reads, writes, bind, repeat, enabled, set },
-                    kind: PassKind::Scene { depth, clear, cull },
-                }
-            }
-            RawPass::Fullscreen { name, shader, reads, writes, bind, repeat, enabled, set } => PassSpec {
-                common: PassCommon { name, shader, reads, writes, bind, repeat, enabled, set },
+            RawPass::Scene {
+                name,
+                shader,
+                reads,
+                writes,
+                bind,
+                repeat,
+                enabled,
+                set,
+                blend,
+                load,
+                depth,
+                clear,
+                cull,
+            } => PassSpec {
+                common: PassCommon { name, shader, reads, writes, bind, repeat, enabled, set, blend, load },
+                kind: PassKind::Scene { depth, clear, cull },
+            },
+            RawPass::Fullscreen { name, shader, reads, writes, bind, repeat, enabled, set, blend, load } => PassSpec {
+                common: PassCommon { name, shader, reads, writes, bind, repeat, enabled, set, blend, load },
                 kind: PassKind::Fullscreen,
             },
             RawPass::Compute { name, shader, reads, writes, bind, repeat, enabled, set, dispatch } => PassSpec {
-                common: PassCommon { name, shader, reads, writes, bind, repeat, enabled, set },
+                common: PassCommon {
+                    name,
+                    shader,
+                    reads,
+                    writes,
+                    bind,
+                    repeat,
+                    enabled,
+                    set,
+                    blend: Blend::Replace,
+                    load: None,
+                },
                 kind: PassKind::Compute { dispatch },
             },
         }

@@ -112,11 +112,9 @@ impl Executor {
                 _ => None,
             };
             let targets = pass.iteration(iteration);
-            let clear = match &pass.kind {
-                PlannedPassKind::Scene { clear, .. } => {
-                    wgpu::Color { r: clear[0], g: clear[1], b: clear[2], a: clear[3] }
-                }
-                PlannedPassKind::Fullscreen | PlannedPassKind::Compute { .. } => wgpu::Color::TRANSPARENT,
+            let load = match pass.clear {
+                Some([r, g, b, a]) => wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
+                None => wgpu::LoadOp::Load,
             };
             // On the stack: wgpu allows at most 8 colour attachments (the compiler checks the count).
             let mut attachments: [Option<wgpu::RenderPassColorAttachment>; MAX_COLOR_TARGETS] = Default::default();
@@ -125,7 +123,7 @@ impl Executor {
                     view: &self.views[w.0],
                     depth_slice: None,
                     resolve_target: None,
-                    ops: wgpu::Operations { load: wgpu::LoadOp::Clear(clear), store: wgpu::StoreOp::Store },
+                    ops: wgpu::Operations { load, store: wgpu::StoreOp::Store },
                 });
             }
             let depth_stencil_attachment = match &pass.kind {

@@ -12,7 +12,7 @@ use super::super::context::{Gpu, GpuError};
 use super::super::formats::wgpu_format;
 use crate::graph::{Attribute, Builtin, FieldSource, Plan, PlannedPass, PlannedPassKind};
 use crate::shader::TextureKind;
-use crate::spec::Cull;
+use crate::spec::{Blend, Cull};
 
 /// How uniform blocks are bound on this device (see `gpu::workaround`).
 #[derive(Clone, Copy, Debug)]
@@ -260,7 +260,12 @@ fn render_pipeline(
         .map(|t| {
             Some(wgpu::ColorTargetState {
                 format: wgpu_format(shared.plan.textures[t.0].format),
-                blend: None,
+                blend: match pass.blend {
+                    Blend::Replace => None,
+                    Blend::Additive => Some(wgpu::BlendState::ADDITIVE),
+                    Blend::Alpha => Some(wgpu::BlendState::ALPHA_BLENDING),
+                    Blend::Premultiplied => Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING),
+                },
                 write_mask: wgpu::ColorWrites::ALL,
             })
         })

@@ -11,6 +11,7 @@
 mod compute;
 mod outputs;
 mod samplers;
+mod state;
 mod storage;
 mod targets;
 mod textures;
@@ -55,6 +56,8 @@ pub(super) struct Checked {
     pub(super) storage: Vec<(shader::StorageTextureBinding, TextureId)>,
     /// Workgroups per dispatch (compute passes).
     pub(super) dispatch: Option<[u32; 3]>,
+    /// Whether it loads its colour targets (`load: Load`): it then reads what they hold.
+    pub(super) loads: bool,
 }
 
 impl Checked {
@@ -63,10 +66,12 @@ impl Checked {
         self.writes.iter().chain(self.depth.iter()).copied()
     }
 
-    /// Every texture whose earlier content it reads: sampled textures, read-only and read-write storage textures.
+    /// Every texture whose earlier content it reads: sampled textures, read-only and read-write storage textures,
+    /// and its colour targets when it loads them.
     pub(super) fn read(&self) -> impl Iterator<Item = TextureId> + '_ {
         let loaded = self.storage.iter().filter(|(b, _)| b.access != shader::StorageAccess::Write).map(|(_, t)| *t);
-        self.reads.iter().map(|(_, t)| *t).chain(loaded)
+        let targets = self.writes.iter().copied().filter(|_| self.loads);
+        self.reads.iter().map(|(_, t)| *t).chain(loaded).chain(targets)
     }
 
     /// Textures it reads and writes as two versions (ping-pong): written, and sampled or read as read-only storage
@@ -137,6 +142,7 @@ impl Compiler<'_> {
         } else {
             self.check_targets(&at, tables, &listed)
         };
+        let loads = !at.is_compute() && self.check_pass_state(&at, tables, &writes);
 
         let path = crate::spec::resolve(self.pipeline.doc.dir(), &pass.common.shader);
         let shader = match cached_shader(cache, self.pipeline, path, at.shader_at.clone()) {
@@ -180,6 +186,7 @@ impl Compiler<'_> {
             used_uniforms,
             storage,
             dispatch,
+            loads,
         })
     }
 
