@@ -447,3 +447,78 @@ fn an_obj_error_is_a_snippet_of_the_obj_line() {
     assert!(error.contains("scene.ron:4:"), "the scene's mesh as the second label: {error}");
     assert!(error.contains("the mesh this scene loads"), "{error}");
 }
+
+const SAMPLING_SHADER: &str = "@group(0) @binding(0) var src: texture_2d<f32>;
+@group(0) @binding(1) var linear_clamp: sampler;
+@group(0) @binding(2) var nearest_clamp: sampler;
+@fragment
+fn main(@location(0) uv: vec2<f32>) -> @location(0) vec4<f32> {
+    return textureSample(src, linear_clamp, uv);
+}
+";
+
+/// What wgpu refuses at pipeline creation (a filtering sampler used with a non-filterable texture), `check` refuses
+/// first, on both sides; the same texture sampled with a nearest sampler (declared beside it) is fine.
+#[test]
+fn a_filtering_sampler_on_r32float_is_refused_on_both_sides() {
+    let f = good_fixture();
+    let textures = "        \"a\": (format: R32Float),\n        \"b\": (format: Rgba8Unorm),";
+    f.write("pipeline.ron", &two_pass(textures, "", ""));
+    f.write("scale.wgsl", SAMPLING_SHADER);
+    let text = f.error((64, 64));
+    assert!(
+        text.contains("pass `scale` samples `a` (R32Float, not filterable) with the filtering sampler `linear_clamp`"),
+        "{text}"
+    );
+    assert!(text.contains("pipeline.ron:3:23"), "the format in the file: {text}");
+    assert!(text.contains("scale.wgsl:1:"), "the texture in the shader: {text}");
+    f.write(
+        "scale.wgsl",
+        &SAMPLING_SHADER.replace("textureSample(src, linear_clamp", "textureSample(src, nearest_clamp"),
+    );
+    compile(&f.dir.path().join("pipeline.ron"), (64, 64)).expect("a nearest sampler filters nothing");
+}
+
+/// A fullscreen pass draws the runner's triangle: a shader's own @vertex would be silently ignored, so it is refused.
+#[test]
+fn a_fullscreen_shader_with_its_own_vertex_stage_is_refused() {
+    let f = good_fixture();
+    let with_vertex = format!(
+        "{GEN_SHADER}@vertex\nfn vs(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {{\n    return \
+         vec4<f32>(0.0);\n}}\n"
+    );
+    f.write("gen.wgsl", &with_vertex);
+    let text = f.error((64, 64));
+    assert!(text.contains("a Fullscreen pass runs the runner's vertex stage, not the shader's own"), "{text}");
+    assert!(text.contains("gen.wgsl:6:1"), "the `fn vs`: {text}");
+    assert!(text.contains("pipeline.ron:10:"), "the pass's shader: {text}");
+    assert!(text.contains("@vertex `vs` would be ignored"), "{text}");
+}
+
+#[test]
+fn a_pass_value_for_no_member_says_did_you_mean() {
+    let f = good_fixture();
+    f.write("pipeline.ron", &two_pass(TEXTURES, UNIFORMS, r#", set: {"gainn": F32(2.0)}"#));
+    let text = f.error((64, 64));
+    assert!(text.contains("error: unknown uniform member `gainn`"), "{text}");
+    assert!(text.contains("pipeline.ron:11:"), "the key in `set`: {text}");
+    assert!(text.contains("help: did you mean `gain`?"), "{text}");
+}
+
+#[test]
+fn a_pass_value_of_the_wrong_type_names_both_sides() {
+    let f = good_fixture();
+    f.write("pipeline.ron", &two_pass(TEXTURES, UNIFORMS, r#", set: {"gain": Vec2((1.0, 0.0))}"#));
+    let text = f.error((64, 64));
+    assert!(text.contains("pass `scale` sets `gain` to a vec2<f32>, but the shader declares it f32"), "{text}");
+    assert!(text.contains("pipeline.ron:11:") && text.contains("scale.wgsl:1:12"), "{text}");
+}
+
+#[test]
+fn a_pass_cannot_set_a_built_in() {
+    let f = good_fixture();
+    f.write("pipeline.ron", &two_pass(TEXTURES, UNIFORMS, r#", set: {"time": F32(1.0)}"#));
+    let text = f.error((64, 64));
+    assert!(text.contains("pass `scale` sets `time`, a built-in the runner fills"), "{text}");
+    assert!(text.contains("pipeline.ron:11:"), "{text}");
+}

@@ -65,6 +65,8 @@ pub struct DeviceCounters {
     pub bind_groups: isize,
     /// Render pipelines.
     pub render_pipelines: isize,
+    /// Compute pipelines.
+    pub compute_pipelines: isize,
     /// Shader modules.
     pub shader_modules: isize,
     /// Texture views.
@@ -197,6 +199,14 @@ impl Gpu {
             max_buffer_bytes: device.max_buffer_size,
             max_color_attachments: device.max_color_attachments,
             max_sampled_textures: device.max_sampled_textures_per_shader_stage,
+            max_storage_textures: device.max_storage_textures_per_shader_stage,
+            max_workgroup_size: [
+                device.max_compute_workgroup_size_x,
+                device.max_compute_workgroup_size_y,
+                device.max_compute_workgroup_size_z,
+            ],
+            max_workgroup_invocations: device.max_compute_invocations_per_workgroup,
+            max_workgroups_per_dimension: device.max_compute_workgroups_per_dimension,
             source: crate::limits::LimitsSource::Adapter(self.info.name.clone()),
         }
     }
@@ -254,6 +264,7 @@ impl Gpu {
             buffers: hal.buffers.read(),
             bind_groups: hal.bind_groups.read(),
             render_pipelines: hal.render_pipelines.read(),
+            compute_pipelines: hal.compute_pipelines.read(),
             shader_modules: hal.shader_modules.read(),
             texture_views: hal.texture_views.read(),
             samplers: hal.samplers.read(),

@@ -34,6 +34,8 @@ pub(crate) struct CachedPipeline {
 pub(crate) enum CachedKind {
     /// Scene and fullscreen passes.
     Render(wgpu::RenderPipeline),
+    /// Compute passes.
+    Compute(wgpu::ComputePipeline),
 }
 
 /// Hits and misses since the device opened (for the reload log and tests).

@@ -220,6 +220,43 @@ pub enum PassKind {
     },
     /// Runs a fragment shader over the written targets (the runner supplies the vertex stage).
     Fullscreen,
+    /// Runs the shader's one `@compute` entry point; it writes its textures through `texture_storage_2d` globals.
+    Compute {
+        /// How many workgroups each iteration dispatches.
+        dispatch: Dispatch,
+    },
+}
+
+/// How what a pass writes combines with what its colour targets hold (every colour target of the pass).
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+pub enum Blend {
+    /// The written value replaces the target's.
+    #[default]
+    Replace,
+    /// `src + dst` (colour and alpha).
+    Additive,
+    /// `src.rgb · src.a + dst.rgb · (1 − src.a)`; alpha `src.a + dst.a · (1 − src.a)`.
+    Alpha,
+    /// Premultiplied alpha: `src + dst · (1 − src.a)` (colour and alpha).
+    Premultiplied,
+}
+
+/// What a pass's colour targets hold when it starts.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+pub enum Load {
+    /// Cleared to this RGBA value.
+    Clear([f64; 4]),
+    /// What the target holds (what the last pass that wrote it left): the pass reads it.
+    Load,
+}
+
+/// The workgroup count of a compute pass.
+#[derive(Clone, Debug, PartialEq, Eq, Deserialize)]
+pub enum Dispatch {
+    /// One invocation per texel of this texture: `ceil(size / @workgroup_size)` groups on x and y, one on z.
+    PerPixel(String),
+    /// This many workgroups on x, y and z.
+    Groups(u32, u32, u32),
 }
 
 /// Fields every pass kind has.
@@ -231,7 +268,7 @@ pub struct PassCommon {
     pub shader: String,
     /// Textures this pass samples.
     pub reads: Vec<String>,
-    /// Colour targets, in `@location` order.
+    /// Colour targets, in `@location` order (compute passes: the textures its storage globals write).
     pub writes: Vec<String>,
     /// WGSL global name → texture name, for shaders reused on differently named textures.
     pub bind: BTreeMap<String, String>,
@@ -239,6 +276,44 @@ pub struct PassCommon {
     pub repeat: u32,
     /// A disabled pass is skipped as if absent.
     pub enabled: bool,
+    /// Values for members of the shader's uniform structs in this pass only (over the file's uniform of the name).
+    pub set: BTreeMap<String, PassValue>,
+    /// How the pass's output combines with its colour targets (raster passes).
+    pub blend: Blend,
+    /// What the colour targets hold when the pass starts (`None`: cleared; raster passes).
+    pub load: Option<Load>,
+}
+
+/// A value a pass gives one uniform member (`set: {"direction": Vec2((1.0, 0.0))}`); typed like [`UniformSpec`].
+#[allow(missing_docs)]
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+pub enum PassValue {
+    F32(f32),
+    I32(i32),
+    U32(u32),
+    Vec2([f32; 2]),
+    Vec3([f32; 3]),
+    Vec4([f32; 4]),
+    /// Linear RGBA; a `vec4<f32>` in WGSL.
+    Color([f32; 4]),
+    /// A `u32` 0 or 1 in WGSL.
+    Bool(bool),
+}
+
+impl PassValue {
+    /// The same value as a uniform (no range).
+    pub fn to_uniform(self) -> UniformSpec {
+        match self {
+            PassValue::F32(value) => UniformSpec::F32 { value, min: None, max: None, step: None },
+            PassValue::I32(value) => UniformSpec::I32 { value, min: None, max: None },
+            PassValue::U32(value) => UniformSpec::U32 { value, min: None, max: None },
+            PassValue::Vec2(value) => UniformSpec::Vec2 { value },
+            PassValue::Vec3(value) => UniformSpec::Vec3 { value },
+            PassValue::Vec4(value) => UniformSpec::Vec4 { value },
+            PassValue::Color(value) => UniformSpec::Color { value },
+            PassValue::Bool(value) => UniformSpec::Bool { value },
+        }
+    }
 }
 
 impl PassSpec {
@@ -247,6 +322,7 @@ impl PassSpec {
         match self.kind {
             PassKind::Scene { .. } => "Scene",
             PassKind::Fullscreen => "Fullscreen",
+            PassKind::Compute { .. } => "Compute",
         }
     }
 }
@@ -270,6 +346,12 @@ enum RawPass {
         #[serde(default = "yes")]
         enabled: bool,
         #[serde(default)]
+        set: BTreeMap<String, PassValue>,
+        #[serde(default)]
+        blend: Blend,
+        #[serde(default)]
+        load: Option<Load>,
+        #[serde(default)]
         depth: Option<String>,
         #[serde(default)]
         clear: [f64; 4],
@@ -289,19 +371,71 @@ enum RawPass {
         repeat: u32,
         #[serde(default = "yes")]
         enabled: bool,
+        #[serde(default)]
+        set: BTreeMap<String, PassValue>,
+        #[serde(default)]
+        blend: Blend,
+        #[serde(default)]
+        load: Option<Load>,
+    },
+    Compute {
+        name: String,
+        shader: String,
+        #[serde(default)]
+        reads: Vec<String>,
+        #[serde(default)]
+        writes: Vec<String>,
+        #[serde(default)]
+        bind: BTreeMap<String, String>,
+        #[serde(default = "one")]
+        repeat: u32,
+        #[serde(default = "yes")]
+        enabled: bool,
+        #[serde(default)]
+        set: BTreeMap<String, PassValue>,
+        dispatch: Dispatch,
     },
 }
 
 impl From<RawPass> for PassSpec {
     fn from(raw: RawPass) -> Self {
         match raw {
-            RawPass::Scene { name, shader, reads, writes, bind, repeat, enabled, depth, clear, cull } => PassSpec {
-                common: PassCommon { name, shader, reads, writes, bind, repeat, enabled },
+            RawPass::Scene {
+                name,
+                shader,
+                reads,
+                writes,
+                bind,
+                repeat,
+                enabled,
+                set,
+                blend,
+                load,
+                depth,
+                clear,
+                cull,
+            } => PassSpec {
+                common: PassCommon { name, shader, reads, writes, bind, repeat, enabled, set, blend, load },
                 kind: PassKind::Scene { depth, clear, cull },
             },
-            RawPass::Fullscreen { name, shader, reads, writes, bind, repeat, enabled } => PassSpec {
-                common: PassCommon { name, shader, reads, writes, bind, repeat, enabled },
+            RawPass::Fullscreen { name, shader, reads, writes, bind, repeat, enabled, set, blend, load } => PassSpec {
+                common: PassCommon { name, shader, reads, writes, bind, repeat, enabled, set, blend, load },
                 kind: PassKind::Fullscreen,
+            },
+            RawPass::Compute { name, shader, reads, writes, bind, repeat, enabled, set, dispatch } => PassSpec {
+                common: PassCommon {
+                    name,
+                    shader,
+                    reads,
+                    writes,
+                    bind,
+                    repeat,
+                    enabled,
+                    set,
+                    blend: Blend::Replace,
+                    load: None,
+                },
+                kind: PassKind::Compute { dispatch },
             },
         }
     }

@@ -2,7 +2,8 @@
 //! ping-pong parity). Every object is made inside an error scope and labelled with the pass's name.
 //!
 //! A pass kind decides its pipeline ([`GpuPipeline`]) and how a frame records it (`frame.rs`); layouts, uniform
-//! blocks and bind groups are shared by every kind, so a compute pass adds a variant and a pipeline builder here.
+//! blocks and bind groups are shared by every kind; a compute pass's pipeline, storage bindings and recording are
+//! in `compute.rs`.
 
 use std::collections::{BTreeMap, HashMap};
 use std::num::NonZeroU64;
@@ -12,7 +13,7 @@ use super::super::formats::wgpu_format;
 use super::super::pipeline_cache::{CachedKind, CachedPipeline};
 use crate::graph::{Attribute, Builtin, FieldSource, Plan, PlannedPass, PlannedPassKind};
 use crate::shader::TextureKind;
-use crate::spec::Cull;
+use crate::spec::{Blend, Cull};
 
 /// How uniform blocks are bound on this device (see `gpu::workaround`).
 #[derive(Clone, Copy, Debug)]
@@ -62,6 +63,8 @@ pub(super) struct GpuBlock {
 pub(super) enum GpuPipeline {
     /// A render pipeline (scene and fullscreen passes).
     Render(wgpu::RenderPipeline),
+    /// A compute pipeline (compute passes; `compute.rs`).
+    Compute(wgpu::ComputePipeline),
 }
 
 /// One bind group of a pass: its group index, the group, and the blocks whose dynamic offsets it takes, in order.
@@ -101,7 +104,7 @@ pub(super) fn build_pass(
 ) -> Result<GpuPass, GpuError> {
     let blocks = uniform_blocks(shared, pass)?;
     let entries = layout_entries(pass, shared.binding.ty);
-    let description = RenderDescription::of(shared, pass);
+    let description = PipelineDescription::of(shared, pass);
     let key = pipeline_key(shared.gpu, pass, &entries, &description);
     let cache = &shared.gpu.pipelines;
     let cached = match cache.get(&key) {
@@ -109,18 +112,29 @@ pub(super) fn build_pass(
         None => {
             let module = modules.get(shared.gpu, pass)?;
             let layouts = bind_group_layouts(shared.gpu, pass, entries)?;
-            let pipeline_layout = pipeline_layout(shared.gpu, pass, &layouts)?;
-            let pipeline = render_pipeline(shared, pass, &description, &module, &pipeline_layout)?;
-            let cached = CachedPipeline { pipeline: CachedKind::Render(pipeline), layouts };
+            let layout = pipeline_layout(shared.gpu, pass, &layouts)?;
+            let pipeline = match &description {
+                PipelineDescription::Render(render) => {
+                    CachedKind::Render(render_pipeline(shared, pass, render, &module, &layout)?)
+                }
+                PipelineDescription::Compute => {
+                    CachedKind::Compute(super::compute::compute_pipeline(shared, pass, &module, &layout)?)
+                }
+            };
+            let cached = CachedPipeline { pipeline, layouts };
             cache.insert(key, cached.clone());
             cached
         }
     };
     let pipeline = match cached.pipeline {
         CachedKind::Render(pipeline) => GpuPipeline::Render(pipeline),
+        CachedKind::Compute(pipeline) => GpuPipeline::Compute(pipeline),
     };
     let bind_groups = bind_groups(shared, pass, &cached.layouts, &blocks)?;
-    let attributes = description.vertex_attributes.iter().map(|(a, _)| *a).collect();
+    let attributes = match &description {
+        PipelineDescription::Render(render) => render.vertex_attributes.iter().map(|(a, _)| *a).collect(),
+        PipelineDescription::Compute => Vec::new(),
+    };
     Ok(GpuPass { pipeline, blocks, bind_groups, attributes })
 }
 
@@ -129,7 +143,7 @@ fn pipeline_key(
     gpu: &Gpu,
     pass: &PlannedPass,
     entries: &BTreeMap<u32, Vec<wgpu::BindGroupLayoutEntry>>,
-    description: &RenderDescription,
+    description: &PipelineDescription,
 ) -> String {
     format!(
         "{}\0storage uniforms {}\0{}\0{:?}\0{:?}",
@@ -201,7 +215,13 @@ fn layout_entries(
     block_ty: wgpu::BufferBindingType,
 ) -> BTreeMap<u32, Vec<wgpu::BindGroupLayoutEntry>> {
     let mut entries: BTreeMap<u32, Vec<wgpu::BindGroupLayoutEntry>> = BTreeMap::new();
-    let visibility = wgpu::ShaderStages::VERTEX_FRAGMENT;
+    let visibility = match &pass.kind {
+        PlannedPassKind::Compute { storage, .. } => {
+            super::compute::storage_layout_entries(storage, &mut entries);
+            wgpu::ShaderStages::COMPUTE
+        }
+        _ => wgpu::ShaderStages::VERTEX_FRAGMENT,
+    };
     for t in &pass.textures {
         let sample_type = match t.kind {
             TextureKind::Float => wgpu::TextureSampleType::Float { filterable: t.filterable },
@@ -265,11 +285,31 @@ fn bind_group_layouts(
 }
 
 /// The name of the shader's first entry point of `stage` (the compiler checked there is one).
-fn entry_name(pass: &PlannedPass, stage: naga::ShaderStage) -> String {
+pub(super) fn entry_name(pass: &PlannedPass, stage: naga::ShaderStage) -> String {
     pass.shader.interface.entry(stage).first().map(|e| e.name.clone()).unwrap_or_default()
 }
 
-/// What a scene or fullscreen pass's render pipeline is made of, as owned values (also the cache key's tail).
+/// What a pass's pipeline is made of besides its shader and layouts (the cache key's tail).
+#[derive(Debug)]
+enum PipelineDescription {
+    /// Scene and fullscreen passes.
+    Render(RenderDescription),
+    /// Compute passes: the shader's one `@compute` entry point and the layouts say everything.
+    Compute,
+}
+
+impl PipelineDescription {
+    fn of(shared: &Shared, pass: &PlannedPass) -> Self {
+        match pass.kind {
+            PlannedPassKind::Compute { .. } => Self::Compute,
+            PlannedPassKind::Scene { .. } | PlannedPassKind::Fullscreen => {
+                Self::Render(RenderDescription::of(shared, pass))
+            }
+        }
+    }
+}
+
+/// What a scene or fullscreen pass's render pipeline is made of, as owned values.
 #[derive(Debug)]
 struct RenderDescription {
     color_targets: Vec<Option<wgpu::ColorTargetState>>,
@@ -290,7 +330,12 @@ impl RenderDescription {
             .map(|t| {
                 Some(wgpu::ColorTargetState {
                     format: wgpu_format(shared.plan.textures[t.0].format),
-                    blend: None,
+                    blend: match pass.blend {
+                        Blend::Replace => None,
+                        Blend::Additive => Some(wgpu::BlendState::ADDITIVE),
+                        Blend::Alpha => Some(wgpu::BlendState::ALPHA_BLENDING),
+                        Blend::Premultiplied => Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING),
+                    },
                     write_mask: wgpu::ColorWrites::ALL,
                 })
             })
@@ -331,7 +376,7 @@ impl RenderDescription {
                     depth_stencil,
                 }
             }
-            PlannedPassKind::Fullscreen => Self {
+            PlannedPassKind::Fullscreen | PlannedPassKind::Compute { .. } => Self {
                 color_targets,
                 vertex_attributes: Vec::new(),
                 vertex_entry: None,
@@ -410,6 +455,9 @@ fn bind_groups(
                     binding: t.slot.binding,
                     resource: wgpu::BindingResource::TextureView(view),
                 });
+            }
+            if let PlannedPassKind::Compute { storage, .. } = &pass.kind {
+                super::compute::storage_group_entries(storage, *group, &targets.storage, shared.views, &mut entries);
             }
             for s in pass.samplers.iter().filter(|s| s.slot.group == *group) {
                 entries.push(wgpu::BindGroupEntry {
