@@ -22,6 +22,8 @@ pub enum FileKind {
     Script,
     /// A `PWF32` float file (references, float snapshots).
     FloatBuffer,
+    /// An image a texture starts with (`init: Image(..)`): PNG, JPEG or Radiance HDR.
+    Image,
 }
 
 impl FileKind {
@@ -30,6 +32,7 @@ impl FileKind {
         match self {
             FileKind::Pipeline | FileKind::Scene | FileKind::Shader | FileKind::Mtl => 16 << 20,
             FileKind::Script => 1 << 20,
+            FileKind::Image => 256 << 20,
             FileKind::Obj => 512 << 20,
             // 20 header bytes plus the largest image `reference` writes (16384² texels, 4 channels of f32).
             FileKind::FloatBuffer => 20 + 4 * 4 * 16384 * 16384,
@@ -46,6 +49,7 @@ impl FileKind {
             FileKind::Mtl => "a material library",
             FileKind::Script => "a script",
             FileKind::FloatBuffer => "a float file",
+            FileKind::Image => "an image",
         }
     }
 }

@@ -47,11 +47,13 @@ impl SplitMix64 {
     }
 }
 
-/// RGBA texels (row-major, top row first) of an initial content.
+/// RGBA texels (row-major, top row first) of a generated initial content. An image's texels are decoded when the
+/// file loads (`PhysicalTexture::image`); here it gives transparent black.
 pub fn init_texels(init: &TextureInit, width: u32, height: u32) -> Vec<[f32; 4]> {
     let count = width as usize * height as usize;
     match init {
         TextureInit::Constant(value) => vec![*value; count],
+        TextureInit::Image { .. } => vec![[0.0; 4]; count],
         TextureInit::RandomVectors { seed } => {
             let mut rng = SplitMix64(u64::from(*seed) ^ 0x5EED_0000_0000_0000);
             (0..count)

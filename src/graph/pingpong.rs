@@ -49,6 +49,7 @@ impl PingPong {
                 sampled: false,
                 storage: false,
                 init: if copy == 0 { logical.init.clone() } else { None },
+                image: if copy == 0 { logical.image.clone() } else { None },
             });
             self.of[t.0].push(PhysicalId(self.physical.len() - 1));
         }

@@ -36,6 +36,8 @@ pub struct LogicalTexture {
     pub size: (u32, u32),
     /// Initial content.
     pub init: Option<TextureInit>,
+    /// The decoded image, for `init: Image(..)`.
+    pub image: Option<std::sync::Arc<crate::spec::image::ImageTexels>>,
     /// Survives across frames.
     pub persistent: bool,
     /// The GPU textures holding its versions (one, or two when it ping-pongs).
@@ -63,6 +65,8 @@ pub struct PhysicalTexture {
     pub storage: bool,
     /// Upload the initial content into it.
     pub init: Option<TextureInit>,
+    /// The decoded image, for `init: Image(..)` (the content to upload).
+    pub image: Option<std::sync::Arc<crate::spec::image::ImageTexels>>,
 }
 
 impl PhysicalTexture {

@@ -86,6 +86,7 @@ impl Compiler<'_> {
                 format: texture.format,
                 size,
                 init: texture.init.clone(),
+                image: self.pipeline.images.get(name).cloned(),
                 persistent: texture.persistent,
                 physical: Vec::new(),
                 last: None,
@@ -99,7 +100,10 @@ impl Compiler<'_> {
     fn texture_size(&mut self, name: &str, texture: &TextureSpec) -> (u32, u32) {
         let (width, height) = self.options.output_size;
         let path = SpecPath::root().field("textures").key(name);
-        let size = match texture.size {
+        if let Some(image) = self.pipeline.images.get(name) {
+            return (image.width, image.height);
+        }
+        let size = match texture.size.unwrap_or_default() {
             SizeSpec::Relative(scale) if scale.is_finite() && scale > 0.0 && scale <= 16.0 => {
                 (((width as f32 * scale).round() as u32).max(1), ((height as f32 * scale).round() as u32).max(1))
             }

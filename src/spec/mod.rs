@@ -2,6 +2,7 @@
 //!
 //! May use: `diag`. Knows nothing of shaders, graphs or GPUs.
 
+pub mod image;
 pub mod overrides;
 pub mod ron_tree;
 pub mod scene;
@@ -142,6 +143,8 @@ pub struct LoadedPipeline {
     pub scene: Option<SceneSource>,
     /// Every file read so far.
     pub sources: Sources,
+    /// The decoded image of every texture that starts with one (`init: Image(..)`), by texture name.
+    pub images: std::collections::BTreeMap<String, std::sync::Arc<image::ImageTexels>>,
 }
 
 /// Reads a shader or `#include`d file and registers it (see [`read_source_as`]).
@@ -230,7 +233,9 @@ pub fn load_pipeline_into(sources: &Sources, path: &Path) -> Result<LoadedPipeli
     if !invalid.is_empty() {
         return Err(Report { diagnostics: invalid, sources: sources.clone() });
     }
-    Ok(LoadedPipeline { doc, scene, sources: sources.clone() })
+    let images =
+        image::load_images(&doc, sources).map_err(|diagnostics| Report { diagnostics, sources: sources.clone() })?;
+    Ok(LoadedPipeline { doc, scene, sources: sources.clone(), images })
 }
 
 /// Reads and parses a scene file; `named_at` is where a pipeline file names it (for a missing-file error).

@@ -44,9 +44,10 @@ pub enum SceneRef {
 pub struct TextureSpec {
     /// Texel format.
     pub format: Format,
-    /// Size, relative to the output or absolute.
+    /// Size, relative to the output or absolute (the output's size when left out; an image texture takes its
+    /// image's size and may not give one).
     #[serde(default)]
-    pub size: SizeSpec,
+    pub size: Option<SizeSpec>,
     /// Content uploaded once at creation.
     #[serde(default)]
     pub init: Option<TextureInit>,
@@ -81,6 +82,16 @@ pub enum TextureInit {
     },
     /// Every texel set to this RGBA value.
     Constant([f32; 4]),
+    /// An image file (PNG, JPEG or Radiance HDR, by its content), relative to the pipeline file; the texture takes
+    /// the image's size. Texels are RGBA in [0, 1] (HDR: as stored); `srgb: true` decodes sRGB-encoded colour to
+    /// linear first (alpha is never decoded). Read again, like a shader, when the file changes in live mode.
+    Image {
+        /// The file.
+        path: String,
+        /// Whether the file's colour channels are sRGB-encoded (photographs, painted albedo): decoded to linear.
+        #[serde(default)]
+        srgb: bool,
+    },
 }
 
 /// Texel formats a pipeline may declare (a subset of WebGPU's, named as WebGPU names them).

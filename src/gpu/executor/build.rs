@@ -200,7 +200,10 @@ fn create_samplers(gpu: &Gpu, plan: &Plan) -> Result<Vec<wgpu::Sampler>, GpuErro
 pub(super) fn upload_init_content(gpu: &Gpu, plan: &Plan, textures: &[wgpu::Texture]) -> Result<(), GpuError> {
     for (index, physical) in plan.physical.iter().enumerate() {
         let Some(init) = &physical.init else { continue };
-        let texels = init_texels(init, physical.size.0, physical.size.1);
+        let texels = match &physical.image {
+            Some(image) => image.texels.clone(),
+            None => init_texels(init, physical.size.0, physical.size.1),
+        };
         let signed = matches!(init, TextureInit::RandomVectors { .. });
         upload_texels(gpu, physical, &textures[index], &texels, signed)?;
     }

@@ -1,0 +1,118 @@
+//! Image files a texture starts with (`init: Image(path: .., srgb: ..)`): read through the bounded reader, decoded
+//! by the `image` crate under limits of our own (format by content: PNG, JPEG, Radiance HDR), as RGBA f32 texels.
+//! A file that cannot be read or decoded is an error at the `init` of its texture in the pipeline file.
+
+use std::collections::BTreeMap;
+use std::io::Cursor;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use codespan_reporting::diagnostic::Diagnostic;
+
+use super::{Document, PipelineSpec, SpecPath, TextureInit};
+use crate::diag::{self, FileId};
+use crate::fsio::FileKind;
+
+/// Largest side an image texture may have, pixels (WebGPU's guaranteed 2D limit is 8192; the device check follows).
+pub const MAX_IMAGE_SIDE: u32 = 16384;
+
+/// A decoded image: row-major RGBA texels, top row first.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ImageTexels {
+    /// The file it came from.
+    pub path: PathBuf,
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// `width × height` texels: [0, 1] for 8- and 16-bit files (after sRGB decoding when asked), as stored for HDR.
+    pub texels: Vec<[f32; 4]>,
+}
+
+/// The sRGB transfer function inverted (IEC 61966-2-1): encoded colour in [0, 1] to linear.
+pub fn srgb_to_linear(c: f32) -> f32 {
+    if c <= 0.04045 { c / 12.92 } else { ((c + 0.055) / 1.055).powf(2.4) }
+}
+
+/// Reads and decodes `path` (see the module docs); `srgb` decodes the colour channels to linear.
+pub fn decode_image(path: &Path, srgb: bool) -> Result<ImageTexels, String> {
+    let bytes = crate::fsio::read_bytes(path, FileKind::Image).map_err(|e| e.to_string())?;
+    let mut reader = image::ImageReader::new(Cursor::new(bytes))
+        .with_guessed_format()
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let mut limits = image::Limits::default();
+    limits.max_image_width = Some(MAX_IMAGE_SIDE);
+    limits.max_image_height = Some(MAX_IMAGE_SIDE);
+    limits.max_alloc = Some(1 << 30);
+    reader.limits(limits);
+    let decoded = reader.decode().map_err(|e| format!("cannot decode {}: {e}", path.display()))?;
+    let rgba = decoded.into_rgba32f();
+    let (width, height) = rgba.dimensions();
+    let texels = rgba
+        .pixels()
+        .map(|p| {
+            let [r, g, b, a] = p.0;
+            if srgb { [srgb_to_linear(r), srgb_to_linear(g), srgb_to_linear(b), a] } else { [r, g, b, a] }
+        })
+        .collect();
+    Ok(ImageTexels { path: path.to_owned(), width, height, texels })
+}
+
+/// The image file of every texture that starts with one, resolved beside the pipeline file, by texture name.
+pub fn image_paths(doc: &Document<PipelineSpec>) -> BTreeMap<String, (PathBuf, bool)> {
+    doc.value
+        .textures
+        .iter()
+        .filter_map(|(name, texture)| match &texture.init {
+            Some(TextureInit::Image { path, srgb }) => Some((name.clone(), (super::resolve(doc.dir(), path), *srgb))),
+            _ => None,
+        })
+        .collect()
+}
+
+/// Decodes every image texture of `doc`; an error at the `init` of each texture whose file fails, and at its `size`
+/// when it gives one (the image decides the size). Each file is noted in `sources` as read (live mode watches it,
+/// also when it fails).
+pub fn load_images(
+    doc: &Document<PipelineSpec>,
+    sources: &crate::diag::Sources,
+) -> Result<BTreeMap<String, Arc<ImageTexels>>, Vec<Diagnostic<FileId>>> {
+    let mut images = BTreeMap::new();
+    let mut errors = Vec::new();
+    for (name, (path, srgb)) in image_paths(doc) {
+        let at = SpecPath::root().field("textures").key(&name);
+        if doc.value.textures.get(&name).is_some_and(|t| t.size.is_some()) {
+            errors.push(
+                Diagnostic::error()
+                    .with_message(format!("texture `{name}` takes its size from its image and may not give one"))
+                    .with_labels(vec![diag::primary(&doc.span(&at.field("size")), "remove this")]),
+            );
+        }
+        sources.note_attempt(&path);
+        match decode_image(&path, srgb) {
+            Ok(image) => {
+                images.insert(name, Arc::new(image));
+            }
+            Err(message) => errors.push(
+                Diagnostic::error()
+                    .with_message(format!("texture `{name}`: {message}"))
+                    .with_labels(vec![diag::primary(&doc.span(&at.field("init")), "this image")]),
+            ),
+        }
+    }
+    if errors.is_empty() { Ok(images) } else { Err(errors) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn srgb_decoding_matches_the_standard_at_its_anchors() {
+        // IEC 61966-2-1: 0 → 0, 1 → 1, the linear segment below 0.04045, 0.5 → 0.21404.
+        assert_eq!(srgb_to_linear(0.0), 0.0);
+        assert!((srgb_to_linear(1.0) - 1.0).abs() < 1e-6);
+        assert!((srgb_to_linear(0.04) - 0.04 / 12.92).abs() < 1e-9);
+        assert!((srgb_to_linear(0.5) - 0.214_041).abs() < 1e-5);
+    }
+}
