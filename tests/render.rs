@@ -478,3 +478,29 @@ fn headless_time_is_set_by_time_and_fps() {
     assert_eq!(byte(&["--time", "0.25", "--frames", "3"]), 64, "without --fps time stands still");
     assert_eq!(byte(&["--time", "0.25", "--fps", "4", "--frames", "3"]), 191, "0.25 + 2/4 = 0.75");
 }
+
+/// The `mouse` built-in: what `Executor::set_mouse` sets reaches the shader, four components in order, and a headless
+/// render leaves it at zero.
+#[test]
+fn the_mouse_built_in_reaches_the_shader() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let write = |name: &str, text: &str| std::fs::write(dir.path().join(name), text).expect("write");
+    write(
+        "mouse.wgsl",
+        "struct F { mouse: vec4<f32> }\n@group(0) @binding(0) var<uniform> f: F;\n@fragment\nfn main() -> \
+         @location(0) vec4<f32> {\n    return f.mouse;\n}\n",
+    );
+    write(
+        "pipeline.ron",
+        r#"(textures: {"t": (format: Rgba32Float)}, passes: [Fullscreen(name: "m", shader: "mouse.wgsl", writes: ["t"])], output: "t")"#,
+    );
+    let gpu = support::gpu();
+    let pipeline = pipewright::load(&dir.path().join("pipeline.ron")).unwrap_or_else(|e| panic!("{e}"));
+    let plan = pipeline.compile(&pipewright::graph::CompileOptions::new(4, 4)).unwrap_or_else(|e| panic!("{e}")).plan;
+    let mut renderer = pipewright::Renderer::new(gpu, &pipeline, plan).unwrap_or_else(|e| panic!("{e}"));
+    renderer.render(gpu, 1, false).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(renderer.read_output(gpu).expect("read").texels[0], [0.0; 4], "zero headless");
+    renderer.executor.set_mouse([12.5, 3.0, -7.0, -1.5]);
+    renderer.render(gpu, 1, false).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(renderer.read_output(gpu).expect("read").texels[0], [12.5, 3.0, -7.0, -1.5]);
+}

@@ -21,6 +21,9 @@ pub struct FrameValues {
     pub towards_light: Vec3,
     /// Light colour.
     pub light_color: Vec3,
+    /// The `mouse` built-in: pointer position in output pixels while a button is held (kept after release), and
+    /// where the press began, negated once released (Shadertoy's `iMouse`); zero until the first press.
+    pub mouse: [f32; 4],
 }
 
 /// What differs between copies of one block within a frame.
@@ -65,6 +68,7 @@ pub fn fill_block(
                     }
                     Builtin::Time => put(out, at, bytemuck::bytes_of(&frame.time)),
                     Builtin::Frame => put(out, at, bytemuck::bytes_of(&frame.frame)),
+                    Builtin::Mouse => put(out, at, bytemuck::bytes_of(&frame.mouse)),
                     Builtin::Iteration => put(out, at, bytemuck::bytes_of(&copy.iteration)),
                     Builtin::View => mat(out, at, view),
                     Builtin::Proj => mat(out, at, proj),
@@ -194,6 +198,7 @@ mod tests {
             camera,
             towards_light: Vec3::Y,
             light_color: Vec3::ONE,
+            mouse: [0.0; 4],
         };
         let copy = CopyValues { target_size: (32, 16), iteration: 0, object: None };
         let mut out = vec![0xAAu8; size as usize];

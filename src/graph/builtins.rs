@@ -11,6 +11,7 @@ pub enum Builtin {
     OutputResolution,
     Time,
     Frame,
+    Mouse,
     Iteration,
     View,
     Proj,
@@ -36,12 +37,13 @@ pub enum Builtin {
 
 impl Builtin {
     /// Every built-in, in documentation order.
-    pub const ALL: [Builtin; 25] = [
+    pub const ALL: [Builtin; 26] = [
         Builtin::Resolution,
         Builtin::InvResolution,
         Builtin::OutputResolution,
         Builtin::Time,
         Builtin::Frame,
+        Builtin::Mouse,
         Builtin::Iteration,
         Builtin::View,
         Builtin::Proj,
@@ -72,6 +74,7 @@ impl Builtin {
             Builtin::OutputResolution => "output_resolution",
             Builtin::Time => "time",
             Builtin::Frame => "frame",
+            Builtin::Mouse => "mouse",
             Builtin::Iteration => "iteration",
             Builtin::View => "view",
             Builtin::Proj => "proj",
@@ -104,7 +107,7 @@ impl Builtin {
             Builtin::CameraPosition | Builtin::LightDirection | Builtin::LightDirectionView | Builtin::LightColor => {
                 ValueType::Vec3F
             }
-            Builtin::BaseColor => ValueType::Vec4F,
+            Builtin::BaseColor | Builtin::Mouse => ValueType::Vec4F,
             Builtin::View
             | Builtin::Proj
             | Builtin::ViewProj

@@ -7,12 +7,13 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use winit::application::ApplicationHandler;
-use winit::event::{ElementState, MouseScrollDelta, WindowEvent};
+use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop, EventLoopProxy};
 use winit::window::{Window, WindowId};
 
 use super::orbit::Orbit;
 use super::panel::{self, Action, PanelState};
+use super::pointer::{self as pointer_map, Pointer};
 use super::reload::{FileState, ReloadDone};
 use super::script::{self, Step};
 use super::session::LiveSession;
@@ -90,6 +91,8 @@ struct Running {
     deferred: Vec<Action>,
     /// Where the pointer is (physical pixels), to keep panel input away from the camera.
     cursor: Option<(f32, f32)>,
+    /// The `mouse` built-in (Shadertoy's `iMouse`), handed to the running executor each frame.
+    pointer: Pointer,
     /// The output remembered by the last `expect-frame headless`.
     remembered: Option<Vec<[f32; 4]>>,
     /// The executor generation that drew the last frame (see [`LiveSession::generation`]).
@@ -167,15 +170,26 @@ impl ApplicationHandler<UserEvent> for App {
                 if running.orbit.moved((position.x as f32, position.y as f32), &mut camera) {
                     running.session.executor_mut().set_camera(camera);
                 }
+                if let Some(at) = running.view_pixel() {
+                    running.pointer.moved(at);
+                }
             }
             WindowEvent::CursorLeft { .. } => running.cursor = None,
             // Releases always reach the orbit, so a drag that ends over the panel does not stick.
             WindowEvent::MouseInput { state: ElementState::Released, button, .. } => {
-                running.orbit.button(button, false)
+                running.orbit.button(button, false);
+                if button == MouseButton::Left {
+                    running.pointer.release();
+                }
             }
             _ if response.consumed || running.over_panel() => {}
             WindowEvent::MouseInput { state, button, .. } => {
                 running.orbit.button(button, state == ElementState::Pressed);
+                if button == MouseButton::Left
+                    && let Some(at) = running.view_pixel()
+                {
+                    running.pointer.press(at);
+                }
             }
             WindowEvent::MouseWheel { delta, .. } => {
                 let lines = match delta {
@@ -268,6 +282,7 @@ impl Running {
             reload_read: Vec::new(),
             deferred: Vec::new(),
             cursor: None,
+            pointer: Pointer::default(),
             remembered: None,
             memory_mark: None,
             egui_repaint: false,
@@ -341,6 +356,13 @@ impl Running {
     }
 
     /// Whether the pointer is over the panel (its input is the panel's, never the camera's).
+    /// The pointer in output pixels, when it is over the view (for the `mouse` built-in).
+    fn view_pixel(&self) -> Option<(f32, f32)> {
+        let (width, height) = self.surface.size();
+        let view = ((width as f32 - PANEL_WIDTH).max(1.0), height as f32);
+        pointer_map::to_output(self.cursor?, view, self.session.plan().output_size)
+    }
+
     fn over_panel(&self) -> bool {
         let view_width = self.surface.size().0 as f32 - PANEL_WIDTH;
         self.cursor.is_some_and(|(x, _)| x >= view_width) || self.egui_ctx.egui_wants_pointer_input()
@@ -408,6 +430,8 @@ impl Running {
         self.sync_shown();
         // Timestamps go into the executor's ring; figures of an earlier frame show up once the GPU finished it.
         let executor = self.session.executor_mut();
+        // The running executor may be new since the last frame (a reload): it gets the pointer here.
+        executor.set_mouse(self.pointer.value());
         let rendered = executor.render_frame(&self.gpu, TimingMode::Async);
         let timings = match rendered.and_then(|_| executor.poll_timings(&self.gpu)) {
             Ok(t) => t,

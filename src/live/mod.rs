@@ -7,6 +7,7 @@ pub mod app;
 pub mod orbit;
 pub mod overlay;
 pub mod panel;
+pub mod pointer;
 pub mod reload;
 pub mod save;
 pub mod script;

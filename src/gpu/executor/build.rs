@@ -77,6 +77,7 @@ impl Executor {
             collected: Vec::new(),
             frame: 0,
             time: 0.0,
+            mouse: [0.0; 4],
             stats: FrameStats::default(),
             // Written by the first frame, on the thread that renders: a queue write here would wait for the frame
             // another thread has in flight (lavapipe runs a submission inside `submit`), so a reload built beside a

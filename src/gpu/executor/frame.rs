@@ -41,6 +41,7 @@ impl Executor {
             camera: self.camera,
             towards_light: self.scene.as_ref().map_or(glam::Vec3::Y, |s| s.towards_light),
             light_color: self.scene.as_ref().map_or(glam::Vec3::ONE, |s| s.light_color),
+            mouse: self.mouse,
         };
         self.write_uniforms(gpu, &frame_values);
         let mut cpu_times = Vec::new();

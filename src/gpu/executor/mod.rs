@@ -96,6 +96,8 @@ pub struct Executor {
     frame: u32,
     /// Seconds, for the `time` built-in.
     pub time: f32,
+    /// The `mouse` built-in (see [`Executor::set_mouse`]).
+    mouse: [f32; 4],
     camera: Camera,
     resources: ResourceReport,
     stats: FrameStats,
@@ -158,6 +160,17 @@ impl Executor {
             self::build::upload_init_content(gpu, &self.plan, &self.textures)?;
         }
         Ok(())
+    }
+
+    /// Sets the `mouse` built-in for the next frames: pointer position in output pixels while a button is held, and
+    /// where the press began, negated once released (Shadertoy's `iMouse`). Headless renders leave it at zero.
+    pub fn set_mouse(&mut self, mouse: [f32; 4]) {
+        self.mouse = mouse;
+    }
+
+    /// The `mouse` built-in's current value.
+    pub fn mouse(&self) -> [f32; 4] {
+        self.mouse
     }
 
     /// The scene's mesh buffers as uploaded, for the next executor of the same scene ([`Executor::with_meshes`]);
