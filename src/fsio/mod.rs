@@ -5,4 +5,4 @@ pub mod read;
 pub mod write;
 
 pub use read::{FileKind, InvalidUtf8, ReadError, TextError, read_bytes, read_text};
-pub use write::{OutputKind, WriteError, check_output, write_atomic};
+pub use write::{OutputKind, WriteError, check_output, write_atomic, write_new};

@@ -171,3 +171,55 @@ mod tests {
         assert_eq!(names, vec![std::ffi::OsString::from("out.md")]);
     }
 }
+
+/// Writes `bytes` to the first of `candidates` that does not exist yet, never over an existing file: a temporary
+/// file in the candidates' directory, flushed, then linked into place only where nothing is (a file created meanwhile
+/// under a candidate's name is skipped, not replaced). Returns the path written.
+pub fn write_new(
+    dir: &Path,
+    candidates: impl IntoIterator<Item = PathBuf>,
+    bytes: &[u8],
+) -> Result<PathBuf, WriteError> {
+    let io = |path: &Path, e: &dyn std::fmt::Display| WriteError::Io { path: path.to_owned(), message: e.to_string() };
+    let mut temp =
+        tempfile::Builder::new().prefix(".pipewright.").suffix(".tmp").tempfile_in(dir).map_err(|e| io(dir, &e))?;
+    temp.write_all(bytes).and_then(|()| temp.flush()).map_err(|e| io(dir, &e))?;
+    let mut last = dir.to_path_buf();
+    for path in candidates {
+        match temp.persist_noclobber(&path) {
+            Ok(_) => return Ok(path),
+            Err(e) if e.error.kind() == std::io::ErrorKind::AlreadyExists => {
+                temp = e.file;
+                last = path;
+            }
+            Err(e) => return Err(io(&path, &e.error)),
+        }
+    }
+    Err(io(&last, &"every candidate name is taken"))
+}
+
+#[cfg(test)]
+mod write_new_tests {
+    use super::*;
+
+    #[test]
+    fn write_new_takes_the_first_free_name_and_never_replaces_a_file() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let names = || (1..=3).map(|n| dir.path().join(format!("p.edited-{n}.ron")));
+        std::fs::write(dir.path().join("p.edited-1.ron"), "keep me").expect("write");
+        let written = write_new(dir.path(), names(), b"new").expect("written");
+        assert_eq!(written, dir.path().join("p.edited-2.ron"));
+        assert_eq!(std::fs::read_to_string(&written).expect("read"), "new");
+        assert_eq!(std::fs::read_to_string(dir.path().join("p.edited-1.ron")).expect("read"), "keep me");
+        std::fs::write(dir.path().join("p.edited-3.ron"), "taken").expect("write");
+        let error = write_new(dir.path(), names(), b"more").expect_err("every name is taken");
+        assert!(error.to_string().contains("every candidate name is taken"), "{error}");
+        assert_eq!(std::fs::read_to_string(dir.path().join("p.edited-3.ron")).expect("read"), "taken");
+        let leftovers: Vec<_> = std::fs::read_dir(dir.path())
+            .expect("list")
+            .flatten()
+            .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+            .collect();
+        assert!(leftovers.is_empty(), "no temporary file is left behind");
+    }
+}

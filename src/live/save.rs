@@ -8,23 +8,35 @@ use std::path::{Path, PathBuf};
 use crate::live::session::LiveSession;
 use crate::spec::{self, PassSpec, PipelineSpec, SpecPath, UniformSpec};
 
-/// Writes the edited copy; returns its path.
-pub fn save_beside(session: &LiveSession) -> Result<PathBuf, String> {
+/// Why the edited copy was not saved.
+#[derive(Debug, thiserror::Error)]
+pub enum SaveError {
+    /// The file on disk cannot take the edits (it no longer parses, or lacks a pass or uniform the panel edited).
+    #[error("{reason}")]
+    Edit {
+        /// What is wrong, in words.
+        reason: String,
+    },
+    /// The copy could not be written.
+    #[error(transparent)]
+    Write(#[from] crate::fsio::WriteError),
+}
+
+/// Writes the edited copy beside the file, under the first `NAME.edited-N.ron` not taken (never over a file, even
+/// one created meanwhile); returns its path.
+pub fn save_beside(session: &LiveSession) -> Result<PathBuf, SaveError> {
     let loaded = &session.pipeline().loaded;
     let text = loaded.sources.text(loaded.doc.file);
     // Only what the user changed in the panel; the file's own values are left as written.
     let values: Vec<(String, UniformSpec)> =
         session.overlay().uniforms.iter().map(|(name, value)| (name.clone(), value.clone())).collect();
-    let edited = edit_text(&text, &loaded.doc.path, &loaded.doc.value.passes, &values)?;
-    let path = free_path(&loaded.doc.path);
-    std::fs::write(&path, edited).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-    Ok(path)
-}
-
-fn free_path(original: &Path) -> PathBuf {
+    let edited = edit_text(&text, &loaded.doc.path, &loaded.doc.value.passes, &values)
+        .map_err(|reason| SaveError::Edit { reason })?;
+    let original = &loaded.doc.path;
     let stem = original.file_stem().map_or_else(|| "pipeline".into(), |s| s.to_string_lossy().into_owned());
-    let dir = original.parent().unwrap_or(Path::new("."));
-    (1..).map(|n| dir.join(format!("{stem}.edited-{n}.ron"))).find(|p| !p.exists()).unwrap_or_default()
+    let dir = original.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let candidates = (1..=10_000).map(|n| dir.join(format!("{stem}.edited-{n}.ron")));
+    Ok(crate::fsio::write_new(dir, candidates, edited.as_bytes())?)
 }
 
 /// The original `text` with its passes in the order of `passes` (matched by name) and its uniform values replaced
