@@ -142,3 +142,15 @@ fn live_mode_watches_the_image_and_shows_an_edit() {
     assert!(session.reload(gpu, std::slice::from_ref(&image), Instant::now()).ok, "{:?}", session.error);
     assert_eq!(render(&mut session), before, "fixing the image recovers");
 }
+
+/// An image past the side limit is refused at its texture before its texels are decoded (a PNG header claiming
+/// 9000×2 is enough: the decoder's limits stop it).
+#[test]
+fn an_image_past_the_side_limit_is_refused() {
+    let (dir, path) = project("init: Image(path: \"wide.png\")");
+    let wide = image::RgbaImage::new(pipewright::spec::image::MAX_IMAGE_SIDE + 1, 1);
+    wide.save(dir.path().join("wide.png")).expect("write png");
+    let text = load_error(&path);
+    assert!(text.contains("texture `img`") && text.contains("wide.png"), "{text}");
+    assert!(text.contains("pipeline.ron:3:"), "{text}");
+}

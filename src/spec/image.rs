@@ -13,8 +13,9 @@ use super::{Document, PipelineSpec, SpecPath, TextureInit};
 use crate::diag::{self, FileId};
 use crate::fsio::FileKind;
 
-/// Largest side an image texture may have, pixels (WebGPU's guaranteed 2D limit is 8192; the device check follows).
-pub const MAX_IMAGE_SIDE: u32 = 16384;
+/// Largest side an image texture may have, pixels: WebGPU's guaranteed 2D texture limit. It also bounds memory: an
+/// 8192² image is 1 GiB of f32 texels, held twice while converting.
+pub const MAX_IMAGE_SIDE: u32 = 8192;
 
 /// A decoded image: row-major RGBA texels, top row first.
 #[derive(Clone, Debug, PartialEq)]
