@@ -36,18 +36,7 @@ impl Fixture {
 
     /// The rendered error of compiling at 37×21 (panics if it compiled).
     fn error(&self) -> String {
-        let pipeline = match pipewright::load(&self.path()) {
-            Ok(pipeline) => pipeline,
-            Err(error) => return error.to_string(),
-        };
-        match pipeline.compile(&CompileOptions::new(37, 21)) {
-            Ok(_) => panic!("expected an error, the pipeline compiled"),
-            Err(error) => {
-                let text = error.to_string();
-                println!("{text}");
-                text
-            }
-        }
+        support::compile_error(&self.path(), (37, 21))
     }
 }
 

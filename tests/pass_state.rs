@@ -51,18 +51,7 @@ impl Fixture {
     }
 
     fn error(&self) -> String {
-        let pipeline = match pipewright::load(&self.path()) {
-            Ok(pipeline) => pipeline,
-            Err(error) => return error.to_string(),
-        };
-        match pipeline.compile(&CompileOptions::new(8, 8)) {
-            Ok(_) => panic!("expected an error, the pipeline compiled"),
-            Err(error) => {
-                let text = error.to_string();
-                println!("{text}");
-                text
-            }
-        }
+        support::compile_error(&self.path(), (8, 8))
     }
 
     fn texel(&self) -> [f32; 4] {

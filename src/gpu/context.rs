@@ -229,11 +229,6 @@ impl Gpu {
         self.queue.submit([]);
     }
 
-    /// The pipeline cache's hits, misses and size since the device opened.
-    pub fn pipeline_cache_stats(&self) -> super::PipelineCacheStats {
-        self.pipelines.stats()
-    }
-
     /// Drops every cached pipeline (for measurements that must start from a cold device).
     pub fn clear_pipeline_cache(&self) {
         self.pipelines.clear();

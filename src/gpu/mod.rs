@@ -17,7 +17,6 @@ pub mod workaround;
 
 pub use context::{DeviceCounters, Gpu, GpuError, INSTALL_HINT};
 pub use executor::{Executor, FrameStats, MAX_FRAMES_IN_FLIGHT, MeshBuffers, ResourceReport};
-pub use pipeline_cache::PipelineCacheStats;
 pub use readback::TextureData;
 #[cfg(feature = "live")]
 pub use surface::{PanelDraw, Shown, WindowSurface};

@@ -38,23 +38,10 @@ pub(crate) enum CachedKind {
     Compute(wgpu::ComputePipeline),
 }
 
-/// Hits and misses since the device opened (for the reload log and tests).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct PipelineCacheStats {
-    /// Pipelines handed back without compiling.
-    pub hits: u64,
-    /// Pipelines compiled.
-    pub misses: u64,
-    /// Pipelines held now.
-    pub held: usize,
-}
-
 #[derive(Default)]
 struct Inner {
     entries: HashMap<String, (CachedPipeline, u64)>,
     clock: u64,
-    hits: u64,
-    misses: u64,
 }
 
 /// The device's pipeline cache (see the module docs).
@@ -74,18 +61,9 @@ impl PipelineCache {
         let mut inner = self.lock();
         inner.clock += 1;
         let now = inner.clock;
-        match inner.entries.get_mut(key) {
-            Some((cached, used)) => {
-                *used = now;
-                let cached = cached.clone();
-                inner.hits += 1;
-                Some(cached)
-            }
-            None => {
-                inner.misses += 1;
-                None
-            }
-        }
+        let (cached, used) = inner.entries.get_mut(key)?;
+        *used = now;
+        Some(cached.clone())
     }
 
     /// Keeps `cached` under `key`, dropping the least recently used entry past [`CAPACITY`].
@@ -100,12 +78,6 @@ impl PipelineCache {
             };
             inner.entries.remove(&oldest);
         }
-    }
-
-    /// Hits, misses and size.
-    pub fn stats(&self) -> PipelineCacheStats {
-        let inner = self.lock();
-        PipelineCacheStats { hits: inner.hits, misses: inner.misses, held: inner.entries.len() }
     }
 
     /// Drops every pipeline (tests that count the device's objects start from nothing held here).

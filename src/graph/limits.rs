@@ -37,49 +37,45 @@ pub fn check_plan_limits(
     for (index, pass) in doc.value.passes.iter().enumerate() {
         let at = root.field("passes").index(index);
         let common = &pass.common;
+        // One count against one limit: `what` says it given the count and the limit.
+        let mut over =
+            |count: usize, max: u32, field: &str, what: &dyn Fn(usize, u32) -> String, label: &str, help: &str| {
+                if count > max as usize {
+                    errors.push(GraphError::Invalid {
+                        message: format!("pass `{}` {} ({})", common.name, what(count, max), limits.describe()),
+                        at: doc.span(&at.field(field)),
+                        label: label.into(),
+                        help: Some(help.into()),
+                    });
+                }
+            };
         if let PassKind::Compute { .. } = pass.kind {
-            if common.writes.len() > limits.max_storage_textures as usize {
-                errors.push(GraphError::Invalid {
-                    message: format!(
-                        "pass `{}` writes {} storage textures; at most {} are allowed in one stage ({})",
-                        common.name,
-                        common.writes.len(),
-                        limits.max_storage_textures,
-                        limits.describe()
-                    ),
-                    at: doc.span(&at.field("writes")),
-                    label: "these textures".into(),
-                    help: Some("split the pass in two".into()),
-                });
-            }
-        } else if common.writes.len() > limits.max_color_attachments as usize {
-            errors.push(GraphError::Invalid {
-                message: format!(
-                    "pass `{}` writes {} colour targets; at most {} are allowed ({})",
-                    common.name,
-                    common.writes.len(),
-                    limits.max_color_attachments,
-                    limits.describe()
-                ),
-                at: doc.span(&at.field("writes")),
-                label: "these targets".into(),
-                help: Some("split the pass in two".into()),
-            });
+            over(
+                common.writes.len(),
+                limits.max_storage_textures,
+                "writes",
+                &|n, m| format!("writes {n} storage textures; at most {m} are allowed in one stage"),
+                "these textures",
+                "split the pass in two",
+            );
+        } else {
+            over(
+                common.writes.len(),
+                limits.max_color_attachments,
+                "writes",
+                &|n, m| format!("writes {n} colour targets; at most {m} are allowed"),
+                "these targets",
+                "split the pass in two",
+            );
         }
-        if common.reads.len() > limits.max_sampled_textures as usize {
-            errors.push(GraphError::Invalid {
-                message: format!(
-                    "pass `{}` reads {} textures; at most {} may be sampled in one stage ({})",
-                    common.name,
-                    common.reads.len(),
-                    limits.max_sampled_textures,
-                    limits.describe()
-                ),
-                at: doc.span(&at.field("reads")),
-                label: "these textures".into(),
-                help: Some("pack textures together or split the pass".into()),
-            });
-        }
+        over(
+            common.reads.len(),
+            limits.max_sampled_textures,
+            "reads",
+            &|n, m| format!("reads {n} textures; at most {m} may be sampled in one stage"),
+            "these textures",
+            "pack textures together or split the pass",
+        );
     }
     errors
 }

@@ -229,15 +229,7 @@ impl LiveSession {
     /// job's result (one job at a time: the shader cache travels with it).
     pub fn begin_reload(&mut self, changed: &[PathBuf], noticed: Instant) -> ReloadJob {
         self.dirty.extend(changed.iter().cloned());
-        let scene = match (&self.scene, &self.pipeline.loaded.scene) {
-            (Some(scene), Some(source)) => Some(SceneReuse {
-                spec: source.spec.clone(),
-                scene: scene.clone(),
-                attributes: self.plan().attributes.clone(),
-                meshes: self.executor.mesh_buffers(),
-            }),
-            _ => None,
-        };
+        let scene = self.scene_reuse();
         ReloadJob {
             path: self.path.clone(),
             output_size: self.output_size,
@@ -378,17 +370,20 @@ impl LiveSession {
         id.is_none_or(|id| !matches!(plan.readable(id), Err(crate::graph::ReadError::Overwritten { .. })))
     }
 
+    /// The running scene, its meshes on the device included, for a build that may keep it.
+    fn scene_reuse(&self) -> Option<SceneReuse> {
+        let (scene, source) = (self.scene.as_ref()?, self.pipeline.loaded.scene.as_ref()?);
+        Some(SceneReuse {
+            spec: source.spec.clone(),
+            scene: scene.clone(),
+            attributes: self.plan().attributes.clone(),
+            meshes: self.executor.mesh_buffers(),
+        })
+    }
+
     /// Re-plans the running pipeline's files (edited or resized) from the shaders it already runs.
     fn rebuild(&mut self, gpu: &Gpu, pipeline: Pipeline, output_size: (u32, u32)) -> Result<(), Error> {
-        let reuse = match (&self.scene, &self.pipeline.loaded.scene) {
-            (Some(scene), Some(source)) => Some(SceneReuse {
-                spec: source.spec.clone(),
-                scene: scene.clone(),
-                attributes: self.plan().attributes.clone(),
-                meshes: self.executor.mesh_buffers(),
-            }),
-            _ => None,
-        };
+        let reuse = self.scene_reuse();
         let mut cache = self.good.clone();
         let shown = self.shown.as_deref();
         let (mut executor, scene) = reload::build(gpu, &pipeline, output_size, shown, &mut cache, reuse.as_ref())?;

@@ -332,3 +332,20 @@ pub fn pass_range(path: &Path, name: &str) -> std::ops::Range<usize> {
     let path = pipewright::spec::SpecPath::root().field("passes").index(index);
     doc.span(&path).range
 }
+
+/// Loads and compiles the pipeline file at `path` for an output of `size`; returns the rendered error of the load or
+/// the compile (printed), and panics if it compiled.
+pub fn compile_error(path: &Path, size: (u32, u32)) -> String {
+    let pipeline = match pipewright::load(path) {
+        Ok(pipeline) => pipeline,
+        Err(error) => return error.to_string(),
+    };
+    match pipeline.compile(&pipewright::graph::CompileOptions::new(size.0, size.1)) {
+        Ok(_) => panic!("expected an error, the pipeline compiled"),
+        Err(error) => {
+            let text = error.to_string();
+            println!("{text}");
+            text
+        }
+    }
+}

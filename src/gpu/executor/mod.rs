@@ -168,11 +168,6 @@ impl Executor {
         self.mouse = mouse;
     }
 
-    /// The `mouse` built-in's current value.
-    pub fn mouse(&self) -> [f32; 4] {
-        self.mouse
-    }
-
     /// The scene's mesh buffers as uploaded, for the next executor of the same scene ([`Executor::with_meshes`]);
     /// `None` when the plan draws no scene.
     pub fn mesh_buffers(&self) -> Option<MeshBuffers> {
