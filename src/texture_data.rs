@@ -30,3 +30,58 @@ impl TextureData {
         self.texels.iter().map(|t| t[c]).collect()
     }
 }
+
+/// The texels of a level of size `from` that texel `x` of the next level (of size `to`) covers, on one axis: from
+/// `floor(x · from / to)` to `ceil((x + 1) · from / to)`, exclusive. On an even side these are `2x, 2x + 1`; on an odd
+/// side three texels, the middle one shared with a neighbour, so every texel of the larger level is covered.
+pub fn footprint(x: u32, from: u32, to: u32) -> std::ops::Range<u32> {
+    let (x, from, to) = (u64::from(x), u64::from(from), u64::from(to.max(1)));
+    let start = x * from / to;
+    let end = ((x + 1) * from).div_ceil(to).max(start + 1);
+    start as u32..end.min(from) as u32
+}
+
+/// One mip reduction of `texels` (a level of size `from`) to size `to`: each texel the mean of its [`footprint`].
+pub fn downsample(texels: &[[f32; 4]], from: (u32, u32), to: (u32, u32)) -> Vec<[f32; 4]> {
+    let mut out = Vec::with_capacity(to.0 as usize * to.1 as usize);
+    for y in 0..to.1 {
+        let rows = footprint(y, from.1, to.1);
+        for x in 0..to.0 {
+            let columns = footprint(x, from.0, to.0);
+            let mut sum = [0.0f64; 4];
+            let mut count = 0.0f64;
+            for row in rows.clone() {
+                for column in columns.clone() {
+                    let texel = texels.get((row * from.0 + column) as usize).copied().unwrap_or_default();
+                    for (s, t) in sum.iter_mut().zip(texel) {
+                        *s += f64::from(t);
+                    }
+                    count += 1.0;
+                }
+            }
+            out.push(sum.map(|s| (s / count.max(1.0)) as f32));
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{downsample, footprint};
+
+    #[test]
+    fn footprints_halve_even_sides_and_cover_odd_ones() {
+        assert_eq!((0..4).map(|x| footprint(x, 8, 4)).collect::<Vec<_>>(), [0..2, 2..4, 4..6, 6..8]);
+        // 5 → 2: three texels each, sharing the middle one.
+        assert_eq!((0..2).map(|x| footprint(x, 5, 2)).collect::<Vec<_>>(), [0..3, 2..5]);
+        assert_eq!(footprint(0, 1, 1), 0..1);
+    }
+
+    #[test]
+    fn downsampling_averages_each_two_by_two_block() {
+        // A 4×2 level: rows [0 1 2 3] and [4 5 6 7] in red → 2×1: (0+1+4+5)/4, (2+3+6+7)/4.
+        let texels: Vec<[f32; 4]> = (0..8).map(|v| [v as f32, 0.0, 0.0, 1.0]).collect();
+        let reduced = downsample(&texels, (4, 2), (2, 1));
+        assert_eq!(reduced, [[2.5, 0.0, 0.0, 1.0], [4.5, 0.0, 0.0, 1.0]]);
+    }
+}

@@ -89,7 +89,10 @@ fn root() -> PathBuf {
 fn compute_kind(plan: &pipewright::graph::Plan, name: &str) -> ([u32; 3], usize) {
     let pass = plan.passes.iter().find(|p| p.name == name).unwrap_or_else(|| panic!("no pass `{name}`"));
     match &pass.kind {
-        PlannedPassKind::Compute { groups, storage } => (*groups, storage.len()),
+        PlannedPassKind::Compute { groups, storage } => {
+            assert_eq!(groups.len(), 1, "`{name}` runs at one level");
+            (groups[0], storage.len())
+        }
         other => panic!("`{name}` is {other:?}, not a compute pass"),
     }
 }

@@ -7,12 +7,12 @@ use crate::graph::format::TexelKind;
 use crate::spec::Format;
 pub use crate::texture_data::TextureData;
 
-/// Reads `texture` (of `format`, `size`) back. Blocks until the GPU is done.
+/// Reads mip level `level` (of `size`) of `texture` (of `format`) back. Blocks until the GPU is done.
 pub fn read_texture(
     gpu: &Gpu,
     texture: &wgpu::Texture,
     format: Format,
-    size: (u32, u32),
+    (level, size): (u32, (u32, u32)),
     label: &str,
 ) -> Result<TextureData, GpuError> {
     if format == Format::Depth24Plus {
@@ -36,7 +36,7 @@ pub fn read_texture(
     let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
     let aspect = if format.is_depth() { wgpu::TextureAspect::DepthOnly } else { wgpu::TextureAspect::All };
     encoder.copy_texture_to_buffer(
-        wgpu::TexelCopyTextureInfo { texture, mip_level: 0, origin: wgpu::Origin3d::ZERO, aspect },
+        wgpu::TexelCopyTextureInfo { texture, mip_level: level, origin: wgpu::Origin3d::ZERO, aspect },
         wgpu::TexelCopyBufferInfo {
             buffer: &buffer,
             layout: wgpu::TexelCopyBufferLayout {

@@ -27,6 +27,8 @@ pub struct Shown<'a> {
     pub executor: &'a Executor,
     /// Its GPU texture.
     pub physical: PhysicalId,
+    /// The mip level shown.
+    pub level: u32,
     /// Channel and range.
     pub mapping: ViewMapping,
     /// Width of the view (the panel takes the rest), pixels.
@@ -100,7 +102,7 @@ impl WindowSurface {
         let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("window") });
         let (width, height) = self.size();
         let view = (0.0, 0.0, shown.width.max(1.0), height as f32);
-        let source = shown.executor.view(shown.physical);
+        let source = shown.executor.view(shown.physical, shown.level);
         self.compose.draw(gpu, &mut encoder, source, &self.frame.view, view, shown.mapping)?;
         self.draw_panel(gpu, &mut encoder, panel);
         let surface_texture = match self.surface.get_current_texture() {
@@ -162,7 +164,13 @@ impl WindowSurface {
 
     /// Reads the composed frame (view + panel) back, as the last [`WindowSurface::draw`] left it.
     pub fn screenshot(&self, gpu: &Gpu) -> Result<TextureData, GpuError> {
-        super::readback::read_texture(gpu, &self.frame.texture, crate::spec::Format::Rgba8Unorm, self.size(), "window")
+        super::readback::read_texture(
+            gpu,
+            &self.frame.texture,
+            crate::spec::Format::Rgba8Unorm,
+            (0, self.size()),
+            "window",
+        )
     }
 }
 

@@ -29,10 +29,12 @@ pub struct FrameValues {
 /// What differs between copies of one block within a frame.
 #[derive(Clone, Copy, Debug)]
 pub struct CopyValues<'a> {
-    /// Size of the pass's targets.
+    /// Size of the pass's targets at the level this copy's iteration writes.
     pub target_size: (u32, u32),
     /// Repeat index.
     pub iteration: u32,
+    /// The mip level the iteration writes.
+    pub level: u32,
     /// The object drawn (scene passes).
     pub object: Option<(u32, &'a SceneObject)>,
 }
@@ -70,6 +72,7 @@ pub fn fill_block(
                     Builtin::Frame => put(out, at, bytemuck::bytes_of(&frame.frame)),
                     Builtin::Mouse => put(out, at, bytemuck::bytes_of(&frame.mouse)),
                     Builtin::Iteration => put(out, at, bytemuck::bytes_of(&copy.iteration)),
+                    Builtin::Level => put(out, at, bytemuck::bytes_of(&copy.level)),
                     Builtin::View => mat(out, at, view),
                     Builtin::Proj => mat(out, at, proj),
                     Builtin::ViewProj => mat(out, at, proj * view),
@@ -200,7 +203,7 @@ mod tests {
             light_color: Vec3::ONE,
             mouse: [0.0; 4],
         };
-        let copy = CopyValues { target_size: (32, 16), iteration: 0, object: None };
+        let copy = CopyValues { target_size: (32, 16), iteration: 0, level: 0, object: None };
         let mut out = vec![0xAAu8; size as usize];
         fill_block(&block, &uniforms, &frame, &copy, &mut out);
         let f32_at = |at: usize| f32::from_le_bytes(out[at..at + 4].try_into().expect("4 bytes"));

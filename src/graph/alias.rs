@@ -49,7 +49,7 @@ pub fn assign(plan: &Plan, reuse: bool) -> Vec<usize> {
             let fits = open.iter_mut().find(|(_, rep, free_after)| {
                 let r = &plan.physical[*rep];
                 let me = &plan.physical[p];
-                *free_after < first && r.format == me.format && r.size == me.size
+                *free_after < first && r.format == me.format && r.size == me.size && r.mip_levels == me.mip_levels
             });
             if let Some((slot, _, free_after)) = fits {
                 allocation[p] = *slot;

@@ -31,6 +31,18 @@ impl Compiler<'_> {
             });
             return None;
         }
+        if self.options.output_level >= output_texture.mip_levels {
+            self.errors.push(GraphError::Invalid {
+                message: format!(
+                    "`{}` has {} mip level(s); level {} was asked for",
+                    output_texture.name, output_texture.mip_levels, self.options.output_level
+                ),
+                at: self.span(&SpecPath::root().field("textures").key(&output_texture.name)),
+                label: "this texture".into(),
+                help: Some(format!("levels are 0..={}", output_texture.mip_levels - 1)),
+            });
+            return None;
+        }
         pingpong.ensure(&textures, output, 1);
         let output_physical = pingpong.current(output)?;
         let frame_end_copies = frame_end_copies(&textures, &pingpong);
@@ -72,6 +84,7 @@ impl Compiler<'_> {
             passes,
             culled: culled.into_iter().map(|(_, c)| c).collect(),
             output: (output, output_physical),
+            output_level: self.options.output_level,
             frame_end_copies,
             attributes,
             draws_scene,

@@ -13,6 +13,7 @@ pub enum Builtin {
     Frame,
     Mouse,
     Iteration,
+    Level,
     View,
     Proj,
     ViewProj,
@@ -37,7 +38,7 @@ pub enum Builtin {
 
 impl Builtin {
     /// Every built-in, in documentation order.
-    pub const ALL: [Builtin; 26] = [
+    pub const ALL: [Builtin; 27] = [
         Builtin::Resolution,
         Builtin::InvResolution,
         Builtin::OutputResolution,
@@ -45,6 +46,7 @@ impl Builtin {
         Builtin::Frame,
         Builtin::Mouse,
         Builtin::Iteration,
+        Builtin::Level,
         Builtin::View,
         Builtin::Proj,
         Builtin::ViewProj,
@@ -76,6 +78,7 @@ impl Builtin {
             Builtin::Frame => "frame",
             Builtin::Mouse => "mouse",
             Builtin::Iteration => "iteration",
+            Builtin::Level => "level",
             Builtin::View => "view",
             Builtin::Proj => "proj",
             Builtin::ViewProj => "view_proj",
@@ -103,7 +106,7 @@ impl Builtin {
         match self {
             Builtin::Resolution | Builtin::InvResolution | Builtin::OutputResolution => ValueType::Vec2F,
             Builtin::Time | Builtin::Near | Builtin::Far | Builtin::FovY => ValueType::F32,
-            Builtin::Frame | Builtin::Iteration | Builtin::ObjectIndex => ValueType::U32,
+            Builtin::Frame | Builtin::Iteration | Builtin::Level | Builtin::ObjectIndex => ValueType::U32,
             Builtin::CameraPosition | Builtin::LightDirection | Builtin::LightDirectionView | Builtin::LightColor => {
                 ValueType::Vec3F
             }

@@ -41,6 +41,8 @@ pub struct CompileOptions {
     pub output: Option<String>,
     /// Stop after this pass: the texture is taken as it is right after it (e.g. raw AO before the blur).
     pub stop_after: Option<String>,
+    /// The mip level of the shown texture that is read back (0 unless asked, `--texture NAME#LEVEL`).
+    pub output_level: u32,
     /// Let GPU textures with disjoint lifetimes share memory (transient aliasing). On by default.
     pub reuse: bool,
     /// Textures the caller reads back after the frame besides the output (bench `--ao`, the live viewer's choice).
@@ -58,6 +60,7 @@ impl CompileOptions {
             output_size: (width, height),
             output: None,
             stop_after: None,
+            output_level: 0,
             reuse: true,
             retained: Vec::new(),
             limits: Default::default(),
@@ -72,11 +75,19 @@ impl CompileOptions {
     }
 
     /// Show texture `NAME`, or `NAME@PASS` — the texture as it is right after pass `PASS` (e.g. `ao@ssao`, the
-    /// raw AO before the blur), instead of the file's output.
+    /// raw AO before the blur), instead of the file's output; `NAME#LEVEL` (also `NAME#LEVEL@PASS`) reads mip level
+    /// `LEVEL` of it. A `#` not followed by a number stays part of the name (and is then an unknown texture).
     pub fn showing(mut self, texture: &str) -> Self {
         let (name, after) = match texture.split_once('@') {
             Some((name, pass)) => (name, Some(pass.to_owned())),
             None => (texture, None),
+        };
+        let name = match name.rsplit_once('#').map(|(n, level)| (n, level.parse::<u32>())) {
+            Some((n, Ok(level))) => {
+                self.output_level = level;
+                n
+            }
+            _ => name,
         };
         self.output = Some(name.to_owned());
         self.stop_after = after;

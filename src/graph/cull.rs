@@ -1,5 +1,5 @@
 //! Stage 3, culling: backwards from the output, keep each pass that writes something a kept pass (or the output)
-//! needs. Persistent textures read before they are written carry a need into the end of the previous frame, so the
+//! needs (a texture with mips stays needed above a pass that writes it: each pass writes one level). Persistent textures read before they are written carry a need into the end of the previous frame, so the
 //! walk repeats until that set stops growing.
 
 use std::collections::BTreeSet;
@@ -22,7 +22,8 @@ pub(super) fn needed(checked: &[Option<Checked>], resolved: &Resolved) -> Vec<bo
                 keep[index] = true;
             }
             if keep[index] {
-                for written in pass.written() {
+                // A pass writes one level of a texture with mips: the other levels are still needed.
+                for written in pass.written().filter(|t| textures[t.0].mip_levels == 1) {
                     needed.remove(&written);
                 }
                 needed.extend(pass.read());

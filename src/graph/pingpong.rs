@@ -5,7 +5,7 @@
 use std::collections::{BTreeSet, HashMap};
 
 use super::check::Checked;
-use super::plan::{IterationTargets, LogicalTexture, PhysicalId, PhysicalTexture, TextureId};
+use super::plan::{IterationTargets, LogicalTexture, PhysicalId, PhysicalTexture, TextureId, level_size};
 
 /// The GPU textures allocated so far and which one holds each logical texture's current version.
 #[derive(Default)]
@@ -45,6 +45,7 @@ impl PingPong {
                 logical: t,
                 format: logical.format,
                 size: logical.size,
+                mip_levels: logical.mip_levels,
                 render_target: false,
                 sampled: false,
                 storage: false,
@@ -55,13 +56,15 @@ impl PingPong {
         }
     }
 
-    /// Allocates what `pass` touches and returns the GPU textures of its iteration sets and its depth attachment;
-    /// afterwards each texture it reads and writes stands where `repeat` iterations left it.
+    /// Allocates what `pass` touches and returns the GPU textures of its iteration sets (one per level for a pass
+    /// that runs once per mip level) and its depth attachment; afterwards each texture it reads and writes stands
+    /// where `repeat` iterations left it. `target_size` is the level-0 size of its targets.
     pub(super) fn plan_pass(
         &mut self,
         textures: &[LogicalTexture],
         pass: &Checked,
         repeat: u32,
+        target_size: (u32, u32),
     ) -> (Vec<IterationTargets>, Option<PhysicalId>) {
         let feedback: BTreeSet<TextureId> = pass.feedback().collect();
         let copies = |t: &TextureId| if feedback.contains(t) { 2 } else { 1 };
@@ -71,24 +74,47 @@ impl PingPong {
         for t in pass.written() {
             self.ensure(textures, t, copies(&t));
         }
-        let sets = if feedback.is_empty() || repeat == 1 { 1 } else { 2 };
+        let per_level = pass.mip.per_level();
+        let sets = if per_level {
+            pass.mip.levels.len()
+        } else if feedback.is_empty() || repeat == 1 {
+            1
+        } else {
+            2
+        };
+        let own: BTreeSet<TextureId> = pass.written().collect();
         let mut state = self.current.clone();
         let now = |state: &HashMap<TextureId, usize>, t: &TextureId| *state.get(t).unwrap_or(&0);
         let mut targets = Vec::new();
-        for _ in 0..sets {
+        for set in 0..sets {
+            let level = pass.mip.levels[set % pass.mip.levels.len()];
+            // The level a per-level pass reads of what it writes (the compiler checked it exists).
+            let neighbour = level.saturating_add_signed(pass.mip.neighbour);
             let read = |t: &TextureId| self.of[t.0][now(&state, t)];
             let written = |t: &TextureId| {
                 let slot = if feedback.contains(t) { 1 - now(&state, t) } else { now(&state, t) };
                 self.of[t.0][slot]
             };
             let reads = pass.reads.iter().map(|(_, t)| read(t)).collect();
+            let read_levels =
+                pass.reads.iter().map(|(_, t)| (per_level && own.contains(t)).then_some(neighbour)).collect();
             let writes = pass.writes.iter().map(written).collect();
             let storage =
                 pass.storage.iter().map(|(b, t)| if b.access.writes() { written(t) } else { read(t) }).collect();
+            let storage_levels = pass
+                .storage
+                .iter()
+                .map(|(b, t)| match (own.contains(t), b.access.writes()) {
+                    (false, _) => 0,
+                    (true, true) => level,
+                    (true, false) => neighbour,
+                })
+                .collect();
             for t in &feedback {
                 state.insert(*t, 1 - now(&state, t));
             }
-            targets.push(IterationTargets { reads, writes, storage });
+            let size = level_size(target_size, level);
+            targets.push(IterationTargets { reads, read_levels, writes, storage, storage_levels, level, size });
         }
         // After `repeat` iterations each feedback texture flipped `repeat` times.
         for t in &feedback {

@@ -40,6 +40,8 @@ pub struct LogicalTexture {
     pub image: Option<std::sync::Arc<crate::spec::image::ImageTexels>>,
     /// Survives across frames.
     pub persistent: bool,
+    /// Mip levels (at least 1).
+    pub mip_levels: u32,
     /// The GPU textures holding its versions (one, or two when it ping-pongs).
     pub physical: Vec<PhysicalId>,
     /// The GPU texture holding its content at the end of the frame (`None` when not allocated).
@@ -55,8 +57,10 @@ pub struct PhysicalTexture {
     pub logical: TextureId,
     /// Format.
     pub format: Format,
-    /// Size in pixels.
+    /// Size in pixels (level 0).
     pub size: (u32, u32),
+    /// Mip levels (at least 1).
+    pub mip_levels: u32,
     /// Render target or depth attachment at some point.
     pub render_target: bool,
     /// Sampled by some pass.
@@ -70,10 +74,26 @@ pub struct PhysicalTexture {
 }
 
 impl PhysicalTexture {
-    /// Bytes of GPU memory (texels × bytes per texel; no driver padding counted).
+    /// Bytes of GPU memory over every mip level (texels × bytes per texel; no driver padding counted).
     pub fn bytes(&self) -> u64 {
-        u64::from(self.size.0) * u64::from(self.size.1) * u64::from(self.format.bytes_per_texel())
+        (0..self.mip_levels)
+            .map(|level| {
+                let (w, h) = level_size(self.size, level);
+                u64::from(w) * u64::from(h) * u64::from(self.format.bytes_per_texel())
+            })
+            .sum()
     }
+}
+
+/// The size of mip level `level` of a texture of `size`: each side halved per level, rounded down, at least 1.
+pub fn level_size(size: (u32, u32), level: u32) -> (u32, u32) {
+    let shift = |side: u32| side.checked_shr(level).unwrap_or(0).max(1);
+    (shift(size.0), shift(size.1))
+}
+
+/// The number of levels of a full mip chain of `size`: `floor(log2(max side)) + 1`.
+pub fn full_mip_levels(size: (u32, u32)) -> u32 {
+    u32::BITS - size.0.max(size.1).max(1).leading_zeros()
 }
 
 /// A uniform with its current value.
@@ -148,15 +168,23 @@ pub struct SamplerBindingPlan {
     pub filtering: bool,
 }
 
-/// Which GPU textures one iteration of a pass reads and writes.
+/// Which GPU textures one iteration of a pass reads and writes, and at which mip levels.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct IterationTargets {
     /// For each texture binding (same order as [`PlannedPass::textures`]), the GPU texture read.
     pub reads: Vec<PhysicalId>,
+    /// For each texture binding, the one mip level bound, or `None` for every level.
+    pub read_levels: Vec<Option<u32>>,
     /// For each colour target (a compute pass: each written texture), the GPU texture written.
     pub writes: Vec<PhysicalId>,
     /// For each storage binding (same order as the compute kind's `storage`), the GPU texture bound.
     pub storage: Vec<PhysicalId>,
+    /// For each storage binding, the mip level bound (a storage view has one level).
+    pub storage_levels: Vec<u32>,
+    /// The mip level of the colour targets (and written storage textures) this iteration writes.
+    pub level: u32,
+    /// The size of the targets at that level: the `resolution` built-in.
+    pub size: (u32, u32),
 }
 
 /// Kind-specific fields of a planned pass.
@@ -177,8 +205,9 @@ pub enum PlannedPassKind {
     Fullscreen,
     /// A compute dispatch per iteration.
     Compute {
-        /// Workgroups on x, y and z.
-        groups: [u32; 3],
+        /// Workgroups on x, y and z: iteration `i` dispatches `groups[i % groups.len()]` (one entry, or one per mip
+        /// level the pass writes in turn).
+        groups: Vec<[u32; 3]>,
         /// Storage-texture bindings.
         storage: Vec<StorageBindingPlan>,
     },
@@ -220,7 +249,7 @@ pub struct PlannedPass {
     pub repeat: u32,
     /// Targets per iteration: iteration `i` uses `targets[i % targets.len()]` (one entry, or two when ping-ponging).
     pub targets: Vec<IterationTargets>,
-    /// Size of the colour targets in pixels.
+    /// Size of the colour targets in pixels (level 0; each iteration's level size is in its targets).
     pub target_size: (u32, u32),
     /// How the output combines with the colour targets.
     pub blend: Blend,
@@ -293,6 +322,8 @@ pub struct Plan {
     pub culled: Vec<CulledPass>,
     /// The texture shown or saved, and the GPU texture holding its final version.
     pub output: (TextureId, PhysicalId),
+    /// The mip level of the output that is read back and shown (0 unless asked).
+    pub output_level: u32,
     /// Copies after the last pass (persistent ping-pong).
     pub frame_end_copies: Vec<FrameEndCopy>,
     /// Vertex attributes any scene pass reads (what the mesh loader must produce).
@@ -349,7 +380,12 @@ impl Plan {
     pub fn per_version_bytes(&self) -> u64 {
         let texture_bytes = |id: TextureId| {
             let texture = &self.textures[id.0];
-            u64::from(texture.size.0) * u64::from(texture.size.1) * u64::from(texture.format.bytes_per_texel())
+            (0..texture.mip_levels)
+                .map(|level| {
+                    let (w, h) = level_size(texture.size, level);
+                    u64::from(w) * u64::from(h) * u64::from(texture.format.bytes_per_texel())
+                })
+                .sum::<u64>()
         };
         let mut bytes = 0;
         for pass in &self.passes {
@@ -395,7 +431,10 @@ impl fmt::Display for Plan {
             let (kind, groups) = match &pass.kind {
                 PlannedPassKind::Scene { .. } => ("scene", String::new()),
                 PlannedPassKind::Fullscreen => ("fullscreen", String::new()),
-                PlannedPassKind::Compute { groups: [x, y, z], .. } => ("compute", format!("  groups {x}×{y}×{z}")),
+                PlannedPassKind::Compute { groups, .. } => {
+                    let counts: Vec<String> = groups.iter().map(|[x, y, z]| format!("{x}×{y}×{z}")).collect();
+                    ("compute", format!("  groups {}", counts.join(", ")))
+                }
             };
             let mut reads: Vec<&str> = pass.textures.iter().map(|t| self.textures[t.texture.0].name.as_str()).collect();
             if let PlannedPassKind::Compute { storage, .. } = &pass.kind {
@@ -403,7 +442,14 @@ impl fmt::Display for Plan {
                 reads.extend(loaded.map(|s| self.textures[s.texture.0].name.as_str()));
             }
             let writes: Vec<&str> = pass.writes.iter().map(|t| self.textures[t.0].name.as_str()).collect();
-            let repeat = if pass.repeat > 1 { format!(" ×{}", pass.repeat) } else { String::new() };
+            let repeat = match pass.targets.first() {
+                Some(first) if first.level != pass.iteration(pass.repeat - 1).level => {
+                    format!(" mips {}→{}", first.level, pass.iteration(pass.repeat - 1).level)
+                }
+                Some(first) if first.level > 0 => format!(" mip {}", first.level),
+                _ if pass.repeat > 1 => format!(" ×{}", pass.repeat),
+                _ => String::new(),
+            };
             writeln!(
                 f,
                 "  {:>2}. {:<16} {:<10}{:<5} reads [{}] writes [{}]{}  {}",
@@ -429,14 +475,16 @@ impl fmt::Display for Plan {
             let bytes: u64 = texture.physical.iter().map(|p| self.physical[p.0].bytes()).sum();
             let copies = if texture.physical.len() > 1 { " (ping-pong ×2)" } else { "" };
             let persistent = if texture.persistent { " persistent" } else { "" };
+            let mips = if texture.mip_levels > 1 { format!(" {} mips", texture.mip_levels) } else { String::new() };
             writeln!(
                 f,
-                "  {:<16} {:<14} {:>5}×{:<5} {:>12}{}{}",
+                "  {:<16} {:<14} {:>5}×{:<5} {:>12}{}{}{}",
                 texture.name,
                 format!("{:?}", texture.format),
                 texture.size.0,
                 texture.size.1,
                 human_bytes(bytes),
+                mips,
                 copies,
                 persistent
             )?;

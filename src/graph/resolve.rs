@@ -8,8 +8,8 @@ use std::collections::{BTreeMap, BTreeSet};
 use super::builtins::Builtin;
 use super::compile::{Compiler, MAX_TEXTURE_SIDE, default_samplers};
 use super::error::GraphError;
-use super::plan::{LogicalTexture, PlannedUniform, TextureId};
-use crate::spec::{SamplerSpec, SizeSpec, SpecPath, TextureSpec, UniformSpec};
+use super::plan::{LogicalTexture, PlannedUniform, TextureId, full_mip_levels};
+use crate::spec::{Mips, SamplerSpec, SizeSpec, SpecPath, TextureSpec, UniformSpec};
 
 /// What the names of the file stand for: the tables the checkers resolve names against.
 pub(super) struct Tables {
@@ -81,6 +81,7 @@ impl Compiler<'_> {
         let mut textures = Vec::new();
         for (name, texture) in &spec.textures {
             let size = self.texture_size(name, texture);
+            let mip_levels = self.mip_levels(name, texture, size);
             textures.push(LogicalTexture {
                 name: name.clone(),
                 format: texture.format,
@@ -88,6 +89,7 @@ impl Compiler<'_> {
                 init: texture.init.clone(),
                 image: self.pipeline.images.get(name).cloned(),
                 persistent: texture.persistent,
+                mip_levels,
                 physical: Vec::new(),
                 last: None,
             });
@@ -126,6 +128,26 @@ impl Compiler<'_> {
             );
         }
         size
+    }
+
+    /// A texture's mip level count; records an error (and returns 1) when `Levels(n)` is out of range.
+    fn mip_levels(&mut self, name: &str, texture: &TextureSpec, size: (u32, u32)) -> u32 {
+        let full = full_mip_levels(size);
+        match texture.mips {
+            None => 1,
+            Some(Mips::Full) => full,
+            Some(Mips::Levels(n)) if (1..=full).contains(&n) => n,
+            Some(Mips::Levels(n)) => {
+                let at = self.span(&SpecPath::root().field("textures").key(name).field("mips"));
+                self.invalid(
+                    at,
+                    format!("texture `{name}`: {n} mip levels, but a {}×{} texture has 1..={full}", size.0, size.1),
+                    "here",
+                    Some("`mips: Full` gives every level down to 1×1".into()),
+                );
+                1
+            }
+        }
     }
 
     fn resolve_samplers(&self) -> Vec<(String, SamplerSpec)> {

@@ -117,15 +117,17 @@ impl Compiler<'_> {
     /// A surviving pass with its GPU textures.
     fn plan_pass(&self, index: usize, pass: &Checked, tables: &Tables, pingpong: &mut PingPong) -> PlannedPass {
         let spec = &self.pipeline.doc.value.passes[index];
-        let repeat = spec.common.repeat;
-        let (targets, depth) = pingpong.plan_pass(&tables.textures, pass, repeat);
+        let target_size = pass.written().next().map_or(self.options.output_size, |t| tables.textures[t.0].size);
+        // A pass that runs once per mip level repeats once per level (its `repeat` is 1).
+        let repeat = if pass.mip.per_level() { pass.mip.levels.len() as u32 } else { spec.common.repeat };
+        let (targets, depth) = pingpong.plan_pass(&tables.textures, pass, repeat, target_size);
         let kind = match &spec.kind {
             PassKind::Scene { clear, cull, .. } => {
                 PlannedPassKind::Scene { depth, clear: *clear, cull: *cull, attributes: pass.attributes.clone() }
             }
             PassKind::Fullscreen => PlannedPassKind::Fullscreen,
             PassKind::Compute { .. } => PlannedPassKind::Compute {
-                groups: pass.dispatch.unwrap_or([1, 1, 1]),
+                groups: pass.dispatch.clone().unwrap_or_else(|| vec![[1, 1, 1]]),
                 storage: pass
                     .storage
                     .iter()
@@ -138,7 +140,6 @@ impl Compiler<'_> {
                     .collect(),
             },
         };
-        let target_size = pass.written().next().map_or(self.options.output_size, |t| tables.textures[t.0].size);
         let textures = pass
             .reads
             .iter()

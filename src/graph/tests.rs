@@ -192,10 +192,19 @@ fn ping_pong_alternates_two_gpu_textures() {
         let plan = plan(&ron(repeat), &CompileOptions::new(8, 8));
         let labels: Vec<&str> = plan.physical.iter().map(|p| p.label.as_str()).collect();
         assert_eq!(labels, ["t", "t#1"], "repeat {repeat}");
-        assert_eq!(plan.passes[0].targets, [IterationTargets { reads: vec![], writes: vec![p0], storage: vec![] }]);
-        let mut expected = vec![IterationTargets { reads: vec![p0], writes: vec![p1], storage: vec![] }];
+        let set = |reads: Vec<PhysicalId>, writes: Vec<PhysicalId>| IterationTargets {
+            read_levels: vec![None; reads.len()],
+            reads,
+            writes,
+            storage: vec![],
+            storage_levels: vec![],
+            level: 0,
+            size: (8, 8),
+        };
+        assert_eq!(plan.passes[0].targets, [set(vec![], vec![p0])]);
+        let mut expected = vec![set(vec![p0], vec![p1])];
         if repeat > 1 {
-            expected.push(IterationTargets { reads: vec![p1], writes: vec![p0], storage: vec![] });
+            expected.push(set(vec![p1], vec![p0]));
         }
         assert_eq!(plan.passes[1].targets, expected, "repeat {repeat}: at most two sets");
         assert_eq!(plan.textures[0].last, Some(last), "repeat {repeat}");

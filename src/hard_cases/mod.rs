@@ -322,7 +322,7 @@ fn render(
     let mut non_finite = 0;
     let mut ao_outside: Option<usize> = None;
     for (index, physical) in plan.physical.iter().enumerate() {
-        let data = executor.read_physical(gpu, crate::graph::PhysicalId(index)).map_err(|e| wrap(e.into()))?;
+        let data = executor.read_physical(gpu, crate::graph::PhysicalId(index), 0).map_err(|e| wrap(e.into()))?;
         non_finite += checks::non_finite(&data);
         if contract.ao_range.contains(&plan.textures[physical.logical.0].name) {
             *ao_outside.get_or_insert(0) += checks::outside_unit(&data);

@@ -468,7 +468,8 @@ impl Running {
             None => (plan.output.1, ViewMapping { channel: None, ..ViewMapping::default() }),
         };
         let width = self.surface.size().0 as f32 - PANEL_WIDTH;
-        let shown = Shown { executor: self.session.executor(), physical, mapping, width };
+        let level = self.panel.level.min(plan.physical[physical.0].mip_levels.saturating_sub(1));
+        let shown = Shown { executor: self.session.executor(), physical, level, mapping, width };
         let primitives = self.egui_ctx.tessellate(output.shapes, output.pixels_per_point);
         let mut textures = output.textures_delta;
         let panel = PanelDraw { primitives: &primitives, textures: &mut textures };

@@ -27,6 +27,8 @@ pub struct PanelState {
     pub shown: Option<String>,
     /// Its channel and range.
     pub mapping: ViewMapping,
+    /// The mip level shown (clamped to the texture's last level).
+    pub level: u32,
     /// Smoothed per-pass GPU times (ms), by pass name.
     pub pass_ms: Vec<(String, f64)>,
     /// Smoothed frame time (ms), CPU wall clock.
@@ -230,4 +232,13 @@ fn viewer(ui: &mut egui::Ui, session: &LiveSession, state: &mut PanelState) {
         ui.add(egui::DragValue::new(&mut state.mapping.lo).speed(0.01));
         ui.add(egui::DragValue::new(&mut state.mapping.hi).speed(0.01));
     });
+    let levels = state
+        .shown
+        .as_deref()
+        .and_then(|name| plan.texture_by_name(name))
+        .map_or(1, |id| plan.textures[id.0].mip_levels);
+    if levels > 1 {
+        state.level = state.level.min(levels - 1);
+        ui.add(egui::Slider::new(&mut state.level, 0..=levels - 1).text("mip level"));
+    }
 }

@@ -54,6 +54,34 @@ pub struct TextureSpec {
     /// Keep content across frames (history); may then be read before it is written in a frame.
     #[serde(default)]
     pub persistent: bool,
+    /// Mip levels (one when left out).
+    #[serde(default)]
+    pub mips: Option<Mips>,
+}
+
+/// How many mip levels a texture has. Level `l` is `max(1, size >> l)` on each side.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+pub enum Mips {
+    /// Every level down to 1×1: `floor(log2(max(width, height))) + 1`.
+    Full,
+    /// This many levels (at least 1, at most what `Full` gives).
+    Levels(u32),
+}
+
+/// Which mip level a pass writes, and how often it runs.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+pub enum Mip {
+    /// Writes level 0; textures it reads are bound with every level.
+    #[default]
+    Base,
+    /// Writes this level of every texture it writes.
+    At(u32),
+    /// Runs once per level `l = 1 .. N−1` of the textures it writes (N levels), writing level `l`; a texture it also
+    /// reads is bound as level `l − 1` alone (a downsampling chain).
+    Down,
+    /// Runs once per level `l = N−2 .. 0`, writing level `l`; a texture it also reads is bound as level `l + 1`
+    /// alone (an upsampling chain).
+    Up,
 }
 
 /// Size class of a texture.
@@ -293,6 +321,8 @@ pub struct PassCommon {
     pub blend: Blend,
     /// What the colour targets hold when the pass starts (`None`: cleared; raster passes).
     pub load: Option<Load>,
+    /// Which mip level it writes, and whether it runs once per level.
+    pub mip: Mip,
 }
 
 /// A value a pass gives one uniform member (`set: {"direction": Vec2((1.0, 0.0))}`); typed like [`UniformSpec`].
@@ -359,6 +389,8 @@ enum RawPass {
         #[serde(default)]
         set: BTreeMap<String, PassValue>,
         #[serde(default)]
+        mip: Mip,
+        #[serde(default)]
         blend: Blend,
         #[serde(default)]
         load: Option<Load>,
@@ -385,6 +417,8 @@ enum RawPass {
         #[serde(default)]
         set: BTreeMap<String, PassValue>,
         #[serde(default)]
+        mip: Mip,
+        #[serde(default)]
         blend: Blend,
         #[serde(default)]
         load: Option<Load>,
@@ -404,6 +438,8 @@ enum RawPass {
         enabled: bool,
         #[serde(default)]
         set: BTreeMap<String, PassValue>,
+        #[serde(default)]
+        mip: Mip,
         dispatch: Dispatch,
     },
 }
@@ -420,20 +456,23 @@ impl From<RawPass> for PassSpec {
                 repeat,
                 enabled,
                 set,
+                mip,
                 blend,
                 load,
                 depth,
                 clear,
                 cull,
             } => PassSpec {
-                common: PassCommon { name, shader, reads, writes, bind, repeat, enabled, set, blend, load },
+                common: PassCommon { name, shader, reads, writes, bind, repeat, enabled, set, blend, load, mip },
                 kind: PassKind::Scene { depth, clear, cull },
             },
-            RawPass::Fullscreen { name, shader, reads, writes, bind, repeat, enabled, set, blend, load } => PassSpec {
-                common: PassCommon { name, shader, reads, writes, bind, repeat, enabled, set, blend, load },
-                kind: PassKind::Fullscreen,
-            },
-            RawPass::Compute { name, shader, reads, writes, bind, repeat, enabled, set, dispatch } => PassSpec {
+            RawPass::Fullscreen { name, shader, reads, writes, bind, repeat, enabled, set, mip, blend, load } => {
+                PassSpec {
+                    common: PassCommon { name, shader, reads, writes, bind, repeat, enabled, set, blend, load, mip },
+                    kind: PassKind::Fullscreen,
+                }
+            }
+            RawPass::Compute { name, shader, reads, writes, bind, repeat, enabled, set, mip, dispatch } => PassSpec {
                 common: PassCommon {
                     name,
                     shader,
@@ -445,6 +484,7 @@ impl From<RawPass> for PassSpec {
                     set,
                     blend: Blend::Replace,
                     load: None,
+                    mip,
                 },
                 kind: PassKind::Compute { dispatch },
             },

@@ -9,10 +9,12 @@ use super::super::formats::{encode_texels, init_texels, wgpu_format};
 use super::super::timings::TimestampRing;
 use super::meshes::{GpuMesh, MeshBuffers, upload_meshes};
 use super::pass::{BlockBinding, GpuPass, ShaderModules, Shared, build_pass};
+use super::views::TextureViews;
 use super::{Executor, FULLSCREEN_VS, FrameStats, MAX_FRAMES_IN_FLIGHT, ResourceReport, default_camera};
-use crate::graph::{PhysicalTexture, Plan};
+use crate::graph::{PhysicalTexture, Plan, level_size};
 use crate::scene::Scene;
 use crate::spec::{AddressMode, Filter, TextureInit};
+use crate::texture_data::downsample;
 
 impl Executor {
     /// Allocates and builds everything `plan` needs. `scene` must be given when the plan draws it.
@@ -118,15 +120,16 @@ fn allocation_of(plan: &Plan, index: usize) -> usize {
 }
 
 /// One wgpu texture per allocation; GPU textures that alias share its handle (wgpu handles are reference counted).
-fn create_textures(gpu: &Gpu, plan: &Plan) -> Result<(Vec<wgpu::Texture>, Vec<wgpu::TextureView>), GpuError> {
-    let mut allocations: HashMap<usize, (wgpu::Texture, wgpu::TextureView)> = HashMap::new();
+fn create_textures(gpu: &Gpu, plan: &Plan) -> Result<(Vec<wgpu::Texture>, TextureViews), GpuError> {
+    type Made = (wgpu::Texture, wgpu::TextureView, Vec<wgpu::TextureView>);
+    let mut allocations: HashMap<usize, Made> = HashMap::new();
     let mut textures = Vec::with_capacity(plan.physical.len());
-    let mut views = Vec::with_capacity(plan.physical.len());
+    let mut views = TextureViews::with_capacity(plan.physical.len());
     for (index, physical) in plan.physical.iter().enumerate() {
         let allocation = allocation_of(plan, index);
-        if let Some((texture, view)) = allocations.get(&allocation) {
+        if let Some((texture, all, levels)) = allocations.get(&allocation) {
             textures.push(texture.clone());
-            views.push(view.clone());
+            views.push(all.clone(), levels.clone());
             continue;
         }
         let label = plan
@@ -147,22 +150,22 @@ fn create_textures(gpu: &Gpu, plan: &Plan) -> Result<(Vec<wgpu::Texture>, Vec<wg
         if storage {
             usage |= wgpu::TextureUsages::STORAGE_BINDING;
         }
-        let (texture, view) = gpu.scoped(&format!("texture `{label}`"), |d| {
+        let (texture, all, levels) = gpu.scoped(&format!("texture `{label}`"), |d| {
             let texture = d.create_texture(&wgpu::TextureDescriptor {
                 label: Some(&label),
                 size: wgpu::Extent3d { width: physical.size.0, height: physical.size.1, depth_or_array_layers: 1 },
-                mip_level_count: 1,
+                mip_level_count: physical.mip_levels.max(1),
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
                 format: wgpu_format(physical.format),
                 usage,
                 view_formats: &[],
             });
-            let view = texture.create_view(&wgpu::TextureViewDescriptor { label: Some(&label), ..Default::default() });
-            (texture, view)
+            let (all, levels) = TextureViews::make(&texture, &label, physical.mip_levels);
+            (texture, all, levels)
         })?;
-        allocations.insert(allocation, (texture.clone(), view.clone()));
-        views.push(view);
+        allocations.insert(allocation, (texture.clone(), all.clone(), levels.clone()));
+        views.push(all, levels);
         textures.push(texture);
     }
     Ok((textures, views))
@@ -197,39 +200,55 @@ fn create_samplers(gpu: &Gpu, plan: &Plan) -> Result<Vec<wgpu::Sampler>, GpuErro
     Ok(samplers)
 }
 
-/// Uploads the initial content (`init:`) of every texture that has one.
+/// Uploads the initial content (`init:`) of every texture that has one, into every mip level: an image's levels
+/// are its box-filtered reductions (`texture_data::downsample`), other content is made at each level's size.
 pub(super) fn upload_init_content(gpu: &Gpu, plan: &Plan, textures: &[wgpu::Texture]) -> Result<(), GpuError> {
     for (index, physical) in plan.physical.iter().enumerate() {
         let Some(init) = &physical.init else { continue };
-        let texels = match &physical.image {
+        let signed = matches!(init, TextureInit::RandomVectors { .. });
+        let mut texels = match &physical.image {
             Some(image) => image.texels.clone(),
             None => init_texels(init, physical.size.0, physical.size.1),
         };
-        let signed = matches!(init, TextureInit::RandomVectors { .. });
-        upload_texels(gpu, physical, &textures[index], &texels, signed)?;
+        for level in 0..physical.mip_levels.max(1) {
+            let size = level_size(physical.size, level);
+            if level > 0 {
+                texels = match &physical.image {
+                    Some(_) => downsample(&texels, level_size(physical.size, level - 1), size),
+                    None => init_texels(init, size.0, size.1),
+                };
+            }
+            upload_texels(gpu, physical, &textures[index], (level, size), &texels, signed)?;
+        }
     }
     Ok(())
 }
 
-/// Writes RGBA f32 `texels` into `texture` in its format.
+/// Writes RGBA f32 `texels` into mip level `level` (of `size`) of `texture`, in its format.
 pub(super) fn upload_texels(
     gpu: &Gpu,
     physical: &PhysicalTexture,
     texture: &wgpu::Texture,
+    (level, size): (u32, (u32, u32)),
     texels: &[[f32; 4]],
     signed: bool,
 ) -> Result<(), GpuError> {
     let bytes = encode_texels(physical.format, texels, signed)
         .map_err(|reason| GpuError::Unsupported(format!("texture `{}`: {reason}", physical.label)))?;
     gpu.queue.write_texture(
-        texture.as_image_copy(),
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: level,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
         &bytes,
         wgpu::TexelCopyBufferLayout {
             offset: 0,
-            bytes_per_row: Some(physical.size.0 * physical.format.bytes_per_texel()),
-            rows_per_image: Some(physical.size.1),
+            bytes_per_row: Some(size.0 * physical.format.bytes_per_texel()),
+            rows_per_image: Some(size.1),
         },
-        wgpu::Extent3d { width: physical.size.0, height: physical.size.1, depth_or_array_layers: 1 },
+        wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
     );
     Ok(())
 }

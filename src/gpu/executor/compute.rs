@@ -9,7 +9,8 @@ use super::super::formats::wgpu_format;
 use super::Executor;
 use super::frame::{MAX_DYNAMIC_BLOCKS, copy_index};
 use super::pass::{GpuPass, Shared, entry_name};
-use crate::graph::{PhysicalId, PlannedPass, PlannedPassKind, StorageBindingPlan};
+use super::views::TextureViews;
+use crate::graph::{IterationTargets, PlannedPass, PlannedPassKind, StorageBindingPlan};
 use crate::shader::StorageAccess;
 
 /// Adds a layout entry per storage binding to the entries of its group.
@@ -36,18 +37,20 @@ pub(super) fn storage_layout_entries(
     }
 }
 
-/// Adds the bind-group entries of group `group`'s storage bindings: binding `i` gets the view of `physical[i]`.
+/// Adds the bind-group entries of group `group`'s storage bindings: binding `i` gets the view of one iteration's
+/// `storage[i]` at `storage_levels[i]`.
 pub(super) fn storage_group_entries<'a>(
     storage: &[StorageBindingPlan],
     group: u32,
-    physical: &[PhysicalId],
-    views: &'a [wgpu::TextureView],
+    targets: &IterationTargets,
+    views: &'a TextureViews,
     entries: &mut Vec<wgpu::BindGroupEntry<'a>>,
 ) {
-    for (s, p) in storage.iter().zip(physical).filter(|(s, _)| s.slot.group == group) {
+    let bound = targets.storage.iter().zip(&targets.storage_levels);
+    for (s, (p, level)) in storage.iter().zip(bound).filter(|(s, _)| s.slot.group == group) {
         entries.push(wgpu::BindGroupEntry {
             binding: s.slot.binding,
-            resource: wgpu::BindingResource::TextureView(&views[p.0]),
+            resource: wgpu::BindingResource::TextureView(views.level(*p, *level)),
         });
     }
 }
@@ -83,7 +86,7 @@ impl Executor {
         slot: Option<usize>,
     ) {
         let pass = &self.plan.passes[p];
-        let PlannedPassKind::Compute { groups: [x, y, z], .. } = pass.kind else { return };
+        let PlannedPassKind::Compute { groups, .. } = &pass.kind else { return };
         let gpu_pass = &self.passes[p];
         let timestamp_writes = match (&self.timer, slot) {
             (Some(timer), Some(slot)) => Some(timer.compute_writes(slot, p)),
@@ -99,6 +102,7 @@ impl Executor {
             }
             let set = iteration as usize % gpu_pass.bind_groups.len().max(1);
             bind(&mut compute_pass, gpu_pass, set, iteration, objects);
+            let [x, y, z] = groups[iteration as usize % groups.len().max(1)];
             compute_pass.dispatch_workgroups(x, y, z);
             if pass.repeat > 1 {
                 compute_pass.pop_debug_group();

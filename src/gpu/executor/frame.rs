@@ -8,7 +8,7 @@ use super::super::timings::{FrameTimings, Pending, TimingMode};
 use super::super::uniforms::{CopyValues, FrameValues, fill_block};
 use super::pass::{GpuBlock, GpuPass, GpuPipeline};
 use super::{Executor, MAX_FRAMES_IN_FLIGHT};
-use crate::graph::{PlannedPass, PlannedPassKind};
+use crate::graph::{PlannedPass, PlannedPassKind, level_size};
 
 /// wgpu's limit on colour attachments of a render pass.
 const MAX_COLOR_TARGETS: usize = 8;
@@ -122,7 +122,7 @@ impl Executor {
             let mut attachments: [Option<wgpu::RenderPassColorAttachment>; MAX_COLOR_TARGETS] = Default::default();
             for (slot, w) in attachments.iter_mut().zip(&targets.writes) {
                 *slot = Some(wgpu::RenderPassColorAttachment {
-                    view: &self.views[w.0],
+                    view: self.views.level(*w, targets.level),
                     depth_slice: None,
                     resolve_target: None,
                     ops: wgpu::Operations { load, store: wgpu::StoreOp::Store },
@@ -130,7 +130,7 @@ impl Executor {
             }
             let depth_stencil_attachment = match &pass.kind {
                 PlannedPassKind::Scene { depth: Some(d), .. } => Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &self.views[d.0],
+                    view: self.views.level(*d, 0),
                     depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(0.0), store: wgpu::StoreOp::Store }),
                     stencil_ops: None,
                 }),
@@ -177,12 +177,21 @@ impl Executor {
     /// The frame-end copies of persistent textures, and the resolve of this frame's timestamps.
     fn record_frame_end(&self, encoder: &mut wgpu::CommandEncoder, slot: Option<usize>) {
         for copy in &self.plan.frame_end_copies {
-            let size = self.plan.physical[copy.from.0].size;
-            encoder.copy_texture_to_texture(
-                self.textures[copy.from.0].as_image_copy(),
-                self.textures[copy.to.0].as_image_copy(),
-                wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
-            );
+            let physical = &self.plan.physical[copy.from.0];
+            for level in 0..physical.mip_levels.max(1) {
+                let (width, height) = level_size(physical.size, level);
+                let at = |texture| wgpu::TexelCopyTextureInfo {
+                    texture,
+                    mip_level: level,
+                    origin: wgpu::Origin3d::ZERO,
+                    aspect: wgpu::TextureAspect::All,
+                };
+                encoder.copy_texture_to_texture(
+                    at(&self.textures[copy.from.0]),
+                    at(&self.textures[copy.to.0]),
+                    wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+                );
+            }
         }
         if let (Some(timer), Some(slot)) = (&self.timer, slot) {
             timer.resolve(slot, encoder);
@@ -253,7 +262,8 @@ fn fill_copies(
             } else {
                 None
             };
-            let copy = CopyValues { target_size: pass.target_size, iteration, object: scene_object };
+            let targets = pass.iteration(iteration);
+            let copy = CopyValues { target_size: targets.size, iteration, level: targets.level, object: scene_object };
             let start = (block.stride * copy_index(block, object, iteration, objects)) as usize;
             fill_block(plan_block, uniforms, frame, &copy, &mut bytes[start..start + plan_block.size as usize]);
         }

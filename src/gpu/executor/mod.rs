@@ -8,6 +8,7 @@ mod frame;
 mod meshes;
 mod pass;
 mod timing;
+mod views;
 
 use std::collections::VecDeque;
 
@@ -18,7 +19,7 @@ use self::pass::GpuPass;
 use super::context::{Gpu, GpuError};
 use super::readback::{TextureData, read_texture};
 use super::timings::{FrameTimings, TimestampRing};
-use crate::graph::{PhysicalId, Plan, TextureId};
+use crate::graph::{PhysicalId, Plan, TextureId, level_size};
 use crate::scene::{Camera, Scene};
 use crate::spec::UniformSpec;
 
@@ -83,7 +84,7 @@ pub struct FrameStats {
 pub struct Executor {
     plan: Plan,
     textures: Vec<wgpu::Texture>,
-    views: Vec<wgpu::TextureView>,
+    views: views::TextureViews,
     passes: Vec<GpuPass>,
     meshes: Vec<GpuMesh>,
     scene: Option<Scene>,
@@ -130,8 +131,8 @@ impl Executor {
         self.stats
     }
 
-    /// Replaces the content of a logical texture's GPU texture(s) with `texels` (row-major RGBA, `width × height` of
-    /// the texture), e.g. to feed a pass with data computed elsewhere. Only textures with initial content (never
+    /// Replaces the content of a logical texture's GPU texture(s) (level 0) with `texels` (row-major RGBA,
+    /// `width × height` of the texture), e.g. to feed a pass with data computed elsewhere. Only textures with initial content (never
     /// aliased, never written before they are read) keep it across frames; others are overwritten by their writer.
     pub fn upload(&self, gpu: &Gpu, texture: TextureId, texels: &[[f32; 4]]) -> Result<(), GpuError> {
         // The initial content goes first, so it cannot overwrite these texels later.
@@ -148,7 +149,8 @@ impl Executor {
             )));
         }
         for physical in &logical.physical {
-            upload_texels(gpu, &self.plan.physical[physical.0], &self.textures[physical.0], texels, false)?;
+            let level = (0, logical.size);
+            upload_texels(gpu, &self.plan.physical[physical.0], &self.textures[physical.0], level, texels, false)?;
         }
         Ok(())
     }
@@ -213,30 +215,41 @@ impl Executor {
 
     /// The texture view holding the output's final version (what live mode blits).
     pub fn output_view(&self) -> &wgpu::TextureView {
-        &self.views[self.plan.output.1.0]
+        self.views.level(self.plan.output.1, 0)
     }
 
-    /// View of a GPU texture.
-    pub fn view(&self, physical: PhysicalId) -> &wgpu::TextureView {
-        &self.views[physical.0]
+    /// View of one mip level of a GPU texture (level 0 for a texture without mips).
+    pub fn view(&self, physical: PhysicalId, level: u32) -> &wgpu::TextureView {
+        self.views.level(physical, level)
     }
 
     /// Reads the final version of a logical texture back (render at least one frame first).
     pub fn read(&self, gpu: &Gpu, texture: TextureId) -> Result<TextureData, GpuError> {
+        self.read_level(gpu, texture, 0)
+    }
+
+    /// Reads mip level `level` of the final version of a logical texture back.
+    pub fn read_level(&self, gpu: &Gpu, texture: TextureId, level: u32) -> Result<TextureData, GpuError> {
         // The plan refuses a texture whose memory a later texture reused (see `Plan::readable`).
         let physical = self.plan.readable(texture).map_err(|e| GpuError::Unsupported(e.to_string()))?;
-        self.read_physical(gpu, physical)
+        self.read_physical(gpu, physical, level)
     }
 
-    /// Reads the output back.
+    /// Reads the output back (at the level the plan shows, see `CompileOptions::showing`).
     pub fn read_output(&self, gpu: &Gpu) -> Result<TextureData, GpuError> {
-        self.read_physical(gpu, self.plan.output.1)
+        self.read_physical(gpu, self.plan.output.1, self.plan.output_level)
     }
 
-    /// Reads a GPU texture back.
-    pub fn read_physical(&self, gpu: &Gpu, physical: PhysicalId) -> Result<TextureData, GpuError> {
+    /// Reads mip level `level` of a GPU texture back.
+    pub fn read_physical(&self, gpu: &Gpu, physical: PhysicalId, level: u32) -> Result<TextureData, GpuError> {
         self.write_initial_content(gpu)?;
         let p = &self.plan.physical[physical.0];
-        read_texture(gpu, &self.textures[physical.0], p.format, p.size, &p.label)
+        if level >= p.mip_levels.max(1) {
+            return Err(GpuError::Unsupported(format!(
+                "texture `{}` has {} mip level(s); level {level} does not exist",
+                p.label, p.mip_levels
+            )));
+        }
+        read_texture(gpu, &self.textures[physical.0], p.format, (level, level_size(p.size, level)), &p.label)
     }
 }

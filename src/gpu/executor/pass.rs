@@ -88,7 +88,7 @@ pub(super) struct GpuPass {
 pub(super) struct Shared<'a> {
     pub gpu: &'a Gpu,
     pub plan: &'a Plan,
-    pub views: &'a [wgpu::TextureView],
+    pub views: &'a super::views::TextureViews,
     pub samplers: &'a [wgpu::Sampler],
     pub fullscreen_vs: &'a wgpu::ShaderModule,
     pub binding: BlockBinding,
@@ -182,8 +182,17 @@ fn uniform_blocks(shared: &Shared, pass: &PlannedPass) -> Result<Vec<GpuBlock>, 
     let align = shared.binding.align;
     let mut blocks = Vec::with_capacity(pass.uniforms.len());
     for (index, block) in pass.uniforms.iter().enumerate() {
+        // A copy per iteration when one reads what differs between iterations: the index, or (a pass that runs
+        // once per mip level) the level and its size.
+        let varies = |b: Builtin| match b {
+            Builtin::Iteration => true,
+            Builtin::Level | Builtin::Resolution | Builtin::InvResolution => {
+                pass.targets.windows(2).any(|w| w[0].level != w[1].level)
+            }
+            _ => false,
+        };
         let per_iteration =
-            block.fields.iter().any(|f| f.source == FieldSource::Builtin(Builtin::Iteration)) && pass.repeat > 1;
+            pass.repeat > 1 && block.fields.iter().any(|f| matches!(f.source, FieldSource::Builtin(b) if varies(b)));
         let copies = (if block.per_object { shared.object_count } else { 1 })
             * (if per_iteration { u64::from(pass.repeat) } else { 1 });
         let stride = u64::from(block.size).div_ceil(align) * align;
@@ -450,14 +459,14 @@ fn bind_groups(
             let mut entries = Vec::new();
             let mut dynamic: Vec<(u32, usize)> = Vec::new();
             for (i, t) in pass.textures.iter().enumerate().filter(|(_, t)| t.slot.group == *group) {
-                let view = &shared.views[targets.reads[i].0];
+                let view = shared.views.read(targets.reads[i], targets.read_levels[i]);
                 entries.push(wgpu::BindGroupEntry {
                     binding: t.slot.binding,
                     resource: wgpu::BindingResource::TextureView(view),
                 });
             }
             if let PlannedPassKind::Compute { storage, .. } = &pass.kind {
-                super::compute::storage_group_entries(storage, *group, &targets.storage, shared.views, &mut entries);
+                super::compute::storage_group_entries(storage, *group, targets, shared.views, &mut entries);
             }
             for s in pass.samplers.iter().filter(|s| s.slot.group == *group) {
                 entries.push(wgpu::BindGroupEntry {

@@ -4,9 +4,10 @@
 
 use naga::ShaderStage;
 
-use super::PassAt;
+use super::{PassAt, PassMip};
 use crate::graph::compile::Compiler;
 use crate::graph::error::GraphError;
+use crate::graph::plan::level_size;
 use crate::graph::resolve::Tables;
 use crate::shader::{EntryPoint, Shader};
 use crate::spec::{Dispatch, PassKind};
@@ -31,15 +32,16 @@ impl Compiler<'_> {
         None
     }
 
-    /// Workgroups per dispatch, or `None` with an error (unknown texture, a count of zero or over the limit, a
-    /// workgroup larger than the device allows).
+    /// Workgroups per dispatch, one count per level the pass writes in turn, or `None` with an error (unknown
+    /// texture, a count of zero or over the limit, a workgroup larger than the device allows).
     pub(super) fn check_dispatch(
         &mut self,
         at: &PassAt,
         tables: &Tables,
         shader: &Shader,
         entry: &EntryPoint,
-    ) -> Option<[u32; 3]> {
+        mip: Option<&PassMip>,
+    ) -> Option<Vec<[u32; 3]>> {
         let PassKind::Compute { dispatch } = &at.spec.kind else { return None };
         let limits = &self.options.limits;
         let size = entry.workgroup_size;
@@ -67,37 +69,50 @@ impl Compiler<'_> {
             return None;
         }
         let dispatch_at = at.base.field("dispatch");
-        let groups = match dispatch {
-            Dispatch::PerPixel(name) => {
-                let Some(t) = tables.texture(name) else {
-                    let span = self.span(&dispatch_at.index(0));
-                    self.unknown("texture", name, span, tables.texture_names(), None);
-                    return None;
-                };
-                let (width, height) = tables.textures[t.0].size;
-                [width.div_ceil(size[0].max(1)), height.div_ceil(size[1].max(1)), 1]
-            }
-            Dispatch::Groups(x, y, z) => [*x, *y, *z],
-        };
-        let max = limits.max_workgroups_per_dimension;
+        let mut per_level = Vec::new();
+        for level in mip.map_or(vec![0], |m| m.levels.clone()) {
+            let groups = match dispatch {
+                Dispatch::PerPixel(name) => {
+                    let Some(t) = tables.texture(name) else {
+                        let span = self.span(&dispatch_at.index(0));
+                        self.unknown("texture", name, span, tables.texture_names(), None);
+                        return None;
+                    };
+                    // A pass that writes `t` level by level covers that level's texels.
+                    let written = at.spec.common.writes.iter().any(|w| w == name);
+                    let (width, height) = level_size(tables.textures[t.0].size, if written { level } else { 0 });
+                    [width.div_ceil(size[0].max(1)), height.div_ceil(size[1].max(1)), 1]
+                }
+                Dispatch::Groups(x, y, z) => [*x, *y, *z],
+            };
+            self.check_group_count(at, dispatch, groups)?;
+            per_level.push(groups);
+        }
+        Some(per_level)
+    }
+
+    /// A workgroup count within the device's per-axis limit, or `None` with an error at the dispatch.
+    fn check_group_count(&mut self, at: &PassAt, dispatch: &Dispatch, groups: [u32; 3]) -> Option<()> {
+        let dispatch_at = at.base.field("dispatch");
+        let max = self.options.limits.max_workgroups_per_dimension;
         if let Some(axis) = groups.iter().position(|g| *g == 0 || *g > max) {
             let what =
                 if groups[axis] == 0 { "no workgroups".to_owned() } else { format!("{} workgroups", groups[axis]) };
             let index = if matches!(dispatch, Dispatch::Groups(..)) { axis } else { 0 };
+            let limits = self.options.limits.describe();
             self.invalid(
                 self.span(&dispatch_at.index(index)),
                 format!(
-                    "pass `{}` dispatches {what} on {}; 1..={max} are allowed ({})",
+                    "pass `{}` dispatches {what} on {}; 1..={max} are allowed ({limits})",
                     at.name(),
-                    ["x", "y", "z"][axis],
-                    limits.describe()
+                    ["x", "y", "z"][axis]
                 ),
                 "this dispatch",
                 None,
             );
             return None;
         }
-        Some(groups)
+        Some(())
     }
 }
 

@@ -9,6 +9,7 @@
 //! the rest.
 
 mod compute;
+mod mips;
 mod outputs;
 mod samplers;
 mod state;
@@ -31,6 +32,7 @@ use super::resolve::Tables;
 use crate::diag::Span;
 use crate::shader::{self, EntryPoint, Shader};
 use crate::spec::{PassKind, PassSpec, SpecPath};
+pub(super) use mips::PassMip;
 
 /// A pass after name resolution and shader checks, before culling: typed handles only.
 pub(super) struct Checked {
@@ -54,10 +56,12 @@ pub(super) struct Checked {
     pub(super) used_uniforms: Vec<UniformId>,
     /// Storage-texture bindings and the texture each binds (compute passes).
     pub(super) storage: Vec<(shader::StorageTextureBinding, TextureId)>,
-    /// Workgroups per dispatch (compute passes).
-    pub(super) dispatch: Option<[u32; 3]>,
+    /// Workgroups per dispatch, one entry per level it writes in turn (compute passes).
+    pub(super) dispatch: Option<Vec<[u32; 3]>>,
     /// Whether it loads its colour targets (`load: Load`): it then reads what they hold.
     pub(super) loads: bool,
+    /// The mip level each iteration writes, and the level of a texture it also reads.
+    pub(super) mip: PassMip,
 }
 
 impl Checked {
@@ -75,13 +79,15 @@ impl Checked {
     }
 
     /// Textures it reads and writes as two versions (ping-pong): written, and sampled or read as read-only storage
-    /// (a `read_write` storage texture is modified in place instead).
+    /// (a `read_write` storage texture is modified in place instead). A pass that runs once per mip level reads
+    /// another level of what it writes: one version.
     pub(super) fn feedback(&self) -> impl Iterator<Item = TextureId> + '_ {
+        let per_level = self.mip.per_level();
         let read_only = |t: &TextureId| {
             self.reads.iter().any(|(_, r)| r == t)
                 || self.storage.iter().any(|(b, s)| s == t && b.access == shader::StorageAccess::Read)
         };
-        self.writes.iter().copied().filter(move |t| read_only(t))
+        self.writes.iter().copied().filter(move |t| !per_level && read_only(t))
     }
 }
 
@@ -143,6 +149,7 @@ impl Compiler<'_> {
             self.check_targets(&at, tables, &listed)
         };
         let loads = !at.is_compute() && self.check_pass_state(&at, tables, &writes);
+        let mip = self.check_mip(&at, tables, &writes, &listed);
 
         let path = crate::spec::resolve(self.pipeline.doc.dir(), &pass.common.shader);
         let shader = match cached_shader(cache, self.pipeline, path, at.shader_at.clone()) {
@@ -154,7 +161,7 @@ impl Compiler<'_> {
         };
         let (raster, dispatch) = if at.is_compute() {
             let entry = self.check_compute_entry(&at, &shader)?;
-            (None, self.check_dispatch(&at, tables, &shader, entry))
+            (None, self.check_dispatch(&at, tables, &shader, entry, mip.as_ref()))
         } else {
             (Some(self.check_entry_points(&at, &shader)?), None)
         };
@@ -174,6 +181,7 @@ impl Compiler<'_> {
         if self.errors.len() > at.errors_before {
             return None;
         }
+        let mip = mip?;
         Some(Checked {
             shader,
             reads,
@@ -187,6 +195,7 @@ impl Compiler<'_> {
             storage,
             dispatch,
             loads,
+            mip,
         })
     }
 

@@ -7,7 +7,7 @@ use crate::graph::compile::Compiler;
 use crate::graph::error::GraphError;
 use crate::graph::plan::TextureId;
 use crate::graph::resolve::Tables;
-use crate::spec::{Blend, Load, SpecPath};
+use crate::spec::{Blend, Load, Mip, SpecPath};
 
 impl Compiler<'_> {
     /// Checks `blend` and `load` against the pass's colour targets `writes` and the textures it lists in `reads`;
@@ -44,7 +44,10 @@ impl Compiler<'_> {
             }
         }
         let loads = common.load == Some(Load::Load);
+        // A per-level pass samples the neighbouring level of what it loads and writes.
+        let per_level = matches!(common.mip, Mip::Down | Mip::Up);
         if loads
+            && !per_level
             && let Some(i) = common.reads.iter().position(|r| tables.texture(r).is_some_and(|t| writes.contains(&t)))
         {
             self.invalid(
