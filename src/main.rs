@@ -84,7 +84,8 @@ enum Command {
         /// Output size, WIDTHxHEIGHT in pixels.
         #[arg(long, default_value = "1280x720", value_parser = parse_size)]
         size: (u32, u32),
-        /// Save this texture instead of the output; `NAME@PASS` takes it as it is right after pass PASS.
+        /// Save this texture instead of the output; `NAME@PASS` takes it as it is right after pass PASS, `NAME#LEVEL`
+        /// one mip level of it.
         #[arg(long)]
         texture: Option<String>,
         /// Override a uniform: NAME=VALUE (repeatable).

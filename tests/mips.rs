@@ -155,7 +155,7 @@ const COPY_LEVEL: &str = "struct Params { show: u32 }
 
 @fragment
 fn main(@builtin(position) p: vec4<f32>) -> @location(0) vec4<f32> {
-    let size = textureDimensions(m, u.show);
+    let size = max(textureDimensions(m) >> vec2<u32>(u.show), vec2<u32>(1u));
     let at = min(vec2<u32>(p.xy), size - vec2<u32>(1u));
     return textureLoad(m, at, u.show);
 }
@@ -362,6 +362,54 @@ fn an_image_with_mips_uploads_its_box_filtered_levels() {
     for (texel, want) in out.texels.iter().zip(expected) {
         assert!((texel[0] - want).abs() < 1e-6, "level 1 red {} vs {want}", texel[0]);
     }
+}
+
+#[test]
+fn the_shipped_depth_pyramid_holds_the_min_and_max_of_each_footprint() {
+    // pipelines/hiz.ron at 75×41 (odd sides at most levels): level 0 is the view depth with the sky at `far`;
+    // level l is the min of the mins and the max of the maxes of its footprint in level l − 1 (exact: no
+    // arithmetic, so every texel must match bit for bit).
+    let gpu = support::gpu();
+    let path = support::pipelines_dir().join("hiz.ron");
+    let pipeline = load(&path).expect("load hiz.ron");
+    let options = CompileOptions::new(75, 41).retaining(["hiz", "view_depth"]);
+    let compiled = pipeline.compile(&options).unwrap_or_else(|e| panic!("compile: {e}"));
+    let plan = compiled.plan.clone();
+    let mut renderer = Renderer::new(gpu, &pipeline, compiled.plan).expect("renderer");
+    renderer.render(gpu, 1, false).expect("render");
+    let hiz = plan.texture_by_name("hiz").expect("hiz");
+    let depth = renderer.executor.read(gpu, plan.texture_by_name("view_depth").expect("view_depth")).expect("depth");
+    let far = renderer.executor.scene().expect("scene").camera.far;
+    let levels: Vec<TextureData> = (0..plan.textures[hiz.0].mip_levels)
+        .map(|level| renderer.executor.read_level(gpu, hiz, level).expect("level"))
+        .collect();
+    assert_eq!(levels.len(), 7, "75×41 down to 1×1");
+    let sky = depth.texels.iter().filter(|t| t[0] <= 0.0).count();
+    assert!(sky > 0 && sky < depth.texels.len(), "the default view shows both sky and geometry ({sky} sky px)");
+    for (texel, d) in levels[0].texels.iter().zip(&depth.texels) {
+        let z = if d[0] <= 0.0 { far } else { d[0] };
+        assert_eq!((texel[0], texel[1]), (z, z), "level 0 is the view depth, sky at far");
+    }
+    for level in 1..levels.len() {
+        let (big, small) = (&levels[level - 1], &levels[level]);
+        for y in 0..small.height {
+            for x in 0..small.width {
+                let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+                for row in footprint(y, big.height, small.height) {
+                    for column in footprint(x, big.width, small.width) {
+                        let t = big.at(column, row);
+                        (lo, hi) = (lo.min(t[0]), hi.max(t[1]));
+                    }
+                }
+                let t = small.at(x, y);
+                assert_eq!((t[0], t[1]), (lo, hi), "level {level} texel ({x}, {y})");
+            }
+        }
+    }
+    let top = levels[levels.len() - 1].at(0, 0);
+    let finite: Vec<f32> = depth.texels.iter().map(|t| t[0]).filter(|d| *d > 0.0).collect();
+    let nearest = finite.iter().copied().fold(f32::INFINITY, f32::min);
+    assert_eq!((top[0], top[1]), (nearest, far), "the 1×1 level bounds the whole view: nearest surface, sky");
 }
 
 // ---------------------------------------------------------------------------------------------------------------

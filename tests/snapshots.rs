@@ -270,11 +270,13 @@ macro_rules! snapshot_tests {
 }
 
 snapshot_tests!(
+    bloom,
     blur_bilateral,
     blur_separable,
     compute_blur,
     debug_views,
     gtao_toon,
+    hiz,
     outline_relative,
     phong,
     phong_ao,
