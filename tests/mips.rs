@@ -412,6 +412,22 @@ fn the_shipped_depth_pyramid_holds_the_min_and_max_of_each_footprint() {
     assert_eq!((top[0], top[1]), (nearest, far), "the 1×1 level bounds the whole view: nearest surface, sky");
 }
 
+#[test]
+fn a_gpu_error_during_a_frame_names_the_pass_and_its_shader() {
+    // The compiler never binds the level a pass writes for reading; a plan edited by hand to do so makes wgpu reject
+    // the frame (a texture level used as attachment and sampled at once), and the error must say which pass did it.
+    let fixture = Fixture::new(&pipeline("Rgba16Float", "Full", DOWN, "m"));
+    let gpu = support::gpu();
+    let pipeline = load(&fixture.path()).expect("load");
+    let mut plan = pipeline.compile(&CompileOptions::new(16, 8)).expect("compile").plan;
+    let down = plan.passes.iter_mut().find(|p| p.name == "down").expect("down pass");
+    down.targets[0].read_levels[0] = Some(down.targets[0].level);
+    let mut renderer = Renderer::new(gpu, &pipeline, plan).expect("renderer");
+    let error = renderer.render(gpu, 1, false).expect_err("a level both sampled and drawn into").to_string();
+    assert!(error.contains("in pass `down` (shader "), "the pass is not named: {error}");
+    assert!(error.contains("box_down.wgsl"), "the shader file is not named: {error}");
+}
+
 // ---------------------------------------------------------------------------------------------------------------
 // Refusals, as rendered diagnostics
 

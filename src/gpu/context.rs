@@ -28,6 +28,17 @@ pub enum GpuError {
         /// wgpu's message.
         reason: String,
     },
+    /// wgpu rejected what a pass recorded while a frame ran (found by recording each pass alone in an error scope
+    /// once the frame failed).
+    #[error("GPU validation failed in pass `{pass}` (shader {shader}): {reason}")]
+    Pass {
+        /// The pass's name.
+        pass: String,
+        /// Its shader file.
+        shader: String,
+        /// wgpu's message.
+        reason: String,
+    },
     /// Something the plan needs that this device cannot do.
     #[error("{0}")]
     Unsupported(String),

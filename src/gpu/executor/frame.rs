@@ -68,7 +68,10 @@ impl Executor {
         let submission = gpu.queue.submit([encoder.finish()]);
         let cpu_encode_ms = encode_started.elapsed().as_secs_f64() * 1e3;
         if let Some(error) = pollster::block_on(scope.pop()) {
-            return Err(GpuError::Validation { what: "a frame".into(), reason: error.to_string() });
+            return Err(self.blame_pass(gpu).unwrap_or(GpuError::Validation {
+                what: "a frame".into(),
+                reason: error.to_string(),
+            }));
         }
         let frame = self.stats.frames;
         self.frame = self.frame.wrapping_add(1);
@@ -82,6 +85,30 @@ impl Executor {
             TimingMode::Wait if cpu_fallback => Ok(Some(self.cpu_fallback_timings(frame, cpu_times, cpu_encode_ms))),
             _ => Ok(None),
         }
+    }
+
+    /// After a frame failed validation: records each pass alone, in its own error scope, and names the first that
+    /// wgpu rejects (`None` when none does alone). Runs only on that error path, so a frame stays free of strings.
+    fn blame_pass(&self, gpu: &Gpu) -> Option<GpuError> {
+        for p in 0..self.plan.passes.len() {
+            let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
+            let mut encoder =
+                gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("blame") });
+            match &self.passes[p].pipeline {
+                GpuPipeline::Render(pipeline) => self.record_render_pass(&mut encoder, p, pipeline, None),
+                GpuPipeline::Compute(pipeline) => self.record_compute_pass(&mut encoder, p, pipeline, None),
+            }
+            gpu.queue.submit([encoder.finish()]);
+            if let Some(error) = pollster::block_on(scope.pop()) {
+                let pass = &self.plan.passes[p];
+                return Some(GpuError::Pass {
+                    pass: pass.name.clone(),
+                    shader: pass.shader.path.display().to_string(),
+                    reason: error.to_string(),
+                });
+            }
+        }
+        None
     }
 
     /// Waits until the frame [`MAX_FRAMES_IN_FLIGHT`] frames back is done, if that many are queued.
