@@ -24,6 +24,10 @@ pub struct DeviceLimits {
     pub max_sampled_textures: u32,
     /// Most storage textures one shader stage may bind (what a compute pass writes).
     pub max_storage_textures: u32,
+    /// Most storage buffers one shader stage may bind.
+    pub max_storage_buffers: u32,
+    /// Largest storage-buffer binding, in bytes.
+    pub max_storage_buffer_binding_size: u64,
     /// Largest `@workgroup_size` on x, y and z.
     pub max_workgroup_size: [u32; 3],
     /// Most invocations in one workgroup (x · y · z).
@@ -42,7 +46,7 @@ impl Default for DeviceLimits {
 
 impl DeviceLimits {
     /// The WebGPU default limits (`maxTextureDimension2D` 8192, `maxBufferSize` 256 MiB, 8 colour attachments,
-    /// 16 sampled and 4 storage textures per stage, workgroups of at most 256×256×64 and 256 invocations, 65535
+    /// 16 sampled and 4 storage textures and 8 storage buffers (of at most 128 MiB) per stage, workgroups of at most 256×256×64 and 256 invocations, 65535
     /// workgroups per dispatch axis).
     pub fn webgpu_default() -> Self {
         Self {
@@ -51,6 +55,8 @@ impl DeviceLimits {
             max_color_attachments: 8,
             max_sampled_textures: 16,
             max_storage_textures: 4,
+            max_storage_buffers: 8,
+            max_storage_buffer_binding_size: 128 << 20,
             max_workgroup_size: [256, 256, 64],
             max_workgroup_invocations: 256,
             max_workgroups_per_dimension: 65535,

@@ -211,6 +211,8 @@ impl Gpu {
             max_color_attachments: device.max_color_attachments,
             max_sampled_textures: device.max_sampled_textures_per_shader_stage,
             max_storage_textures: device.max_storage_textures_per_shader_stage,
+            max_storage_buffers: device.max_storage_buffers_per_shader_stage,
+            max_storage_buffer_binding_size: device.max_storage_buffer_binding_size,
             max_workgroup_size: [
                 device.max_compute_workgroup_size_x,
                 device.max_compute_workgroup_size_y,

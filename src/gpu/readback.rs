@@ -77,6 +77,36 @@ pub fn read_texture(
     Ok(TextureData { width: size.0, height: size.1, format, texels })
 }
 
+/// Copies `source` (a buffer with `COPY_SRC`) back to the CPU. Blocks until the GPU is done.
+pub fn read_buffer(gpu: &Gpu, source: &wgpu::Buffer, label: &str) -> Result<Vec<u8>, GpuError> {
+    let error = |reason: String| GpuError::Readback { texture: label.into(), reason };
+    let staging_label = format!("{label} readback");
+    let staging = gpu.scoped(&staging_label, |d| {
+        d.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(&staging_label),
+            size: source.size(),
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        })
+    })?;
+    let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
+    encoder.copy_buffer_to_buffer(source, 0, &staging, 0, source.size());
+    gpu.queue.submit([encoder.finish()]);
+    let (sender, receiver) = std::sync::mpsc::channel();
+    staging.map_async(wgpu::MapMode::Read, .., move |result| {
+        let _ = sender.send(result);
+    });
+    gpu.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| error(e.to_string()))?;
+    match receiver.recv() {
+        Ok(Ok(())) => {}
+        Ok(Err(e)) => return Err(error(e.to_string())),
+        Err(_) => return Err(error("map callback dropped".into())),
+    }
+    let bytes = staging.slice(..).get_mapped_range().map_err(|e| error(e.to_string()))?.to_vec();
+    staging.unmap();
+    Ok(bytes)
+}
+
 fn decode(format: Format, bytes: &[u8]) -> [f32; 4] {
     let channels = format.channels() as usize;
     let mut out = [0.0, 0.0, 0.0, 1.0];

@@ -19,7 +19,8 @@ use crate::spec::SpecPath;
 impl Compiler<'_> {
     /// The plan, or `None` with an error recorded.
     pub(super) fn assemble(&mut self, resolved: Resolved, scheduled: Scheduled) -> Option<Plan> {
-        let Resolved { tables: Tables { mut textures, samplers, mut uniforms }, output, retained, .. } = resolved;
+        let Resolved { tables: Tables { mut textures, samplers, mut uniforms, mut buffers }, output, retained, .. } =
+            resolved;
         let Scheduled { passes, culled, mut pingpong, written, used_uniforms } = scheduled;
         let output_texture = &textures[output.0];
         if !written.contains(&output) && output_texture.init.is_none() && !output_texture.persistent {
@@ -49,6 +50,11 @@ impl Compiler<'_> {
         for (index, texture) in textures.iter_mut().enumerate() {
             texture.physical = pingpong.of[index].clone();
             texture.last = pingpong.current(TextureId(index));
+        }
+        for pass in &passes {
+            for binding in &pass.buffers {
+                buffers[binding.buffer.0].used = true;
+            }
         }
         for (index, uniform) in uniforms.iter_mut().enumerate() {
             uniform.used = used_uniforms.contains(&UniformId(index));
@@ -81,6 +87,7 @@ impl Compiler<'_> {
             physical: pingpong.physical,
             samplers,
             uniforms,
+            buffers,
             passes,
             culled: culled.into_iter().map(|(_, c)| c).collect(),
             output: (output, output_physical),

@@ -1,11 +1,12 @@
 //! Stage 3, culling: backwards from the output, keep each pass that writes something a kept pass (or the output)
-//! needs (a texture with mips stays needed above a pass that writes it: each pass writes one level). Persistent textures read before they are written carry a need into the end of the previous frame, so the
+//! needs (a texture with mips stays needed above a pass that writes it: each pass writes one level; a storage buffer
+//! stays needed above every pass that writes it, which writes some of its elements). Persistent textures read before they are written carry a need into the end of the previous frame, so the
 //! walk repeats until that set stops growing.
 
 use std::collections::BTreeSet;
 
 use super::check::Checked;
-use super::plan::TextureId;
+use super::plan::{BufferId, TextureId};
 use super::resolve::Resolved;
 
 /// For each pass of the file, whether it survives culling (passes after `stop_index` and unchecked ones never do).
@@ -13,12 +14,16 @@ pub(super) fn needed(checked: &[Option<Checked>], resolved: &Resolved) -> Vec<bo
     let textures = &resolved.tables.textures;
     let mut keep = vec![false; checked.len()];
     let mut carried: BTreeSet<TextureId> = BTreeSet::new();
+    let mut carried_buffers: BTreeSet<BufferId> = BTreeSet::new();
     loop {
         let mut needed: BTreeSet<TextureId> = carried.clone();
+        let mut needed_buffers: BTreeSet<BufferId> = carried_buffers.clone();
         needed.insert(resolved.output);
         for index in (0..=resolved.stop_index.min(checked.len().saturating_sub(1))).rev() {
             let Some(Some(pass)) = checked.get(index) else { continue };
-            if pass.written().any(|t| needed.contains(&t)) {
+            if pass.written().any(|t| needed.contains(&t))
+                || pass.buffers_written().any(|b| needed_buffers.contains(&b))
+            {
                 keep[index] = true;
             }
             if keep[index] {
@@ -27,13 +32,20 @@ pub(super) fn needed(checked: &[Option<Checked>], resolved: &Resolved) -> Vec<bo
                     needed.remove(&written);
                 }
                 needed.extend(pass.read());
+                // A buffer is never wholly overwritten (a pass writes some elements): its writers stay needed.
+                needed_buffers.extend(pass.buffers_read());
             }
         }
         let next: BTreeSet<TextureId> = needed.into_iter().filter(|t| textures[t.0].persistent).collect();
         let grown: BTreeSet<TextureId> = carried.union(&next).copied().collect();
-        if grown == carried {
+        let buffers = &resolved.tables.buffers;
+        let next_buffers: BTreeSet<BufferId> =
+            needed_buffers.into_iter().filter(|b| buffers[b.0].spec.persistent).collect();
+        let grown_buffers: BTreeSet<BufferId> = carried_buffers.union(&next_buffers).copied().collect();
+        if grown == carried && grown_buffers == carried_buffers {
             return keep;
         }
         carried = grown;
+        carried_buffers = grown_buffers;
     }
 }

@@ -49,9 +49,19 @@ pub fn check_plan_limits(
                     });
                 }
             };
+        let textures = |names: &[String]| names.iter().filter(|n| !doc.value.buffers.contains_key(*n)).count();
+        let buffers = common.reads.len() + common.writes.len() - textures(&common.reads) - textures(&common.writes);
+        over(
+            buffers,
+            limits.max_storage_buffers,
+            "reads",
+            &|n, m| format!("binds {n} storage buffers; at most {m} are allowed in one stage"),
+            "these buffers",
+            "pack buffers together or split the pass",
+        );
         if let PassKind::Compute { .. } = pass.kind {
             over(
-                common.writes.len(),
+                textures(&common.writes),
                 limits.max_storage_textures,
                 "writes",
                 &|n, m| format!("writes {n} storage textures; at most {m} are allowed in one stage"),
@@ -60,7 +70,7 @@ pub fn check_plan_limits(
             );
         } else {
             over(
-                common.writes.len(),
+                textures(&common.writes),
                 limits.max_color_attachments,
                 "writes",
                 &|n, m| format!("writes {n} colour targets; at most {m} are allowed"),
@@ -69,7 +79,7 @@ pub fn check_plan_limits(
             );
         }
         over(
-            common.reads.len(),
+            textures(&common.reads),
             limits.max_sampled_textures,
             "reads",
             &|n, m| format!("reads {n} textures; at most {m} may be sampled in one stage"),

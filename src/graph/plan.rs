@@ -21,6 +21,10 @@ pub struct PhysicalId(pub usize);
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct UniformId(pub usize);
 
+/// A storage buffer of the pipeline file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct BufferId(pub usize);
+
 /// A sampler (the default set first, then the file's).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct SamplerId(pub usize);
@@ -94,6 +98,35 @@ pub fn level_size(size: (u32, u32), level: u32) -> (u32, u32) {
 /// The number of levels of a full mip chain of `size`: `floor(log2(max side)) + 1`.
 pub fn full_mip_levels(size: (u32, u32)) -> u32 {
     u32::BITS - size.0.max(size.1).max(1).leading_zeros()
+}
+
+/// A storage buffer.
+#[derive(Clone, Debug)]
+pub struct PlannedBuffer {
+    /// Its RON name.
+    pub name: String,
+    /// Element type and length.
+    pub spec: crate::spec::BufferSpec,
+    /// Bound by some surviving pass (only those are allocated).
+    pub used: bool,
+}
+
+impl PlannedBuffer {
+    /// Bytes of GPU memory.
+    pub fn bytes(&self) -> u64 {
+        u64::from(self.spec.length) * u64::from(self.spec.element.bytes())
+    }
+}
+
+/// A storage-buffer binding of a pass.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BufferBindingPlan {
+    /// Where it binds.
+    pub slot: Slot,
+    /// The buffer.
+    pub buffer: BufferId,
+    /// `read_write` in the shader (compute passes only).
+    pub writable: bool,
 }
 
 /// A uniform with its current value.
@@ -245,6 +278,8 @@ pub struct PlannedPass {
     pub samplers: Vec<SamplerBindingPlan>,
     /// Uniform buffers.
     pub uniforms: Vec<UniformBlockPlan>,
+    /// Storage-buffer bindings.
+    pub buffers: Vec<BufferBindingPlan>,
     /// Iterations to run.
     pub repeat: u32,
     /// Targets per iteration: iteration `i` uses `targets[i % targets.len()]` (one entry, or two when ping-ponging).
@@ -316,6 +351,8 @@ pub struct Plan {
     pub samplers: Vec<(String, SamplerSpec)>,
     /// Uniforms of the file.
     pub uniforms: Vec<PlannedUniform>,
+    /// Storage buffers of the file ([`BufferId`] indexes it).
+    pub buffers: Vec<PlannedBuffer>,
     /// Surviving passes, in execution order.
     pub passes: Vec<PlannedPass>,
     /// Dropped passes.
@@ -487,6 +524,26 @@ impl fmt::Display for Plan {
                 mips,
                 copies,
                 persistent
+            )?;
+        }
+        if !self.buffers.is_empty() {
+            writeln!(f, "buffers:")?;
+        }
+        for buffer in &self.buffers {
+            let state = if !buffer.used {
+                " unused: not allocated"
+            } else if buffer.spec.persistent {
+                " persistent"
+            } else {
+                " zeroed every frame"
+            };
+            writeln!(
+                f,
+                "  {:<16} {:<14} ×{:<10} {:>12}{state}",
+                buffer.name,
+                format!("{:?}", buffer.spec.element),
+                buffer.spec.length,
+                human_bytes(buffer.bytes())
             )?;
         }
         let unused: Vec<&str> = self.uniforms.iter().filter(|u| !u.used).map(|u| u.name.as_str()).collect();

@@ -8,7 +8,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use super::builtins::Builtin;
 use super::compile::{Compiler, MAX_TEXTURE_SIDE, default_samplers};
 use super::error::GraphError;
-use super::plan::{LogicalTexture, PlannedUniform, TextureId, full_mip_levels};
+use super::plan::{BufferId, LogicalTexture, PlannedBuffer, PlannedUniform, TextureId, full_mip_levels};
 use crate::spec::{Mips, SamplerSpec, SizeSpec, SpecPath, TextureSpec, UniformSpec};
 
 /// What the names of the file stand for: the tables the checkers resolve names against.
@@ -19,12 +19,19 @@ pub(super) struct Tables {
     pub(super) samplers: Vec<(String, SamplerSpec)>,
     /// The file's uniforms ([`super::plan::UniformId`] indexes it).
     pub(super) uniforms: Vec<PlannedUniform>,
+    /// The file's storage buffers ([`BufferId`] indexes it).
+    pub(super) buffers: Vec<PlannedBuffer>,
 }
 
 impl Tables {
     /// The texture of this name.
     pub(super) fn texture(&self, name: &str) -> Option<TextureId> {
         self.textures.iter().position(|t| t.name == name).map(TextureId)
+    }
+
+    /// The storage buffer of this name.
+    pub(super) fn buffer(&self, name: &str) -> Option<BufferId> {
+        self.buffers.iter().position(|b| b.name == name).map(BufferId)
     }
 
     /// Every texture name, for "did you mean".
@@ -54,7 +61,8 @@ impl Compiler<'_> {
         let textures = self.resolve_textures();
         let samplers = self.resolve_samplers();
         let uniforms = self.resolve_uniforms();
-        let tables = Tables { textures, samplers, uniforms };
+        let buffers = self.resolve_buffers(&textures);
+        let tables = Tables { textures, samplers, uniforms, buffers };
         let output = self.resolve_output(&tables)?;
         let retained = self.resolve_retained(&tables)?;
         self.check_pass_names();
@@ -148,6 +156,34 @@ impl Compiler<'_> {
                 1
             }
         }
+    }
+
+    /// The file's storage buffers: a length of at least one, within the binding-size limit, and no texture's name.
+    fn resolve_buffers(&mut self, textures: &[LogicalTexture]) -> Vec<PlannedBuffer> {
+        let max = self.options.limits.max_storage_buffer_binding_size;
+        let mut buffers = Vec::new();
+        for (name, spec) in &self.pipeline.doc.value.buffers {
+            let at = self.span(&SpecPath::root().field("buffers").key(name));
+            let bytes = u64::from(spec.length) * u64::from(spec.element.bytes());
+            if spec.length == 0 || bytes > max {
+                self.invalid(
+                    self.span(&SpecPath::root().field("buffers").key(name).field("length")),
+                    format!(
+                        "buffer `{name}`: {} elements of {} bytes; 1 ..= {max} bytes are allowed ({})",
+                        spec.length,
+                        spec.element.bytes(),
+                        self.options.limits.describe()
+                    ),
+                    "here",
+                    None,
+                );
+            }
+            if textures.iter().any(|t| &t.name == name) {
+                self.invalid(at, format!("`{name}` names both a texture and a buffer"), "the buffer", None);
+            }
+            buffers.push(PlannedBuffer { name: name.clone(), spec: *spec, used: false });
+        }
+        buffers
     }
 
     fn resolve_samplers(&self) -> Vec<(String, SamplerSpec)> {

@@ -167,6 +167,7 @@ impl Compiler<'_> {
             textures,
             samplers: pass.samplers.clone(),
             uniforms: pass.uniforms.clone(),
+            buffers: pass.buffers.clone(),
             repeat,
             targets,
             target_size,

@@ -152,6 +152,41 @@ impl StorageTextureBinding {
     }
 }
 
+/// A storage-buffer global: `var<storage, read> NAME: array<T, N>` (or `array<T>`, or `read_write` with `atomic<T>`
+/// elements).
+#[derive(Clone, Debug)]
+pub struct StorageBufferBinding {
+    /// The WGSL variable name.
+    pub name: String,
+    /// Where it binds.
+    pub slot: Slot,
+    /// The element type (an `atomic<u32>` element is `U32`, marked by `atomic`).
+    pub element: ValueType,
+    /// Whether the elements are atomics.
+    pub atomic: bool,
+    /// The array length, `None` for a runtime-sized array.
+    pub length: Option<u32>,
+    /// Bytes from one element to the next.
+    pub stride: u32,
+    /// `read` or `read_write`.
+    pub writable: bool,
+    /// Byte range in the expanded source.
+    pub span: Range<usize>,
+}
+
+impl StorageBufferBinding {
+    /// The declared type as WGSL spells it.
+    pub fn wgsl(&self) -> String {
+        let element =
+            if self.atomic { format!("atomic<{}>", self.element.wgsl()) } else { self.element.wgsl().to_owned() };
+        let access = if self.writable { "read_write" } else { "read" };
+        match self.length {
+            Some(n) => format!("var<storage, {access}> array<{element}, {n}>"),
+            None => format!("var<storage, {access}> array<{element}>"),
+        }
+    }
+}
+
 /// A sampler global.
 #[derive(Clone, Debug)]
 pub struct SamplerBinding {
@@ -234,10 +269,12 @@ pub struct Interface {
     pub samplers: Vec<SamplerBinding>,
     /// Uniform struct globals.
     pub uniforms: Vec<UniformBlock>,
+    /// Storage-buffer globals (arrays).
+    pub storage_buffers: Vec<StorageBufferBinding>,
     /// (texture global, sampler global) pairs some entry point samples together (`textureSample(t, s, ...)`), from
     /// naga's analysis: what decides whether a filtering sampler meets a non-filterable texture.
     pub sampled_with: Vec<(String, String)>,
-    /// Globals the runner cannot bind (storage buffers, arrayed, 3D or multisampled textures...), with a reason.
+    /// Globals the runner cannot bind (arrayed, 3D or multisampled textures, storage structs...), with a reason.
     pub unsupported: Vec<(String, String, Range<usize>)>,
 }
 
@@ -330,7 +367,22 @@ pub fn reflect(module: &naga::Module, info: &naga::valid::ModuleInfo, text: &str
                 "a var<uniform> must be a struct whose members bind uniforms by name".into(),
                 span,
             )),
-            _ => interface.unsupported.push((name, "storage buffers are not supported yet".into(), span)),
+            (AddressSpace::Storage { access }, _) => {
+                match storage_buffer(module, global.ty, name.clone(), slot, span.clone()) {
+                    Some(mut buffer) => {
+                        buffer.writable = access.contains(naga::StorageAccess::STORE);
+                        interface.storage_buffers.push(buffer);
+                    }
+                    None => interface.unsupported.push((
+                        name,
+                        "a storage buffer must be an array of u32, i32, f32, vec2<f32> or vec4<f32> (or atomic<u32>, \
+                     atomic<i32>)"
+                            .into(),
+                        span,
+                    )),
+                }
+            }
+            _ => interface.unsupported.push((name, "this address space cannot be bound".into(), span)),
         }
     }
     for entry in &module.entry_points {
@@ -355,6 +407,41 @@ pub fn reflect(module: &naga::Module, info: &naga::valid::ModuleInfo, text: &str
         });
     }
     interface
+}
+
+/// A storage global of type `ty`, when it is an array the runner binds (see [`StorageBufferBinding`]).
+fn storage_buffer(
+    module: &naga::Module,
+    ty: naga::Handle<naga::Type>,
+    name: String,
+    slot: Slot,
+    span: Range<usize>,
+) -> Option<StorageBufferBinding> {
+    let TypeInner::Array { base, size, stride } = &module.types[ty].inner else { return None };
+    let length = match size {
+        naga::ArraySize::Constant(n) => Some(n.get()),
+        naga::ArraySize::Dynamic => None,
+        naga::ArraySize::Pending(_) => return None,
+    };
+    let (element, atomic) = match &module.types[*base].inner {
+        TypeInner::Atomic(scalar) => (scalar_type(*scalar)?, true),
+        _ => (value_type(module, *base), false),
+    };
+    let known =
+        matches!(element, ValueType::U32 | ValueType::I32 | ValueType::F32 | ValueType::Vec2F | ValueType::Vec4F);
+    if !known || (atomic && element == ValueType::F32) {
+        return None;
+    }
+    Some(StorageBufferBinding { name, slot, element, atomic, length, stride: *stride, writable: false, span })
+}
+
+fn scalar_type(scalar: naga::Scalar) -> Option<ValueType> {
+    match (scalar.kind, scalar.width) {
+        (ScalarKind::Uint, 4) => Some(ValueType::U32),
+        (ScalarKind::Sint, 4) => Some(ValueType::I32),
+        (ScalarKind::Float, 4) => Some(ValueType::F32),
+        _ => None,
+    }
 }
 
 /// The pipeline format of a WGSL storage format, when a pipeline file can declare it.

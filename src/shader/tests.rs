@@ -101,15 +101,25 @@ fn reflection_reads_uniform_offsets_bindings_and_outputs() {
 }
 
 #[test]
-fn a_storage_buffer_is_reported_unsupported_not_dropped() {
+fn storage_arrays_are_reflected_and_a_storage_struct_is_reported_unsupported_not_dropped() {
     let text = "@group(0) @binding(0) var<storage, read> data: array<f32>;
+@group(0) @binding(1) var<storage, read> fixed: array<vec4<f32>, 3>;
+struct Pair { a: f32, b: f32 }
+@group(0) @binding(2) var<storage, read> pair: Pair;
 @fragment
-fn fs_main() -> @location(0) vec4<f32> { return vec4<f32>(data[0]); }
+fn fs_main() -> @location(0) vec4<f32> { return vec4<f32>(data[0]) + fixed[1] + vec4<f32>(pair.a); }
 ";
     let (_dir, _sources, shader) = load(&[("s.wgsl", text)], "s.wgsl");
     let shader = shader.unwrap_or_else(|e| panic!("{e}"));
+    let buffers: Vec<(&str, ValueType, Option<u32>, u32, bool)> = shader
+        .interface
+        .storage_buffers
+        .iter()
+        .map(|b| (b.name.as_str(), b.element.clone(), b.length, b.stride, b.writable))
+        .collect();
+    assert_eq!(buffers, [("data", ValueType::F32, None, 4, false), ("fixed", ValueType::Vec4F, Some(3), 16, false)]);
     let names: Vec<&str> = shader.interface.unsupported.iter().map(|(name, _, _)| name.as_str()).collect();
-    assert_eq!(names, ["data"]);
+    assert_eq!(names, ["pair"]);
 }
 
 /// `main.wgsl` includes `lib.wgsl` on its second line. The expanded text is main's line 1, lib's text, a blank

@@ -23,6 +23,9 @@ pub struct PipelineSpec {
     /// Named samplers, in addition to the default set.
     #[serde(default)]
     pub samplers: BTreeMap<String, SamplerSpec>,
+    /// Storage buffers (arrays) passes read and write, by name (names shared with no texture).
+    #[serde(default)]
+    pub buffers: BTreeMap<String, BufferSpec>,
     /// The pass chain, executed in this order.
     pub passes: Vec<PassSpec>,
     /// The texture shown or saved.
@@ -82,6 +85,42 @@ pub enum Mip {
     /// Runs once per level `l = N−2 .. 0`, writing level `l`; a texture it also reads is bound as level `l + 1`
     /// alone (an upsampling chain).
     Up,
+}
+
+/// A storage buffer: an array of `length` elements, bound to a WGSL `var<storage, ..>` array of its name.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(deny_unknown_fields)]
+pub struct BufferSpec {
+    /// The element type.
+    pub element: Element,
+    /// How many elements.
+    pub length: u32,
+    /// Keep the content across frames; otherwise every frame starts with the buffer zeroed.
+    #[serde(default)]
+    pub persistent: bool,
+}
+
+/// The element type of a storage buffer (WGSL: `u32` or `atomic<u32>`, `i32` or `atomic<i32>`, `f32`, `vec2<f32>`,
+/// `vec4<f32>`).
+#[allow(missing_docs)]
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+pub enum Element {
+    U32,
+    I32,
+    F32,
+    Vec2,
+    Vec4,
+}
+
+impl Element {
+    /// Bytes per element (the WGSL array stride: each type's size is its alignment's multiple).
+    pub fn bytes(self) -> u32 {
+        match self {
+            Element::U32 | Element::I32 | Element::F32 => 4,
+            Element::Vec2 => 8,
+            Element::Vec4 => 16,
+        }
+    }
 }
 
 /// Size class of a texture.

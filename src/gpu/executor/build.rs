@@ -38,6 +38,7 @@ impl Executor {
         }
         let (textures, views) = create_textures(gpu, &plan)?;
         let samplers = create_samplers(gpu, &plan)?;
+        let buffers = super::buffers::create_buffers(gpu, &plan)?;
         let meshes = match (&scene, meshes) {
             (Some(scene), Some(given)) if plan.draws_scene && given.fits(scene, &plan.attributes) => given.meshes,
             (Some(scene), _) if plan.draws_scene => upload_meshes(gpu, scene, &plan.attributes)?,
@@ -49,6 +50,7 @@ impl Executor {
             plan: &plan,
             views: &views,
             samplers: &samplers,
+            buffers: &buffers,
             fullscreen_vs: &fullscreen_vs,
             binding: BlockBinding::for_device(gpu),
             object_count: scene.as_ref().map_or(1, |s| s.objects.len().max(1)) as u64,
@@ -71,6 +73,7 @@ impl Executor {
             plan,
             textures,
             views,
+            buffers,
             passes,
             meshes,
             scene,

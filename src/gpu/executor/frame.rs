@@ -47,6 +47,7 @@ impl Executor {
         let mut cpu_times = Vec::new();
         let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+        self.clear_buffers(&mut encoder);
         for p in 0..self.plan.passes.len() {
             let started = Instant::now();
             match &self.passes[p].pipeline {
@@ -68,10 +69,9 @@ impl Executor {
         let submission = gpu.queue.submit([encoder.finish()]);
         let cpu_encode_ms = encode_started.elapsed().as_secs_f64() * 1e3;
         if let Some(error) = pollster::block_on(scope.pop()) {
-            return Err(self.blame_pass(gpu).unwrap_or(GpuError::Validation {
-                what: "a frame".into(),
-                reason: error.to_string(),
-            }));
+            return Err(self
+                .blame_pass(gpu)
+                .unwrap_or(GpuError::Validation { what: "a frame".into(), reason: error.to_string() }));
         }
         let frame = self.stats.frames;
         self.frame = self.frame.wrapping_add(1);

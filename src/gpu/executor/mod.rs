@@ -2,6 +2,7 @@
 //! `compute` for compute passes, `meshes`), writes uniform buffers only when their bytes change and records one frame into one submit (`frame`),
 //! times passes through the timestamp ring without waiting (`timing`), reads textures back (here).
 
+mod buffers;
 mod build;
 mod compute;
 mod frame;
@@ -85,6 +86,8 @@ pub struct Executor {
     plan: Plan,
     textures: Vec<wgpu::Texture>,
     views: views::TextureViews,
+    /// Storage buffers by [`crate::graph::BufferId`] (`None`: bound by no surviving pass).
+    buffers: Vec<Option<wgpu::Buffer>>,
     passes: Vec<GpuPass>,
     meshes: Vec<GpuMesh>,
     scene: Option<Scene>,

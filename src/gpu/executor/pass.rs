@@ -90,6 +90,7 @@ pub(super) struct Shared<'a> {
     pub plan: &'a Plan,
     pub views: &'a super::views::TextureViews,
     pub samplers: &'a [wgpu::Sampler],
+    pub buffers: &'a [Option<wgpu::Buffer>],
     pub fullscreen_vs: &'a wgpu::ShaderModule,
     pub binding: BlockBinding,
     pub object_count: u64,
@@ -248,6 +249,10 @@ fn layout_entries(
             },
             count: None,
         });
+    }
+    for b in &pass.buffers {
+        // A raster pass's storage is read-only (the compiler checked), so the vertex stage may see it too.
+        entries.entry(b.slot.group).or_default().push(super::buffers::layout_entry(b, visibility));
     }
     for s in &pass.samplers {
         let ty = if s.filtering { wgpu::SamplerBindingType::Filtering } else { wgpu::SamplerBindingType::NonFiltering };
@@ -468,6 +473,8 @@ fn bind_groups(
             if let PlannedPassKind::Compute { storage, .. } = &pass.kind {
                 super::compute::storage_group_entries(storage, *group, targets, shared.views, &mut entries);
             }
+            let buffers = pass.buffers.iter().filter(|b| b.slot.group == *group);
+            entries.extend(buffers.filter_map(|b| super::buffers::group_entry(b, shared.buffers)));
             for s in pass.samplers.iter().filter(|s| s.slot.group == *group) {
                 entries.push(wgpu::BindGroupEntry {
                     binding: s.slot.binding,

@@ -8,6 +8,7 @@
 //! pass has its own entry-point and dispatch check (`compute`) and storage-texture check (`storage`), and reuses
 //! the rest.
 
+mod buffers;
 mod compute;
 mod mips;
 mod outputs;
@@ -27,7 +28,7 @@ use super::builtins::Attribute;
 use super::cache::ShaderCache;
 use super::compile::{Compiler, MAX_REPEAT, cached_shader};
 use super::error::GraphError;
-use super::plan::{SamplerBindingPlan, TextureId, UniformBlockPlan, UniformId};
+use super::plan::{BufferBindingPlan, BufferId, SamplerBindingPlan, TextureId, UniformBlockPlan, UniformId};
 use super::resolve::Tables;
 use crate::diag::Span;
 use crate::shader::{self, EntryPoint, Shader};
@@ -62,12 +63,24 @@ pub(super) struct Checked {
     pub(super) loads: bool,
     /// The mip level each iteration writes, and the level of a texture it also reads.
     pub(super) mip: PassMip,
+    /// Storage-buffer bindings.
+    pub(super) buffers: Vec<BufferBindingPlan>,
 }
 
 impl Checked {
     /// Every texture it writes: colour targets (or storage textures), then depth.
     pub(super) fn written(&self) -> impl Iterator<Item = TextureId> + '_ {
         self.writes.iter().chain(self.depth.iter()).copied()
+    }
+
+    /// Storage buffers whose content it reads (every binding: a `read_write` one is updated in place).
+    pub(super) fn buffers_read(&self) -> impl Iterator<Item = BufferId> + '_ {
+        self.buffers.iter().map(|b| b.buffer)
+    }
+
+    /// Storage buffers it writes.
+    pub(super) fn buffers_written(&self) -> impl Iterator<Item = BufferId> + '_ {
+        self.buffers.iter().filter(|b| b.writable).map(|b| b.buffer)
     }
 
     /// Every texture whose earlier content it reads: sampled textures, read-only and read-write storage textures,
@@ -168,6 +181,7 @@ impl Compiler<'_> {
         self.check_unsupported_globals(&at, &shader);
         let storage = self.check_storage_textures(&at, tables, &shader, &listed, &writes);
         let reads = self.check_textures(&at, tables, &shader, &listed, &storage);
+        let buffers = self.check_buffers(&at, tables, &shader);
         let samplers = self.check_samplers(&at, tables, &shader, &reads);
         let (uniforms, used_uniforms) = self.check_uniforms(&at, tables, &shader);
         let mut attributes = Vec::new();
@@ -196,6 +210,7 @@ impl Compiler<'_> {
             dispatch,
             loads,
             mip,
+            buffers,
         })
     }
 

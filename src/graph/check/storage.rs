@@ -19,6 +19,9 @@ impl Compiler<'_> {
         let mut writes = Vec::new();
         for (i, write) in at.spec.common.writes.iter().enumerate() {
             let span = self.span(&at.base.field("writes").index(i));
+            if tables.buffer(write).is_some() {
+                continue; // a storage buffer (`check/buffers`)
+            }
             let Some(t) = tables.texture(write) else {
                 self.unknown("texture", write, span, tables.texture_names(), None);
                 continue;

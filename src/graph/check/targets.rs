@@ -15,6 +15,9 @@ impl Compiler<'_> {
     pub(super) fn resolve_reads(&mut self, at: &PassAt, tables: &Tables) -> Vec<TextureId> {
         let mut reads = Vec::new();
         for (i, read) in at.spec.common.reads.iter().enumerate() {
+            if tables.buffer(read).is_some() {
+                continue; // a storage buffer (`check/buffers`)
+            }
             match tables.texture(read) {
                 Some(t) => reads.push(t),
                 None => {
@@ -60,6 +63,9 @@ impl Compiler<'_> {
         let mut writes = Vec::new();
         for (i, write) in at.spec.common.writes.iter().enumerate() {
             let span = self.span(&at.base.field("writes").index(i));
+            if tables.buffer(write).is_some() {
+                continue; // a storage buffer (`check/buffers`)
+            }
             let Some(t) = tables.texture(write) else {
                 self.unknown("texture", write, span, tables.texture_names(), None);
                 continue;

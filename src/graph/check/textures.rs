@@ -45,9 +45,12 @@ impl Compiler<'_> {
             let interface = &shader.interface;
             if !interface.textures.iter().any(|t| &t.name == wgsl_name)
                 && !interface.storage_textures.iter().any(|t| &t.name == wgsl_name)
+                && !interface.storage_buffers.iter().any(|b| &b.name == wgsl_name)
             {
                 self.errors.push(GraphError::Invalid {
-                    message: format!("`bind` renames `{wgsl_name}`, but the shader declares no texture of that name"),
+                    message: format!(
+                        "`bind` renames `{wgsl_name}`, but the shader declares no texture or buffer of that name"
+                    ),
                     at: self.span(&at.base.field("bind").key_name(wgsl_name)),
                     label: "here".into(),
                     help: None,
