@@ -152,3 +152,83 @@ fn a_scene_pass_takes_its_clear_colour_from_clear() {
     assert!(text.contains("a Scene pass clears to its `clear` colour"), "{text}");
     assert!(text.contains("pipeline.ron:4:"), "{text}");
 }
+
+/// Writes OVER to both `@location`s.
+const TWO_TARGETS_SHADER: &str = "struct P { color: vec4<f32> }
+@group(0) @binding(0) var<uniform> p: P;
+struct Out { @location(0) a: vec4<f32>, @location(1) b: vec4<f32> }
+@fragment
+fn main() -> Out {
+    return Out(p.color, p.color);
+}
+";
+
+/// `base` paints BASE into `a` and `b`; `over` paints OVER into both with the pass-level `over_state` and the
+/// per-target `targets` map.
+fn two_targets(over_state: &str) -> Fixture {
+    let text = format!(
+        r#"(
+    textures: {{ "a": (format: Rgba16Float), "b": (format: Rgba16Float) }},
+    passes: [
+        Fullscreen(name: "base", shader: "two.wgsl", writes: ["a", "b"], set: {{"color": Vec4(({}, {}, {}, {}))}}),
+        Fullscreen(name: "over", shader: "two.wgsl", writes: ["a", "b"], set: {{"color": Vec4(({}, {}, {}, {}))}}, {over_state}),
+        Fullscreen(name: "show", shader: "pick.wgsl", reads: ["a", "b"], writes: ["both"]),
+    ],
+    output: "both",
+)
+"#,
+        BASE[0], BASE[1], BASE[2], BASE[3], OVER[0], OVER[1], OVER[2], OVER[3]
+    )
+    .replace(r#""b": (format: Rgba16Float) }"#, r#""b": (format: Rgba16Float), "both": (format: Rgba32Float, size: Absolute(2, 1)) }"#);
+    let fixture = Fixture::new(&text);
+    std::fs::write(fixture.dir.path().join("two.wgsl"), TWO_TARGETS_SHADER).expect("write shader");
+    // Pixel 0 shows `a`, pixel 1 shows `b`.
+    let pick = "@group(0) @binding(0) var a: texture_2d<f32>;
+@group(0) @binding(1) var b: texture_2d<f32>;
+@fragment
+fn main(@builtin(position) p: vec4<f32>) -> @location(0) vec4<f32> {
+    return select(textureLoad(a, vec2<u32>(0u), 0), textureLoad(b, vec2<u32>(0u), 0), p.x > 1.0);
+}
+";
+    std::fs::write(fixture.dir.path().join("pick.wgsl"), pick).expect("write shader");
+    fixture
+}
+
+#[test]
+fn each_colour_target_takes_its_own_blend_and_load() {
+    // `a` adds onto what it held (its own entry), `b` is replaced (the pass's default): a = BASE + OVER, b = OVER.
+    let fixture = two_targets(r#"targets: {"a": (blend: Additive, load: Load)}"#);
+    let data = support::render(support::gpu(), &fixture.path(), (4, 4), &support::Job::default()).expect("render");
+    let close = |actual: [f32; 4], want: [f32; 4]| actual.iter().zip(want).all(|(x, y)| (x - y).abs() < 1e-3);
+    let (a, b) = (data.texels[0], data.texels[1]);
+    assert!(close(a, expected("Additive", OVER, BASE)), "a: {a:?}");
+    assert!(close(b, expected("Replace", OVER, BASE)), "b: {b:?}");
+    // The other way round: the pass adds, `b` opts out to replace and clear.
+    let fixture = two_targets(
+        r#"blend: Additive, load: Load, targets: {"b": (blend: Replace, load: Clear((0.0, 0.0, 0.0, 0.0)))}"#,
+    );
+    let data = support::render(support::gpu(), &fixture.path(), (4, 4), &support::Job::default()).expect("render");
+    assert!(close(data.texels[0], expected("Additive", OVER, BASE)), "a: {:?}", data.texels[0]);
+    assert!(close(data.texels[1], OVER), "b: {:?}", data.texels[1]);
+}
+
+#[test]
+fn a_target_entry_for_a_texture_the_pass_does_not_write_is_refused() {
+    let error = two_targets(r#"targets: {"c": (blend: Additive)}"#).error();
+    assert!(error.contains("pass `over` has no colour target `c`"), "{error}");
+    assert!(error.contains("pipeline.ron:") && error.contains("\"c\""), "not located at the key:\n{error}");
+}
+
+#[test]
+fn a_target_that_blends_needs_a_blendable_format_located_at_its_own_entry() {
+    let fixture = two_targets(r#"targets: {"a": (blend: Additive, load: Load)}"#);
+    let text = std::fs::read_to_string(fixture.path()).expect("read").replacen(
+        r#""a": (format: Rgba16Float)"#,
+        r#""a": (format: Rgba32Float)"#,
+        1,
+    );
+    std::fs::write(fixture.path(), text).expect("write");
+    let error = fixture.error();
+    assert!(error.contains("pass `over` blends into `a`, whose format Rgba32Float cannot be blended"), "{error}");
+    assert!(error.contains("(blend: Additive"), "not located at the target's entry:\n{error}");
+}

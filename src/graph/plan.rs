@@ -286,10 +286,10 @@ pub struct PlannedPass {
     pub targets: Vec<IterationTargets>,
     /// Size of the colour targets in pixels (level 0; each iteration's level size is in its targets).
     pub target_size: (u32, u32),
-    /// How the output combines with the colour targets.
-    pub blend: Blend,
-    /// The value the colour targets are cleared to first, or `None` when the pass loads what they hold.
-    pub clear: Option<[f64; 4]>,
+    /// How the output combines with each colour target (in `writes` order).
+    pub blends: Vec<Blend>,
+    /// The value each colour target is cleared to first, or `None` where the pass loads what it holds.
+    pub clears: Vec<Option<[f64; 4]>>,
 }
 
 impl PlannedPass {

@@ -150,15 +150,19 @@ impl Compiler<'_> {
                 filterable: tables.textures[t.0].format.is_filterable() && binding.kind == TextureKind::Float,
             })
             .collect();
-        let clear = match (&spec.kind, spec.common.load) {
-            (_, Some(Load::Load)) => None,
-            (PassKind::Scene { clear, .. }, _) => Some(*clear),
-            (_, Some(Load::Clear(clear))) => Some(clear),
-            (_, None) => Some([0.0; 4]),
-        };
+        let clears = pass
+            .target_state
+            .iter()
+            .map(|(_, load)| match (&spec.kind, load) {
+                (_, Some(Load::Load)) => None,
+                (PassKind::Scene { clear, .. }, _) => Some(*clear),
+                (_, Some(Load::Clear(clear))) => Some(*clear),
+                (_, None) => Some([0.0; 4]),
+            })
+            .collect();
         PlannedPass {
-            blend: spec.common.blend,
-            clear,
+            blends: pass.target_state.iter().map(|(blend, _)| *blend).collect(),
+            clears,
             name: spec.common.name.clone(),
             index,
             kind,

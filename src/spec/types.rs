@@ -319,6 +319,19 @@ pub enum Blend {
     Premultiplied,
 }
 
+/// One colour target's own blend and load (`targets: {"accum": (blend: Additive, load: Load)}`); what it leaves out
+/// is the pass's.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TargetState {
+    /// How what the pass writes combines with what this target holds.
+    #[serde(default)]
+    pub blend: Option<Blend>,
+    /// What this target holds when the pass starts.
+    #[serde(default)]
+    pub load: Option<Load>,
+}
+
 /// What a pass's colour targets hold when it starts.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
 pub enum Load {
@@ -360,6 +373,8 @@ pub struct PassCommon {
     pub blend: Blend,
     /// What the colour targets hold when the pass starts (`None`: cleared; raster passes).
     pub load: Option<Load>,
+    /// Blend and load of single colour targets, by texture name, over the pass's `blend` and `load` (raster passes).
+    pub targets: BTreeMap<String, TargetState>,
     /// Which mip level it writes, and whether it runs once per level.
     pub mip: Mip,
 }
@@ -434,6 +449,8 @@ enum RawPass {
         #[serde(default)]
         load: Option<Load>,
         #[serde(default)]
+        targets: BTreeMap<String, TargetState>,
+        #[serde(default)]
         depth: Option<String>,
         #[serde(default)]
         clear: [f64; 4],
@@ -461,6 +478,8 @@ enum RawPass {
         blend: Blend,
         #[serde(default)]
         load: Option<Load>,
+        #[serde(default)]
+        targets: BTreeMap<String, TargetState>,
     },
     Compute {
         name: String,
@@ -498,19 +517,57 @@ impl From<RawPass> for PassSpec {
                 mip,
                 blend,
                 load,
+                targets,
                 depth,
                 clear,
                 cull,
             } => PassSpec {
-                common: PassCommon { name, shader, reads, writes, bind, repeat, enabled, set, blend, load, mip },
+                common: PassCommon {
+                    name,
+                    shader,
+                    reads,
+                    writes,
+                    bind,
+                    repeat,
+                    enabled,
+                    set,
+                    blend,
+                    load,
+                    targets,
+                    mip,
+                },
                 kind: PassKind::Scene { depth, clear, cull },
             },
-            RawPass::Fullscreen { name, shader, reads, writes, bind, repeat, enabled, set, mip, blend, load } => {
-                PassSpec {
-                    common: PassCommon { name, shader, reads, writes, bind, repeat, enabled, set, blend, load, mip },
-                    kind: PassKind::Fullscreen,
-                }
-            }
+            RawPass::Fullscreen {
+                name,
+                shader,
+                reads,
+                writes,
+                bind,
+                repeat,
+                enabled,
+                set,
+                mip,
+                blend,
+                load,
+                targets,
+            } => PassSpec {
+                common: PassCommon {
+                    name,
+                    shader,
+                    reads,
+                    writes,
+                    bind,
+                    repeat,
+                    enabled,
+                    set,
+                    blend,
+                    load,
+                    targets,
+                    mip,
+                },
+                kind: PassKind::Fullscreen,
+            },
             RawPass::Compute { name, shader, reads, writes, bind, repeat, enabled, set, mip, dispatch } => PassSpec {
                 common: PassCommon {
                     name,
@@ -523,6 +580,7 @@ impl From<RawPass> for PassSpec {
                     set,
                     blend: Blend::Replace,
                     load: None,
+                    targets: BTreeMap::new(),
                     mip,
                 },
                 kind: PassKind::Compute { dispatch },

@@ -141,13 +141,13 @@ impl Executor {
                 _ => None,
             };
             let targets = pass.iteration(iteration);
-            let load = match pass.clear {
-                Some([r, g, b, a]) => wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
-                None => wgpu::LoadOp::Load,
-            };
             // On the stack: wgpu allows at most 8 colour attachments (the compiler checks the count).
             let mut attachments: [Option<wgpu::RenderPassColorAttachment>; MAX_COLOR_TARGETS] = Default::default();
-            for (slot, w) in attachments.iter_mut().zip(&targets.writes) {
+            for ((slot, w), clear) in attachments.iter_mut().zip(&targets.writes).zip(&pass.clears) {
+                let load = match clear {
+                    Some([r, g, b, a]) => wgpu::LoadOp::Clear(wgpu::Color { r: *r, g: *g, b: *b, a: *a }),
+                    None => wgpu::LoadOp::Load,
+                };
                 *slot = Some(wgpu::RenderPassColorAttachment {
                     view: self.views.level(*w, targets.level),
                     depth_slice: None,

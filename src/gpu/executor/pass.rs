@@ -341,10 +341,11 @@ impl RenderDescription {
         let color_targets = pass
             .writes
             .iter()
-            .map(|t| {
+            .zip(&pass.blends)
+            .map(|(t, blend)| {
                 Some(wgpu::ColorTargetState {
                     format: wgpu_format(shared.plan.textures[t.0].format),
-                    blend: match pass.blend {
+                    blend: match blend {
                         Blend::Replace => None,
                         Blend::Additive => Some(wgpu::BlendState::ADDITIVE),
                         Blend::Alpha => Some(wgpu::BlendState::ALPHA_BLENDING),

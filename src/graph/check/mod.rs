@@ -59,8 +59,8 @@ pub(super) struct Checked {
     pub(super) storage: Vec<(shader::StorageTextureBinding, TextureId)>,
     /// Workgroups per dispatch, one entry per level it writes in turn (compute passes).
     pub(super) dispatch: Option<Vec<[u32; 3]>>,
-    /// Whether it loads its colour targets (`load: Load`): it then reads what they hold.
-    pub(super) loads: bool,
+    /// Each colour target's blend and load (`load: Load`: the pass reads what it holds).
+    pub(super) target_state: Vec<state::TargetState>,
     /// The mip level each iteration writes, and the level of a texture it also reads.
     pub(super) mip: PassMip,
     /// Storage-buffer bindings.
@@ -87,7 +87,8 @@ impl Checked {
     /// and its colour targets when it loads them.
     pub(super) fn read(&self) -> impl Iterator<Item = TextureId> + '_ {
         let loaded = self.storage.iter().filter(|(b, _)| b.access != shader::StorageAccess::Write).map(|(_, t)| *t);
-        let targets = self.writes.iter().copied().filter(|_| self.loads);
+        let loads = |(_, (_, load)): &(&TextureId, &state::TargetState)| *load == Some(crate::spec::Load::Load);
+        let targets = self.writes.iter().zip(&self.target_state).filter(loads).map(|(t, _)| *t);
         self.reads.iter().map(|(_, t)| *t).chain(loaded).chain(targets)
     }
 
@@ -161,7 +162,7 @@ impl Compiler<'_> {
         } else {
             self.check_targets(&at, tables, &listed)
         };
-        let loads = !at.is_compute() && self.check_pass_state(&at, tables, &writes);
+        let target_state = if at.is_compute() { Vec::new() } else { self.check_pass_state(&at, tables, &writes) };
         let mip = self.check_mip(&at, tables, &writes, &listed);
 
         let path = crate::spec::resolve(self.pipeline.doc.dir(), &pass.common.shader);
@@ -208,7 +209,7 @@ impl Compiler<'_> {
             used_uniforms,
             storage,
             dispatch,
-            loads,
+            target_state,
             mip,
             buffers,
         })
