@@ -24,6 +24,12 @@ pub struct DeviceLimits {
     pub max_sampled_textures: u32,
     /// Most storage textures one shader stage may bind (what a compute pass writes).
     pub max_storage_textures: u32,
+    /// Most samplers one shader stage may bind.
+    pub max_samplers: u32,
+    /// Most uniform blocks one pipeline layout may bind (each is a dynamic-offset uniform buffer).
+    pub max_uniform_blocks: u32,
+    /// Most bind groups (`@group(0)` .. `@group(N − 1)`).
+    pub max_bind_groups: u32,
     /// Most storage buffers one shader stage may bind.
     pub max_storage_buffers: u32,
     /// Largest storage-buffer binding, in bytes.
@@ -46,7 +52,8 @@ impl Default for DeviceLimits {
 
 impl DeviceLimits {
     /// The WebGPU default limits (`maxTextureDimension2D` 8192, `maxBufferSize` 256 MiB, 8 colour attachments,
-    /// 16 sampled and 4 storage textures and 8 storage buffers (of at most 128 MiB) per stage, workgroups of at most 256×256×64 and 256 invocations, 65535
+    /// 16 sampled and 4 storage textures, 16 samplers and 8 storage buffers (of at most 128 MiB) per stage, 8 dynamic
+    /// uniform buffers per layout, 4 bind groups, workgroups of at most 256×256×64 and 256 invocations, 65535
     /// workgroups per dispatch axis).
     pub fn webgpu_default() -> Self {
         Self {
@@ -55,6 +62,9 @@ impl DeviceLimits {
             max_color_attachments: 8,
             max_sampled_textures: 16,
             max_storage_textures: 4,
+            max_samplers: 16,
+            max_uniform_blocks: 8,
+            max_bind_groups: 4,
             max_storage_buffers: 8,
             max_storage_buffer_binding_size: 128 << 20,
             max_workgroup_size: [256, 256, 64],

@@ -484,3 +484,29 @@ fn reading_back_a_level_that_does_not_exist_is_refused() {
     let error = pipeline.compile(&CompileOptions::new(32, 16).showing("m#2")).expect_err("level 2 of 2").to_string();
     assert_located(&error, "`m` has 2 mip level(s); level 2 was asked for", "\"m\"");
 }
+
+#[test]
+fn a_shader_over_the_binding_limits_is_refused_at_the_declaration() {
+    // Nine uniform blocks (8 dynamic uniform buffers per layout by default) and a fifth bind group.
+    let mut blocks = String::new();
+    for i in 0..9 {
+        blocks.push_str(&format!("struct B{i} {{ v: f32 }}\n@group(0) @binding({i}) var<uniform> b{i}: B{i};\n"));
+    }
+    let sum: Vec<String> = (0..9).map(|i| format!("b{i}.v")).collect();
+    let shader = format!(
+        "{blocks}@fragment\nfn main() -> @location(0) vec4<f32> {{ return vec4<f32>({}); }}\n",
+        sum.join(" + ")
+    );
+    let text = pipeline("Rgba16Float", "Levels(1)", "", "m")
+        .replace("\"pattern.wgsl\"", "\"blocks.wgsl\"")
+        .replace("uniforms: { \"show\": U32(value: 1, min: 0, max: 8) },", "uniforms: { \"v\": F32(value: 1.0) },");
+    let fixture = Fixture::new(&text);
+    fixture.write("blocks.wgsl", &shader);
+    let error = support::compile_error(&fixture.path(), (8, 8));
+    assert!(error.contains("the shader of pass `pattern` binds 9 uniform blocks; at most 8 are allowed"), "{error}");
+    assert!(error.contains("var<uniform> b8"), "not located at the ninth block:\n{error}");
+    let grouped = "@group(4) @binding(0) var t: texture_2d<f32>;\n@fragment\nfn main() -> @location(0) vec4<f32> { return textureLoad(t, vec2<u32>(0u), 0); }\n";
+    fixture.write("blocks.wgsl", grouped);
+    let error = support::compile_error(&fixture.path(), (8, 8));
+    assert!(error.contains("uses @group(4); groups 0..4 exist"), "{error}");
+}

@@ -211,6 +211,9 @@ impl Gpu {
             max_color_attachments: device.max_color_attachments,
             max_sampled_textures: device.max_sampled_textures_per_shader_stage,
             max_storage_textures: device.max_storage_textures_per_shader_stage,
+            max_samplers: device.max_samplers_per_shader_stage,
+            max_uniform_blocks: device.max_dynamic_uniform_buffers_per_pipeline_layout,
+            max_bind_groups: device.max_bind_groups,
             max_storage_buffers: device.max_storage_buffers_per_shader_stage,
             max_storage_buffer_binding_size: device.max_storage_buffer_binding_size,
             max_workgroup_size: [

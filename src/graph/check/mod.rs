@@ -180,6 +180,7 @@ impl Compiler<'_> {
             (Some(self.check_entry_points(&at, &shader)?), None)
         };
         self.check_unsupported_globals(&at, &shader);
+        self.check_binding_limits(&at, &shader);
         let storage = self.check_storage_textures(&at, tables, &shader, &listed, &writes);
         let reads = self.check_textures(&at, tables, &shader, &listed, &storage);
         let buffers = self.check_buffers(&at, tables, &shader);
@@ -267,6 +268,58 @@ impl Compiler<'_> {
             return None;
         }
         Some((if is_scene { Some(vertex[0]) } else { None }, fragment[0]))
+    }
+
+    /// What the shader binds must fit the device: bind group indices, samplers and uniform blocks (the file's lists
+    /// are counted against the texture and buffer limits in `graph::limits`). Each error points at the first
+    /// declaration over the limit.
+    fn check_binding_limits(&mut self, at: &PassAt, shader: &Shader) {
+        let limits = &self.options.limits;
+        let interface = &shader.interface;
+        let slots = interface
+            .textures
+            .iter()
+            .map(|t| (t.slot, &t.span))
+            .chain(interface.storage_textures.iter().map(|t| (t.slot, &t.span)))
+            .chain(interface.samplers.iter().map(|s| (s.slot, &s.span)))
+            .chain(interface.uniforms.iter().map(|u| (u.slot, &u.span)))
+            .chain(interface.storage_buffers.iter().map(|b| (b.slot, &b.span)));
+        let mut over = Vec::new();
+        if let Some((slot, span)) = slots.clone().find(|(slot, _)| slot.group >= limits.max_bind_groups) {
+            over.push((
+                format!("uses @group({}); groups 0..{} exist", slot.group, limits.max_bind_groups),
+                span.clone(),
+            ));
+        }
+        let counted: [(usize, u32, &str, Option<&std::ops::Range<usize>>); 2] = [
+            (
+                interface.samplers.len(),
+                limits.max_samplers,
+                "samplers",
+                interface.samplers.get(limits.max_samplers as usize).map(|s| &s.span),
+            ),
+            (
+                interface.uniforms.len(),
+                limits.max_uniform_blocks,
+                "uniform blocks",
+                interface.uniforms.get(limits.max_uniform_blocks as usize).map(|u| &u.span),
+            ),
+        ];
+        for (count, max, what, first_over) in counted {
+            if let Some(span) = first_over {
+                over.push((format!("binds {count} {what}; at most {max} are allowed"), span.clone()));
+            }
+        }
+        for (what, span) in over {
+            self.errors.push(GraphError::Mismatch {
+                message: format!("the shader of pass `{}` {what} ({})", at.name(), limits.describe()),
+                ron: at.shader_at.clone(),
+                ron_label: format!("pass `{}` uses this shader", at.name()),
+                wgsl: shader.span(span),
+                wgsl_label: "over the limit".into(),
+                help: Some("merge bindings (one uniform struct, fewer samplers) or split the pass".into()),
+            });
+        }
     }
 
     fn check_unsupported_globals(&mut self, at: &PassAt, shader: &Shader) {
