@@ -1,11 +1,14 @@
-// hiz_show.wgsl: a view of the depth pyramid: the left half shows level `show_level`'s min, the right half its max
-// (each output pixel reads the texel of that level above it, `textureLoad` through the view of every level),
+// hiz_show.wgsl: a view of the depth pyramid: the left half shows one level's min, the right half its max (each
+// output pixel reads the texel of that level above it, `textureLoad` through the view of every level). The level is
+// the one whose texels are closest to `show_fraction` of the view's height, round(log2(height · show_fraction)), so
+// the picture is the same at every output size (a fixed level index would show blocks half as large at twice the
+// size);
 // mapped to grey by `display_depth` (view depth of white; nearer is darker). The thin bar between them marks the
 // split. Reads `hiz`; writes the output.
 
 struct Params {
     resolution: vec2<f32>,
-    show_level: u32,
+    show_fraction: f32,
     display_depth: f32,
 }
 
@@ -15,7 +18,8 @@ struct Params {
 @fragment
 fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let levels = textureNumLevels(hiz);
-    let level = min(u.show_level, levels - 1u);
+    let wanted = round(log2(max(u.resolution.y * u.show_fraction, 1.0)));
+    let level = min(u32(wanted), levels - 1u);
     // The level's size from level 0's: lavapipe (Mesa 22.3) answers `textureDimensions(hiz, level)` for level > 0
     // wrongly on the pixels along the screen's diagonal (386 of 640×360 read 0), a driver bug.
     let size = max(textureDimensions(hiz) >> vec2<u32>(level), vec2<u32>(1u));
