@@ -3,7 +3,7 @@
 use glam::{Mat4, Vec2, Vec3, Vec4};
 
 use crate::graph::{Builtin, FieldSource, UniformBlockPlan};
-use crate::scene::{Camera, SceneObject};
+use crate::scene::{Camera, LightCamera, SceneObject};
 use crate::spec::UniformSpec;
 
 /// Per-frame values built-ins are computed from.
@@ -21,6 +21,8 @@ pub struct FrameValues {
     pub towards_light: Vec3,
     /// Light colour.
     pub light_color: Vec3,
+    /// The light's camera (`light_view`, `light_view_proj`; identity when the pipeline has no scene).
+    pub light: LightCamera,
     /// The `mouse` built-in: pointer position in output pixels while a button is held (kept after release), and
     /// where the press began, negated once released (Shadertoy's `iMouse`); zero until the first press.
     pub mouse: [f32; 4],
@@ -85,6 +87,8 @@ pub fn fill_block(
                         vec3(out, at, view.transform_vector3(frame.towards_light).normalize_or_zero())
                     }
                     Builtin::LightColor => vec3(out, at, frame.light_color),
+                    Builtin::LightView => mat(out, at, frame.light.view),
+                    Builtin::LightViewProj => mat(out, at, frame.light.view_proj()),
                     Builtin::Model => mat(out, at, object_model),
                     Builtin::NormalMatrix => mat(out, at, object_model.inverse().transpose()),
                     Builtin::ModelView => mat(out, at, model_view(&frame.camera, object_model)),
@@ -198,6 +202,7 @@ mod tests {
             camera,
             towards_light: Vec3::Y,
             light_color: Vec3::ONE,
+            light: LightCamera::IDENTITY,
             mouse: [0.0; 4],
         };
         let copy = CopyValues { target_size: (32, 16), iteration: 0, object: None };

@@ -26,6 +26,8 @@ pub enum Builtin {
     LightDirection,
     LightDirectionView,
     LightColor,
+    LightView,
+    LightViewProj,
     // Per object (scene passes only):
     Model,
     NormalMatrix,
@@ -37,7 +39,7 @@ pub enum Builtin {
 
 impl Builtin {
     /// Every built-in, in documentation order.
-    pub const ALL: [Builtin; 26] = [
+    pub const ALL: [Builtin; 28] = [
         Builtin::Resolution,
         Builtin::InvResolution,
         Builtin::OutputResolution,
@@ -58,6 +60,8 @@ impl Builtin {
         Builtin::LightDirection,
         Builtin::LightDirectionView,
         Builtin::LightColor,
+        Builtin::LightView,
+        Builtin::LightViewProj,
         Builtin::Model,
         Builtin::NormalMatrix,
         Builtin::ModelView,
@@ -89,6 +93,8 @@ impl Builtin {
             Builtin::LightDirection => "light_direction",
             Builtin::LightDirectionView => "light_direction_view",
             Builtin::LightColor => "light_color",
+            Builtin::LightView => "light_view",
+            Builtin::LightViewProj => "light_view_proj",
             Builtin::Model => "model",
             Builtin::NormalMatrix => "normal_matrix",
             Builtin::ModelView => "model_view",
@@ -114,6 +120,8 @@ impl Builtin {
             | Builtin::InvView
             | Builtin::InvProj
             | Builtin::InvViewProj
+            | Builtin::LightView
+            | Builtin::LightViewProj
             | Builtin::Model
             | Builtin::NormalMatrix
             | Builtin::ModelView

@@ -9,7 +9,10 @@ use std::sync::Arc;
 use codespan_reporting::diagnostic::Diagnostic;
 use glam::{EulerRot, Mat4, Quat, Vec3, Vec4};
 
+pub mod light;
 pub mod limits;
+
+pub use light::LightCamera;
 
 use crate::diag::{self, Report, Sources};
 use crate::limits::DeviceLimits;
@@ -85,6 +88,9 @@ pub struct Scene {
     pub towards_light: Vec3,
     /// Linear RGB.
     pub light_color: Vec3,
+    /// The light's orthographic camera, fitted to every object's world-space bounding box (the `light_view` and
+    /// `light_view_proj` built-ins; see [`light`]).
+    pub light: LightCamera,
     /// Meshes, each loaded once.
     pub meshes: Vec<Arc<MeshData>>,
     /// Objects in draw order.
@@ -228,15 +234,28 @@ pub fn build_scene_within(
             objects.push(SceneObject { name, mesh: *id, model, color: Vec4::new(rgb[0], rgb[1], rgb[2], 1.0) });
         }
     }
+    let light = fit_light(towards_light, &meshes, &objects);
     Ok(Scene {
         camera: Camera::from_spec(&spec.camera),
         towards_light: towards_light.normalize(),
         light_color: Vec3::from(spec.light.color),
+        light,
         meshes,
         objects,
         mesh_files,
         warnings,
     })
+}
+
+/// The light camera over the world-space corners of every object's bounding box.
+fn fit_light(towards_light: Vec3, meshes: &[Arc<MeshData>], objects: &[SceneObject]) -> LightCamera {
+    let boxes: Vec<(Vec3, Vec3)> =
+        meshes.iter().map(|m| light::mesh_bounds(&m.positions).unwrap_or_default()).collect();
+    let points = objects.iter().flat_map(|o| {
+        let (lo, hi) = boxes[o.mesh.0];
+        light::corners(lo, hi).map(|c| o.model.transform_point3(c))
+    });
+    LightCamera::fit(towards_light, points)
 }
 
 /// The prefix an OBJ path in a scene file may start with to read from the folder the environment variable

@@ -41,6 +41,7 @@ impl Executor {
             camera: self.camera,
             towards_light: self.scene.as_ref().map_or(glam::Vec3::Y, |s| s.towards_light),
             light_color: self.scene.as_ref().map_or(glam::Vec3::ONE, |s| s.light_color),
+            light: self.scene.as_ref().map_or(crate::scene::LightCamera::IDENTITY, |s| s.light),
             mouse: self.mouse,
         };
         self.write_uniforms(gpu, &frame_values);
