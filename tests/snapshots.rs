@@ -278,6 +278,7 @@ snapshot_tests!(
     outline_relative,
     phong,
     phong_ao,
+    shadow_toon,
     ssao_hemisphere,
     ssao_toon,
     ssao_toon_improved,
