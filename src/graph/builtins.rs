@@ -2,6 +2,11 @@
 
 use crate::shader::ValueType;
 
+/// The texture global a scene pass's shader reads each object's albedo texture through (the scene object's
+/// `albedo`, or a 1×1 white texture): bound per object by the runner, never a pipeline texture, so it is not listed
+/// in `reads`. Declared `var albedo_map: texture_2d<f32>`.
+pub const ALBEDO_TEXTURE: &str = "albedo_map";
+
 /// A value the runner computes: per frame and pass, or per object in scene passes.
 #[allow(missing_docs)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

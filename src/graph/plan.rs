@@ -172,6 +172,8 @@ pub enum PlannedPassKind {
         cull: Cull,
         /// Vertex attributes by location.
         attributes: Vec<(u32, Attribute)>,
+        /// Where the shader's per-object albedo texture (`builtins::ALBEDO_TEXTURE`) binds, if it declares one.
+        albedo: Option<crate::shader::reflect::Slot>,
     },
     /// A full-screen triangle.
     Fullscreen,
@@ -307,6 +309,11 @@ pub struct Plan {
 }
 
 impl Plan {
+    /// Whether a scene pass's shader reads the per-object albedo texture (`builtins::ALBEDO_TEXTURE`).
+    pub fn reads_albedo(&self) -> bool {
+        self.passes.iter().any(|p| matches!(p.kind, PlannedPassKind::Scene { albedo: Some(_), .. }))
+    }
+
     /// The logical texture of this name.
     pub fn texture_by_name(&self, name: &str) -> Option<TextureId> {
         self.textures.iter().position(|t| t.name == name).map(TextureId)

@@ -121,7 +121,14 @@ impl Compiler<'_> {
         let (targets, depth) = pingpong.plan_pass(&tables.textures, pass, repeat);
         let kind = match &spec.kind {
             PassKind::Scene { clear, cull, .. } => {
-                PlannedPassKind::Scene { depth, clear: *clear, cull: *cull, attributes: pass.attributes.clone() }
+                let albedo = pass.shader.interface.textures.iter().find(|t| t.name == super::builtins::ALBEDO_TEXTURE);
+                PlannedPassKind::Scene {
+                    depth,
+                    clear: *clear,
+                    cull: *cull,
+                    attributes: pass.attributes.clone(),
+                    albedo: albedo.map(|t| t.slot),
+                }
             }
             PassKind::Fullscreen => PlannedPassKind::Fullscreen,
             PassKind::Compute { .. } => PlannedPassKind::Compute {

@@ -17,6 +17,7 @@ pub use light::LightCamera;
 use crate::diag::{self, Report, Sources};
 use crate::limits::DeviceLimits;
 use crate::mesh::{AttributeNeeds, MeshData, MeshWarning, ObjOptions};
+use crate::spec::image::ImageTexels;
 use crate::spec::{CameraSpec, MeshSpec, SceneSource, SpecPath};
 
 /// A perspective camera; a plain value so live mode can orbit it.
@@ -77,6 +78,8 @@ pub struct SceneObject {
     pub model: Mat4,
     /// Linear RGBA.
     pub color: Vec4,
+    /// Index of its albedo texture in [`Scene::albedo_images`], if it names one.
+    pub albedo: Option<usize>,
 }
 
 /// A loaded scene.
@@ -91,6 +94,9 @@ pub struct Scene {
     /// The light's orthographic camera, fitted to every object's world-space bounding box (the `light_view` and
     /// `light_view_proj` built-ins; see [`light`]).
     pub light: LightCamera,
+    /// Albedo textures the objects name, each decoded once, as the file stores them (sRGB-encoded colour; the GPU
+    /// decodes it to linear when the shader samples).
+    pub albedo_images: Vec<Arc<ImageTexels>>,
     /// Meshes, each loaded once.
     pub meshes: Vec<Arc<MeshData>>,
     /// Objects in draw order.
@@ -169,6 +175,7 @@ pub fn build_scene_within(
     let mut objects = Vec::new();
     let mut mesh_files = Vec::new();
     let mut warnings = Vec::new();
+    let mut albedo_images: Vec<Arc<ImageTexels>> = Vec::new();
     for (index, object) in spec.objects.iter().enumerate() {
         let at = root.field("objects").index(index);
         let key = format!("{:?}", object.mesh);
@@ -195,6 +202,11 @@ pub fn build_scene_within(
                         vec![procedural.build(needs).map_err(|e| error(at.field("mesh"), e.to_string(), "this mesh"))?]
                     }
                 };
+                if needs.uvs
+                    && let Some(mesh) = loaded.iter().find(|m| m.uvs.is_none())
+                {
+                    return Err(missing_uvs(sources, source.span(&at.field("mesh")), &mesh.name));
+                }
                 if let Some(limits) = limits {
                     for mesh in &loaded {
                         limits::check_mesh(mesh, needs, limits).map_err(|e| error(at.field("mesh"), e, "this mesh"))?;
@@ -226,12 +238,30 @@ pub fn build_scene_within(
             t.rotation_degrees[2].to_radians(),
         );
         let model = Mat4::from_scale_rotation_translation(Vec3::from(t.scale), rotation, Vec3::from(t.translation));
+        let albedo = match &object.albedo {
+            Some(path) => {
+                let full = crate::spec::resolve(&source.dir, path);
+                let found = albedo_images.iter().position(|i| i.path == full);
+                Some(match found {
+                    Some(i) => i,
+                    None => {
+                        let image = crate::spec::image::decode_image(&full, false)
+                            .map_err(|e| error(at.field("albedo"), e, "this albedo texture"))?;
+                        mesh_files.push(full);
+                        albedo_images.push(Arc::new(image));
+                        albedo_images.len() - 1
+                    }
+                })
+            }
+            None => None,
+        };
         for id in &ids {
             let mesh = &meshes[id.0];
             let rgb = object.color.or(mesh.material_color).unwrap_or(DEFAULT_COLOR);
             let base = object.name.clone().unwrap_or_else(|| format!("object{index}"));
             let name = if ids.len() > 1 { format!("{base}/{}", mesh.name) } else { base };
-            objects.push(SceneObject { name, mesh: *id, model, color: Vec4::new(rgb[0], rgb[1], rgb[2], 1.0) });
+            let color = Vec4::new(rgb[0], rgb[1], rgb[2], 1.0);
+            objects.push(SceneObject { name, mesh: *id, model, color, albedo });
         }
     }
     let light = fit_light(towards_light, &meshes, &objects);
@@ -240,11 +270,27 @@ pub fn build_scene_within(
         towards_light: towards_light.normalize(),
         light_color: Vec3::from(spec.light.color),
         light,
+        albedo_images,
         meshes,
         objects,
         mesh_files,
         warnings,
     })
+}
+
+/// The error for a mesh without texture coordinates in a plan whose scene shader reads them.
+fn missing_uvs(sources: &Sources, mesh: diag::Span, name: &str) -> Report {
+    let diagnostic = Diagnostic::error()
+        .with_message(format!(
+            "mesh `{name}` has no texture coordinates, but a scene shader of this pipeline reads the vertex input `uv`"
+        ))
+        .with_labels(vec![diag::primary(&mesh, "this mesh has no UVs")])
+        .with_notes(vec![
+            "help: give every face of the OBJ `vt` coordinates (`f v/vt` or `f v/vt/vn`), use a procedural mesh \
+             (all have UVs), or drop `uv` from the shader's vertex inputs"
+                .into(),
+        ]);
+    Report::single(sources, diagnostic)
 }
 
 /// The light camera over the world-space corners of every object's bounding box.

@@ -72,6 +72,10 @@ pub struct ObjectSpec {
     /// Linear RGB base colour; defaults to the OBJ material's `Kd`, else light grey.
     #[serde(default)]
     pub color: Option<[f32; 3]>,
+    /// An albedo texture (PNG, JPEG or HDR, relative to the scene file, decoded from sRGB) that scene shaders read
+    /// through the reserved global `albedo_map` at the mesh's UVs; objects without one read a 1×1 white texture.
+    #[serde(default)]
+    pub albedo: Option<String>,
 }
 
 /// Where an object's triangles come from.

@@ -42,6 +42,10 @@ impl Executor {
             _ => Vec::new(),
         };
         let fullscreen_vs = gpu.builtin_shader("fullscreen_vs", FULLSCREEN_VS)?;
+        let object_albedo = match &scene {
+            Some(scene) if plan.reads_albedo() => super::albedo::object_albedo_views(gpu, scene)?,
+            _ => Vec::new(),
+        };
         let shared = Shared {
             gpu,
             plan: &plan,
@@ -50,6 +54,7 @@ impl Executor {
             fullscreen_vs: &fullscreen_vs,
             binding: BlockBinding::for_device(gpu),
             object_count: scene.as_ref().map_or(1, |s| s.objects.len().max(1)) as u64,
+            object_albedo: &object_albedo,
         };
         let mut modules = ShaderModules::default();
         let mut passes = Vec::with_capacity(plan.passes.len());

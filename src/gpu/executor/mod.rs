@@ -2,6 +2,7 @@
 //! `compute` for compute passes, `meshes`), writes uniform buffers only when their bytes change and records one frame into one submit (`frame`),
 //! times passes through the timestamp ring without waiting (`timing`), reads textures back (here).
 
+mod albedo;
 mod build;
 mod compute;
 mod frame;

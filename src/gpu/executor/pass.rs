@@ -72,6 +72,9 @@ pub(super) struct GpuBindGroup {
     pub group: u32,
     pub bind_group: wgpu::BindGroup,
     pub blocks: Vec<usize>,
+    /// One group per scene object when this group holds the per-object albedo texture (`albedo.rs`); empty
+    /// otherwise.
+    pub per_object: Vec<wgpu::BindGroup>,
 }
 
 /// A pass made real.
@@ -93,6 +96,8 @@ pub(super) struct Shared<'a> {
     pub fullscreen_vs: &'a wgpu::ShaderModule,
     pub binding: BlockBinding,
     pub object_count: u64,
+    /// Each scene object's albedo texture view, in object order (empty without a scene).
+    pub object_albedo: &'a [wgpu::TextureView],
 }
 
 /// Builds `pass`. Its pipeline comes from the device's cache when the same description was built before (see
@@ -261,10 +266,27 @@ fn layout_entries(
             count: None,
         });
     }
+    albedo_layout_entry(pass, &mut entries);
     for list in entries.values_mut() {
         list.sort_by_key(|e| e.binding);
     }
     entries
+}
+
+/// The per-object albedo texture's entry, when a scene pass's shader declares one: filterable float.
+fn albedo_layout_entry(pass: &PlannedPass, entries: &mut BTreeMap<u32, Vec<wgpu::BindGroupLayoutEntry>>) {
+    if let PlannedPassKind::Scene { albedo: Some(slot), .. } = &pass.kind {
+        entries.entry(slot.group).or_default().push(wgpu::BindGroupLayoutEntry {
+            binding: slot.binding,
+            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            count: None,
+        });
+    }
 }
 
 /// One bind group layout per group index the shader uses.
@@ -478,18 +500,56 @@ fn bind_groups(
             }
             dynamic.sort_by_key(|(binding, _)| *binding);
             let label = format!("{} group {group}", pass.name);
+            let per_object = albedo_bind_groups(shared, pass, *group, layout, &entries)?;
             let bind_group = shared.gpu.scoped(&format!("bind group {group} of pass `{}`", pass.name), |d| {
+                let white = shared.object_albedo.first();
+                let mut entries = entries.clone();
+                if let (PlannedPassKind::Scene { albedo: Some(slot), .. }, Some(view)) = (&pass.kind, white)
+                    && slot.group == *group
+                {
+                    entries.push(wgpu::BindGroupEntry {
+                        binding: slot.binding,
+                        resource: wgpu::BindingResource::TextureView(view),
+                    });
+                }
                 d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some(&label), layout, entries: &entries })
             })?;
             groups.push(GpuBindGroup {
                 group: *group,
                 bind_group,
                 blocks: dynamic.into_iter().map(|(_, b)| b).collect(),
+                per_object,
             });
         }
         sets.push(groups);
     }
     Ok(sets)
+}
+
+/// One bind group per scene object for the group holding the scene pass's albedo texture: `entries` (the group's
+/// other bindings) plus that object's albedo view. Empty for any other group.
+fn albedo_bind_groups(
+    shared: &Shared,
+    pass: &PlannedPass,
+    group: u32,
+    layout: &wgpu::BindGroupLayout,
+    entries: &[wgpu::BindGroupEntry],
+) -> Result<Vec<wgpu::BindGroup>, GpuError> {
+    let PlannedPassKind::Scene { albedo: Some(slot), .. } = &pass.kind else { return Ok(Vec::new()) };
+    if slot.group != group {
+        return Ok(Vec::new());
+    }
+    let mut groups = Vec::with_capacity(shared.object_albedo.len());
+    for (o, view) in shared.object_albedo.iter().enumerate() {
+        let mut entries = entries.to_vec();
+        entries.push(wgpu::BindGroupEntry { binding: slot.binding, resource: wgpu::BindingResource::TextureView(view) });
+        entries.sort_by_key(|e| e.binding);
+        let label = format!("{} group {group} object {o}", pass.name);
+        groups.push(shared.gpu.scoped(&format!("bind group {group} of pass `{}`, object {o}", pass.name), |d| {
+            d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some(&label), layout, entries: &entries })
+        })?);
+    }
+    Ok(groups)
 }
 
 /// The plan's shader modules, made the first time a pass needs one (a pass whose pipeline comes from the cache needs

@@ -22,6 +22,9 @@ impl Compiler<'_> {
     ) -> Vec<(TextureBinding, TextureId)> {
         let mut bound = Vec::new();
         for binding in &shader.interface.textures {
+            if self.is_albedo_binding(at, shader, binding) {
+                continue;
+            }
             if let Some(t) = self.bind_texture(at, tables, shader, binding, listed) {
                 bound.push((binding.clone(), t));
             }
@@ -55,6 +58,31 @@ impl Compiler<'_> {
             }
         }
         bound
+    }
+
+    /// Whether `binding` is a scene pass's per-object albedo texture (`builtins::ALBEDO_TEXTURE`), bound by the
+    /// runner; declared as anything but `texture_2d<f32>` it is an error.
+    fn is_albedo_binding(&mut self, at: &PassAt, shader: &Shader, binding: &TextureBinding) -> bool {
+        if binding.name != crate::graph::builtins::ALBEDO_TEXTURE
+            || !matches!(at.spec.kind, crate::spec::PassKind::Scene { .. })
+        {
+            return false;
+        }
+        if binding.kind != crate::shader::TextureKind::Float {
+            self.errors.push(GraphError::Mismatch {
+                message: format!(
+                    "`{}` is the per-object albedo texture of scene pass `{}`, and must be `texture_2d<f32>`",
+                    binding.name,
+                    at.name()
+                ),
+                ron: self.span(&at.base),
+                ron_label: "this scene pass".into(),
+                wgsl: shader.span(binding.span.clone()),
+                wgsl_label: "declared here".into(),
+                help: None,
+            });
+        }
+        true
     }
 
     /// The texture one binding reads, or `None` (with an error) when it names none, is not listed or cannot be
