@@ -502,9 +502,10 @@ fn bind_groups(
             let label = format!("{} group {group}", pass.name);
             let per_object = albedo_bind_groups(shared, pass, *group, layout, &entries)?;
             let bind_group = shared.gpu.scoped(&format!("bind group {group} of pass `{}`", pass.name), |d| {
-                let white = shared.object_albedo.first();
+                // The group drawn with when no per-object group applies: it still needs a view in the slot.
+                let fallback = shared.object_albedo.first();
                 let mut entries = entries.clone();
-                if let (PlannedPassKind::Scene { albedo: Some(slot), .. }, Some(view)) = (&pass.kind, white)
+                if let (PlannedPassKind::Scene { albedo: Some(slot), .. }, Some(view)) = (&pass.kind, fallback)
                     && slot.group == *group
                 {
                     entries.push(wgpu::BindGroupEntry {
@@ -542,7 +543,8 @@ fn albedo_bind_groups(
     let mut groups = Vec::with_capacity(shared.object_albedo.len());
     for (o, view) in shared.object_albedo.iter().enumerate() {
         let mut entries = entries.to_vec();
-        entries.push(wgpu::BindGroupEntry { binding: slot.binding, resource: wgpu::BindingResource::TextureView(view) });
+        entries
+            .push(wgpu::BindGroupEntry { binding: slot.binding, resource: wgpu::BindingResource::TextureView(view) });
         entries.sort_by_key(|e| e.binding);
         let label = format!("{} group {group} object {o}", pass.name);
         groups.push(shared.gpu.scoped(&format!("bind group {group} of pass `{}`, object {o}", pass.name), |d| {
