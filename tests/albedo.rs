@@ -112,27 +112,59 @@ fn a_checker_on_a_plane_reads_the_texture_at_the_plane_uvs() {
     );
 }
 
-#[test]
-fn a_shader_reading_uv_on_a_mesh_without_uvs_is_a_located_error() {
+/// `PIPELINE` with the plane replaced by a one-triangle OBJ without `vt` (written to the scratch folder), with or
+/// without the plane's albedo texture; the temporary pipeline and the OBJ path.
+fn uvless_pipeline(label: &str, albedo: bool) -> (support::TempPipeline, std::path::PathBuf) {
     std::fs::create_dir_all(support::scratch_dir()).expect("scratch dir");
-    let obj = support::scratch_dir().join(format!("no-uvs-{}.obj", std::process::id()));
+    let obj = support::scratch_dir().join(format!("no-uvs-{label}-{}.obj", std::process::id()));
     std::fs::write(&obj, "o tri\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").expect("write the OBJ");
-    let text =
+    let mut text =
         PIPELINE.replace("mesh: Plane(size: (2.0, 2.0))", &format!("mesh: Obj(path: {:?})", obj.display().to_string()));
+    if !albedo {
+        text = text.replace("albedo: Some(\"../assets/textures/checker.png\")", "");
+    }
     let original = support::pipelines_dir().join("ssao_toon.ron");
-    let copy = support::TempPipeline::new(&original, "albedo-no-uvs", &text);
+    (support::TempPipeline::new(&original, label, &text), obj)
+}
+
+#[test]
+fn a_shader_reading_uv_to_map_an_albedo_on_a_mesh_without_uvs_is_a_located_error() {
+    let (copy, obj) = uvless_pipeline("albedo-no-uvs", true);
     let pipeline = pipewright::load(&copy.path).unwrap_or_else(|e| panic!("{e}"));
     let compiled =
         pipeline.compile(&pipewright::graph::CompileOptions::new(SIZE.0, SIZE.1)).unwrap_or_else(|e| panic!("{e}"));
-    let error = match pipeline.load_scene(&compiled.plan) {
-        Ok(_) => panic!("the scene loaded, but its mesh has no UVs and the shader reads `uv`"),
+    let result = pipeline.load_scene(&compiled.plan);
+    let _ = std::fs::remove_file(&obj);
+    let error = match result {
+        Ok(_) => panic!("the scene loaded, but its mesh has no UVs and the shader maps a texture with `uv`"),
         Err(e) => e.to_string(),
     };
-    let _ = std::fs::remove_file(&obj);
     println!("{error}");
     assert!(error.contains("mesh `tri` has no texture coordinates"), "names the mesh: {error}");
     assert!(error.contains("vertex input `uv`"), "names the shader input: {error}");
+    assert!(error.contains("the texture it cannot map"), "points at the object's `albedo`: {error}");
     let line = PIPELINE.lines().position(|l| l.contains("mesh: Plane")).expect("the mesh line") + 1;
     let file = copy.path.file_name().expect("file name").to_string_lossy().into_owned();
     assert!(error.contains(&format!("{file}:{line}:")), "located at the scene's `mesh` ({file}:{line}): {error}");
+}
+
+#[test]
+fn a_mesh_without_uvs_and_no_albedo_is_a_warning_naming_the_fallback() {
+    let (copy, obj) = uvless_pipeline("white-no-uvs", false);
+    let pipeline = pipewright::load(&copy.path).unwrap_or_else(|e| panic!("{e}"));
+    let compiled =
+        pipeline.compile(&pipewright::graph::CompileOptions::new(SIZE.0, SIZE.1)).unwrap_or_else(|e| panic!("{e}"));
+    let result = pipeline.load_scene(&compiled.plan);
+    let _ = std::fs::remove_file(&obj);
+    let scene = result.unwrap_or_else(|e| panic!("{e}")).expect("the plan draws the scene");
+    let warnings: Vec<String> = scene.warnings.iter().map(ToString::to_string).collect();
+    println!("{warnings:#?}");
+    let expected = format!(
+        "{}:0: mesh `tri` has no texture coordinates: the scene shader's vertex input `uv` reads (0, 0)",
+        obj.display()
+    );
+    assert!(
+        warnings.iter().any(|w| w.starts_with(&expected)),
+        "expected a warning starting {expected:?}: {warnings:#?}"
+    );
 }

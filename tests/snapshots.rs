@@ -282,6 +282,7 @@ snapshot_tests!(
     ssao_hemisphere,
     ssao_toon,
     ssao_toon_improved,
+    textured_toon,
     toon_ao,
 );
 

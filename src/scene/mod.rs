@@ -9,6 +9,7 @@ use std::sync::Arc;
 use codespan_reporting::diagnostic::Diagnostic;
 use glam::{EulerRot, Mat4, Quat, Vec3, Vec4};
 
+mod albedo;
 pub mod light;
 pub mod limits;
 
@@ -132,6 +133,123 @@ pub fn build_scene_within(
             Diagnostic::error().with_message(message).with_labels(vec![diag::primary(&source.span(&path), label)]),
         )
     };
+    let towards_light = check_camera_and_light(source, &error)?;
+    let finite = |v: &[f32]| v.iter().all(|x| x.is_finite());
+
+    let mut meshes: Vec<Arc<MeshData>> = Vec::new();
+    let mut cache: HashMap<String, Vec<MeshId>> = HashMap::new();
+    let mut objects = Vec::new();
+    let mut mesh_files = Vec::new();
+    let mut warnings = Vec::new();
+    let mut albedo_images: Vec<Arc<ImageTexels>> = Vec::new();
+    // Meshes without UVs in a plan that reads `uv`, and whether the warning about each was given.
+    let mut uvless: HashMap<usize, bool> = HashMap::new();
+    for (index, object) in spec.objects.iter().enumerate() {
+        let at = root.field("objects").index(index);
+        let key = format!("{:?}", object.mesh);
+        let ids = match cache.get(&key) {
+            Some(ids) => ids.clone(),
+            None => {
+                let loaded: Vec<MeshData> = match &object.mesh {
+                    MeshSpec::Obj { path, crease_degrees } => {
+                        let full = mesh_path(&source.dir, path)
+                            .map_err(|message| error(at.field("mesh"), message, "this mesh"))?;
+                        mesh_files.push(full.clone());
+                        let options = ObjOptions { needs, crease_degrees: *crease_degrees };
+                        let obj = crate::mesh::load_obj(&full, &options)
+                            .map_err(|e| mesh_file_error(sources, source.span(&at.field("mesh")), e))?;
+                        warnings.extend(obj.warnings);
+                        mesh_files.extend(obj.material_libraries);
+                        obj.meshes
+                    }
+                    MeshSpec::Procedural(procedural) => {
+                        if let Some(limits) = limits {
+                            limits::check_procedural(procedural, limits)
+                                .map_err(|e| error(at.field("mesh"), e, "this mesh"))?;
+                        }
+                        vec![procedural.build(needs).map_err(|e| error(at.field("mesh"), e.to_string(), "this mesh"))?]
+                    }
+                };
+                if let Some(limits) = limits {
+                    for mesh in &loaded {
+                        limits::check_mesh(mesh, needs, limits).map_err(|e| error(at.field("mesh"), e, "this mesh"))?;
+                    }
+                }
+                let ids: Vec<MeshId> = loaded
+                    .into_iter()
+                    .map(|mesh| {
+                        if needs.uvs && mesh.uvs.is_none() {
+                            uvless.insert(meshes.len(), false);
+                        }
+                        meshes.push(Arc::new(mesh));
+                        MeshId(meshes.len() - 1)
+                    })
+                    .collect();
+                cache.insert(key, ids.clone());
+                ids
+            }
+        };
+        let t = &object.transform;
+        if !finite(&t.translation) || !finite(&t.rotation_degrees) || !finite(&t.scale) || t.scale.contains(&0.0) {
+            return Err(error(
+                at.field("transform"),
+                "transform values must be finite and scales non-zero".into(),
+                "here",
+            ));
+        }
+        let rotation = Quat::from_euler(
+            EulerRot::XYZ,
+            t.rotation_degrees[0].to_radians(),
+            t.rotation_degrees[1].to_radians(),
+            t.rotation_degrees[2].to_radians(),
+        );
+        let model = Mat4::from_scale_rotation_translation(Vec3::from(t.scale), rotation, Vec3::from(t.translation));
+        let albedo = albedo::load(source, sources, &at, object, &mut albedo_images, &mut mesh_files)?;
+        for id in &ids {
+            if let Some(warned) = uvless.get_mut(&id.0) {
+                albedo::check_uvs(
+                    source,
+                    sources,
+                    &at,
+                    object,
+                    &meshes[id.0].name,
+                    albedo.is_some(),
+                    warned,
+                    &mut warnings,
+                )?;
+            }
+        }
+        for id in &ids {
+            let mesh = &meshes[id.0];
+            let rgb = object.color.or(mesh.material_color).unwrap_or(DEFAULT_COLOR);
+            let base = object.name.clone().unwrap_or_else(|| format!("object{index}"));
+            let name = if ids.len() > 1 { format!("{base}/{}", mesh.name) } else { base };
+            let color = Vec4::new(rgb[0], rgb[1], rgb[2], 1.0);
+            objects.push(SceneObject { name, mesh: *id, model, color, albedo });
+        }
+    }
+    let light = fit_light(towards_light, &meshes, &objects);
+    Ok(Scene {
+        camera: Camera::from_spec(&spec.camera),
+        towards_light: towards_light.normalize(),
+        light_color: Vec3::from(spec.light.color),
+        light,
+        albedo_images,
+        meshes,
+        objects,
+        mesh_files,
+        warnings,
+    })
+}
+
+/// The camera's values (finite, 0 < near < far, fov in (0, 180), a usable view direction) and the light's direction
+/// (finite, non-zero), which it returns as given; `error` makes the located report.
+fn check_camera_and_light(
+    source: &SceneSource,
+    error: &impl Fn(SpecPath, String, &str) -> Report,
+) -> Result<Vec3, Report> {
+    let spec = &source.spec;
+    let root = SpecPath::root();
     let c = &spec.camera;
     let finite = |v: &[f32]| v.iter().all(|x| x.is_finite());
     if !finite(&c.eye) || !finite(&c.target) || !finite(&c.up) || !c.fov_y_degrees.is_finite() {
@@ -169,128 +287,7 @@ pub fn build_scene_within(
             "here",
         ));
     }
-
-    let mut meshes: Vec<Arc<MeshData>> = Vec::new();
-    let mut cache: HashMap<String, Vec<MeshId>> = HashMap::new();
-    let mut objects = Vec::new();
-    let mut mesh_files = Vec::new();
-    let mut warnings = Vec::new();
-    let mut albedo_images: Vec<Arc<ImageTexels>> = Vec::new();
-    for (index, object) in spec.objects.iter().enumerate() {
-        let at = root.field("objects").index(index);
-        let key = format!("{:?}", object.mesh);
-        let ids = match cache.get(&key) {
-            Some(ids) => ids.clone(),
-            None => {
-                let loaded: Vec<MeshData> = match &object.mesh {
-                    MeshSpec::Obj { path, crease_degrees } => {
-                        let full = mesh_path(&source.dir, path)
-                            .map_err(|message| error(at.field("mesh"), message, "this mesh"))?;
-                        mesh_files.push(full.clone());
-                        let options = ObjOptions { needs, crease_degrees: *crease_degrees };
-                        let obj = crate::mesh::load_obj(&full, &options)
-                            .map_err(|e| mesh_file_error(sources, source.span(&at.field("mesh")), e))?;
-                        warnings.extend(obj.warnings);
-                        mesh_files.extend(obj.material_libraries);
-                        obj.meshes
-                    }
-                    MeshSpec::Procedural(procedural) => {
-                        if let Some(limits) = limits {
-                            limits::check_procedural(procedural, limits)
-                                .map_err(|e| error(at.field("mesh"), e, "this mesh"))?;
-                        }
-                        vec![procedural.build(needs).map_err(|e| error(at.field("mesh"), e.to_string(), "this mesh"))?]
-                    }
-                };
-                if needs.uvs
-                    && let Some(mesh) = loaded.iter().find(|m| m.uvs.is_none())
-                {
-                    return Err(missing_uvs(sources, source.span(&at.field("mesh")), &mesh.name));
-                }
-                if let Some(limits) = limits {
-                    for mesh in &loaded {
-                        limits::check_mesh(mesh, needs, limits).map_err(|e| error(at.field("mesh"), e, "this mesh"))?;
-                    }
-                }
-                let ids: Vec<MeshId> = loaded
-                    .into_iter()
-                    .map(|mesh| {
-                        meshes.push(Arc::new(mesh));
-                        MeshId(meshes.len() - 1)
-                    })
-                    .collect();
-                cache.insert(key, ids.clone());
-                ids
-            }
-        };
-        let t = &object.transform;
-        if !finite(&t.translation) || !finite(&t.rotation_degrees) || !finite(&t.scale) || t.scale.contains(&0.0) {
-            return Err(error(
-                at.field("transform"),
-                "transform values must be finite and scales non-zero".into(),
-                "here",
-            ));
-        }
-        let rotation = Quat::from_euler(
-            EulerRot::XYZ,
-            t.rotation_degrees[0].to_radians(),
-            t.rotation_degrees[1].to_radians(),
-            t.rotation_degrees[2].to_radians(),
-        );
-        let model = Mat4::from_scale_rotation_translation(Vec3::from(t.scale), rotation, Vec3::from(t.translation));
-        let albedo = match &object.albedo {
-            Some(path) => {
-                let full = crate::spec::resolve(&source.dir, path);
-                let found = albedo_images.iter().position(|i| i.path == full);
-                Some(match found {
-                    Some(i) => i,
-                    None => {
-                        let image = crate::spec::image::decode_image(&full, false)
-                            .map_err(|e| error(at.field("albedo"), e, "this albedo texture"))?;
-                        mesh_files.push(full);
-                        albedo_images.push(Arc::new(image));
-                        albedo_images.len() - 1
-                    }
-                })
-            }
-            None => None,
-        };
-        for id in &ids {
-            let mesh = &meshes[id.0];
-            let rgb = object.color.or(mesh.material_color).unwrap_or(DEFAULT_COLOR);
-            let base = object.name.clone().unwrap_or_else(|| format!("object{index}"));
-            let name = if ids.len() > 1 { format!("{base}/{}", mesh.name) } else { base };
-            let color = Vec4::new(rgb[0], rgb[1], rgb[2], 1.0);
-            objects.push(SceneObject { name, mesh: *id, model, color, albedo });
-        }
-    }
-    let light = fit_light(towards_light, &meshes, &objects);
-    Ok(Scene {
-        camera: Camera::from_spec(&spec.camera),
-        towards_light: towards_light.normalize(),
-        light_color: Vec3::from(spec.light.color),
-        light,
-        albedo_images,
-        meshes,
-        objects,
-        mesh_files,
-        warnings,
-    })
-}
-
-/// The error for a mesh without texture coordinates in a plan whose scene shader reads them.
-fn missing_uvs(sources: &Sources, mesh: diag::Span, name: &str) -> Report {
-    let diagnostic = Diagnostic::error()
-        .with_message(format!(
-            "mesh `{name}` has no texture coordinates, but a scene shader of this pipeline reads the vertex input `uv`"
-        ))
-        .with_labels(vec![diag::primary(&mesh, "this mesh has no UVs")])
-        .with_notes(vec![
-            "help: give every face of the OBJ `vt` coordinates (`f v/vt` or `f v/vt/vn`), use a procedural mesh \
-             (all have UVs), or drop `uv` from the shader's vertex inputs"
-                .into(),
-        ]);
-    Report::single(sources, diagnostic)
+    Ok(towards_light)
 }
 
 /// The light camera over the world-space corners of every object's bounding box.
@@ -334,7 +331,7 @@ fn mesh_file_error(sources: &Sources, mesh: diag::Span, error: crate::mesh::Mesh
     )
 }
 
-fn mesh_path(dir: &std::path::Path, path: &str) -> Result<std::path::PathBuf, String> {
+pub(crate) fn mesh_path(dir: &std::path::Path, path: &str) -> Result<std::path::PathBuf, String> {
     let Some(rest) = path.strip_prefix(MODELS_PREFIX) else {
         return Ok(crate::spec::resolve(dir, path));
     };

@@ -225,11 +225,7 @@ fn bind(render_pass: &mut wgpu::RenderPass, gpu_pass: &GpuPass, set: usize, obje
             *offset = (block.stride * copy_index(block, object, iteration, objects)) as u32;
         }
         let bind_group = group.per_object.get(object as usize).unwrap_or(&group.bind_group);
-        render_pass.set_bind_group(
-            group.group,
-            bind_group,
-            &offsets[..group.blocks.len().min(MAX_DYNAMIC_BLOCKS)],
-        );
+        render_pass.set_bind_group(group.group, bind_group, &offsets[..group.blocks.len().min(MAX_DYNAMIC_BLOCKS)]);
     }
 }
 
