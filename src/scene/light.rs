@@ -8,8 +8,13 @@ use glam::{Mat4, Vec3, Vec4};
 /// off the clip planes, and gives a flat scene (a plane lit from straight above) a non-zero depth range.
 pub const FIT_MARGIN: f32 = 0.01;
 
-/// Smallest half-extent of the fitted volume along any axis, world units (an empty or point-sized scene).
-pub const MIN_HALF_EXTENT: f32 = 1e-3;
+/// Smallest half-extent of the fitted volume along any axis, relative to the largest coordinate of its centre (a
+/// point-sized scene): some f32 steps there, so x, y and depth stay finite. Relative, not in world units: a scene at
+/// 1e-6 scale keeps its whole map (`tiny` in the hard cases).
+pub const MIN_HALF_EXTENT_RELATIVE: f32 = 64.0 * f32::EPSILON;
+
+/// Smallest half-extent when everything is at the origin (or there is nothing): any positive normal f32 works.
+pub const MIN_HALF_EXTENT: f32 = 1e-30;
 
 /// The light's view and orthographic projection.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -51,7 +56,8 @@ impl LightCamera {
         };
         let margin = (hi - lo).max_element() * FIT_MARGIN;
         let mid = (lo + hi) * 0.5;
-        let half = ((hi - lo) * 0.5 + Vec3::splat(margin)).max(Vec3::splat(MIN_HALF_EXTENT));
+        let least = (mid.abs().max_element() * MIN_HALF_EXTENT_RELATIVE).max(MIN_HALF_EXTENT);
+        let half = ((hi - lo) * 0.5 + Vec3::splat(margin)).max(Vec3::splat(least));
         lo = mid - half;
         hi = mid + half;
         // View space looks down −Z: the point nearest the light has the largest z, which maps to depth 1
@@ -137,6 +143,17 @@ mod tests {
         assert!((c.z - 2.02 / 2.04).abs() < 1e-5, "top corner depth {}", c.z);
         let bottom = clip(m, Vec3::new(1.0, -1.0, 1.0));
         assert!((bottom.z - 0.02 / 2.04).abs() < 1e-5, "bottom corner depth {}", bottom.z);
+    }
+
+    #[test]
+    fn a_micrometre_scene_fills_the_map_as_a_metre_scene_does() {
+        // No absolute epsilon: the same box at 1e-6 scale lands on the same clip coordinates.
+        let at = |scale: f32| {
+            let m = LightCamera::fit(Vec3::new(0.5, 1.0, 0.35), corners(Vec3::splat(-scale), Vec3::splat(scale)));
+            clip(m.view_proj(), Vec3::splat(scale))
+        };
+        let (metre, micro) = (at(1.0), at(1e-6));
+        assert!((metre - micro).length() < 1e-4, "{metre:?} vs {micro:?}");
     }
 
     #[test]
