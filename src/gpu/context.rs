@@ -28,6 +28,17 @@ pub enum GpuError {
         /// wgpu's message.
         reason: String,
     },
+    /// wgpu rejected what a pass recorded while a frame ran (found by recording each pass alone in an error scope
+    /// once the frame failed).
+    #[error("GPU validation failed in pass `{pass}` (shader {shader}): {reason}")]
+    Pass {
+        /// The pass's name.
+        pass: String,
+        /// Its shader file.
+        shader: String,
+        /// wgpu's message.
+        reason: String,
+    },
     /// Something the plan needs that this device cannot do.
     #[error("{0}")]
     Unsupported(String),
@@ -200,6 +211,8 @@ impl Gpu {
             max_color_attachments: device.max_color_attachments,
             max_sampled_textures: device.max_sampled_textures_per_shader_stage,
             max_storage_textures: device.max_storage_textures_per_shader_stage,
+            max_storage_buffers: device.max_storage_buffers_per_shader_stage,
+            max_storage_buffer_binding_size: device.max_storage_buffer_binding_size,
             max_workgroup_size: [
                 device.max_compute_workgroup_size_x,
                 device.max_compute_workgroup_size_y,

@@ -18,6 +18,7 @@ pub enum Builtin {
     Frame,
     Mouse,
     Iteration,
+    Level,
     View,
     Proj,
     ViewProj,
@@ -44,7 +45,7 @@ pub enum Builtin {
 
 impl Builtin {
     /// Every built-in, in documentation order.
-    pub const ALL: [Builtin; 28] = [
+    pub const ALL: [Builtin; 29] = [
         Builtin::Resolution,
         Builtin::InvResolution,
         Builtin::OutputResolution,
@@ -52,6 +53,7 @@ impl Builtin {
         Builtin::Frame,
         Builtin::Mouse,
         Builtin::Iteration,
+        Builtin::Level,
         Builtin::View,
         Builtin::Proj,
         Builtin::ViewProj,
@@ -85,6 +87,7 @@ impl Builtin {
             Builtin::Frame => "frame",
             Builtin::Mouse => "mouse",
             Builtin::Iteration => "iteration",
+            Builtin::Level => "level",
             Builtin::View => "view",
             Builtin::Proj => "proj",
             Builtin::ViewProj => "view_proj",
@@ -114,7 +117,7 @@ impl Builtin {
         match self {
             Builtin::Resolution | Builtin::InvResolution | Builtin::OutputResolution => ValueType::Vec2F,
             Builtin::Time | Builtin::Near | Builtin::Far | Builtin::FovY => ValueType::F32,
-            Builtin::Frame | Builtin::Iteration | Builtin::ObjectIndex => ValueType::U32,
+            Builtin::Frame | Builtin::Iteration | Builtin::Level | Builtin::ObjectIndex => ValueType::U32,
             Builtin::CameraPosition | Builtin::LightDirection | Builtin::LightDirectionView | Builtin::LightColor => {
                 ValueType::Vec3F
             }

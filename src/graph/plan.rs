@@ -21,6 +21,10 @@ pub struct PhysicalId(pub usize);
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct UniformId(pub usize);
 
+/// A storage buffer of the pipeline file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct BufferId(pub usize);
+
 /// A sampler (the default set first, then the file's).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct SamplerId(pub usize);
@@ -40,6 +44,8 @@ pub struct LogicalTexture {
     pub image: Option<std::sync::Arc<crate::spec::image::ImageTexels>>,
     /// Survives across frames.
     pub persistent: bool,
+    /// Mip levels (at least 1).
+    pub mip_levels: u32,
     /// The GPU textures holding its versions (one, or two when it ping-pongs).
     pub physical: Vec<PhysicalId>,
     /// The GPU texture holding its content at the end of the frame (`None` when not allocated).
@@ -55,8 +61,10 @@ pub struct PhysicalTexture {
     pub logical: TextureId,
     /// Format.
     pub format: Format,
-    /// Size in pixels.
+    /// Size in pixels (level 0).
     pub size: (u32, u32),
+    /// Mip levels (at least 1).
+    pub mip_levels: u32,
     /// Render target or depth attachment at some point.
     pub render_target: bool,
     /// Sampled by some pass.
@@ -70,10 +78,55 @@ pub struct PhysicalTexture {
 }
 
 impl PhysicalTexture {
-    /// Bytes of GPU memory (texels × bytes per texel; no driver padding counted).
+    /// Bytes of GPU memory over every mip level (texels × bytes per texel; no driver padding counted).
     pub fn bytes(&self) -> u64 {
-        u64::from(self.size.0) * u64::from(self.size.1) * u64::from(self.format.bytes_per_texel())
+        (0..self.mip_levels)
+            .map(|level| {
+                let (w, h) = level_size(self.size, level);
+                u64::from(w) * u64::from(h) * u64::from(self.format.bytes_per_texel())
+            })
+            .sum()
     }
+}
+
+/// The size of mip level `level` of a texture of `size`: each side halved per level, rounded down, at least 1.
+pub fn level_size(size: (u32, u32), level: u32) -> (u32, u32) {
+    let shift = |side: u32| side.checked_shr(level).unwrap_or(0).max(1);
+    (shift(size.0), shift(size.1))
+}
+
+/// The number of levels of a full mip chain of `size`: `floor(log2(max side)) + 1`.
+pub fn full_mip_levels(size: (u32, u32)) -> u32 {
+    u32::BITS - size.0.max(size.1).max(1).leading_zeros()
+}
+
+/// A storage buffer.
+#[derive(Clone, Debug)]
+pub struct PlannedBuffer {
+    /// Its RON name.
+    pub name: String,
+    /// Element type and length.
+    pub spec: crate::spec::BufferSpec,
+    /// Bound by some surviving pass (only those are allocated).
+    pub used: bool,
+}
+
+impl PlannedBuffer {
+    /// Bytes of GPU memory.
+    pub fn bytes(&self) -> u64 {
+        u64::from(self.spec.length) * u64::from(self.spec.element.bytes())
+    }
+}
+
+/// A storage-buffer binding of a pass.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BufferBindingPlan {
+    /// Where it binds.
+    pub slot: Slot,
+    /// The buffer.
+    pub buffer: BufferId,
+    /// `read_write` in the shader (compute passes only).
+    pub writable: bool,
 }
 
 /// A uniform with its current value.
@@ -148,15 +201,23 @@ pub struct SamplerBindingPlan {
     pub filtering: bool,
 }
 
-/// Which GPU textures one iteration of a pass reads and writes.
+/// Which GPU textures one iteration of a pass reads and writes, and at which mip levels.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct IterationTargets {
     /// For each texture binding (same order as [`PlannedPass::textures`]), the GPU texture read.
     pub reads: Vec<PhysicalId>,
+    /// For each texture binding, the one mip level bound, or `None` for every level.
+    pub read_levels: Vec<Option<u32>>,
     /// For each colour target (a compute pass: each written texture), the GPU texture written.
     pub writes: Vec<PhysicalId>,
     /// For each storage binding (same order as the compute kind's `storage`), the GPU texture bound.
     pub storage: Vec<PhysicalId>,
+    /// For each storage binding, the mip level bound (a storage view has one level).
+    pub storage_levels: Vec<u32>,
+    /// The mip level of the colour targets (and written storage textures) this iteration writes.
+    pub level: u32,
+    /// The size of the targets at that level: the `resolution` built-in.
+    pub size: (u32, u32),
 }
 
 /// Kind-specific fields of a planned pass.
@@ -179,8 +240,9 @@ pub enum PlannedPassKind {
     Fullscreen,
     /// A compute dispatch per iteration.
     Compute {
-        /// Workgroups on x, y and z.
-        groups: [u32; 3],
+        /// Workgroups on x, y and z: iteration `i` dispatches `groups[i % groups.len()]` (one entry, or one per mip
+        /// level the pass writes in turn).
+        groups: Vec<[u32; 3]>,
         /// Storage-texture bindings.
         storage: Vec<StorageBindingPlan>,
     },
@@ -218,11 +280,13 @@ pub struct PlannedPass {
     pub samplers: Vec<SamplerBindingPlan>,
     /// Uniform buffers.
     pub uniforms: Vec<UniformBlockPlan>,
+    /// Storage-buffer bindings.
+    pub buffers: Vec<BufferBindingPlan>,
     /// Iterations to run.
     pub repeat: u32,
     /// Targets per iteration: iteration `i` uses `targets[i % targets.len()]` (one entry, or two when ping-ponging).
     pub targets: Vec<IterationTargets>,
-    /// Size of the colour targets in pixels.
+    /// Size of the colour targets in pixels (level 0; each iteration's level size is in its targets).
     pub target_size: (u32, u32),
     /// How the output combines with the colour targets.
     pub blend: Blend,
@@ -289,12 +353,16 @@ pub struct Plan {
     pub samplers: Vec<(String, SamplerSpec)>,
     /// Uniforms of the file.
     pub uniforms: Vec<PlannedUniform>,
+    /// Storage buffers of the file ([`BufferId`] indexes it).
+    pub buffers: Vec<PlannedBuffer>,
     /// Surviving passes, in execution order.
     pub passes: Vec<PlannedPass>,
     /// Dropped passes.
     pub culled: Vec<CulledPass>,
     /// The texture shown or saved, and the GPU texture holding its final version.
     pub output: (TextureId, PhysicalId),
+    /// The mip level of the output that is read back and shown (0 unless asked).
+    pub output_level: u32,
     /// Copies after the last pass (persistent ping-pong).
     pub frame_end_copies: Vec<FrameEndCopy>,
     /// Vertex attributes any scene pass reads (what the mesh loader must produce).
@@ -356,7 +424,12 @@ impl Plan {
     pub fn per_version_bytes(&self) -> u64 {
         let texture_bytes = |id: TextureId| {
             let texture = &self.textures[id.0];
-            u64::from(texture.size.0) * u64::from(texture.size.1) * u64::from(texture.format.bytes_per_texel())
+            (0..texture.mip_levels)
+                .map(|level| {
+                    let (w, h) = level_size(texture.size, level);
+                    u64::from(w) * u64::from(h) * u64::from(texture.format.bytes_per_texel())
+                })
+                .sum::<u64>()
         };
         let mut bytes = 0;
         for pass in &self.passes {
@@ -402,7 +475,10 @@ impl fmt::Display for Plan {
             let (kind, groups) = match &pass.kind {
                 PlannedPassKind::Scene { .. } => ("scene", String::new()),
                 PlannedPassKind::Fullscreen => ("fullscreen", String::new()),
-                PlannedPassKind::Compute { groups: [x, y, z], .. } => ("compute", format!("  groups {x}×{y}×{z}")),
+                PlannedPassKind::Compute { groups, .. } => {
+                    let counts: Vec<String> = groups.iter().map(|[x, y, z]| format!("{x}×{y}×{z}")).collect();
+                    ("compute", format!("  groups {}", counts.join(", ")))
+                }
             };
             let mut reads: Vec<&str> = pass.textures.iter().map(|t| self.textures[t.texture.0].name.as_str()).collect();
             if let PlannedPassKind::Compute { storage, .. } = &pass.kind {
@@ -410,7 +486,14 @@ impl fmt::Display for Plan {
                 reads.extend(loaded.map(|s| self.textures[s.texture.0].name.as_str()));
             }
             let writes: Vec<&str> = pass.writes.iter().map(|t| self.textures[t.0].name.as_str()).collect();
-            let repeat = if pass.repeat > 1 { format!(" ×{}", pass.repeat) } else { String::new() };
+            let repeat = match pass.targets.first() {
+                Some(first) if first.level != pass.iteration(pass.repeat - 1).level => {
+                    format!(" mips {}→{}", first.level, pass.iteration(pass.repeat - 1).level)
+                }
+                Some(first) if first.level > 0 => format!(" mip {}", first.level),
+                _ if pass.repeat > 1 => format!(" ×{}", pass.repeat),
+                _ => String::new(),
+            };
             writeln!(
                 f,
                 "  {:>2}. {:<16} {:<10}{:<5} reads [{}] writes [{}]{}  {}",
@@ -436,16 +519,38 @@ impl fmt::Display for Plan {
             let bytes: u64 = texture.physical.iter().map(|p| self.physical[p.0].bytes()).sum();
             let copies = if texture.physical.len() > 1 { " (ping-pong ×2)" } else { "" };
             let persistent = if texture.persistent { " persistent" } else { "" };
+            let mips = if texture.mip_levels > 1 { format!(" {} mips", texture.mip_levels) } else { String::new() };
             writeln!(
                 f,
-                "  {:<16} {:<14} {:>5}×{:<5} {:>12}{}{}",
+                "  {:<16} {:<14} {:>5}×{:<5} {:>12}{}{}{}",
                 texture.name,
                 format!("{:?}", texture.format),
                 texture.size.0,
                 texture.size.1,
                 human_bytes(bytes),
+                mips,
                 copies,
                 persistent
+            )?;
+        }
+        if !self.buffers.is_empty() {
+            writeln!(f, "buffers:")?;
+        }
+        for buffer in &self.buffers {
+            let state = if !buffer.used {
+                " unused: not allocated"
+            } else if buffer.spec.persistent {
+                " persistent"
+            } else {
+                " zeroed every frame"
+            };
+            writeln!(
+                f,
+                "  {:<16} {:<14} ×{:<10} {:>12}{state}",
+                buffer.name,
+                format!("{:?}", buffer.spec.element),
+                buffer.spec.length,
+                human_bytes(buffer.bytes())
             )?;
         }
         let unused: Vec<&str> = self.uniforms.iter().filter(|u| !u.used).map(|u| u.name.as_str()).collect();

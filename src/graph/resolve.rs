@@ -8,8 +8,8 @@ use std::collections::{BTreeMap, BTreeSet};
 use super::builtins::Builtin;
 use super::compile::{Compiler, MAX_TEXTURE_SIDE, default_samplers};
 use super::error::GraphError;
-use super::plan::{LogicalTexture, PlannedUniform, TextureId};
-use crate::spec::{SamplerSpec, SizeSpec, SpecPath, TextureSpec, UniformSpec};
+use super::plan::{BufferId, LogicalTexture, PlannedBuffer, PlannedUniform, TextureId, full_mip_levels};
+use crate::spec::{Mips, SamplerSpec, SizeSpec, SpecPath, TextureSpec, UniformSpec};
 
 /// What the names of the file stand for: the tables the checkers resolve names against.
 pub(super) struct Tables {
@@ -19,12 +19,19 @@ pub(super) struct Tables {
     pub(super) samplers: Vec<(String, SamplerSpec)>,
     /// The file's uniforms ([`super::plan::UniformId`] indexes it).
     pub(super) uniforms: Vec<PlannedUniform>,
+    /// The file's storage buffers ([`BufferId`] indexes it).
+    pub(super) buffers: Vec<PlannedBuffer>,
 }
 
 impl Tables {
     /// The texture of this name.
     pub(super) fn texture(&self, name: &str) -> Option<TextureId> {
         self.textures.iter().position(|t| t.name == name).map(TextureId)
+    }
+
+    /// The storage buffer of this name.
+    pub(super) fn buffer(&self, name: &str) -> Option<BufferId> {
+        self.buffers.iter().position(|b| b.name == name).map(BufferId)
     }
 
     /// Every texture name, for "did you mean".
@@ -54,7 +61,8 @@ impl Compiler<'_> {
         let textures = self.resolve_textures();
         let samplers = self.resolve_samplers();
         let uniforms = self.resolve_uniforms();
-        let tables = Tables { textures, samplers, uniforms };
+        let buffers = self.resolve_buffers(&textures);
+        let tables = Tables { textures, samplers, uniforms, buffers };
         let output = self.resolve_output(&tables)?;
         let retained = self.resolve_retained(&tables)?;
         self.check_pass_names();
@@ -81,6 +89,7 @@ impl Compiler<'_> {
         let mut textures = Vec::new();
         for (name, texture) in &spec.textures {
             let size = self.texture_size(name, texture);
+            let mip_levels = self.mip_levels(name, texture, size);
             textures.push(LogicalTexture {
                 name: name.clone(),
                 format: texture.format,
@@ -88,6 +97,7 @@ impl Compiler<'_> {
                 init: texture.init.clone(),
                 image: self.pipeline.images.get(name).cloned(),
                 persistent: texture.persistent,
+                mip_levels,
                 physical: Vec::new(),
                 last: None,
             });
@@ -126,6 +136,54 @@ impl Compiler<'_> {
             );
         }
         size
+    }
+
+    /// A texture's mip level count; records an error (and returns 1) when `Levels(n)` is out of range.
+    fn mip_levels(&mut self, name: &str, texture: &TextureSpec, size: (u32, u32)) -> u32 {
+        let full = full_mip_levels(size);
+        match texture.mips {
+            None => 1,
+            Some(Mips::Full) => full,
+            Some(Mips::Levels(n)) if (1..=full).contains(&n) => n,
+            Some(Mips::Levels(n)) => {
+                let at = self.span(&SpecPath::root().field("textures").key(name).field("mips"));
+                self.invalid(
+                    at,
+                    format!("texture `{name}`: {n} mip levels, but a {}×{} texture has 1..={full}", size.0, size.1),
+                    "here",
+                    Some("`mips: Full` gives every level down to 1×1".into()),
+                );
+                1
+            }
+        }
+    }
+
+    /// The file's storage buffers: a length of at least one, within the binding-size limit, and no texture's name.
+    fn resolve_buffers(&mut self, textures: &[LogicalTexture]) -> Vec<PlannedBuffer> {
+        let max = self.options.limits.max_storage_buffer_binding_size;
+        let mut buffers = Vec::new();
+        for (name, spec) in &self.pipeline.doc.value.buffers {
+            let at = self.span(&SpecPath::root().field("buffers").key(name));
+            let bytes = u64::from(spec.length) * u64::from(spec.element.bytes());
+            if spec.length == 0 || bytes > max {
+                self.invalid(
+                    self.span(&SpecPath::root().field("buffers").key(name).field("length")),
+                    format!(
+                        "buffer `{name}`: {} elements of {} bytes; 1 ..= {max} bytes are allowed ({})",
+                        spec.length,
+                        spec.element.bytes(),
+                        self.options.limits.describe()
+                    ),
+                    "here",
+                    None,
+                );
+            }
+            if textures.iter().any(|t| &t.name == name) {
+                self.invalid(at, format!("`{name}` names both a texture and a buffer"), "the buffer", None);
+            }
+            buffers.push(PlannedBuffer { name: name.clone(), spec: *spec, used: false });
+        }
+        buffers
     }
 
     fn resolve_samplers(&self) -> Vec<(String, SamplerSpec)> {

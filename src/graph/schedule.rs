@@ -117,8 +117,10 @@ impl Compiler<'_> {
     /// A surviving pass with its GPU textures.
     fn plan_pass(&self, index: usize, pass: &Checked, tables: &Tables, pingpong: &mut PingPong) -> PlannedPass {
         let spec = &self.pipeline.doc.value.passes[index];
-        let repeat = spec.common.repeat;
-        let (targets, depth) = pingpong.plan_pass(&tables.textures, pass, repeat);
+        let target_size = pass.written().next().map_or(self.options.output_size, |t| tables.textures[t.0].size);
+        // A pass that runs once per mip level repeats once per level (its `repeat` is 1).
+        let repeat = if pass.mip.per_level() { pass.mip.levels.len() as u32 } else { spec.common.repeat };
+        let (targets, depth) = pingpong.plan_pass(&tables.textures, pass, repeat, target_size);
         let kind = match &spec.kind {
             PassKind::Scene { clear, cull, .. } => {
                 let albedo = pass.shader.interface.textures.iter().find(|t| t.name == super::builtins::ALBEDO_TEXTURE);
@@ -132,7 +134,7 @@ impl Compiler<'_> {
             }
             PassKind::Fullscreen => PlannedPassKind::Fullscreen,
             PassKind::Compute { .. } => PlannedPassKind::Compute {
-                groups: pass.dispatch.unwrap_or([1, 1, 1]),
+                groups: pass.dispatch.clone().unwrap_or_else(|| vec![[1, 1, 1]]),
                 storage: pass
                     .storage
                     .iter()
@@ -145,7 +147,6 @@ impl Compiler<'_> {
                     .collect(),
             },
         };
-        let target_size = pass.written().next().map_or(self.options.output_size, |t| tables.textures[t.0].size);
         let textures = pass
             .reads
             .iter()
@@ -173,6 +174,7 @@ impl Compiler<'_> {
             textures,
             samplers: pass.samplers.clone(),
             uniforms: pass.uniforms.clone(),
+            buffers: pass.buffers.clone(),
             repeat,
             targets,
             target_size,

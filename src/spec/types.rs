@@ -23,6 +23,9 @@ pub struct PipelineSpec {
     /// Named samplers, in addition to the default set.
     #[serde(default)]
     pub samplers: BTreeMap<String, SamplerSpec>,
+    /// Storage buffers (arrays) passes read and write, by name (names shared with no texture).
+    #[serde(default)]
+    pub buffers: BTreeMap<String, BufferSpec>,
     /// The pass chain, executed in this order.
     pub passes: Vec<PassSpec>,
     /// The texture shown or saved.
@@ -54,6 +57,70 @@ pub struct TextureSpec {
     /// Keep content across frames (history); may then be read before it is written in a frame.
     #[serde(default)]
     pub persistent: bool,
+    /// Mip levels (one when left out).
+    #[serde(default)]
+    pub mips: Option<Mips>,
+}
+
+/// How many mip levels a texture has. Level `l` is `max(1, size >> l)` on each side.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+pub enum Mips {
+    /// Every level down to 1×1: `floor(log2(max(width, height))) + 1`.
+    Full,
+    /// This many levels (at least 1, at most what `Full` gives).
+    Levels(u32),
+}
+
+/// Which mip level a pass writes, and how often it runs.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+pub enum Mip {
+    /// Writes level 0; textures it reads are bound with every level.
+    #[default]
+    Base,
+    /// Writes this level of every texture it writes.
+    At(u32),
+    /// Runs once per level `l = 1 .. N−1` of the textures it writes (N levels), writing level `l`; a texture it also
+    /// reads is bound as level `l − 1` alone (a downsampling chain).
+    Down,
+    /// Runs once per level `l = N−2 .. 0`, writing level `l`; a texture it also reads is bound as level `l + 1`
+    /// alone (an upsampling chain).
+    Up,
+}
+
+/// A storage buffer: an array of `length` elements, bound to a WGSL `var<storage, ..>` array of its name.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(deny_unknown_fields)]
+pub struct BufferSpec {
+    /// The element type.
+    pub element: Element,
+    /// How many elements.
+    pub length: u32,
+    /// Keep the content across frames; otherwise every frame starts with the buffer zeroed.
+    #[serde(default)]
+    pub persistent: bool,
+}
+
+/// The element type of a storage buffer (WGSL: `u32` or `atomic<u32>`, `i32` or `atomic<i32>`, `f32`, `vec2<f32>`,
+/// `vec4<f32>`).
+#[allow(missing_docs)]
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+pub enum Element {
+    U32,
+    I32,
+    F32,
+    Vec2,
+    Vec4,
+}
+
+impl Element {
+    /// Bytes per element (the WGSL array stride: each type's size is its alignment's multiple).
+    pub fn bytes(self) -> u32 {
+        match self {
+            Element::U32 | Element::I32 | Element::F32 => 4,
+            Element::Vec2 => 8,
+            Element::Vec4 => 16,
+        }
+    }
 }
 
 /// Size class of a texture.
@@ -293,6 +360,8 @@ pub struct PassCommon {
     pub blend: Blend,
     /// What the colour targets hold when the pass starts (`None`: cleared; raster passes).
     pub load: Option<Load>,
+    /// Which mip level it writes, and whether it runs once per level.
+    pub mip: Mip,
 }
 
 /// A value a pass gives one uniform member (`set: {"direction": Vec2((1.0, 0.0))}`); typed like [`UniformSpec`].
@@ -359,6 +428,8 @@ enum RawPass {
         #[serde(default)]
         set: BTreeMap<String, PassValue>,
         #[serde(default)]
+        mip: Mip,
+        #[serde(default)]
         blend: Blend,
         #[serde(default)]
         load: Option<Load>,
@@ -385,6 +456,8 @@ enum RawPass {
         #[serde(default)]
         set: BTreeMap<String, PassValue>,
         #[serde(default)]
+        mip: Mip,
+        #[serde(default)]
         blend: Blend,
         #[serde(default)]
         load: Option<Load>,
@@ -404,6 +477,8 @@ enum RawPass {
         enabled: bool,
         #[serde(default)]
         set: BTreeMap<String, PassValue>,
+        #[serde(default)]
+        mip: Mip,
         dispatch: Dispatch,
     },
 }
@@ -420,20 +495,23 @@ impl From<RawPass> for PassSpec {
                 repeat,
                 enabled,
                 set,
+                mip,
                 blend,
                 load,
                 depth,
                 clear,
                 cull,
             } => PassSpec {
-                common: PassCommon { name, shader, reads, writes, bind, repeat, enabled, set, blend, load },
+                common: PassCommon { name, shader, reads, writes, bind, repeat, enabled, set, blend, load, mip },
                 kind: PassKind::Scene { depth, clear, cull },
             },
-            RawPass::Fullscreen { name, shader, reads, writes, bind, repeat, enabled, set, blend, load } => PassSpec {
-                common: PassCommon { name, shader, reads, writes, bind, repeat, enabled, set, blend, load },
-                kind: PassKind::Fullscreen,
-            },
-            RawPass::Compute { name, shader, reads, writes, bind, repeat, enabled, set, dispatch } => PassSpec {
+            RawPass::Fullscreen { name, shader, reads, writes, bind, repeat, enabled, set, mip, blend, load } => {
+                PassSpec {
+                    common: PassCommon { name, shader, reads, writes, bind, repeat, enabled, set, blend, load, mip },
+                    kind: PassKind::Fullscreen,
+                }
+            }
+            RawPass::Compute { name, shader, reads, writes, bind, repeat, enabled, set, mip, dispatch } => PassSpec {
                 common: PassCommon {
                     name,
                     shader,
@@ -445,6 +523,7 @@ impl From<RawPass> for PassSpec {
                     set,
                     blend: Blend::Replace,
                     load: None,
+                    mip,
                 },
                 kind: PassKind::Compute { dispatch },
             },

@@ -8,7 +8,9 @@
 //! pass has its own entry-point and dispatch check (`compute`) and storage-texture check (`storage`), and reuses
 //! the rest.
 
+mod buffers;
 mod compute;
+mod mips;
 mod outputs;
 mod samplers;
 mod state;
@@ -26,11 +28,12 @@ use super::builtins::Attribute;
 use super::cache::ShaderCache;
 use super::compile::{Compiler, MAX_REPEAT, cached_shader};
 use super::error::GraphError;
-use super::plan::{SamplerBindingPlan, TextureId, UniformBlockPlan, UniformId};
+use super::plan::{BufferBindingPlan, BufferId, SamplerBindingPlan, TextureId, UniformBlockPlan, UniformId};
 use super::resolve::Tables;
 use crate::diag::Span;
 use crate::shader::{self, EntryPoint, Shader};
 use crate::spec::{PassKind, PassSpec, SpecPath};
+pub(super) use mips::PassMip;
 
 /// A pass after name resolution and shader checks, before culling: typed handles only.
 pub(super) struct Checked {
@@ -54,16 +57,30 @@ pub(super) struct Checked {
     pub(super) used_uniforms: Vec<UniformId>,
     /// Storage-texture bindings and the texture each binds (compute passes).
     pub(super) storage: Vec<(shader::StorageTextureBinding, TextureId)>,
-    /// Workgroups per dispatch (compute passes).
-    pub(super) dispatch: Option<[u32; 3]>,
+    /// Workgroups per dispatch, one entry per level it writes in turn (compute passes).
+    pub(super) dispatch: Option<Vec<[u32; 3]>>,
     /// Whether it loads its colour targets (`load: Load`): it then reads what they hold.
     pub(super) loads: bool,
+    /// The mip level each iteration writes, and the level of a texture it also reads.
+    pub(super) mip: PassMip,
+    /// Storage-buffer bindings.
+    pub(super) buffers: Vec<BufferBindingPlan>,
 }
 
 impl Checked {
     /// Every texture it writes: colour targets (or storage textures), then depth.
     pub(super) fn written(&self) -> impl Iterator<Item = TextureId> + '_ {
         self.writes.iter().chain(self.depth.iter()).copied()
+    }
+
+    /// Storage buffers whose content it reads (every binding: a `read_write` one is updated in place).
+    pub(super) fn buffers_read(&self) -> impl Iterator<Item = BufferId> + '_ {
+        self.buffers.iter().map(|b| b.buffer)
+    }
+
+    /// Storage buffers it writes.
+    pub(super) fn buffers_written(&self) -> impl Iterator<Item = BufferId> + '_ {
+        self.buffers.iter().filter(|b| b.writable).map(|b| b.buffer)
     }
 
     /// Every texture whose earlier content it reads: sampled textures, read-only and read-write storage textures,
@@ -75,13 +92,15 @@ impl Checked {
     }
 
     /// Textures it reads and writes as two versions (ping-pong): written, and sampled or read as read-only storage
-    /// (a `read_write` storage texture is modified in place instead).
+    /// (a `read_write` storage texture is modified in place instead). A pass that runs once per mip level reads
+    /// another level of what it writes: one version.
     pub(super) fn feedback(&self) -> impl Iterator<Item = TextureId> + '_ {
+        let per_level = self.mip.per_level();
         let read_only = |t: &TextureId| {
             self.reads.iter().any(|(_, r)| r == t)
                 || self.storage.iter().any(|(b, s)| s == t && b.access == shader::StorageAccess::Read)
         };
-        self.writes.iter().copied().filter(move |t| read_only(t))
+        self.writes.iter().copied().filter(move |t| !per_level && read_only(t))
     }
 }
 
@@ -143,6 +162,7 @@ impl Compiler<'_> {
             self.check_targets(&at, tables, &listed)
         };
         let loads = !at.is_compute() && self.check_pass_state(&at, tables, &writes);
+        let mip = self.check_mip(&at, tables, &writes, &listed);
 
         let path = crate::spec::resolve(self.pipeline.doc.dir(), &pass.common.shader);
         let shader = match cached_shader(cache, self.pipeline, path, at.shader_at.clone()) {
@@ -154,13 +174,14 @@ impl Compiler<'_> {
         };
         let (raster, dispatch) = if at.is_compute() {
             let entry = self.check_compute_entry(&at, &shader)?;
-            (None, self.check_dispatch(&at, tables, &shader, entry))
+            (None, self.check_dispatch(&at, tables, &shader, entry, mip.as_ref()))
         } else {
             (Some(self.check_entry_points(&at, &shader)?), None)
         };
         self.check_unsupported_globals(&at, &shader);
         let storage = self.check_storage_textures(&at, tables, &shader, &listed, &writes);
         let reads = self.check_textures(&at, tables, &shader, &listed, &storage);
+        let buffers = self.check_buffers(&at, tables, &shader);
         let samplers = self.check_samplers(&at, tables, &shader, &reads);
         let (uniforms, used_uniforms) = self.check_uniforms(&at, tables, &shader);
         let mut attributes = Vec::new();
@@ -174,6 +195,7 @@ impl Compiler<'_> {
         if self.errors.len() > at.errors_before {
             return None;
         }
+        let mip = mip?;
         Some(Checked {
             shader,
             reads,
@@ -187,6 +209,8 @@ impl Compiler<'_> {
             storage,
             dispatch,
             loads,
+            mip,
+            buffers,
         })
     }
 
