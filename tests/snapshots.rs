@@ -280,9 +280,11 @@ snapshot_tests!(
     outline_relative,
     phong,
     phong_ao,
+    shadow_toon,
     ssao_hemisphere,
     ssao_toon,
     ssao_toon_improved,
+    textured_toon,
     toon_ao,
 );
 

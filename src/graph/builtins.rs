@@ -2,6 +2,11 @@
 
 use crate::shader::ValueType;
 
+/// The texture global a scene pass's shader reads each object's albedo texture through (the scene object's
+/// `albedo`, or a 1×1 white texture): bound per object by the runner, never a pipeline texture, so it is not listed
+/// in `reads`. Declared `var albedo_map: texture_2d<f32>`.
+pub const ALBEDO_TEXTURE: &str = "albedo_map";
+
 /// A value the runner computes: per frame and pass, or per object in scene passes.
 #[allow(missing_docs)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -27,6 +32,8 @@ pub enum Builtin {
     LightDirection,
     LightDirectionView,
     LightColor,
+    LightView,
+    LightViewProj,
     // Per object (scene passes only):
     Model,
     NormalMatrix,
@@ -38,7 +45,7 @@ pub enum Builtin {
 
 impl Builtin {
     /// Every built-in, in documentation order.
-    pub const ALL: [Builtin; 27] = [
+    pub const ALL: [Builtin; 29] = [
         Builtin::Resolution,
         Builtin::InvResolution,
         Builtin::OutputResolution,
@@ -60,6 +67,8 @@ impl Builtin {
         Builtin::LightDirection,
         Builtin::LightDirectionView,
         Builtin::LightColor,
+        Builtin::LightView,
+        Builtin::LightViewProj,
         Builtin::Model,
         Builtin::NormalMatrix,
         Builtin::ModelView,
@@ -92,6 +101,8 @@ impl Builtin {
             Builtin::LightDirection => "light_direction",
             Builtin::LightDirectionView => "light_direction_view",
             Builtin::LightColor => "light_color",
+            Builtin::LightView => "light_view",
+            Builtin::LightViewProj => "light_view_proj",
             Builtin::Model => "model",
             Builtin::NormalMatrix => "normal_matrix",
             Builtin::ModelView => "model_view",
@@ -117,6 +128,8 @@ impl Builtin {
             | Builtin::InvView
             | Builtin::InvProj
             | Builtin::InvViewProj
+            | Builtin::LightView
+            | Builtin::LightViewProj
             | Builtin::Model
             | Builtin::NormalMatrix
             | Builtin::ModelView

@@ -41,6 +41,7 @@ impl Executor {
             camera: self.camera,
             towards_light: self.scene.as_ref().map_or(glam::Vec3::Y, |s| s.towards_light),
             light_color: self.scene.as_ref().map_or(glam::Vec3::ONE, |s| s.light_color),
+            light: self.scene.as_ref().map_or(crate::scene::LightCamera::IDENTITY, |s| s.light),
             mouse: self.mouse,
         };
         self.write_uniforms(gpu, &frame_values);
@@ -259,11 +260,8 @@ fn bind(render_pass: &mut wgpu::RenderPass, gpu_pass: &GpuPass, set: usize, obje
             let block = &gpu_pass.blocks[*b];
             *offset = (block.stride * copy_index(block, object, iteration, objects)) as u32;
         }
-        render_pass.set_bind_group(
-            group.group,
-            &group.bind_group,
-            &offsets[..group.blocks.len().min(MAX_DYNAMIC_BLOCKS)],
-        );
+        let bind_group = group.per_object.get(object as usize).unwrap_or(&group.bind_group);
+        render_pass.set_bind_group(group.group, bind_group, &offsets[..group.blocks.len().min(MAX_DYNAMIC_BLOCKS)]);
     }
 }
 
