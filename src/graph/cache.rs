@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use crate::diag::{Sources, Span};
-use crate::shader::{self, Shader, ShaderError};
+use crate::shader::{self, PassStages, Shader, ShaderError};
 
 /// Parsed shaders by path, reused while their expanded text stays the same.
 #[derive(Default, Debug, Clone)]
@@ -38,20 +38,32 @@ impl ShaderCache {
     }
 
     /// The shader at `path`: expanded against `sources` (registering every file it reads there), then parsed,
-    /// validated and reflected unless the same path expanded to the same text before. `named_at` is where the
-    /// pipeline names it.
-    pub fn load(&mut self, sources: &Sources, path: &Path, named_at: Option<Span>) -> Result<Arc<Shader>, ShaderError> {
+    /// validated and reflected unless the same path expanded to the same text, read in the same language, before.
+    /// `named_at` is where the pipeline names it; `stages` what the pass runs (a `.glsl` file's stage).
+    pub fn load(
+        &mut self,
+        sources: &Sources,
+        path: &Path,
+        named_at: Option<Span>,
+        stages: PassStages,
+    ) -> Result<Arc<Shader>, ShaderError> {
+        // The language decides whether a cached entry serves; a refused one (GLSL in a Scene pass) never does, and is
+        // reported below, located, once the shader's file is registered.
+        let language = shader::language::language(path, stages, named_at.as_ref(), &Span::new(0, 0..0));
         if let Some(entry) = self.entries.get(path)
             && (entry.generation == self.generation || self.frozen)
+            && language.as_ref().is_ok_and(|l| *l == entry.shader.language)
         {
             return Ok(entry.shader.clone());
         }
-        let source = shader::expand(sources, path, named_at)?;
+        let source = shader::expand(sources, path, named_at.clone())?;
+        let language = shader::language::language(path, stages, named_at.as_ref(), &Span::new(source.root, 0..0))?;
         let shader = match self.entries.get(path) {
-            Some(entry) if entry.shader.source.text == source.text => {
+            Some(entry) if entry.shader.source.text == source.text && entry.shader.language == language => {
                 let old = &entry.shader;
                 Shader {
                     path: path.to_path_buf(),
+                    language,
                     source,
                     module: old.module.clone(),
                     interface: old.interface.clone(),
@@ -59,7 +71,7 @@ impl ShaderCache {
             }
             _ => {
                 self.parses += 1;
-                shader::from_expanded(path, source)?
+                shader::from_expanded(path, source, language)?
             }
         };
         let shader = Arc::new(shader);
@@ -102,14 +114,14 @@ mod tests {
 
         cache.begin_compile();
         let first = Sources::new();
-        cache.load(&first, &path, None).expect("loads");
+        cache.load(&first, &path, None, PassStages::Fragment).expect("loads");
         assert_eq!(cache.parses, 1);
 
         // A second compile against new sources: served from the cache, but both files are in the new registry,
         // and the shader's spans point into it.
         cache.begin_compile();
         let second = Sources::new();
-        let shader = cache.load(&second, &path, None).expect("loads");
+        let shader = cache.load(&second, &path, None, PassStages::Fragment).expect("loads");
         assert_eq!(cache.parses, 1, "unchanged text is not parsed again");
         let names: Vec<String> =
             second.paths().iter().map(|p| p.file_name().unwrap().to_string_lossy().into_owned()).collect();
@@ -117,14 +129,14 @@ mod tests {
         assert_eq!(second.path(shader.source.root), path);
         assert_eq!(second.path(shader.span(0..1).file), dir.path().join("inc.wgsl"), "the include comes first");
         // Twice in one compile: one shared shader, no second expansion.
-        let again = cache.load(&second, &path, None).expect("loads");
+        let again = cache.load(&second, &path, None, PassStages::Fragment).expect("loads");
         assert!(Arc::ptr_eq(&shader, &again));
         assert_eq!(second.paths().len(), 2);
 
         // The include changes: the text differs, so it is parsed again.
         std::fs::write(dir.path().join("inc.wgsl"), "const K: f32 = 0.5;\n").expect("write");
         cache.begin_compile();
-        cache.load(&Sources::new(), &path, None).expect("loads");
+        cache.load(&Sources::new(), &path, None, PassStages::Fragment).expect("loads");
         assert_eq!(cache.parses, 2);
     }
 }

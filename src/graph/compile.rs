@@ -182,8 +182,9 @@ pub(super) fn cached_shader(
     pipeline: &LoadedPipeline,
     path: PathBuf,
     at: Span,
+    stages: shader::PassStages,
 ) -> Result<Arc<Shader>, shader::ShaderError> {
-    cache.load(&pipeline.sources, &path, Some(at))
+    cache.load(&pipeline.sources, &path, Some(at), stages)
 }
 
 /// The WGSL type a uniform of the file binds to.

@@ -2,8 +2,8 @@
 //! as `Invalid image [1]`, a validation error of a whole function): the best place in the source this module can
 //! find, labelled as a guess, so that every diagnostic names a file and a line.
 
-use super::ExpandedSource;
 use super::nesting::deepest_bracket;
+use super::{ExpandedSource, Language};
 use crate::diag::Span;
 
 /// The first whole-word occurrence of `word` in `text` after `prefix` (e.g. `fn `), or of `word` alone.
@@ -67,8 +67,13 @@ pub(super) fn unspanned(source: &ExpandedSource, message: &str, notes: &[String]
     at_start(source)
 }
 
-/// A location for a validation error that naga reported without spans: the definition it names.
-pub(super) fn unspanned_validation(source: &ExpandedSource, error: &naga::valid::ValidationError) -> (Span, String) {
+/// A location for a validation error that naga reported without spans: the definition it names (in GLSL, where
+/// definitions have no keyword of their own, the first whole-word use of its name).
+pub(super) fn unspanned_validation(
+    source: &ExpandedSource,
+    language: Language,
+    error: &naga::valid::ValidationError,
+) -> (Span, String) {
     use naga::valid::ValidationError as E;
     let (prefix, name) = match error {
         E::Function { name, .. } | E::EntryPoint { name, .. } => ("fn ", name.as_str()),
@@ -78,6 +83,7 @@ pub(super) fn unspanned_validation(source: &ExpandedSource, error: &naga::valid:
         E::GlobalVariable { name, .. } => ("", name.as_str()),
         _ => ("", ""),
     };
+    let prefix = if language == Language::Wgsl { prefix } else { "" };
     match find_word(&source.text, prefix, name) {
         Some(range) => (source.map(range), "naga gives no finer position than this definition".to_owned()),
         None => at_start(source),

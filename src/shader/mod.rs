@@ -1,8 +1,13 @@
-//! The naga front: WGSL with `#include`s is expanded, parsed, validated and reflected; naga's diagnostics are
-//! mapped back to the file and line each piece came from.
+//! The naga front: WGSL or GLSL with `#include`s is expanded, parsed (WGSL by naga's WGSL front end, GLSL by its
+//! GLSL front end with the stage the extension or the pass names: `language`, `glsl`), validated and reflected;
+//! naga's diagnostics are mapped back to the file and line each piece came from.
 //!
 //! May use: `diag`, `spec` (to read files). Knows nothing of passes or GPUs.
 
+mod glsl;
+#[cfg(test)]
+mod glsl_tests;
+pub mod language;
 mod locate;
 pub mod nesting;
 pub mod reflect;
@@ -13,6 +18,7 @@ mod tests;
 use std::path::{Path, PathBuf};
 
 use codespan_reporting::diagnostic::{Diagnostic, Label};
+pub use language::{Language, PassStages};
 pub use reflect::*;
 pub use source::{ExpandedSource, IncludeError, expand};
 
@@ -23,6 +29,8 @@ use crate::diag::{self, FileId, Report, Sources, Span};
 pub struct Shader {
     /// The file as named by the pipeline.
     pub path: PathBuf,
+    /// The front end that read it (WGSL, or GLSL of one stage).
+    pub language: Language,
     /// Expanded text and source map.
     pub source: ExpandedSource,
     /// The validated module, handed to the GPU layer as is (no second parse).
@@ -44,9 +52,11 @@ pub enum ShaderError {
     /// Reading or `#include` expansion failed.
     #[error(transparent)]
     Include(#[from] IncludeError),
-    /// WGSL syntax or type error.
+    /// A syntax or type error (WGSL or GLSL).
     #[error("{message}")]
     Parse {
+        /// `WGSL` or `GLSL`.
+        language: &'static str,
         /// naga's message.
         message: String,
         /// naga's labels, mapped to files.
@@ -57,12 +67,26 @@ pub enum ShaderError {
     /// naga's validator rejected the module.
     #[error("{message}")]
     Validation {
+        /// `WGSL` or `GLSL`.
+        language: &'static str,
         /// The error chain.
         message: String,
         /// naga's labels, mapped to files.
         labels: Vec<(Span, String)>,
         /// The causes beneath the message.
         notes: Vec<String>,
+    },
+    /// A shader the runner cannot run where the pipeline puts it (a GLSL shader in a Scene pass).
+    #[error("{message}")]
+    Unsupported {
+        /// What is refused and why.
+        message: String,
+        /// Where (the pipeline's `shader` field).
+        at: Span,
+        /// The label there.
+        label: String,
+        /// What to do instead.
+        help: Option<String>,
     },
 }
 
@@ -74,14 +98,18 @@ impl ShaderError {
             ShaderError::Include(error @ (IncludeError::Malformed { at } | IncludeError::Cycle { at, .. })) => {
                 Diagnostic::error().with_message(error.to_string()).with_labels(vec![diag::primary(at, "here")])
             }
-            ShaderError::Parse { message, labels, notes } => Diagnostic::error()
-                .with_message(format!("WGSL parse error: {message}"))
+            ShaderError::Parse { language, message, labels, notes } => Diagnostic::error()
+                .with_message(format!("{language} parse error: {message}"))
                 .with_labels(to_labels(labels))
                 .with_notes(notes.clone()),
-            ShaderError::Validation { message, labels, notes } => Diagnostic::error()
-                .with_message(format!("WGSL validation error: {message}"))
+            ShaderError::Validation { language, message, labels, notes } => Diagnostic::error()
+                .with_message(format!("{language} validation error: {message}"))
                 .with_labels(to_labels(labels))
                 .with_notes(notes.clone()),
+            ShaderError::Unsupported { message, at, label, help } => Diagnostic::error()
+                .with_message(message.clone())
+                .with_labels(vec![diag::primary(at, label.clone())])
+                .with_notes(help.iter().map(|h| format!("help: {h}")).collect()),
         }
     }
 
@@ -108,20 +136,37 @@ fn to_labels(labels: &[(Span, String)]) -> Vec<Label<FileId>> {
 /// memory.
 pub const NAGA_STACK_BYTES: usize = 256 << 20;
 
-/// Expands, parses, validates and reflects the WGSL file at `path`. `named_at` is where a pipeline named it.
+/// Expands, parses, validates and reflects the shader at `path` as a Fullscreen pass would run it (a `.glsl` file
+/// as a fragment shader); see [`load_shader_for`]. `named_at` is where a pipeline named it.
+pub fn load_shader(sources: &Sources, path: &Path, named_at: Option<Span>) -> Result<Shader, ShaderError> {
+    load_shader_for(sources, path, named_at, PassStages::Fragment)
+}
+
+/// Expands, parses, validates and reflects the shader at `path` for a pass that runs `stages`: WGSL, or GLSL by
+/// its extension (`.frag`, `.comp`, `.vert`; `.glsl` takes the stage from `stages`). `named_at` is where a
+/// pipeline named it.
 ///
 /// naga runs on its own thread with a [`NAGA_STACK_BYTES`] stack, after a statement-complexity limit of our own
 /// ([`nesting::MAX_STATEMENT_OPERATORS`]), so no input can overflow the stack; a panic inside naga becomes an
 /// error. Every error has a location: naga's errors without a span point at the best place this module can find.
-pub fn load_shader(sources: &Sources, path: &Path, named_at: Option<Span>) -> Result<Shader, ShaderError> {
-    from_expanded(path, expand(sources, path, named_at)?)
+pub fn load_shader_for(
+    sources: &Sources,
+    path: &Path,
+    named_at: Option<Span>,
+    stages: PassStages,
+) -> Result<Shader, ShaderError> {
+    let source = expand(sources, path, named_at.clone())?;
+    let language = language::language(path, stages, named_at.as_ref(), &Span::new(source.root, 0..0))?;
+    from_expanded(path, source, language)
 }
 
-/// Parses, validates and reflects an already expanded shader (the part [`crate::graph::ShaderCache`] reuses), on
-/// naga's own big-stack thread after the statement-complexity limit, as [`load_shader`] says.
-pub fn from_expanded(path: &Path, source: ExpandedSource) -> Result<Shader, ShaderError> {
+/// Parses (in `language`), validates and reflects an already expanded shader (the part
+/// [`crate::graph::ShaderCache`] reuses), on naga's own big-stack thread after the statement-complexity limit, as
+/// [`load_shader_for`] says.
+pub fn from_expanded(path: &Path, source: ExpandedSource, language: Language) -> Result<Shader, ShaderError> {
     if let Some(found) = nesting::too_complex(&source.text, nesting::MAX_STATEMENT_OPERATORS) {
         return Err(ShaderError::Parse {
+            language: language.name(),
             message: format!(
                 "statement too complex: more than {} operators (naga would overflow its stack)",
                 nesting::MAX_STATEMENT_OPERATORS
@@ -134,10 +179,11 @@ pub fn from_expanded(path: &Path, source: ExpandedSource) -> Result<Shader, Shad
         let worker = std::thread::Builder::new()
             .name("naga".into())
             .stack_size(NAGA_STACK_BYTES)
-            .spawn_scoped(scope, || parse_and_validate(&source));
+            .spawn_scoped(scope, || parse_and_validate(&source, language));
         match worker {
-            Ok(handle) => handle.join().unwrap_or_else(|panic| Err(naga_panicked(&source, panic.as_ref()))),
+            Ok(handle) => handle.join().unwrap_or_else(|panic| Err(naga_panicked(&source, language, panic.as_ref()))),
             Err(error) => Err(ShaderError::Parse {
+                language: language.name(),
                 message: format!("cannot start the shader compiler thread: {error}"),
                 labels: vec![(Span::new(source.root, 0..0), "while compiling this shader".to_owned())],
                 notes: Vec::new(),
@@ -145,34 +191,28 @@ pub fn from_expanded(path: &Path, source: ExpandedSource) -> Result<Shader, Shad
         }
     })?;
     let (module, interface) = front;
-    Ok(Shader { path: path.to_path_buf(), source, module, interface })
+    Ok(Shader { path: path.to_path_buf(), language, source, module, interface })
 }
 
-fn naga_panicked(source: &ExpandedSource, panic: &(dyn std::any::Any + Send)) -> ShaderError {
+fn naga_panicked(source: &ExpandedSource, language: Language, panic: &(dyn std::any::Any + Send)) -> ShaderError {
     let what = panic
         .downcast_ref::<&str>()
         .map(|s| (*s).to_owned())
         .or_else(|| panic.downcast_ref::<String>().cloned())
         .unwrap_or_else(|| "no message".to_owned());
     ShaderError::Parse {
+        language: language.name(),
         message: format!("naga panicked on this shader: {what}"),
         labels: vec![(Span::new(source.root, 0..0), "in this shader".to_owned())],
         notes: vec!["this is a naga bug; please report the shader".to_owned()],
     }
 }
 
-fn parse_and_validate(source: &ExpandedSource) -> Result<(naga::Module, Interface), ShaderError> {
-    let module = naga::front::wgsl::parse_str(&source.text).map_err(|error| {
-        let mut labels: Vec<(Span, String)> = error
-            .labels()
-            .map(|(span, label)| (source.map(span.to_range().unwrap_or(0..0)), label.to_owned()))
-            .collect();
-        let notes: Vec<String> = error.notes().map(str::to_owned).collect();
-        if labels.is_empty() {
-            labels.push(locate::unspanned(source, error.message(), &notes));
-        }
-        ShaderError::Parse { message: error.message().to_owned(), labels, notes }
-    })?;
+fn parse_and_validate(source: &ExpandedSource, language: Language) -> Result<(naga::Module, Interface), ShaderError> {
+    let module = match language {
+        Language::Wgsl => parse_wgsl(source)?,
+        Language::Glsl(stage) => glsl::parse(source, stage)?,
+    };
     let mut validator = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), capabilities());
     let info = validator.validate(&module).map_err(|error| {
         let mut notes = Vec::new();
@@ -184,12 +224,26 @@ fn parse_and_validate(source: &ExpandedSource) -> Result<(naga::Module, Interfac
         let mut labels: Vec<(Span, String)> =
             error.spans().map(|(span, label)| (source.map(span.to_range().unwrap_or(0..0)), label.clone())).collect();
         if labels.is_empty() {
-            labels.push(locate::unspanned_validation(source, error.as_inner()));
+            labels.push(locate::unspanned_validation(source, language, error.as_inner()));
         }
-        ShaderError::Validation { message: error.as_inner().to_string(), labels, notes }
+        ShaderError::Validation { language: language.name(), message: error.as_inner().to_string(), labels, notes }
     })?;
-    let interface = reflect(&module, &info, &source.text);
+    let interface = reflect(&module, &info, &source.text, language);
     Ok((module, interface))
+}
+
+fn parse_wgsl(source: &ExpandedSource) -> Result<naga::Module, ShaderError> {
+    naga::front::wgsl::parse_str(&source.text).map_err(|error| {
+        let mut labels: Vec<(Span, String)> = error
+            .labels()
+            .map(|(span, label)| (source.map(span.to_range().unwrap_or(0..0)), label.to_owned()))
+            .collect();
+        let notes: Vec<String> = error.notes().map(str::to_owned).collect();
+        if labels.is_empty() {
+            labels.push(locate::unspanned(source, error.message(), &notes));
+        }
+        ShaderError::Parse { language: "WGSL", message: error.message().to_owned(), labels, notes }
+    })
 }
 
 /// What shaders may use: what the device gives on every adapter the runner targets.

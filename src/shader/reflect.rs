@@ -1,5 +1,7 @@
 //! What a validated naga module declares, in the terms the graph compiler binds by: textures, storage textures,
-//! samplers and uniform members by name, compute workgroup sizes, vertex inputs and fragment outputs by name and location, and the WGSL span of each.
+//! samplers and uniform members by name, compute workgroup sizes, vertex inputs and fragment outputs by name and
+//! location, and the source span of each. naga's GLSL front end gives the same module shapes as its WGSL one (a
+//! GLSL fragment output `out vec4 colour;` is a result-struct member named `colour`), so one reading serves both.
 
 use std::ops::Range;
 
@@ -217,8 +219,11 @@ pub struct EntryPoint {
     pub outputs: Vec<Interstage>,
     /// `@workgroup_size(x, y, z)` of a compute stage (`[0; 3]` for other stages).
     pub workgroup_size: [u32; 3],
-    /// Byte range of `fn NAME` in the expanded source (empty at 0 when not found).
+    /// Byte range of `fn NAME` (GLSL: `void main`) in the expanded source (empty at 0 when not found).
     pub span: Range<usize>,
+    /// Byte range of a compute stage's `@workgroup_size(...)` (GLSL: `layout(local_size_x = ...`), or [`Self::span`]
+    /// when there is none.
+    pub workgroup_span: Range<usize>,
 }
 
 /// Everything the graph compiler binds against.
@@ -249,8 +254,15 @@ impl Interface {
 }
 
 /// Reads the interface off a validated module (`info` is its validation result). `text` is the expanded source the
-/// spans refer to.
-pub fn reflect(module: &naga::Module, info: &naga::valid::ModuleInfo, text: &str) -> Interface {
+/// spans refer to, written in `language`. A GLSL uniform block without an instance name (`uniform Params { .. };`)
+/// is named by its block name.
+pub fn reflect(
+    module: &naga::Module,
+    info: &naga::valid::ModuleInfo,
+    text: &str,
+    language: super::Language,
+) -> Interface {
+    let glsl = language != super::Language::Wgsl;
     let mut interface = Interface::default();
     let global_name =
         |h: naga::Handle<naga::GlobalVariable>| module.global_variables[h].name.clone().unwrap_or_default();
@@ -311,12 +323,20 @@ pub fn reflect(module: &naga::Module, info: &naga::valid::ModuleInfo, text: &str
             }
             (AddressSpace::Uniform, TypeInner::Struct { members, span: size }) => {
                 let struct_span = module.types.get_span(global.ty).to_range().unwrap_or(span.clone());
+                let name = match (global.name.as_ref(), &module.types[global.ty].name) {
+                    (None, Some(block)) => block.clone(),
+                    _ => name,
+                };
+                let find_member = |member_name: &str| match glsl {
+                    true => super::glsl::member_span(text, span.start, member_name),
+                    false => member_span(text, &struct_span, member_name),
+                };
                 let members = members
                     .iter()
                     .map(|member| {
                         let member_name = member.name.clone().unwrap_or_default();
                         UniformMember {
-                            span: member_span(text, &struct_span, &member_name).unwrap_or(struct_span.clone()),
+                            span: find_member(&member_name).unwrap_or(struct_span.clone()),
                             name: member_name,
                             offset: member.offset,
                             ty: value_type(module, member.ty),
@@ -345,13 +365,20 @@ pub fn reflect(module: &naga::Module, info: &naga::valid::ModuleInfo, text: &str
         inputs.sort_by_key(|i| i.location);
         outputs.sort_by_key(|o| o.location);
         let workgroup_size = if entry.stage == ShaderStage::Compute { entry.workgroup_size } else { [0; 3] };
+        let span = if glsl { super::glsl::entry_span(text) } else { fn_span(text, &entry.name) };
+        let workgroup_span = match (entry.stage, glsl) {
+            (ShaderStage::Compute, true) => super::glsl::workgroup_span(text),
+            (ShaderStage::Compute, false) => wgsl_workgroup_span(text, &span),
+            _ => None,
+        };
         interface.entry_points.push(EntryPoint {
             name: entry.name.clone(),
             stage: entry.stage,
             inputs,
             outputs,
             workgroup_size,
-            span: fn_span(text, &entry.name),
+            workgroup_span: workgroup_span.unwrap_or(span.clone()),
+            span,
         });
     }
     interface
@@ -467,6 +494,14 @@ fn fn_span(text: &str, name: &str) -> Range<usize> {
             before_ok && text[i + needle.len()..].trim_start().starts_with('(')
         })
         .map_or(0..0, |i| i..i + needle.len())
+}
+
+/// The `@workgroup_size(...)` attribute before the entry point at `entry`, or `None`.
+fn wgsl_workgroup_span(text: &str, entry: &Range<usize>) -> Option<Range<usize>> {
+    let fn_at = entry.start;
+    let start = text.get(..fn_at)?.rfind("@workgroup_size")?;
+    let end = text[start..fn_at].find(')').map_or(fn_at, |close| start + close + 1);
+    Some(start..end)
 }
 
 /// naga keeps one span per struct, not per member: find `name :` inside the struct's text.

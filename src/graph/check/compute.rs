@@ -60,7 +60,7 @@ impl Compiler<'_> {
                 ),
                 ron: at.shader_at.clone(),
                 ron_label: format!("pass `{}` uses this shader", at.name()),
-                wgsl: shader.span(workgroup_size_span(&shader.source.text, &entry.span)),
+                wgsl: shader.span(entry.workgroup_span.clone()),
                 wgsl_label: "this workgroup size".into(),
                 help: Some("8×8 (64 invocations) suits a per-pixel pass".into()),
             });
@@ -98,18 +98,5 @@ impl Compiler<'_> {
             return None;
         }
         Some(groups)
-    }
-}
-
-/// The `@workgroup_size(...)` attribute before the entry point at `entry` (the last one before its `fn`), or the
-/// `fn NAME` itself.
-fn workgroup_size_span(text: &str, entry: &std::ops::Range<usize>) -> std::ops::Range<usize> {
-    let fn_at = entry.start;
-    match text.get(..fn_at).and_then(|before| before.rfind("@workgroup_size")) {
-        Some(start) => {
-            let end = text[start..fn_at].find(')').map_or(fn_at, |close| start + close + 1);
-            start..end
-        }
-        None => entry.clone(),
     }
 }

@@ -112,6 +112,15 @@ impl PassAt<'_> {
     pub(super) fn is_compute(&self) -> bool {
         matches!(self.spec.kind, PassKind::Compute { .. })
     }
+
+    /// The stages it runs from its shader (a `.glsl` file's stage).
+    pub(super) fn stages(&self) -> shader::PassStages {
+        match self.spec.kind {
+            PassKind::Scene { .. } => shader::PassStages::VertexFragment,
+            PassKind::Fullscreen => shader::PassStages::Fragment,
+            PassKind::Compute { .. } => shader::PassStages::Compute,
+        }
+    }
 }
 
 impl Compiler<'_> {
@@ -145,7 +154,7 @@ impl Compiler<'_> {
         let loads = !at.is_compute() && self.check_pass_state(&at, tables, &writes);
 
         let path = crate::spec::resolve(self.pipeline.doc.dir(), &pass.common.shader);
-        let shader = match cached_shader(cache, self.pipeline, path, at.shader_at.clone()) {
+        let shader = match cached_shader(cache, self.pipeline, path, at.shader_at.clone(), at.stages()) {
             Ok(shader) => shader,
             Err(error) => {
                 self.errors.push(GraphError::Shader(error));
