@@ -280,6 +280,7 @@ snapshot_tests!(
     phong_ao,
     ssao_hemisphere,
     ssao_toon,
+    ssao_toon_glsl,
     ssao_toon_improved,
     toon_ao,
 );
