@@ -180,6 +180,14 @@ fn worst_error(data: &TextureData, expected: impl Fn(u32, u32) -> [f32; 4]) -> f
     worst
 }
 
+/// How many texels of `a` and `b` differ in any channel, and the largest difference.
+fn differences(a: &TextureData, b: &TextureData) -> (usize, f32) {
+    assert_eq!((a.width, a.height), (b.width, b.height));
+    let channels = || a.texels.iter().zip(&b.texels).flat_map(|(x, y)| x.iter().zip(y));
+    let differing = a.texels.iter().zip(&b.texels).filter(|(x, y)| x != y).count();
+    (differing, channels().map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max))
+}
+
 /// The pixel centre's uv, as the runner's full-screen triangle interpolates it.
 fn uv(x: u32, y: u32) -> (f32, f32) {
     ((x as f32 + 0.5) / SIZE.0 as f32, (y as f32 + 0.5) / SIZE.1 as f32)
@@ -206,7 +214,8 @@ fn a_glsl_fullscreen_pass_renders_what_the_cpu_and_the_wgsl_pass_compute() {
 
     let wgsl = Fixture::new(FRAGMENT_PIPELINE, &[("pipeline.ron", "shade.frag", "shade.wgsl")]);
     let wgsl = render(&wgsl.path(), "b");
-    assert_eq!(glsl.texels, wgsl.texels, "the GLSL and the WGSL pass write the same bits");
+    let (differing, largest) = differences(&glsl, &wgsl);
+    assert_eq!(differing, 0, "the GLSL and the WGSL pass write the same bits; largest difference {largest:e}");
 }
 
 /// `c = 1 - a` from a GLSL compute shader storing into an `image2D`, `.comp` and `.glsl` (whose stage the Compute
@@ -377,14 +386,11 @@ fn the_glsl_pipeline_renders_what_ssao_toon_renders() {
     let raw = render("ssao_toon.ron", "ao@ssao");
     let wgsl_ao = render("ssao_toon.ron", "ao");
     let glsl_ao = render("ssao_toon_glsl.ron", "ao");
-    let worst = |a: &TextureData, b: &TextureData| {
-        a.texels.iter().zip(&b.texels).map(|(x, y)| (x[0] - y[0]).abs()).fold(0.0f32, f32::max)
-    };
-    assert!(worst(&raw, &wgsl_ao) > 0.05, "the blur changes the AO: otherwise nothing would be compared");
-    let ao_difference = worst(&wgsl_ao, &glsl_ao);
-    println!("max |AO WGSL − AO GLSL| = {ao_difference:e}");
-    assert_eq!(ao_difference, 0.0, "the GLSL blur writes the WGSL blur's values");
-    let wgsl = render("ssao_toon.ron", "final");
-    let glsl = render("ssao_toon_glsl.ron", "final");
-    assert_eq!(wgsl.texels, glsl.texels, "the final images are the same");
+    assert!(differences(&raw, &wgsl_ao).1 > 0.05, "the blur changes the AO: otherwise nothing would be compared");
+    let (ao_texels, ao_largest) = differences(&wgsl_ao, &glsl_ao);
+    let (final_texels, final_largest) =
+        differences(&render("ssao_toon.ron", "final"), &render("ssao_toon_glsl.ron", "final"));
+    println!("AO: {ao_texels} texels differ (max {ao_largest:e}); final: {final_texels} (max {final_largest:e})");
+    assert_eq!(ao_texels, 0, "the GLSL blur writes the WGSL blur's values; largest difference {ao_largest:e}");
+    assert_eq!(final_texels, 0, "the final images are the same; largest difference {final_largest:e}");
 }
