@@ -234,6 +234,35 @@ fn a_glsl_compute_pass_stores_every_texel() {
     }
 }
 
+/// The Shadertoy block of docs/pipeline-format.md ("GLSL shaders"), as it stands, over a constant white `channel0`
+/// at time 0: `(u, 1 − v, 0.5 + 0.5 · sin 0, 1)` with Shadertoy's bottom-left origin (within 1e-5: the pixel centre
+/// divided by the size, and a linear sample of a constant texture, which is exact).
+#[test]
+fn the_documented_shadertoy_port_renders_with_a_bottom_left_origin() {
+    let docs = std::fs::read_to_string(support::root().join("docs/pipeline-format.md")).expect("pipeline-format.md");
+    let start = docs.find("```glsl\n").expect("a ```glsl block in pipeline-format.md") + "```glsl\n".len();
+    let block = &docs[start..start + docs[start..].find("```").expect("its end")];
+    assert!(block.contains("mainImage"), "the block is the Shadertoy port: {block}");
+    let pipeline = r#"(
+    textures: {
+        "channel0": (format: Rgba8Unorm, size: Absolute(4, 4), init: Constant((1.0, 1.0, 1.0, 1.0))),
+        "out": (format: Rgba32Float),
+    },
+    passes: [Fullscreen(name: "toy", shader: "toy.frag", reads: ["channel0"], writes: ["out"])],
+    output: "out",
+)
+"#;
+    let fixture = Fixture::new(pipeline, &[]);
+    std::fs::write(fixture.dir.path().join("toy.frag"), block).expect("write toy.frag");
+    let expected = |x: u32, y: u32| {
+        let (u, v) = uv(x, y);
+        [u, 1.0 - v, 0.5, 1.0]
+    };
+    let error = worst_error(&render(&fixture.path(), "out"), expected);
+    println!("Shadertoy port: max |GPU − CPU| = {error:e}");
+    assert!(error <= 1e-5, "largest error {error}");
+}
+
 // ---------------------------------------------------------------------------------------------------------------
 // Located errors, as rendered text
 
@@ -252,7 +281,7 @@ fn a_glsl_syntax_error_is_located_with_its_snippet() {
     let f = Fixture::new(FRAGMENT_PIPELINE, &[("shade.frag", "gl_FragCoord.xy), 0);", "gl_FragCoord.xy), 0)")]);
     let line = f.line_of("shade.frag", "vec4 sampled");
     let text = f.error();
-    assert!(text.contains("GLSL parse error"), "{text}");
+    assert!(text.contains("GLSL parse error: expected Comma or Semicolon, found `vec4`"), "{text}");
     assert!(text.contains(&format!("shade.frag:{line}:5")), "`vec4` on line {line}, column 5: {text}");
     assert!(text.contains("vec4 sampled = texture("), "the snippet: {text}");
 }

@@ -19,7 +19,7 @@ pub(super) fn parse(source: &ExpandedSource, stage: ShaderStage) -> Result<naga:
         let mut labels: Vec<(Span, String)> = errors
             .errors
             .iter()
-            .map(|error| (source.map(error.meta.to_range().unwrap_or(0..0)), error.kind.to_string()))
+            .map(|error| (source.map(error.meta.to_range().unwrap_or(0..0)), message(error, &source.text)))
             .collect();
         let message = labels.first().map_or_else(|| "naga gave no error".to_owned(), |(_, m)| m.clone());
         if labels.is_empty() {
@@ -29,6 +29,22 @@ pub(super) fn parse(source: &ExpandedSource, stage: ShaderStage) -> Result<naga:
         let notes = if more > 0 { vec![format!("{more} more error(s) labelled below the first")] } else { Vec::new() };
         ShaderError::Parse { language: "GLSL", message, labels, notes }
     })
+}
+
+/// naga's message, with the token an `InvalidToken` found quoted from the source (naga prints its internal form,
+/// such as `TypeName(Type { .. })`).
+fn message(error: &naga::front::glsl::Error, text: &str) -> String {
+    let naga::front::glsl::ErrorKind::InvalidToken(_, expected) = &error.kind else { return error.kind.to_string() };
+    let mut expected: Vec<String> = expected.iter().map(ToString::to_string).collect();
+    let list = match expected.pop() {
+        Some(last) if expected.is_empty() => last,
+        Some(last) => format!("{} or {last}", expected.join(", ")),
+        None => "something else".to_owned(),
+    };
+    match error.meta.to_range().and_then(|range| text.get(range)).filter(|found| !found.trim().is_empty()) {
+        Some(found) => format!("expected {list}, found `{found}`"),
+        None => format!("expected {list}"),
+    }
 }
 
 /// The combined-sampler types GLSL has and naga's front end does not read as globals.

@@ -170,3 +170,21 @@ fn the_wgsl_workgroup_span_is_the_attribute() {
     let [compute] = shader.interface.entry(ShaderStage::Compute)[..] else { panic!("one compute entry point") };
     assert_eq!(&text[compute.workgroup_span.clone()], "@workgroup_size(8, 8)");
 }
+
+/// naga refuses a loose uniform without a binding itself; with one, it is a uniform global of no block, which binds
+/// no member by name: reported unsupported (the graph checker turns that into an error naming both sides).
+#[test]
+fn a_loose_uniform_is_reported_unsupported_with_a_glsl_reason() {
+    let text = "#version 450\nlayout(set = 0, binding = 3) uniform float exposure;\nlayout(location = 0) out vec4 colour;\nvoid main() { colour = vec4(exposure); }\n";
+    let (_dir, _sources, shader) = load(&[("s.frag", text)], "s.frag", PassStages::Fragment);
+    let shader = shader.unwrap_or_else(|e| panic!("{e}"));
+    let [(name, reason, span)] = shader.interface.unsupported.as_slice() else { panic!("one unsupported global") };
+    assert_eq!(name, "exposure");
+    assert!(reason.contains("uniform Block {"), "{reason}");
+    assert!(text[span.clone()].contains("exposure"), "{:?}", &text[span.clone()]);
+
+    let text = text.replace("layout(set = 0, binding = 3) ", "");
+    let (_dir, sources, shader) = load(&[("s.frag", &text)], "s.frag", PassStages::Fragment);
+    let rendered = rendered(&sources, shader.expect_err("naga wants a binding"));
+    assert!(rendered.contains("s.frag:2:15"), "{rendered}");
+}

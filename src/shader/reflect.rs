@@ -345,6 +345,12 @@ pub fn reflect(
                     .collect();
                 interface.uniforms.push(UniformBlock { name, slot, size: *size, members, span });
             }
+            (AddressSpace::Uniform, _) if glsl => interface.unsupported.push((
+                name,
+                "a GLSL uniform must be a member of a block (`uniform Block { float NAME; };`), which binds it by name"
+                    .into(),
+                span,
+            )),
             (AddressSpace::Uniform, _) => interface.unsupported.push((
                 name,
                 "a var<uniform> must be a struct whose members bind uniforms by name".into(),
