@@ -79,15 +79,19 @@ fn combined_sampler(text: &str) -> Option<(Range<usize>, &'static str)> {
 }
 
 fn combined_sampler_error(source: &ExpandedSource, (range, ty): (Range<usize>, &'static str)) -> ShaderError {
-    let texture = ty.replace("sampler", "texture");
+    // `sampler2DShadow` is a depth texture and a comparison sampler; the others a texture of their own name.
+    let (texture, sampler) = match ty.strip_suffix("Shadow") {
+        Some(base) => (base.replace("sampler", "texture"), "samplerShadow"),
+        None => (ty.replace("sampler", "texture"), "sampler"),
+    };
     ShaderError::Parse {
         language: "GLSL",
         message: format!("combined image sampler `{ty}` is not supported (naga's GLSL front end reads none)"),
         labels: vec![(source.map(range), format!("a `{ty}` global"))],
         notes: vec![format!(
             "help: declare the texture and the sampler apart, `layout(set = 0, binding = N) uniform {texture} NAME;` \
-             and `layout(set = 0, binding = M) uniform sampler linear_clamp;`, and sample with \
-             `texture({ty}(NAME, linear_clamp), uv)`"
+             and `layout(set = 0, binding = M) uniform {sampler} SAMPLER;`, and sample with \
+             `texture({ty}(NAME, SAMPLER), ...)`"
         )],
     }
 }

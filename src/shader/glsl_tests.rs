@@ -151,7 +151,17 @@ fn a_combined_sampler_is_refused_with_the_separate_declarations_as_help() {
     let rendered = rendered(&sources, shader.expect_err("sampler2D is refused"));
     assert!(rendered.contains("combined image sampler `sampler2D` is not supported"), "{rendered}");
     assert!(rendered.contains("s.frag:3:38"), "the type on line 3: {rendered}");
-    assert!(rendered.contains("uniform texture2D NAME") && rendered.contains("uniform sampler"), "{rendered}");
+    assert!(rendered.contains("uniform texture2D NAME") && rendered.contains("uniform sampler SAMPLER"), "{rendered}");
+
+    // A shadow sampler is a depth texture and a comparison sampler.
+    let text = text.replace("uniform sampler2D tex;", "uniform sampler2DShadow tex;");
+    let (_dir, sources, shader) = load(&[("s.frag", &text)], "s.frag", PassStages::Fragment);
+    let rendered = self::rendered(&sources, shader.expect_err("sampler2DShadow is refused"));
+    assert!(rendered.contains("combined image sampler `sampler2DShadow`"), "{rendered}");
+    assert!(
+        rendered.contains("uniform texture2D NAME;") && rendered.contains("uniform samplerShadow SAMPLER;"),
+        "{rendered}"
+    );
 }
 
 #[test]
