@@ -139,4 +139,26 @@ mod tests {
         cache.load(&Sources::new(), &path, None, PassStages::Fragment).expect("loads");
         assert_eq!(cache.parses, 2);
     }
+
+    /// A `.glsl` file's stage is its pass's: the same file loaded for a Compute pass after a Fullscreen one (in one
+    /// compile, or the next) is parsed again as a compute shader, not served as the fragment shader.
+    #[test]
+    fn a_glsl_file_is_cached_per_stage() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("s.glsl");
+        std::fs::write(&path, "#version 450\nvoid main() {}\n").expect("write");
+        let mut cache = ShaderCache::default();
+        cache.begin_compile();
+        let sources = Sources::new();
+        let stage = |shader: &Shader| shader.interface.entry_points.iter().map(|e| e.stage).collect::<Vec<_>>();
+        let fragment = cache.load(&sources, &path, None, PassStages::Fragment).expect("loads");
+        assert_eq!(stage(&fragment), [naga::ShaderStage::Fragment]);
+        let compute = cache.load(&sources, &path, None, PassStages::Compute).expect("loads");
+        assert_eq!(stage(&compute), [naga::ShaderStage::Compute]);
+        assert_eq!(cache.parses, 2);
+        cache.begin_compile();
+        let compute = cache.load(&Sources::new(), &path, None, PassStages::Compute).expect("loads");
+        assert_eq!(stage(&compute), [naga::ShaderStage::Compute]);
+        assert_eq!(cache.parses, 2, "the same text in the same stage is not parsed again");
+    }
 }

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use crate::diag::{FileId, Sources, Span};
 use crate::spec::{SpecError, read_source};
 
-/// The WGSL text naga sees, and where each piece of it came from.
+/// The text naga sees (WGSL or GLSL), and where each piece of it came from.
 #[derive(Clone, Debug)]
 pub struct ExpandedSource {
     /// The concatenated text.
