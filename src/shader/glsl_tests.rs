@@ -198,3 +198,14 @@ fn a_loose_uniform_is_reported_unsupported_with_a_glsl_reason() {
     let rendered = rendered(&sources, shader.expect_err("naga wants a binding"));
     assert!(rendered.contains("s.frag:2:15"), "{rendered}");
 }
+
+/// A GLSL `buffer` block is a struct around its array: not bound, reported under its block name.
+#[test]
+fn a_glsl_buffer_block_is_reported_unsupported_by_its_block_name() {
+    let text = "#version 450\nlayout(local_size_x = 8) in;\nlayout(std430, set = 0, binding = 0) buffer Data { uint counts[]; };\nvoid main() { counts[gl_GlobalInvocationID.x] = 1u; }\n";
+    let (_dir, _sources, shader) = load(&[("b.comp", text)], "b.comp", PassStages::Compute);
+    let shader = shader.unwrap_or_else(|e| panic!("{e}"));
+    let names: Vec<&str> = shader.interface.unsupported.iter().map(|(name, _, _)| name.as_str()).collect();
+    assert_eq!(names, ["Data"]);
+    assert!(shader.interface.storage_buffers.is_empty());
+}

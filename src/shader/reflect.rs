@@ -154,6 +154,41 @@ impl StorageTextureBinding {
     }
 }
 
+/// A storage-buffer global: `var<storage, read> NAME: array<T, N>` (or `array<T>`, or `read_write` with `atomic<T>`
+/// elements).
+#[derive(Clone, Debug)]
+pub struct StorageBufferBinding {
+    /// The WGSL variable name.
+    pub name: String,
+    /// Where it binds.
+    pub slot: Slot,
+    /// The element type (an `atomic<u32>` element is `U32`, marked by `atomic`).
+    pub element: ValueType,
+    /// Whether the elements are atomics.
+    pub atomic: bool,
+    /// The array length, `None` for a runtime-sized array.
+    pub length: Option<u32>,
+    /// Bytes from one element to the next.
+    pub stride: u32,
+    /// `read` or `read_write`.
+    pub writable: bool,
+    /// Byte range in the expanded source.
+    pub span: Range<usize>,
+}
+
+impl StorageBufferBinding {
+    /// The declared type as WGSL spells it.
+    pub fn wgsl(&self) -> String {
+        let element =
+            if self.atomic { format!("atomic<{}>", self.element.wgsl()) } else { self.element.wgsl().to_owned() };
+        let access = if self.writable { "read_write" } else { "read" };
+        match self.length {
+            Some(n) => format!("var<storage, {access}> array<{element}, {n}>"),
+            None => format!("var<storage, {access}> array<{element}>"),
+        }
+    }
+}
+
 /// A sampler global.
 #[derive(Clone, Debug)]
 pub struct SamplerBinding {
@@ -239,10 +274,12 @@ pub struct Interface {
     pub samplers: Vec<SamplerBinding>,
     /// Uniform struct globals.
     pub uniforms: Vec<UniformBlock>,
+    /// Storage-buffer globals (arrays).
+    pub storage_buffers: Vec<StorageBufferBinding>,
     /// (texture global, sampler global) pairs some entry point samples together (`textureSample(t, s, ...)`), from
     /// naga's analysis: what decides whether a filtering sampler meets a non-filterable texture.
     pub sampled_with: Vec<(String, String)>,
-    /// Globals the runner cannot bind (storage buffers, arrayed, 3D or multisampled textures...), with a reason.
+    /// Globals the runner cannot bind (arrayed, 3D or multisampled textures, storage structs...), with a reason.
     pub unsupported: Vec<(String, String, Range<usize>)>,
 }
 
@@ -254,8 +291,8 @@ impl Interface {
 }
 
 /// Reads the interface off a validated module (`info` is its validation result). `text` is the expanded source the
-/// spans refer to, written in `language`. A GLSL uniform block without an instance name (`uniform Params { .. };`)
-/// is named by its block name.
+/// spans refer to, written in `language`. A GLSL block without an instance name (`uniform Params { .. };`) is named
+/// by its block name.
 pub fn reflect(
     module: &naga::Module,
     info: &naga::valid::ModuleInfo,
@@ -276,7 +313,8 @@ pub fn reflect(
     }
     interface.sampled_with.sort();
     for (handle, global) in module.global_variables.iter() {
-        let name = global.name.clone().unwrap_or_default();
+        // A GLSL block without an instance name (`uniform Params { .. };`) is a nameless global: named by its block.
+        let name = global.name.clone().or_else(|| module.types[global.ty].name.clone()).unwrap_or_default();
         let span = module.global_variables.get_span(handle).to_range().unwrap_or(0..0);
         let Some(binding) = &global.binding else { continue };
         let slot = Slot { group: binding.group, binding: binding.binding };
@@ -323,10 +361,6 @@ pub fn reflect(
             }
             (AddressSpace::Uniform, TypeInner::Struct { members, span: size }) => {
                 let struct_span = module.types.get_span(global.ty).to_range().unwrap_or(span.clone());
-                let name = match (global.name.as_ref(), &module.types[global.ty].name) {
-                    (None, Some(block)) => block.clone(),
-                    _ => name,
-                };
                 let find_member = |member_name: &str| match glsl {
                     true => super::glsl::member_span(text, span.start, member_name),
                     false => member_span(text, &struct_span, member_name),
@@ -356,7 +390,22 @@ pub fn reflect(
                 "a var<uniform> must be a struct whose members bind uniforms by name".into(),
                 span,
             )),
-            _ => interface.unsupported.push((name, "storage buffers are not supported yet".into(), span)),
+            (AddressSpace::Storage { access }, _) => {
+                match storage_buffer(module, global.ty, name.clone(), slot, span.clone()) {
+                    Some(mut buffer) => {
+                        buffer.writable = access.contains(naga::StorageAccess::STORE);
+                        interface.storage_buffers.push(buffer);
+                    }
+                    None => interface.unsupported.push((
+                        name,
+                        "a storage buffer must be an array of u32, i32, f32, vec2<f32> or vec4<f32> (or atomic<u32>, \
+                     atomic<i32>)"
+                            .into(),
+                        span,
+                    )),
+                }
+            }
+            _ => interface.unsupported.push((name, "this address space cannot be bound".into(), span)),
         }
     }
     for entry in &module.entry_points {
@@ -388,6 +437,41 @@ pub fn reflect(
         });
     }
     interface
+}
+
+/// A storage global of type `ty`, when it is an array the runner binds (see [`StorageBufferBinding`]).
+fn storage_buffer(
+    module: &naga::Module,
+    ty: naga::Handle<naga::Type>,
+    name: String,
+    slot: Slot,
+    span: Range<usize>,
+) -> Option<StorageBufferBinding> {
+    let TypeInner::Array { base, size, stride } = &module.types[ty].inner else { return None };
+    let length = match size {
+        naga::ArraySize::Constant(n) => Some(n.get()),
+        naga::ArraySize::Dynamic => None,
+        naga::ArraySize::Pending(_) => return None,
+    };
+    let (element, atomic) = match &module.types[*base].inner {
+        TypeInner::Atomic(scalar) => (scalar_type(*scalar)?, true),
+        _ => (value_type(module, *base), false),
+    };
+    let known =
+        matches!(element, ValueType::U32 | ValueType::I32 | ValueType::F32 | ValueType::Vec2F | ValueType::Vec4F);
+    if !known || (atomic && element == ValueType::F32) {
+        return None;
+    }
+    Some(StorageBufferBinding { name, slot, element, atomic, length, stride: *stride, writable: false, span })
+}
+
+fn scalar_type(scalar: naga::Scalar) -> Option<ValueType> {
+    match (scalar.kind, scalar.width) {
+        (ScalarKind::Uint, 4) => Some(ValueType::U32),
+        (ScalarKind::Sint, 4) => Some(ValueType::I32),
+        (ScalarKind::Float, 4) => Some(ValueType::F32),
+        _ => None,
+    }
 }
 
 /// The pipeline format of a WGSL storage format, when a pipeline file can declare it.
