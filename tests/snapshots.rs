@@ -283,6 +283,7 @@ snapshot_tests!(
     shadow_toon,
     ssao_hemisphere,
     ssao_toon,
+    ssao_toon_glsl,
     ssao_toon_improved,
     textured_toon,
     toon_ao,
