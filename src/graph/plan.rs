@@ -418,27 +418,34 @@ impl Plan {
     }
 
     /// GPU memory a runner without any reuse would allocate, in bytes: one GPU texture per version, i.e. per
-    /// texture written by each iteration of each pass (so `repeat: 10` counts ten), per depth attachment of each
-    /// scene-pass iteration, plus the textures with initial content and the history of persistent textures. This is
-    /// the baseline that ping-pong and transient aliasing are measured against.
+    /// texture written by each iteration of each pass (so `repeat: 10` counts ten; of a texture with mips, the level
+    /// the iteration writes), per depth attachment of each scene-pass iteration, plus the textures with initial
+    /// content and the history of persistent textures. This is the baseline that ping-pong and transient aliasing
+    /// are measured against.
     pub fn per_version_bytes(&self) -> u64 {
-        let texture_bytes = |id: TextureId| {
+        let level_bytes = |id: TextureId, level: u32| {
             let texture = &self.textures[id.0];
-            (0..texture.mip_levels)
-                .map(|level| {
-                    let (w, h) = level_size(texture.size, level);
-                    u64::from(w) * u64::from(h) * u64::from(texture.format.bytes_per_texel())
-                })
-                .sum::<u64>()
+            let (w, h) = level_size(texture.size, level);
+            u64::from(w) * u64::from(h) * u64::from(texture.format.bytes_per_texel())
         };
+        let texture_bytes =
+            |id: TextureId| (0..self.textures[id.0].mip_levels).map(|l| level_bytes(id, l)).sum::<u64>();
         let mut bytes = 0;
         for pass in &self.passes {
-            let written: u64 = pass.writes.iter().map(|t| texture_bytes(*t)).sum();
             let depth = match &pass.kind {
                 PlannedPassKind::Scene { depth: Some(d), .. } => self.physical[d.0].bytes(),
                 _ => 0,
             };
-            bytes += u64::from(pass.repeat) * (written + depth);
+            for iteration in 0..pass.repeat {
+                // A pass writes one level of a texture with mips: that level is the version it makes.
+                let level = pass.iteration(iteration).level;
+                let written: u64 = pass
+                    .writes
+                    .iter()
+                    .map(|t| if self.textures[t.0].mip_levels > 1 { level_bytes(*t, level) } else { texture_bytes(*t) })
+                    .sum();
+                bytes += written + depth;
+            }
         }
         for (index, texture) in self.textures.iter().enumerate() {
             if !texture.physical.is_empty() && (texture.init.is_some() || texture.persistent) {
