@@ -512,6 +512,8 @@ fn all_pipelines() -> Result<Vec<PathBuf>, Error> {
 }
 
 fn profile(pipelines: Vec<PathBuf>, size: (u32, u32), frames: u32, out: Option<&Path>) -> Result<(), Error> {
+    // The pipelines named on the command line go into the printed command; the default (every file) needs none.
+    let named: Vec<String> = pipelines.iter().map(|p| p.display().to_string()).collect();
     let pipelines = if pipelines.is_empty() { all_pipelines()? } else { pipelines };
     if let Some(out) = out {
         check_output(out, pipewright::fsio::write::MARKDOWN, &pipelines)?;
@@ -526,6 +528,9 @@ fn profile(pipelines: Vec<PathBuf>, size: (u32, u32), frames: u32, out: Option<&
     let mut command = format!("cargo run --release -- profile --size {}x{} --frames {frames}", size.0, size.1);
     if let Some(out) = out {
         command.push_str(&format!(" --out {}", out.display()));
+    }
+    for name in &named {
+        command.push_str(&format!(" {name}"));
     }
     let text = pipewright::bench::profile::markdown(&rows, &gpu.describe(), &command);
     outln!("{text}");
