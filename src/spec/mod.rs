@@ -285,6 +285,41 @@ pub fn resolve(dir: &Path, relative: &str) -> PathBuf {
 mod tests {
     use super::*;
 
+    /// The fields this round added, written as the docs write them, read back into exactly the values they name.
+    #[test]
+    fn the_new_fields_read_into_the_values_they_name() {
+        let text = r#"(
+    textures: {
+        "chain": (format: Rgba16Float, size: Relative(0.5), mips: Full),
+        "few": (format: Rg32Float, mips: Levels(3)),
+    },
+    buffers: { "hist": (element: U32, length: 16), "sums": (element: Vec4, length: 2, persistent: true) },
+    passes: [
+        Fullscreen(name: "down", shader: "d.wgsl", reads: ["chain"], writes: ["chain"], mip: Down),
+        Fullscreen(name: "one", shader: "o.wgsl", writes: ["few"], mip: At(2)),
+        Fullscreen(name: "acc", shader: "a.wgsl", writes: ["chain", "few"], blend: Additive, load: Load,
+                   targets: {"few": (blend: Replace, load: Clear((0.0, 0.0, 0.0, 1.0)))}),
+        Compute(name: "count", shader: "c.wgsl", writes: ["hist"], mip: Up, dispatch: Groups(1, 1, 1)),
+    ],
+    output: "chain",
+)"#;
+        let sources = diag::Sources::default();
+        let file = sources.add(Path::new("p.ron"), text);
+        let doc = parse_document::<PipelineSpec>(file, Path::new("p.ron"), text).unwrap_or_else(|e| panic!("{e:?}"));
+        let spec = doc.value;
+        assert_eq!(spec.textures["chain"].mips, Some(Mips::Full));
+        assert_eq!(spec.textures["few"].mips, Some(Mips::Levels(3)));
+        assert_eq!(spec.buffers["hist"], BufferSpec { element: Element::U32, length: 16, persistent: false });
+        assert_eq!(spec.buffers["sums"], BufferSpec { element: Element::Vec4, length: 2, persistent: true });
+        let mips: Vec<Mip> = spec.passes.iter().map(|p| p.common.mip).collect();
+        assert_eq!(mips, [Mip::Down, Mip::At(2), Mip::Base, Mip::Up]);
+        let acc = &spec.passes[2].common;
+        assert_eq!((acc.blend, acc.load), (Blend::Additive, Some(Load::Load)));
+        let few = TargetState { blend: Some(Blend::Replace), load: Some(Load::Clear([0.0, 0.0, 0.0, 1.0])) };
+        assert_eq!(acc.targets.get("few"), Some(&few));
+        assert_eq!(acc.targets.len(), 1);
+    }
+
     #[test]
     fn resolve_removes_dot_steps() {
         assert_eq!(resolve(Path::new("pipelines"), "../shaders/a.wgsl"), PathBuf::from("shaders/a.wgsl"));
