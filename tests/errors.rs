@@ -230,18 +230,20 @@ fn missing_pipeline_file_is_an_error() {
 
 #[test]
 fn unrenderable_format_is_refused() {
-    let f = good_fixture();
-    f.write(
-        "pipeline.ron",
-        &two_pass(
-            r#"        "a": (format: Rgba8Unorm),
-        "b": (format: Rgb9e5Ufloat),"#,
-            UNIFORMS,
-            "",
-        ),
-    );
-    let text = f.error((64, 64));
-    assert!(text.contains("texture `b` has format Rgb9e5Ufloat, which cannot be rendered to"), "{text}");
+    // Rgb9e5Ufloat never renders; Rg11b10Ufloat only with an optional wgpu feature the runner does not request.
+    for format in ["Rgb9e5Ufloat", "Rg11b10Ufloat"] {
+        let f = good_fixture();
+        f.write(
+            "pipeline.ron",
+            &two_pass(
+                &format!("        \"a\": (format: Rgba8Unorm),\n        \"b\": (format: {format}),"),
+                UNIFORMS,
+                "",
+            ),
+        );
+        let text = f.error((64, 64));
+        assert!(text.contains(&format!("texture `b` has format {format}, which cannot be rendered to")), "{text}");
+    }
 }
 
 #[test]

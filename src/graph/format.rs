@@ -52,7 +52,9 @@ impl Format {
 
     /// Can be a colour render target.
     pub fn is_color_renderable(self) -> bool {
-        !self.is_depth() && self != Format::Rgb9e5Ufloat
+        // Rg11b10Ufloat renders only with wgpu's optional RG11B10UFLOAT_RENDERABLE feature, which the runner does not
+        // ask for: readable (sampled, `init`) but not a target.
+        !self.is_depth() && !matches!(self, Format::Rgb9e5Ufloat | Format::Rg11b10Ufloat)
     }
 
     /// Can be sampled with a filtering sampler without optional device features.

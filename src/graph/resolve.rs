@@ -9,6 +9,7 @@ use super::builtins::Builtin;
 use super::compile::{Compiler, MAX_TEXTURE_SIDE, default_samplers};
 use super::error::GraphError;
 use super::plan::{BufferId, LogicalTexture, PlannedBuffer, PlannedUniform, TextureId, full_mip_levels};
+use crate::spec::overrides::show_number;
 use crate::spec::{Mips, SamplerSpec, SizeSpec, SpecPath, TextureSpec, UniformSpec};
 
 /// What the names of the file stand for: the tables the checkers resolve names against.
@@ -231,11 +232,13 @@ impl Compiler<'_> {
         if let (Some(min), Some(max)) = (min, max)
             && min > max
         {
+            let (min, max) = (show_number(min), show_number(max));
             self.invalid(at.clone(), format!("uniform `{name}`: min {min} is above max {max}"), "here", None);
         }
         if let Some(value) = value
             && (!value.is_finite() || min.is_some_and(|m| value < m) || max.is_some_and(|m| value > m))
         {
+            let value = show_number(value);
             self.invalid(at, format!("uniform `{name}`: value {value} is outside its range"), "here", None);
         }
     }

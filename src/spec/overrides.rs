@@ -55,18 +55,33 @@ pub fn set_uniform(spec: &mut PipelineSpec, name: &str, text: &str) -> Result<()
 
 fn check_range(name: &str, v: f64, min: Option<f64>, max: Option<f64>) -> Result<(), String> {
     if !v.is_finite() || min.is_some_and(|m| v < m) || max.is_some_and(|m| v > m) {
-        let range = format!(
-            "{}..={}",
-            min.map_or("-inf".to_owned(), |m| m.to_string()),
-            max.map_or("inf".to_owned(), |m| m.to_string())
-        );
-        return Err(format!("{v} is outside the range {range} of `{name}`"));
+        let range =
+            format!("{}..={}", min.map_or("-inf".to_owned(), show_number), max.map_or("inf".to_owned(), show_number));
+        return Err(format!("{} is outside the range {range} of `{name}`", show_number(v)));
     }
     Ok(())
+}
+
+/// A number as the user wrote it: an `f32` widened to `f64` prints as the `f32` (`0.001`, not
+/// `0.0010000000474974513`); any other value as itself.
+pub fn show_number(x: f64) -> String {
+    let narrow = x as f32;
+    if f64::from(narrow) == x { narrow.to_string() } else { x.to_string() }
 }
 
 /// Parses `name=value`.
 pub fn parse_assignment(text: &str) -> Result<(String, String), String> {
     let (name, value) = text.split_once('=').ok_or_else(|| format!("expected NAME=VALUE, got `{text}`"))?;
     Ok((name.trim().to_owned(), value.trim().to_owned()))
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn ranges_print_as_written() {
+        assert_eq!(super::show_number(f64::from(0.001f32)), "0.001");
+        assert_eq!(super::show_number(2.0), "2");
+        let error = super::check_range("r", 3.0, Some(f64::from(0.001f32)), Some(2.0)).expect_err("out of range");
+        assert_eq!(error, "3 is outside the range 0.001..=2 of `r`");
+    }
 }
