@@ -211,6 +211,27 @@ enum Command {
         #[arg(long, default_value = "target/bench")]
         out: PathBuf,
     },
+    /// Draw each pipeline's AO beside the ray-traced reference (top row) with its error map |ao − reference| under it
+    /// (bottom row; 0 black, 0.5 and above white; the reference's own standard error under it on the same scale),
+    /// and print each one's unfitted error.
+    AoFigure {
+        /// Where to write the PNG.
+        output: PathBuf,
+        /// The pipeline files, one column each.
+        #[arg(required = true)]
+        pipelines: Vec<PathBuf>,
+        /// The scene every pipeline draws and the reference traces.
+        #[arg(long, default_value = "assets/scenes/default.ron")]
+        scene: PathBuf,
+        /// Size of each panel, WIDTHxHEIGHT.
+        #[arg(long, default_value = "320x180", value_parser = parse_size)]
+        size: (u32, u32),
+        /// The AO texture read from each pipeline (its final version).
+        #[arg(long, default_value = "ao")]
+        ao: String,
+        #[command(flatten)]
+        reference: ReferenceArgs,
+    },
     /// Run every pipeline on the hard scenes (assets/scenes/hard/) and write the table of checks as markdown;
     /// exit 1 when a check fails that is not a documented property of the paper's method.
     HardCases(HardCasesArgs),
@@ -353,6 +374,17 @@ fn main() -> ExitCode {
         Some(Command::Profile { pipelines, size, frames, out }) => profile(pipelines, size, frames, out.as_deref()),
         Some(Command::Montage { output, pipelines, size, columns }) => montage(&output, &pipelines, size, columns),
         Some(Command::HardCases(args)) => return hard_cases(&args),
+        Some(Command::AoFigure { output, pipelines, scene, size, ao, reference }) => {
+            let options = pipewright::bench::figure::FigureOptions {
+                pipelines,
+                scene,
+                size,
+                ao,
+                params: reference.params(),
+                progress: true,
+            };
+            ao_figure(&output, &options)
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -622,6 +654,23 @@ fn bench(options: &pipewright::bench::run::BenchOptions, out: &Path) -> Result<(
     write_file(&table, text.as_bytes())?;
     outln!("{text}");
     outln!("wrote {}, {} and {}", table.display(), csv.display(), plot.display());
+    Ok(())
+}
+
+fn ao_figure(out: &Path, options: &pipewright::bench::figure::FigureOptions) -> Result<(), Error> {
+    let mut inputs = options.pipelines.clone();
+    inputs.push(options.scene.clone());
+    check_output(out, pipewright::fsio::write::PNG, &inputs)?;
+    let gpu = Gpu::new()?;
+    eprintln!("adapter: {}", gpu.describe());
+    let figure = pipewright::bench::figure::ao_figure(&gpu, options)?;
+    let montage = figure.montage()?;
+    montage.save(out)?;
+    for line in figure.summary() {
+        outln!("{line}");
+    }
+    let layout = montage.layout();
+    outln!("wrote {} ({}×{})", out.display(), layout.width, layout.height);
     Ok(())
 }
 

@@ -233,3 +233,68 @@ fn render_scene(scene: &str, models: Option<&str>, out: &std::path::Path) -> std
     };
     command.output().expect("run pipewright")
 }
+
+/// `ao-figure`: the top row is each pipeline's AO as lighting reads it and then the reference; the bottom row is
+/// |ao − reference| on the stated scale (0 black, 0.5 white) and the reference's standard error; the RMSE it states
+/// is the plain, unfitted one. Checked against the AO rendered on its own, a reference traced on its own, and the
+/// error computed here.
+#[test]
+fn the_ao_figure_shows_each_error_on_the_stated_scale() {
+    use pipewright::bench::figure::{FigureOptions, ao_figure};
+    use pipewright::output::montage::GUTTER;
+    let gpu = support::gpu();
+    let (w, h) = (64u32, 36u32);
+    let files = ["pipelines/ssao_toon.ron", "pipelines/gtao_toon.ron"];
+    let params = AoParams { samples_per_pixel: 16, radius: 0.5, seed: 0 };
+    let options = FigureOptions {
+        pipelines: files.iter().map(|f| root().join(f)).collect(),
+        scene: root().join("assets/scenes/default.ron"),
+        size: (w, h),
+        ao: "ao".into(),
+        params,
+        progress: false,
+    };
+    let figure = ao_figure(gpu, &options).unwrap_or_else(|e| panic!("{e}"));
+    let montage = figure.montage().unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!((montage.layout().width, montage.layout().height), (3 * w + 2 * GUTTER, 2 * h + GUTTER));
+
+    // The reference, traced here from the pipeline's own scene (the default scene) and camera.
+    let pipeline = pipewright::load(&root().join(files[0])).unwrap_or_else(|e| panic!("{e}"));
+    let plan = pipeline.compile(&CompileOptions::new(w, h)).unwrap_or_else(|e| panic!("{e}")).plan;
+    let renderer = pipewright::Renderer::new(gpu, &pipeline, plan).unwrap_or_else(|e| panic!("{e}"));
+    let scene = renderer.executor.scene().expect("scene");
+    let reference =
+        trace_ao(&reference_scene(scene), &reference_camera(&scene.camera, (w, h), Cull::Back), &params, false);
+    assert!(reference == figure.reference, "the figure's reference differs from one traced on its own");
+
+    let byte = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
+    for (column, file) in files.iter().enumerate() {
+        let job = support::Job { texture: Some("ao"), ..Default::default() };
+        let ao = support::render(gpu, &root().join(file), (w, h), &job).unwrap_or_else(|e| panic!("{e}"));
+        let (x0, y_error) = (column as u32 * (w + GUTTER), h + GUTTER);
+        let (mut squares, mut count, mut checked) = (0.0f64, 0usize, 0usize);
+        for y in 0..h {
+            for x in 0..w {
+                let i = (y * w + x) as usize;
+                let (value, truth) = (ao.texels[i][0], reference.ao[i]);
+                let top = montage.pixel(x0 + x, y).expect("inside");
+                assert_eq!(top[0], byte(value), "{file}: AO panel at ({x}, {y})");
+                // The stated scale: |ao − reference| of 0.5 or more is white; sky (not judged) is black.
+                let error = if reference.coverage[i] { (value - truth).abs() / 0.5 } else { 0.0 };
+                let bottom = montage.pixel(x0 + x, y_error + y).expect("inside");
+                assert_eq!(bottom, [byte(error), byte(error), byte(error), 255], "{file}: error map at ({x}, {y})");
+                if reference.coverage[i] {
+                    squares += f64::from(value - truth).powi(2);
+                    count += 1;
+                    checked += usize::from(error > 0.1);
+                }
+            }
+        }
+        assert!(checked > 20, "{file}: only {checked} pixels with a visible error; the check would be vacuous");
+        let rmse = (squares / count as f64).sqrt();
+        let stated = figure.columns[column].error.rmse;
+        assert!((stated - rmse).abs() < 1e-9, "{file}: stated RMSE {stated}, computed here {rmse}");
+    }
+    let reference_panel = montage.pixel(2 * (w + GUTTER) + w / 2, h / 2).expect("inside");
+    assert_eq!(reference_panel[0], byte(reference.ao[(h / 2 * w + w / 2) as usize]), "the reference panel");
+}

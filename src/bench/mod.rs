@@ -1,9 +1,11 @@
 //! Measurement front ends: `pipewright profile` (memory and time per pipeline file, steady-state checks) and
-//! `pipewright bench` (sweeps of speed against error to a ray-traced reference: table, CSV, Pareto plot).
+//! `pipewright bench` (sweeps of speed against error to a ray-traced reference: table, CSV, Pareto plot) and
+//! `pipewright ao-figure` (AO beside the reference, with error maps).
 //!
 //! May use: everything below the front ends (`graph`, `gpu`, `scene`, `output`, `reference`).
 
 pub mod cpu_time;
+pub mod figure;
 pub mod metrics;
 pub mod pareto;
 pub mod profile;

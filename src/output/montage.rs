@@ -65,7 +65,12 @@ impl Montage {
 
     /// Draws `data` (mapped to display colours as `render` does, [`super::auto_mapping`]) as panel `index`.
     pub fn place(&mut self, index: usize, data: &TextureData) -> Result<(), Error> {
-        let pixels = super::to_rgba8(data, super::auto_mapping(data));
+        self.place_mapped(index, data, super::auto_mapping(data))
+    }
+
+    /// Draws `data` under a stated `mapping` as panel `index`.
+    pub fn place_mapped(&mut self, index: usize, data: &TextureData, mapping: super::Mapping) -> Result<(), Error> {
+        let pixels = super::to_rgba8(data, mapping);
         let panel = image::RgbaImage::from_raw(data.width, data.height, pixels).ok_or_else(|| {
             Error::Usage(format!(
                 "panel {} is {}×{} but holds a different number of texels",
@@ -78,6 +83,16 @@ impl Montage {
         let (x, y) = (column * (self.layout.panel.0 + GUTTER), row * (self.layout.panel.1 + GUTTER));
         image::imageops::overlay(&mut self.canvas, &panel, i64::from(x), i64::from(y));
         Ok(())
+    }
+
+    /// The canvas's RGBA8 pixel at `(x, y)`, or `None` outside it.
+    pub fn pixel(&self, x: u32, y: u32) -> Option<[u8; 4]> {
+        (x < self.layout.width && y < self.layout.height).then(|| self.canvas.get_pixel(x, y).0)
+    }
+
+    /// The layout the canvas was made with.
+    pub fn layout(&self) -> Layout {
+        self.layout
     }
 
     /// Writes the canvas as a PNG, atomically.
