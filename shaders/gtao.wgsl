@@ -31,7 +31,9 @@
 // Sampling: on each side `gtao_steps` samples at screen distances ((j + jitter) / steps)^gtao_step_power times the
 // projected radius (R * proj[1][1] * height / (2 z) pixels), more of them near the pixel where occluders matter
 // most for the cosine weight. The slice rotation and the step jitter come from a 4x4 pattern (slices) and
-// interleaved gradient noise (steps) of the pixel, so a 4x4 spatial denoise afterwards averages every rotation.
+// interleaved gradient noise (steps) of the target pixel, so a 4x4 spatial denoise afterwards averages every
+// rotation. The target may be smaller than the G-buffer (pipelines/gtao_half.ron): each target pixel then reads
+// the G-buffer texel under its centre (`map_texel`), and marches in that texel's full-resolution coordinates.
 // Off-screen samples end a side's march; background samples are open. Inputs: `view_depth` (0 = background),
 // `normals` (view space, w = 1 on geometry). Output: the AO target (1 = open), written to all channels.
 
@@ -149,8 +151,11 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     // The radius R at depth z spans R * proj[1][1] / z in NDC, half of that in uv, times the height in texels.
     let screen_radius = max(u.gtao_radius, 0.0) * u.proj[1][1] * 0.5 * f32(size.y) / z;
     let centre = vec2<f32>(px) + 0.5;
-    let rotation = bayer4(vec2<u32>(px));
-    let jitter = gradient_noise(vec2<f32>(px));
+    // The pattern of the target's own pixel, not of the G-buffer texel it reads: at half resolution every target
+    // pixel reads an odd texel (2i + 1), whose 4x4 pattern would take only 4 of the 16 rotations.
+    let target_px = vec2<u32>(max(frag.xy, vec2<f32>(0.0)));
+    let rotation = bayer4(target_px);
+    let jitter = gradient_noise(vec2<f32>(target_px));
     let slices = clamp(u.gtao_slices, 1u, 32u);
     var sum = vec2<f32>(0.0);
     for (var k = 0u; k < slices; k++) {

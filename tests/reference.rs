@@ -298,3 +298,106 @@ fn the_ao_figure_shows_each_error_on_the_stated_scale() {
     let reference_panel = montage.pixel(2 * (w + GUTTER) + w / 2, h / 2).expect("inside");
     assert_eq!(reference_panel[0], byte(reference.ao[(h / 2 * w + w / 2) as usize]), "the reference panel");
 }
+
+/// `gtao_half.ron` computes AO at half resolution and upsamples it to the full-resolution G-buffer: a full pixel that
+/// is itself the pixel a half-resolution texel was computed at (odd x and y: texel i reads pixel 2i + 1) takes that
+/// texel exactly, every full pixel holds a finite AO in [0, 1], and against the full-size reference the upsampled AO
+/// is closer than the same half-resolution AO repeated 2 × 2 (nearest neighbour), computed here; on silhouette pixels
+/// it is also closer than a plain bilinear upsample of it (computed here too), which averages across the edge.
+#[test]
+fn the_half_resolution_ao_is_upsampled_along_the_full_resolution_depth() {
+    let gpu = support::gpu();
+    let (w, h) = (192u32, 108u32);
+    let path = root().join("pipelines/gtao_half.ron");
+    let read = |texture| {
+        let job = support::Job { texture: Some(texture), ..Default::default() };
+        support::render(gpu, &path, (w, h), &job).unwrap_or_else(|e| panic!("{e}"))
+    };
+    let (full, half) = (read("ao"), read("ao_half"));
+    assert_eq!((full.width, full.height, half.width, half.height), (w, h, w / 2, h / 2));
+
+    let pipeline = pipewright::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let plan = pipeline.compile(&CompileOptions::new(w, h)).unwrap_or_else(|e| panic!("{e}")).plan;
+    let renderer = pipewright::Renderer::new(gpu, &pipeline, plan).unwrap_or_else(|e| panic!("{e}"));
+    let scene = renderer.executor.scene().expect("scene");
+    let params = AoParams { samples_per_pixel: 64, radius: 0.5, seed: 0 };
+    let reference =
+        trace_ao(&reference_scene(scene), &reference_camera(&scene.camera, (w, h), Cull::Back), &params, false);
+
+    // Silhouette pixels: a 4-neighbour on the sky or more than 5 % nearer or farther (the reference's own depth).
+    let depth = |x: u32, y: u32| reference.view_depth[(y * w + x) as usize];
+    let silhouette = |x: u32, y: u32| {
+        let z = depth(x, y);
+        [(x.wrapping_sub(1), y), (x + 1, y), (x, y.wrapping_sub(1)), (x, y + 1)]
+            .into_iter()
+            .filter(|&(qx, qy)| qx < w && qy < h)
+            .any(|(qx, qy)| (depth(qx, qy) - z).abs() > 0.05 * z)
+    };
+    // Plain bilinear: half texel i was computed at pixel 2i + 1, so pixel x lies between texels floor(x / 2 − 1/2)
+    // and the next, weighted by 1 − |x − (2i + 1)| / 2 per axis; texels on the sky are left out.
+    let bilinear = |x: u32, y: u32| {
+        let (mut sum, mut weight) = (0.0f32, 0.0f32);
+        let base = |v: u32| (v as f32 / 2.0 - 0.5).floor() as i64;
+        for qy in [base(y), base(y) + 1] {
+            for qx in [base(x), base(x) + 1] {
+                let (qx, qy) = (qx.clamp(0, i64::from(w / 2 - 1)) as u32, qy.clamp(0, i64::from(h / 2 - 1)) as u32);
+                let (tx, ty) = (2 * qx + 1, 2 * qy + 1);
+                if !reference.coverage[(ty * w + tx) as usize] {
+                    continue;
+                }
+                let tent = |p: u32, t: u32| (1.0 - (p as f32 - t as f32).abs() / 2.0).max(0.0);
+                let wq = tent(x, tx) * tent(y, ty);
+                sum += wq * half.texels[(qy * (w / 2) + qx) as usize][0];
+                weight += wq;
+            }
+        }
+        (weight > 0.0).then(|| sum / weight)
+    };
+    let (mut edge_bilinear, mut bilinear_edges, mut compared) = (0.0f64, 0.0f64, 0usize);
+    let (mut edge_upsampled, mut edge_nearest, mut edges) = (0.0f64, 0.0f64, 0usize);
+    let (mut upsampled, mut nearest, mut count, mut exact) = (0.0f64, 0.0f64, 0usize, 0usize);
+    for y in 0..h {
+        for x in 0..w {
+            let i = (y * w + x) as usize;
+            let value = full.texels[i][0];
+            assert!((0.0..=1.0).contains(&value), "AO {value} at ({x}, {y})");
+            if !reference.coverage[i] {
+                continue;
+            }
+            let own = half.texels[((y / 2) * (w / 2) + x / 2) as usize][0];
+            if x % 2 == 1 && y % 2 == 1 {
+                assert_eq!(value, own, "pixel ({x}, {y}) is where its half-resolution texel was computed");
+                exact += 1;
+            }
+            let (a, b) = (f64::from(value - reference.ao[i]).powi(2), f64::from(own - reference.ao[i]).powi(2));
+            (upsampled, nearest, count) = (upsampled + a, nearest + b, count + 1);
+            if silhouette(x, y) {
+                (edge_upsampled, edge_nearest, edges) = (edge_upsampled + a, edge_nearest + b, edges + 1);
+                if let Some(smooth) = bilinear(x, y) {
+                    // The same pixels for both: where bilinear has no texel, the upsample's error is left out too.
+                    edge_bilinear += f64::from(smooth - reference.ao[i]).powi(2);
+                    bilinear_edges += a;
+                    compared += 1;
+                }
+            }
+        }
+    }
+    assert!(exact > 500, "only {exact} geometry pixels checked exactly");
+    let root = |sum: f64, n: usize| (sum / n as f64).sqrt();
+    let (upsampled, nearest) = (root(upsampled, count), root(nearest, count));
+    let (edge_upsampled, edge_nearest) = (root(edge_upsampled, edges), root(edge_nearest, edges));
+    eprintln!(
+        "RMSE against the reference: joint bilateral upsample {upsampled:.4}, nearest neighbour {nearest:.4}; on {edges} \
+         silhouette pixels {edge_upsampled:.4} and {edge_nearest:.4}; bilinear on silhouettes {:.4} (upsample on the same \
+         pixels {:.4})",
+        root(edge_bilinear, compared),
+        root(bilinear_edges, compared)
+    );
+    // Measured 0.889 of bilinear's error; with the depth term removed from the shader (plain bilinear up to R16Float
+    // rounding) 0.999. The 5 % margin is far above that rounding and far below the depth term's gain.
+    let ratio = (bilinear_edges / edge_bilinear).sqrt();
+    assert!(ratio < 0.95, "on silhouettes the upsample's RMSE is {ratio:.3} of plain bilinear's, not below 0.95");
+    assert!(upsampled < nearest, "upsampled {upsampled} is no closer than nearest neighbour {nearest}");
+    assert!(edges > 200, "only {edges} silhouette pixels");
+    assert!(edge_upsampled < edge_nearest, "on silhouettes {edge_upsampled} against nearest neighbour {edge_nearest}");
+}

@@ -275,6 +275,7 @@ snapshot_tests!(
     blur_separable,
     compute_blur,
     debug_views,
+    gtao_half,
     gtao_toon,
     hiz,
     outline_relative,
