@@ -48,6 +48,8 @@ struct Params {
     gtao_steps: u32,
     gtao_step_power: f32,
     gtao_min_elevation: f32,
+    frame: u32,
+    gtao_frame_rotation: f32,
 }
 
 @group(0) @binding(0) var<uniform> u: Params;
@@ -56,6 +58,7 @@ struct Params {
 
 const PI: f32 = 3.14159265358979;
 const HALF_PI: f32 = 1.57079632679490;
+const GOLDEN: f32 = 0.61803398874989; // (sqrt(5) - 1) / 2: the most evenly spread sequence fract(k * GOLDEN)
 
 // A 4x4 ordered (Bayer) pattern in [0, 1): the slice rotation of a pixel, so every 4x4 block covers 16 rotations.
 fn bayer4(p: vec2<u32>) -> f32 {
@@ -154,8 +157,12 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     // The pattern of the target's own pixel, not of the G-buffer texel it reads: at half resolution every target
     // pixel reads an odd texel (2i + 1), whose 4x4 pattern would take only 4 of the 16 rotations.
     let target_px = vec2<u32>(max(frag.xy, vec2<f32>(0.0)));
-    let rotation = bayer4(target_px);
-    let jitter = gradient_noise(vec2<f32>(target_px));
+    // Temporal variant (gtao_frame_rotation > 0): frame k adds fract(k * GOLDEN) / 16 of a turn of pi to every
+    // slice (within one step of the 4x4 pattern, so the 16 * frames rotations stay evenly spread) and fract(k * GOLDEN)
+    // to the step jitter; 0 gives the same AO on every frame.
+    let shift = u.gtao_frame_rotation * fract(f32(u.frame % 4096u) * GOLDEN);
+    let rotation = fract(bayer4(target_px) + shift / 16.0);
+    let jitter = fract(gradient_noise(vec2<f32>(target_px)) + shift);
     let slices = clamp(u.gtao_slices, 1u, 32u);
     var sum = vec2<f32>(0.0);
     for (var k = 0u; k < slices; k++) {

@@ -229,6 +229,9 @@ enum Command {
         /// The AO texture read from each pipeline (its final version).
         #[arg(long, default_value = "ao")]
         ao: String,
+        /// Frames rendered before the AO is read: a pipeline that accumulates over frames shows its AO after this many.
+        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=100000))]
+        frames: u32,
         #[command(flatten)]
         reference: ReferenceArgs,
     },
@@ -374,12 +377,13 @@ fn main() -> ExitCode {
         Some(Command::Profile { pipelines, size, frames, out }) => profile(pipelines, size, frames, out.as_deref()),
         Some(Command::Montage { output, pipelines, size, columns }) => montage(&output, &pipelines, size, columns),
         Some(Command::HardCases(args)) => return hard_cases(&args),
-        Some(Command::AoFigure { output, pipelines, scene, size, ao, reference }) => {
+        Some(Command::AoFigure { output, pipelines, scene, size, ao, frames, reference }) => {
             let options = pipewright::bench::figure::FigureOptions {
                 pipelines,
                 scene,
                 size,
                 ao,
+                frames,
                 params: reference.params(),
                 progress: true,
             };

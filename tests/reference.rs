@@ -251,6 +251,7 @@ fn the_ao_figure_shows_each_error_on_the_stated_scale() {
         scene: root().join("assets/scenes/default.ron"),
         size: (w, h),
         ao: "ao".into(),
+        frames: 1,
         params,
         progress: false,
     };
@@ -400,4 +401,60 @@ fn the_half_resolution_ao_is_upsampled_along_the_full_resolution_depth() {
     assert!(upsampled < nearest, "upsampled {upsampled} is no closer than nearest neighbour {nearest}");
     assert!(edges > 200, "only {edges} silhouette pixels");
     assert!(edge_upsampled < edge_nearest, "on silhouettes {edge_upsampled} against nearest neighbour {edge_nearest}");
+}
+
+/// `gtao_temporal.ron`: frame 0 is the current AO alone, frame 1 the mean of frames 0 and 1 (the running mean, as
+/// `temporal_accumulate.wgsl` says), the slices turn between frames (and do not with `gtao_frame_rotation` 0), and
+/// after 16 frames the AO is closer to the reference than after one.
+#[test]
+fn the_temporal_ao_is_the_running_mean_of_rotated_frames() {
+    let gpu = support::gpu();
+    let (w, h) = (96u32, 54u32);
+    let path = root().join("pipelines/gtao_temporal.ron");
+    let frames = |rotation: &str, count: u32| {
+        let mut pipeline = pipewright::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        pipeline.set_uniform("gtao_frame_rotation", rotation).unwrap_or_else(|e| panic!("{e}"));
+        let options = CompileOptions::new(w, h).retaining(["ao_frame", "ao"]);
+        let plan = pipeline.compile(&options).unwrap_or_else(|e| panic!("{e}")).plan;
+        let mut renderer = pipewright::Renderer::new(gpu, &pipeline, plan).unwrap_or_else(|e| panic!("{e}"));
+        let mut out = Vec::new();
+        for _ in 0..count {
+            renderer.render(gpu, 1, false).unwrap_or_else(|e| panic!("{e}"));
+            let read = |name: &str| {
+                let id = renderer.executor.plan().texture_by_name(name).expect("retained");
+                let data = renderer.executor.read(gpu, id).unwrap_or_else(|e| panic!("{e}"));
+                data.texels.iter().map(|t| t[0]).collect::<Vec<f32>>()
+            };
+            out.push((read("ao_frame"), read("ao")));
+        }
+        let scene = renderer.executor.scene().expect("scene");
+        let params = AoParams { samples_per_pixel: 64, radius: 0.5, seed: 0 };
+        let reference =
+            trace_ao(&reference_scene(scene), &reference_camera(&scene.camera, (w, h), Cull::Back), &params, false);
+        (out, reference)
+    };
+    let (still, _) = frames("0", 2);
+    assert_eq!(still[0].0, still[1].0, "with gtao_frame_rotation 0 every frame's AO is the same");
+    let (turning, reference) = frames("1", 16);
+    let ((frame0, ao0), (frame1, ao1)) = (&turning[0], &turning[1]);
+    assert_eq!(frame0, ao0, "frame 0 is the current AO alone");
+    let changed = frame0.iter().zip(frame1).filter(|(a, b)| (*a - *b).abs() > 1e-3).count();
+    assert!(changed > 200, "only {changed} pixels change between frames 0 and 1: the slices do not turn");
+    for (i, ((a, b), mean)) in frame0.iter().zip(frame1).zip(ao1).enumerate() {
+        // R16Float: half a unit in the last place near 1 is 2.4e-4; the mean is rounded once.
+        assert!((mean - (a + b) / 2.0).abs() < 1e-3, "pixel {i}: {mean} is not the mean of {a} and {b}");
+    }
+    let rmse = |ao: &[f32]| {
+        let pairs: Vec<(f32, f32)> = ao
+            .iter()
+            .zip(&reference.ao)
+            .zip(&reference.coverage)
+            .filter(|(_, c)| **c)
+            .map(|(p, _)| (*p.0, *p.1))
+            .collect();
+        (pairs.iter().map(|(a, r)| f64::from(a - r).powi(2)).sum::<f64>() / pairs.len() as f64).sqrt()
+    };
+    let (first, last) = (rmse(&turning[0].1), rmse(&turning[15].1));
+    eprintln!("RMSE against the reference after 1 frame {first:.4}, after 16 frames {last:.4}");
+    assert!(last < first, "16 frames ({last}) are no closer to the reference than one ({first})");
 }

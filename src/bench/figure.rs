@@ -31,6 +31,9 @@ pub struct FigureOptions {
     pub size: (u32, u32),
     /// The AO texture read from each pipeline (its final version).
     pub ao: String,
+    /// Frames rendered before the AO is read (at least 1): a pipeline that accumulates over frames (a persistent
+    /// history) shows its AO after this many; the others are the same on every frame.
+    pub frames: u32,
     /// How the reference is traced.
     pub params: AoParams,
     /// Show a progress bar while tracing.
@@ -88,7 +91,7 @@ pub fn ao_figure(gpu: &Gpu, options: &FigureOptions) -> Result<AoFigure, Error> 
             })
             .unwrap_or(Cull::Back);
         let mut renderer = Renderer::new(gpu, &pipeline, plan)?;
-        renderer.render(gpu, 1, false)?;
+        renderer.render(gpu, options.frames.max(1), false)?;
         let label = path.file_stem().map_or_else(|| path.display().to_string(), |s| s.to_string_lossy().into_owned());
         let id = renderer
             .executor
@@ -150,7 +153,7 @@ impl AoFigure {
             .iter()
             .map(|c| {
                 format!(
-                    "{}: unfitted RMSE {:.3}, occluded RMSE {:.3}, bias {:+.3}, skill {:.2}",
+                    "{}: unfitted RMSE {:.4}, occluded RMSE {:.4}, bias {:+.4}, skill {:.3}",
                     c.label, c.error.rmse, c.error.rmse_occluded, c.error.bias, c.error.skill
                 )
             })
