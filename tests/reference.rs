@@ -233,3 +233,228 @@ fn render_scene(scene: &str, models: Option<&str>, out: &std::path::Path) -> std
     };
     command.output().expect("run pipewright")
 }
+
+/// `ao-figure`: the top row is each pipeline's AO as lighting reads it and then the reference; the bottom row is
+/// |ao − reference| on the stated scale (0 black, 0.5 white) and the reference's standard error; the RMSE it states
+/// is the plain, unfitted one. Checked against the AO rendered on its own, a reference traced on its own, and the
+/// error computed here.
+#[test]
+fn the_ao_figure_shows_each_error_on_the_stated_scale() {
+    use pipewright::bench::figure::{FigureOptions, ao_figure};
+    use pipewright::output::montage::GUTTER;
+    let gpu = support::gpu();
+    let (w, h) = (64u32, 36u32);
+    let files = ["pipelines/ssao_toon.ron", "pipelines/gtao_toon.ron"];
+    let params = AoParams { samples_per_pixel: 16, radius: 0.5, seed: 0 };
+    let options = FigureOptions {
+        pipelines: files.iter().map(|f| root().join(f)).collect(),
+        scene: root().join("assets/scenes/default.ron"),
+        size: (w, h),
+        ao: "ao".into(),
+        frames: 1,
+        params,
+        progress: false,
+    };
+    let figure = ao_figure(gpu, &options).unwrap_or_else(|e| panic!("{e}"));
+    let montage = figure.montage().unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!((montage.layout().width, montage.layout().height), (3 * w + 2 * GUTTER, 2 * h + GUTTER));
+
+    // The reference, traced here from the pipeline's own scene (the default scene) and camera.
+    let pipeline = pipewright::load(&root().join(files[0])).unwrap_or_else(|e| panic!("{e}"));
+    let plan = pipeline.compile(&CompileOptions::new(w, h)).unwrap_or_else(|e| panic!("{e}")).plan;
+    let renderer = pipewright::Renderer::new(gpu, &pipeline, plan).unwrap_or_else(|e| panic!("{e}"));
+    let scene = renderer.executor.scene().expect("scene");
+    let reference =
+        trace_ao(&reference_scene(scene), &reference_camera(&scene.camera, (w, h), Cull::Back), &params, false);
+    assert!(reference == figure.reference, "the figure's reference differs from one traced on its own");
+
+    let byte = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
+    for (column, file) in files.iter().enumerate() {
+        let job = support::Job { texture: Some("ao"), ..Default::default() };
+        let ao = support::render(gpu, &root().join(file), (w, h), &job).unwrap_or_else(|e| panic!("{e}"));
+        let (x0, y_error) = (column as u32 * (w + GUTTER), h + GUTTER);
+        let (mut squares, mut count, mut checked) = (0.0f64, 0usize, 0usize);
+        for y in 0..h {
+            for x in 0..w {
+                let i = (y * w + x) as usize;
+                let (value, truth) = (ao.texels[i][0], reference.ao[i]);
+                let top = montage.pixel(x0 + x, y).expect("inside");
+                assert_eq!(top[0], byte(value), "{file}: AO panel at ({x}, {y})");
+                // The stated scale: |ao − reference| of 0.5 or more is white; sky (not judged) is black.
+                let error = if reference.coverage[i] { (value - truth).abs() / 0.5 } else { 0.0 };
+                let bottom = montage.pixel(x0 + x, y_error + y).expect("inside");
+                assert_eq!(bottom, [byte(error), byte(error), byte(error), 255], "{file}: error map at ({x}, {y})");
+                if reference.coverage[i] {
+                    squares += f64::from(value - truth).powi(2);
+                    count += 1;
+                    checked += usize::from(error > 0.1);
+                }
+            }
+        }
+        assert!(checked > 20, "{file}: only {checked} pixels with a visible error; the check would be vacuous");
+        let rmse = (squares / count as f64).sqrt();
+        let stated = figure.columns[column].error.rmse;
+        assert!((stated - rmse).abs() < 1e-9, "{file}: stated RMSE {stated}, computed here {rmse}");
+    }
+    let reference_panel = montage.pixel(2 * (w + GUTTER) + w / 2, h / 2).expect("inside");
+    assert_eq!(reference_panel[0], byte(reference.ao[(h / 2 * w + w / 2) as usize]), "the reference panel");
+}
+
+/// `gtao_half.ron` computes AO at half resolution and upsamples it to the full-resolution G-buffer: a full pixel that
+/// is itself the pixel a half-resolution texel was computed at (odd x and y: texel i reads pixel 2i + 1) takes that
+/// texel exactly, every full pixel holds a finite AO in [0, 1], and against the full-size reference the upsampled AO
+/// is closer than the same half-resolution AO repeated 2 × 2 (nearest neighbour), computed here; on silhouette pixels
+/// it is also closer than a plain bilinear upsample of it (computed here too), which averages across the edge.
+#[test]
+fn the_half_resolution_ao_is_upsampled_along_the_full_resolution_depth() {
+    let gpu = support::gpu();
+    let (w, h) = (192u32, 108u32);
+    let path = root().join("pipelines/gtao_half.ron");
+    let read = |texture| {
+        let job = support::Job { texture: Some(texture), ..Default::default() };
+        support::render(gpu, &path, (w, h), &job).unwrap_or_else(|e| panic!("{e}"))
+    };
+    let (full, half) = (read("ao"), read("ao_half"));
+    assert_eq!((full.width, full.height, half.width, half.height), (w, h, w / 2, h / 2));
+
+    let pipeline = pipewright::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let plan = pipeline.compile(&CompileOptions::new(w, h)).unwrap_or_else(|e| panic!("{e}")).plan;
+    let renderer = pipewright::Renderer::new(gpu, &pipeline, plan).unwrap_or_else(|e| panic!("{e}"));
+    let scene = renderer.executor.scene().expect("scene");
+    let params = AoParams { samples_per_pixel: 64, radius: 0.5, seed: 0 };
+    let reference =
+        trace_ao(&reference_scene(scene), &reference_camera(&scene.camera, (w, h), Cull::Back), &params, false);
+
+    // Silhouette pixels: a 4-neighbour on the sky or more than 5 % nearer or farther (the reference's own depth).
+    let depth = |x: u32, y: u32| reference.view_depth[(y * w + x) as usize];
+    let silhouette = |x: u32, y: u32| {
+        let z = depth(x, y);
+        [(x.wrapping_sub(1), y), (x + 1, y), (x, y.wrapping_sub(1)), (x, y + 1)]
+            .into_iter()
+            .filter(|&(qx, qy)| qx < w && qy < h)
+            .any(|(qx, qy)| (depth(qx, qy) - z).abs() > 0.05 * z)
+    };
+    // Plain bilinear: half texel i was computed at pixel 2i + 1, so pixel x lies between texels floor(x / 2 − 1/2)
+    // and the next, weighted by 1 − |x − (2i + 1)| / 2 per axis; texels on the sky are left out.
+    let bilinear = |x: u32, y: u32| {
+        let (mut sum, mut weight) = (0.0f32, 0.0f32);
+        let base = |v: u32| (v as f32 / 2.0 - 0.5).floor() as i64;
+        for qy in [base(y), base(y) + 1] {
+            for qx in [base(x), base(x) + 1] {
+                let (qx, qy) = (qx.clamp(0, i64::from(w / 2 - 1)) as u32, qy.clamp(0, i64::from(h / 2 - 1)) as u32);
+                let (tx, ty) = (2 * qx + 1, 2 * qy + 1);
+                if !reference.coverage[(ty * w + tx) as usize] {
+                    continue;
+                }
+                let tent = |p: u32, t: u32| (1.0 - (p as f32 - t as f32).abs() / 2.0).max(0.0);
+                let wq = tent(x, tx) * tent(y, ty);
+                sum += wq * half.texels[(qy * (w / 2) + qx) as usize][0];
+                weight += wq;
+            }
+        }
+        (weight > 0.0).then(|| sum / weight)
+    };
+    let (mut edge_bilinear, mut bilinear_edges, mut compared) = (0.0f64, 0.0f64, 0usize);
+    let (mut edge_upsampled, mut edge_nearest, mut edges) = (0.0f64, 0.0f64, 0usize);
+    let (mut upsampled, mut nearest, mut count, mut exact) = (0.0f64, 0.0f64, 0usize, 0usize);
+    for y in 0..h {
+        for x in 0..w {
+            let i = (y * w + x) as usize;
+            let value = full.texels[i][0];
+            assert!((0.0..=1.0).contains(&value), "AO {value} at ({x}, {y})");
+            if !reference.coverage[i] {
+                continue;
+            }
+            let own = half.texels[((y / 2) * (w / 2) + x / 2) as usize][0];
+            if x % 2 == 1 && y % 2 == 1 {
+                assert_eq!(value, own, "pixel ({x}, {y}) is where its half-resolution texel was computed");
+                exact += 1;
+            }
+            let (a, b) = (f64::from(value - reference.ao[i]).powi(2), f64::from(own - reference.ao[i]).powi(2));
+            (upsampled, nearest, count) = (upsampled + a, nearest + b, count + 1);
+            if silhouette(x, y) {
+                (edge_upsampled, edge_nearest, edges) = (edge_upsampled + a, edge_nearest + b, edges + 1);
+                if let Some(smooth) = bilinear(x, y) {
+                    // The same pixels for both: where bilinear has no texel, the upsample's error is left out too.
+                    edge_bilinear += f64::from(smooth - reference.ao[i]).powi(2);
+                    bilinear_edges += a;
+                    compared += 1;
+                }
+            }
+        }
+    }
+    assert!(exact > 500, "only {exact} geometry pixels checked exactly");
+    let root = |sum: f64, n: usize| (sum / n as f64).sqrt();
+    let (upsampled, nearest) = (root(upsampled, count), root(nearest, count));
+    let (edge_upsampled, edge_nearest) = (root(edge_upsampled, edges), root(edge_nearest, edges));
+    eprintln!(
+        "RMSE against the reference: joint bilateral upsample {upsampled:.4}, nearest neighbour {nearest:.4}; on {edges} \
+         silhouette pixels {edge_upsampled:.4} and {edge_nearest:.4}; bilinear on silhouettes {:.4} (upsample on the same \
+         pixels {:.4})",
+        root(edge_bilinear, compared),
+        root(bilinear_edges, compared)
+    );
+    // Measured 0.889 of bilinear's error; with the depth term removed from the shader (plain bilinear up to R16Float
+    // rounding) 0.999. The 5 % margin is far above that rounding and far below the depth term's gain.
+    let ratio = (bilinear_edges / edge_bilinear).sqrt();
+    assert!(ratio < 0.95, "on silhouettes the upsample's RMSE is {ratio:.3} of plain bilinear's, not below 0.95");
+    assert!(upsampled < nearest, "upsampled {upsampled} is no closer than nearest neighbour {nearest}");
+    assert!(edges > 200, "only {edges} silhouette pixels");
+    assert!(edge_upsampled < edge_nearest, "on silhouettes {edge_upsampled} against nearest neighbour {edge_nearest}");
+}
+
+/// `gtao_temporal.ron`: frame 0 is the current AO alone, frame 1 the mean of frames 0 and 1 (the running mean, as
+/// `temporal_accumulate.wgsl` says), the slices turn between frames (and do not with `gtao_frame_rotation` 0), and
+/// after 16 frames the AO is closer to the reference than after one.
+#[test]
+fn the_temporal_ao_is_the_running_mean_of_rotated_frames() {
+    let gpu = support::gpu();
+    let (w, h) = (96u32, 54u32);
+    let path = root().join("pipelines/gtao_temporal.ron");
+    let frames = |rotation: &str, count: u32| {
+        let mut pipeline = pipewright::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        pipeline.set_uniform("gtao_frame_rotation", rotation).unwrap_or_else(|e| panic!("{e}"));
+        let options = CompileOptions::new(w, h).retaining(["ao_frame", "ao"]);
+        let plan = pipeline.compile(&options).unwrap_or_else(|e| panic!("{e}")).plan;
+        let mut renderer = pipewright::Renderer::new(gpu, &pipeline, plan).unwrap_or_else(|e| panic!("{e}"));
+        let mut out = Vec::new();
+        for _ in 0..count {
+            renderer.render(gpu, 1, false).unwrap_or_else(|e| panic!("{e}"));
+            let read = |name: &str| {
+                let id = renderer.executor.plan().texture_by_name(name).expect("retained");
+                let data = renderer.executor.read(gpu, id).unwrap_or_else(|e| panic!("{e}"));
+                data.texels.iter().map(|t| t[0]).collect::<Vec<f32>>()
+            };
+            out.push((read("ao_frame"), read("ao")));
+        }
+        let scene = renderer.executor.scene().expect("scene");
+        let params = AoParams { samples_per_pixel: 64, radius: 0.5, seed: 0 };
+        let reference =
+            trace_ao(&reference_scene(scene), &reference_camera(&scene.camera, (w, h), Cull::Back), &params, false);
+        (out, reference)
+    };
+    let (still, _) = frames("0", 2);
+    assert_eq!(still[0].0, still[1].0, "with gtao_frame_rotation 0 every frame's AO is the same");
+    let (turning, reference) = frames("1", 16);
+    let ((frame0, ao0), (frame1, ao1)) = (&turning[0], &turning[1]);
+    assert_eq!(frame0, ao0, "frame 0 is the current AO alone");
+    let changed = frame0.iter().zip(frame1).filter(|(a, b)| (*a - *b).abs() > 1e-3).count();
+    assert!(changed > 200, "only {changed} pixels change between frames 0 and 1: the slices do not turn");
+    for (i, ((a, b), mean)) in frame0.iter().zip(frame1).zip(ao1).enumerate() {
+        // R16Float: half a unit in the last place near 1 is 2.4e-4; the mean is rounded once.
+        assert!((mean - (a + b) / 2.0).abs() < 1e-3, "pixel {i}: {mean} is not the mean of {a} and {b}");
+    }
+    let rmse = |ao: &[f32]| {
+        let pairs: Vec<(f32, f32)> = ao
+            .iter()
+            .zip(&reference.ao)
+            .zip(&reference.coverage)
+            .filter(|(_, c)| **c)
+            .map(|(p, _)| (*p.0, *p.1))
+            .collect();
+        (pairs.iter().map(|(a, r)| f64::from(a - r).powi(2)).sum::<f64>() / pairs.len() as f64).sqrt()
+    };
+    let (first, last) = (rmse(&turning[0].1), rmse(&turning[15].1));
+    eprintln!("RMSE against the reference after 1 frame {first:.4}, after 16 frames {last:.4}");
+    assert!(last < first, "16 frames ({last}) are no closer to the reference than one ({first})");
+}

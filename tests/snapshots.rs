@@ -275,6 +275,8 @@ snapshot_tests!(
     blur_separable,
     compute_blur,
     debug_views,
+    gtao_half,
+    gtao_temporal,
     gtao_toon,
     hiz,
     outline_relative,
