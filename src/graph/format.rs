@@ -52,8 +52,8 @@ impl Format {
 
     /// Can be a colour render target.
     pub fn is_color_renderable(self) -> bool {
-        // Rg11b10Ufloat renders only with wgpu's optional RG11B10UFLOAT_RENDERABLE feature, which the runner does not
-        // ask for: readable (sampled, `init`) but not a target.
+        // Rg11b10Ufloat renders only with the optional device feature RG11B10UFLOAT_RENDERABLE, which the runner
+        // does not ask for: readable (sampled, `init`) but not a target.
         !self.is_depth() && !matches!(self, Format::Rgb9e5Ufloat | Format::Rg11b10Ufloat)
     }
 
