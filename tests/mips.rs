@@ -510,3 +510,38 @@ fn a_shader_over_the_binding_limits_is_refused_at_the_declaration() {
     let error = support::compile_error(&fixture.path(), (8, 8));
     assert!(error.contains("uses @group(4); groups 0..4 exist"), "{error}");
 }
+
+#[test]
+fn a_persistent_texture_keeps_every_level_across_frames() {
+    // `acc` reads level 1 of last frame's `h` (through the view of every level) and writes level 0 = that + 1; `down`
+    // then copies level 0 into level 1. `acc` reads and writes `h`, so `h` ping-pongs and is copied back at the end of
+    // each frame: only if level 1 is copied too does frame n read n − 1, so after three frames both levels hold 3.
+    let acc = "@group(0) @binding(0) var h: texture_2d<f32>;
+@fragment
+fn main(@builtin(position) p: vec4<f32>) -> @location(0) vec4<f32> {
+    return vec4<f32>(textureLoad(h, vec2<u32>(0u), 1).r + 1.0, 0.0, 0.0, 1.0);
+}
+";
+    let text = r#"(
+    textures: { "h": (format: Rgba32Float, size: Absolute(4, 4), persistent: true, mips: Levels(2)) },
+    passes: [
+        Fullscreen(name: "acc", shader: "acc.wgsl", reads: ["h"], writes: ["h"]),
+        Fullscreen(name: "down", shader: "box_down.wgsl", reads: ["h"], writes: ["h"], bind: {"m": "h"}, mip: Down),
+    ],
+    output: "h",
+)
+"#;
+    let fixture = Fixture::new(text);
+    fixture.write("acc.wgsl", acc);
+    let gpu = support::gpu();
+    let pipeline = load(&fixture.path()).expect("load");
+    let compiled = pipeline.compile(&CompileOptions::new(4, 4)).unwrap_or_else(|e| panic!("compile: {e}"));
+    assert!(!compiled.plan.frame_end_copies.is_empty(), "h ends the frame in its second GPU texture");
+    let mut renderer = Renderer::new(gpu, &pipeline, compiled.plan.clone()).expect("renderer");
+    renderer.render(gpu, 3, false).expect("render");
+    let h = compiled.plan.texture_by_name("h").expect("h");
+    for level in 0..2 {
+        let data = renderer.executor.read_level(gpu, h, level).expect("read");
+        assert!(data.texels.iter().all(|t| t[0] == 3.0), "level {level} after 3 frames: {:?}", data.texels[0]);
+    }
+}
