@@ -105,15 +105,17 @@ pub fn ao_figure(gpu: &Gpu, options: &FigureOptions) -> Result<AoFigure, Error> 
                 options.ao, data.width, data.height
             )));
         }
-        if reference.is_none() {
-            let scene = renderer
-                .executor
-                .scene()
-                .ok_or_else(|| Error::Usage(format!("{label}: the pipeline draws no scene, so there is no AO")))?;
-            let camera = reference_camera(&scene.camera, options.size, cull);
-            reference = Some(trace_ao(&reference_scene(scene), &camera, &options.params, options.progress));
-        }
-        let Some(reference) = &reference else { unreachable!("traced above") };
+        let reference = match &mut reference {
+            Some(traced) => &*traced,
+            None => {
+                let scene = renderer
+                    .executor
+                    .scene()
+                    .ok_or_else(|| Error::Usage(format!("{label}: the pipeline draws no scene, so there is no AO")))?;
+                let camera = reference_camera(&scene.camera, options.size, cull);
+                &*reference.insert(trace_ao(&reference_scene(scene), &camera, &options.params, options.progress))
+            }
+        };
         let ao: Vec<f32> = data.texels.iter().map(|t| t[0]).collect();
         let error = ao_error(&ao, reference).map_err(|e| Error::Usage(format!("{label}: {e}")))?;
         columns.push(FigureColumn { label, ao, error });

@@ -48,18 +48,7 @@ pub fn read_texture(
         wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
     );
     gpu.queue.submit([encoder.finish()]);
-    let (sender, receiver) = std::sync::mpsc::channel();
-    buffer.map_async(wgpu::MapMode::Read, .., move |result| {
-        let _ = sender.send(result);
-    });
-    gpu.device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .map_err(|e| GpuError::Readback { texture: label.into(), reason: e.to_string() })?;
-    match receiver.recv() {
-        Ok(Ok(())) => {}
-        Ok(Err(e)) => return Err(GpuError::Readback { texture: label.into(), reason: e.to_string() }),
-        Err(_) => return Err(GpuError::Readback { texture: label.into(), reason: "map callback dropped".into() }),
-    }
+    map_for_reading(gpu, &buffer, label)?;
     let mapped = buffer
         .slice(..)
         .get_mapped_range()
@@ -92,19 +81,25 @@ pub fn read_buffer(gpu: &Gpu, source: &wgpu::Buffer, label: &str) -> Result<Vec<
     let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
     encoder.copy_buffer_to_buffer(source, 0, &staging, 0, source.size());
     gpu.queue.submit([encoder.finish()]);
+    map_for_reading(gpu, &staging, label)?;
+    let bytes = staging.slice(..).get_mapped_range().map_err(|e| error(e.to_string()))?.to_vec();
+    staging.unmap();
+    Ok(bytes)
+}
+
+/// Maps `buffer` (with `MAP_READ`, its copy submitted) for reading and waits until it is mapped.
+fn map_for_reading(gpu: &Gpu, buffer: &wgpu::Buffer, label: &str) -> Result<(), GpuError> {
+    let error = |reason: String| GpuError::Readback { texture: label.into(), reason };
     let (sender, receiver) = std::sync::mpsc::channel();
-    staging.map_async(wgpu::MapMode::Read, .., move |result| {
+    buffer.map_async(wgpu::MapMode::Read, .., move |result| {
         let _ = sender.send(result);
     });
     gpu.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| error(e.to_string()))?;
     match receiver.recv() {
-        Ok(Ok(())) => {}
-        Ok(Err(e)) => return Err(error(e.to_string())),
-        Err(_) => return Err(error("map callback dropped".into())),
+        Ok(Ok(())) => Ok(()),
+        Ok(Err(e)) => Err(error(e.to_string())),
+        Err(_) => Err(error("map callback dropped".into())),
     }
-    let bytes = staging.slice(..).get_mapped_range().map_err(|e| error(e.to_string()))?.to_vec();
-    staging.unmap();
-    Ok(bytes)
 }
 
 fn decode(format: Format, bytes: &[u8]) -> [f32; 4] {

@@ -80,13 +80,14 @@ pub struct PhysicalTexture {
 impl PhysicalTexture {
     /// Bytes of GPU memory over every mip level (texels × bytes per texel; no driver padding counted).
     pub fn bytes(&self) -> u64 {
-        (0..self.mip_levels)
-            .map(|level| {
-                let (w, h) = level_size(self.size, level);
-                u64::from(w) * u64::from(h) * u64::from(self.format.bytes_per_texel())
-            })
-            .sum()
+        (0..self.mip_levels).map(|level| level_bytes(self.size, self.format, level)).sum()
     }
+}
+
+/// Bytes of mip level `level` of a texture of `size` and `format` (no driver padding counted).
+pub fn level_bytes(size: (u32, u32), format: Format, level: u32) -> u64 {
+    let (w, h) = level_size(size, level);
+    u64::from(w) * u64::from(h) * u64::from(format.bytes_per_texel())
 }
 
 /// The size of mip level `level` of a texture of `size`: each side halved per level, rounded down, at least 1.
@@ -423,13 +424,11 @@ impl Plan {
     /// content and the history of persistent textures. This is the baseline that ping-pong and transient aliasing
     /// are measured against.
     pub fn per_version_bytes(&self) -> u64 {
-        let level_bytes = |id: TextureId, level: u32| {
+        let of_level = |id: TextureId, level: u32| {
             let texture = &self.textures[id.0];
-            let (w, h) = level_size(texture.size, level);
-            u64::from(w) * u64::from(h) * u64::from(texture.format.bytes_per_texel())
+            level_bytes(texture.size, texture.format, level)
         };
-        let texture_bytes =
-            |id: TextureId| (0..self.textures[id.0].mip_levels).map(|l| level_bytes(id, l)).sum::<u64>();
+        let texture_bytes = |id: TextureId| (0..self.textures[id.0].mip_levels).map(|l| of_level(id, l)).sum::<u64>();
         let mut bytes = 0;
         for pass in &self.passes {
             let depth = match &pass.kind {
@@ -442,7 +441,7 @@ impl Plan {
                 let written: u64 = pass
                     .writes
                     .iter()
-                    .map(|t| if self.textures[t.0].mip_levels > 1 { level_bytes(*t, level) } else { texture_bytes(*t) })
+                    .map(|t| if self.textures[t.0].mip_levels > 1 { of_level(*t, level) } else { texture_bytes(*t) })
                     .sum();
                 bytes += written + depth;
             }

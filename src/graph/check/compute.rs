@@ -69,21 +69,27 @@ impl Compiler<'_> {
             return None;
         }
         let dispatch_at = at.base.field("dispatch");
+        // A `PerPixel` texture the pass writes level by level is covered at each level's size; one it only reads, at
+        // level 0's.
+        let (per_pixel, given) = match dispatch {
+            Dispatch::PerPixel(name) => {
+                let Some(t) = tables.texture(name) else {
+                    let span = self.span(&dispatch_at.index(0));
+                    self.unknown("texture", name, span, tables.texture_names(), None);
+                    return None;
+                };
+                (Some((tables.textures[t.0].size, at.spec.common.writes.iter().any(|w| w == name))), [0; 3])
+            }
+            Dispatch::Groups(x, y, z) => (None, [*x, *y, *z]),
+        };
         let mut per_level = Vec::new();
         for level in mip.map_or(vec![0], |m| m.levels.clone()) {
-            let groups = match dispatch {
-                Dispatch::PerPixel(name) => {
-                    let Some(t) = tables.texture(name) else {
-                        let span = self.span(&dispatch_at.index(0));
-                        self.unknown("texture", name, span, tables.texture_names(), None);
-                        return None;
-                    };
-                    // A pass that writes `t` level by level covers that level's texels.
-                    let written = at.spec.common.writes.iter().any(|w| w == name);
-                    let (width, height) = level_size(tables.textures[t.0].size, if written { level } else { 0 });
+            let groups = match per_pixel {
+                Some((texture_size, written)) => {
+                    let (width, height) = level_size(texture_size, if written { level } else { 0 });
                     [width.div_ceil(size[0].max(1)), height.div_ceil(size[1].max(1)), 1]
                 }
-                Dispatch::Groups(x, y, z) => [*x, *y, *z],
+                None => given,
             };
             self.check_group_count(at, dispatch, groups)?;
             per_level.push(groups);

@@ -285,7 +285,7 @@ impl Compiler<'_> {
     fn check_binding_limits(&mut self, at: &PassAt, shader: &Shader) {
         let limits = &self.options.limits;
         let interface = &shader.interface;
-        let slots = interface
+        let mut slots = interface
             .textures
             .iter()
             .map(|t| (t.slot, &t.span))
@@ -294,7 +294,7 @@ impl Compiler<'_> {
             .chain(interface.uniforms.iter().map(|u| (u.slot, &u.span)))
             .chain(interface.storage_buffers.iter().map(|b| (b.slot, &b.span)));
         let mut over = Vec::new();
-        if let Some((slot, span)) = slots.clone().find(|(slot, _)| slot.group >= limits.max_bind_groups) {
+        if let Some((slot, span)) = slots.find(|(slot, _)| slot.group >= limits.max_bind_groups) {
             over.push((
                 format!("uses @group({}); groups 0..{} exist", slot.group, limits.max_bind_groups),
                 span.clone(),
