@@ -458,3 +458,136 @@ fn the_temporal_ao_is_the_running_mean_of_rotated_frames() {
     eprintln!("RMSE against the reference after 1 frame {first:.4}, after 16 frames {last:.4}");
     assert!(last < first, "16 frames ({last}) are no closer to the reference than one ({first})");
 }
+
+/// The G-buffer texels a texel of a level `small` texels wide covers in the level above it, `big` wide: the
+/// footprint rule of docs/pipeline-format.md (2 texels, 3 along an odd side; every texel of the larger level covered).
+fn footprint(x: u32, big: u32, small: u32) -> std::ops::Range<u32> {
+    let start = (u64::from(x) * u64::from(big) / u64::from(small)) as u32;
+    let end = ((u64::from(x) + 1) * u64::from(big)).div_ceil(u64::from(small)).min(u64::from(big)) as u32;
+    start..end.max(start + 1)
+}
+
+/// `gtao_toon.ron` with the uniforms `sets`, drawing `scene` (or its own), rendered once at `size`: every level of
+/// `gtao_depth_mips`, the G-buffer's `view_depth` and the raw AO (right after the `gtao` pass).
+fn gtao_prefiltered(
+    sets: &[(&str, &str)],
+    scene: Option<&std::path::Path>,
+    size: (u32, u32),
+) -> (
+    Vec<pipewright::texture_data::TextureData>,
+    pipewright::texture_data::TextureData,
+    pipewright::texture_data::TextureData,
+) {
+    let gpu = support::gpu();
+    let mut pipeline = pipewright::load(&root().join("pipelines/gtao_toon.ron")).unwrap_or_else(|e| panic!("{e}"));
+    for (name, value) in sets {
+        pipeline.set_uniform(name, value).unwrap_or_else(|e| panic!("{e}"));
+    }
+    if let Some(scene) = scene {
+        pipeline.replace_scene(scene).unwrap_or_else(|e| panic!("{e}"));
+    }
+    let options = CompileOptions::new(size.0, size.1).showing("ao@gtao").retaining(["gtao_depth_mips", "view_depth"]);
+    let plan = pipeline.compile(&options).unwrap_or_else(|e| panic!("{e}")).plan;
+    let mut renderer = pipewright::Renderer::new(gpu, &pipeline, plan).unwrap_or_else(|e| panic!("{e}"));
+    renderer.render(gpu, 1, false).unwrap_or_else(|e| panic!("{e}"));
+    let plan = renderer.executor.plan();
+    let (chain, depth) = (plan.texture_by_name("gtao_depth_mips").expect("chain"), plan.texture_by_name("view_depth"));
+    let levels = (0..plan.textures[chain.0].mip_levels)
+        .map(|level| renderer.executor.read_level(gpu, chain, level).unwrap_or_else(|e| panic!("{e}")))
+        .collect();
+    let depth = renderer.executor.read(gpu, depth.expect("view_depth")).unwrap_or_else(|e| panic!("{e}"));
+    (levels, depth, renderer.read_output(gpu).unwrap_or_else(|e| panic!("{e}")))
+}
+
+/// GTAO's depth prefilter (`gtao_prefilter.wgsl`, `gtao_prefilter_down.wgsl`): every texel of every level of
+/// `gtao_depth_mips` holds the nearest positive view depth over the G-buffer texels it covers (its footprint composed
+/// level by level, computed here from the format's rule) and a G-buffer texel inside that footprint whose depth it is,
+/// or (0, 0, 0, 0) where the whole footprint is background. At an odd size, so that 3-texel footprints occur.
+#[test]
+fn the_gtao_depth_chain_holds_the_nearest_depth_of_each_footprint_and_where_it_is() {
+    let (w, h) = (154u32, 87u32);
+    let (levels, depth, _) = gtao_prefiltered(&[], None, (w, h));
+    assert_eq!((depth.width, depth.height), (w, h));
+    assert!(levels.len() >= 6, "{} levels", levels.len());
+    let z = |x: u32, y: u32| depth.texels[(y * w + x) as usize][0];
+    // The footprint of each texel of the current level in G-buffer texels, as ranges (x, y): each level's texel
+    // covers a run of texels of the level above, whose footprints are adjacent runs, so the union is one range.
+    let mut above: Vec<(std::ops::Range<u32>, std::ops::Range<u32>)> =
+        (0..w * h).map(|i| (i % w..i % w + 1, i / w..i / w + 1)).collect();
+    let (mut above_w, mut above_h) = (w, h);
+    let (mut checked, mut background, mut off_centre) = (0usize, 0usize, 0usize);
+    for (level, data) in levels.iter().enumerate() {
+        let (lw, lh) = (data.width, data.height);
+        if level > 0 {
+            assert_eq!((lw, lh), pipewright::graph::level_size((levels[0].width, levels[0].height), level as u32));
+        }
+        let mut here = Vec::with_capacity((lw * lh) as usize);
+        for y in 0..lh {
+            for x in 0..lw {
+                let (cols, rows) = (footprint(x, above_w, lw), footprint(y, above_h, lh));
+                let first = &above[(rows.start * above_w + cols.start) as usize];
+                let last = &above[((rows.end - 1) * above_w + cols.end - 1) as usize];
+                let (fx, fy) = (first.0.start..last.0.end, first.1.start..last.1.end);
+                let nearest = fy
+                    .clone()
+                    .flat_map(|gy| fx.clone().map(move |gx| (gx, gy)))
+                    .map(|(gx, gy)| z(gx, gy))
+                    .filter(|&d| d > 0.0)
+                    .fold(f32::INFINITY, f32::min);
+                let t = data.texels[(y * lw + x) as usize];
+                if nearest.is_infinite() {
+                    assert_eq!(t, [0.0; 4], "level {level} ({x}, {y}): all background");
+                    background += 1;
+                } else {
+                    assert_eq!(
+                        (t[0], t[3]),
+                        (nearest, 1.0),
+                        "level {level} ({x}, {y}): nearest depth over {fx:?} × {fy:?}"
+                    );
+                    let (sx, sy) = (t[1] as u32, t[2] as u32);
+                    assert!(t[1] == sx as f32 && t[2] == sy as f32, "level {level} ({x}, {y}): texel {t:?}");
+                    assert!(fx.contains(&sx) && fy.contains(&sy), "level {level} ({x}, {y}): {sx}, {sy} outside");
+                    assert_eq!(z(sx, sy), nearest, "level {level} ({x}, {y}): the depth at ({sx}, {sy})");
+                    off_centre += usize::from(sx != (fx.start + fx.end) / 2 || sy != (fy.start + fy.end) / 2);
+                    checked += 1;
+                }
+                here.push((fx, fy));
+            }
+        }
+        (above, above_w, above_h) = (here, lw, lh);
+    }
+    eprintln!("{checked} texels with geometry checked, {background} all background, {off_centre} off their centre");
+    assert!(checked > 2000 && background > 1000, "{checked} / {background}: the check would be vacuous");
+    assert!(off_centre > checked / 2, "only {off_centre} of {checked} nearest texels lie off the footprint centre");
+}
+
+/// With the prefilter on at its coarsest (every sample farther than 1 px reads the chain, any slant), GTAO still
+/// reads exactly 1 on an open plane seen tilted (45° down with a 60° field of view, so the view depth varies over
+/// the whole image) and at a grazing angle (`grazing_80`), and on the default scene it changes the AO (the chain is
+/// read at all).
+#[test]
+fn the_prefiltered_gtao_reads_exactly_one_on_an_open_tilted_plane() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let tilted = dir.path().join("tilted_plane.ron");
+    std::fs::write(
+        &tilted,
+        "(camera: (eye: (0.0, 2.0, 0.0), target: (0.0, 0.0, -2.0), fov_y_degrees: 60.0, near: 0.01, far: 1000.0),
+          light: (towards_light: (0.3, 1.0, 0.5)),
+          objects: [(mesh: Plane(size: (10000.0, 10000.0)))])",
+    )
+    .expect("write scene");
+    let on = [("gtao_mip_levels", "8"), ("gtao_mip_offset", "0"), ("gtao_mip_max_slant", "4")];
+    let size = (160, 90);
+    for scene in [tilted, root().join("assets/scenes/hard/grazing_80.ron")] {
+        let (_, depth, ao) = gtao_prefiltered(&on, Some(&scene), size);
+        let covered = depth.texels.iter().filter(|t| t[0] > 0.0).count();
+        assert!(covered > 160 * 90 / 2, "{}: only {covered} plane pixels", scene.display());
+        let dark: Vec<(usize, f32)> =
+            ao.texels.iter().map(|t| t[0]).enumerate().filter(|&(_, a)| a != 1.0).take(5).collect();
+        assert!(dark.is_empty(), "{}: AO below 1 on the open plane at (index, AO) {dark:?}", scene.display());
+    }
+    let (_, _, prefiltered) = gtao_prefiltered(&on, None, size);
+    let (_, _, plain) = gtao_prefiltered(&[], None, size);
+    let changed = prefiltered.texels.iter().zip(&plain.texels).filter(|(a, b)| (a[0] - b[0]).abs() > 1e-3).count();
+    assert!(changed > 100, "the prefilter changes the default scene's AO on only {changed} pixels");
+}
