@@ -111,6 +111,48 @@ fn a_bench_measures_every_point_against_one_reference() {
     }
     // Fewer blur iterations leave more noise: the blurred AO must differ from the file's.
     assert_ne!(result.points[0].ao.rmse, result.points[1].ao.rmse);
+    // The AO's own cost: the passes the paper's file runs that it would not run fed its AO from outside, so not the
+    // G-buffer (lighting and outlines read it too); their time is part of the frame's.
+    let paper = &result.points[0];
+    assert_eq!(paper.ao_passes, ["ssao", "blur"]);
+    assert!(paper.ao_ms > 0.0 && paper.ao_ms < paper.gpu_ms, "{paper:?}");
+    assert!(paper.ao_ms_spread.0 <= paper.ao_ms && paper.ao_ms <= paper.ao_ms_spread.1, "{paper:?}");
+}
+
+/// `--sweep frames=1,8` judges a temporal pipeline's AO after that many frames: the 8-frame point's error is exactly
+/// that of the AO read after rendering the file 8 times by hand, and not the 1-frame point's.
+#[test]
+fn a_frames_sweep_judges_the_ao_after_that_many_frames() {
+    let gpu = support::gpu();
+    let path = root().join("pipelines/gtao_temporal.ron");
+    let options = BenchOptions {
+        pipelines: vec![path.clone()],
+        sweeps: vec![parse_sweep("frames=1,8").expect("sweep")],
+        size: (64, 36),
+        frames: 1,
+        rounds: 1,
+        scenes: Vec::new(),
+        ao: "ao".into(),
+        raw_ao: None,
+        baseline: path.clone(),
+        spp: 16,
+        radius: 0.5,
+        seed: 0,
+        progress: false,
+    };
+    let result = run(gpu, &options).unwrap_or_else(|e| panic!("{e}"));
+    let labels: Vec<&str> = result.points.iter().map(|p| p.label.as_str()).collect();
+    assert_eq!(labels, ["gtao_temporal", "gtao_temporal frames=8", NO_AO]);
+    let pipeline = pipewright::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let plan = pipeline.compile(&CompileOptions::new(64, 36).retaining(["ao"])).unwrap_or_else(|e| panic!("{e}")).plan;
+    let mut renderer = pipewright::Renderer::new(gpu, &pipeline, plan).unwrap_or_else(|e| panic!("{e}"));
+    renderer.render(gpu, 8, false).unwrap_or_else(|e| panic!("{e}"));
+    let id = renderer.executor.plan().texture_by_name("ao").expect("retained");
+    let ao: Vec<f32> =
+        renderer.executor.read(gpu, id).unwrap_or_else(|e| panic!("{e}")).texels.iter().map(|t| t[0]).collect();
+    let by_hand = pipewright::bench::metrics::ao_error(&ao, &result.references[0].1).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(result.points[1].ao.rmse, by_hand.rmse, "the 8-frame point is the AO after 8 frames");
+    assert_ne!(result.points[0].ao.rmse, by_hand.rmse, "the 1-frame point is not");
 }
 
 /// Bad input to `reference` and `bench` is a clear error with exit code 1, never a panic.

@@ -39,6 +39,67 @@ pub struct AoError {
     pub rmse_fitted: f64,
     /// `(a, b)` of that remap.
     pub remap: (f64, f64),
+    /// The sums the fit is made from, so a fit over several images pooled is exactly one fit over all their pixels.
+    pub fit_sums: FitSums,
+}
+
+/// Sums over the `(ao, reference)` pairs of one or more images: enough for the least-squares line and its residual,
+/// and additive, so images pool exactly.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FitSums {
+    /// Pairs summed.
+    pub n: f64,
+    /// Σ ao.
+    pub x: f64,
+    /// Σ reference.
+    pub y: f64,
+    /// Σ ao².
+    pub xx: f64,
+    /// Σ ao · reference.
+    pub xy: f64,
+    /// Σ reference².
+    pub yy: f64,
+}
+
+impl FitSums {
+    fn of(pairs: &[(f64, f64)]) -> FitSums {
+        pairs.iter().fold(FitSums::default(), |s, &(x, y)| FitSums {
+            n: s.n + 1.0,
+            x: s.x + x,
+            y: s.y + y,
+            xx: s.xx + x * x,
+            xy: s.xy + x * y,
+            yy: s.yy + y * y,
+        })
+    }
+
+    fn add(self, o: FitSums) -> FitSums {
+        FitSums {
+            n: self.n + o.n,
+            x: self.x + o.x,
+            y: self.y + o.y,
+            xx: self.xx + o.xx,
+            xy: self.xy + o.xy,
+            yy: self.yy + o.yy,
+        }
+    }
+
+    /// The least-squares `(a, b)` of `reference ≈ a·ao + b` and the RMSE after it; NaN for no pairs. A constant `ao`
+    /// (a disabled stage) carries no information, so its best map is the mean of the reference.
+    pub fn fit(&self) -> ((f64, f64), f64) {
+        if self.n == 0.0 {
+            return ((f64::NAN, f64::NAN), f64::NAN);
+        }
+        let (mean_x, mean_y) = (self.x / self.n, self.y / self.n);
+        // Centred second moments (sums of squared deviations).
+        let sxx = (self.xx - self.n * mean_x * mean_x).max(0.0);
+        let sxy = self.xy - self.n * mean_x * mean_y;
+        let syy = (self.yy - self.n * mean_y * mean_y).max(0.0);
+        let a = if sxx > 1e-12 * self.n { sxy / sxx } else { 0.0 };
+        // Residual sum of squares of the centred line: syy − 2a·sxy + a²·sxx.
+        let residual = (syy - 2.0 * a * sxy + a * a * sxx).max(0.0);
+        ((a, mean_y - a * mean_x), (residual / self.n).sqrt())
+    }
 }
 
 /// Root mean square of `f(ao) − reference` over `pairs`; NaN for none.
@@ -47,18 +108,6 @@ fn rms(pairs: &[(f64, f64)], f: impl Fn(f64) -> f64) -> f64 {
         return f64::NAN;
     }
     (pairs.iter().map(|&(x, y)| (f(x) - y).powi(2)).sum::<f64>() / pairs.len() as f64).sqrt()
-}
-
-/// The least-squares `(a, b)` of `y ≈ a·x + b`; a constant `x` (a disabled stage) carries no information, so its
-/// best map is the mean of `y`.
-fn least_squares(pairs: &[(f64, f64)]) -> (f64, f64) {
-    let n = pairs.len() as f64;
-    let mean_x = pairs.iter().map(|p| p.0).sum::<f64>() / n;
-    let mean_y = pairs.iter().map(|p| p.1).sum::<f64>() / n;
-    let sxx: f64 = pairs.iter().map(|p| (p.0 - mean_x) * (p.0 - mean_x)).sum();
-    let sxy: f64 = pairs.iter().map(|p| (p.0 - mean_x) * (p.1 - mean_y)).sum();
-    let a = if sxx > 1e-12 * n { sxy / sxx } else { 0.0 };
-    (a, mean_y - a * mean_x)
 }
 
 /// Compares `ao` (row-major, the reference's size; one value a pixel) with `reference` over its geometry pixels.
@@ -89,7 +138,8 @@ pub fn ao_error(ao: &[f32], reference: &ReferenceImage) -> Result<AoError, Strin
     let rmse_no_ao = rms(&pairs, |_| 1.0);
     // A reference with no occlusion at all makes "no AO" perfect: the skill is then undefined, not 1 or 0.
     let skill = if rmse_no_ao > 0.0 { 1.0 - (rmse * rmse) / (rmse_no_ao * rmse_no_ao) } else { f64::NAN };
-    let remap = if pairs.is_empty() { (f64::NAN, f64::NAN) } else { least_squares(&pairs) };
+    let fit_sums = FitSums::of(&pairs);
+    let (remap, rmse_fitted) = fit_sums.fit();
     let bias =
         if pairs.is_empty() { f64::NAN } else { pairs.iter().map(|p| p.0 - p.1).sum::<f64>() / pairs.len() as f64 };
     Ok(AoError {
@@ -102,17 +152,17 @@ pub fn ao_error(ao: &[f32], reference: &ReferenceImage) -> Result<AoError, Strin
         rmse_no_ao,
         rmse_occluded_no_ao: rms(&occluded, |_| 1.0),
         skill,
-        rmse_fitted: rms(&pairs, |x| remap.0 * x + remap.1),
+        rmse_fitted,
         remap,
+        fit_sums,
     })
 }
 
 impl AoError {
     /// One error over the pixels of several images together (a scene set): every RMSE is the root of the
     /// pixel-weighted mean of the parts' squared errors, the bias the pixel-weighted mean, the skill recomputed from
-    /// the pooled errors. A least-squares fit is made per image, so the pooled fitted RMSE is the pixel-weighted root
-    /// mean of the per-image fitted errors and there is no single `(a, b)`: the remap is NaN when there are several
-    /// parts.
+    /// the pooled errors. The secondary fit is one least-squares line over every pixel of every part (from the
+    /// summed [`FitSums`]), exactly as if the parts were one image: the one remap a user could apply to the set.
     pub fn pooled(parts: &[AoError]) -> AoError {
         if let [one] = parts {
             return *one;
@@ -134,6 +184,8 @@ impl AoError {
         let occluded = |p: &AoError| p.occluded_pixels;
         let rmse = weighted(|p| p.rmse, all, true);
         let rmse_no_ao = weighted(|p| p.rmse_no_ao, all, true);
+        let fit_sums = parts.iter().fold(FitSums::default(), |sum, p| sum.add(p.fit_sums));
+        let (remap, rmse_fitted) = fit_sums.fit();
         AoError {
             pixels: parts.iter().map(all).sum(),
             non_finite: parts.iter().map(|p| p.non_finite).sum(),
@@ -144,8 +196,9 @@ impl AoError {
             rmse_no_ao,
             rmse_occluded_no_ao: weighted(|p| p.rmse_occluded_no_ao, occluded, true),
             skill: if rmse_no_ao > 0.0 { 1.0 - (rmse * rmse) / (rmse_no_ao * rmse_no_ao) } else { f64::NAN },
-            rmse_fitted: weighted(|p| p.rmse_fitted, all, true),
-            remap: (f64::NAN, f64::NAN),
+            rmse_fitted,
+            remap,
+            fit_sums,
         }
     }
 }
@@ -206,6 +259,15 @@ mod tests {
         let rmse = (diffs.iter().map(|d| d * d).sum::<f64>() / 5.0).sqrt();
         assert!((e.rmse - rmse).abs() < 1e-6, "{e:?} vs {rmse}");
         assert!((e.bias + diffs.iter().sum::<f64>() / 5.0).abs() < 1e-6, "{e:?}");
+    }
+
+    #[test]
+    fn the_fit_and_its_residual_by_hand() {
+        // ao 0, 0.5, 1 against 0, 1, 0.5: means 0.5 and 0.5, Sxx 0.5, Sxy 0.25, so a = 0.5 and b = 0.25; the line
+        // gives 0.25, 0.5, 0.75, residuals −0.25, 0.5, −0.25, mean square 0.375 / 3.
+        let e = ao_error(&[0.0, 0.5, 1.0], &reference(vec![0.0, 1.0, 0.5], vec![true; 3])).unwrap();
+        assert!((e.remap.0 - 0.5).abs() < 1e-12 && (e.remap.1 - 0.25).abs() < 1e-12, "{e:?}");
+        assert!((e.rmse_fitted - 0.125f64.sqrt()).abs() < 1e-12, "{e:?}");
     }
 
     #[test]
@@ -271,10 +333,12 @@ mod tests {
             ("no AO", pooled.rmse_no_ao, together.rmse_no_ao),
             ("occluded no AO", pooled.rmse_occluded_no_ao, together.rmse_occluded_no_ao),
             ("skill", pooled.skill, together.skill),
+            ("fitted", pooled.rmse_fitted, together.rmse_fitted),
+            ("a", pooled.remap.0, together.remap.0),
+            ("b", pooled.remap.1, together.remap.1),
         ] {
             assert!((x - y).abs() < 1e-12, "{name}: pooled {x} vs together {y}");
         }
-        assert!(pooled.remap.0.is_nan(), "no single fit over several images");
         assert_eq!(AoError::pooled(&[a]), a);
     }
 

@@ -11,4 +11,5 @@ pub mod pareto;
 pub mod profile;
 pub mod report;
 pub mod run;
+pub mod summary;
 pub mod sweep;

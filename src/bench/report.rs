@@ -37,6 +37,13 @@ pub struct BenchPoint {
     pub gpu_ms: f64,
     /// The lowest and highest round median, milliseconds: the spread a ranking claim must clear.
     pub gpu_ms_spread: (f64, f64),
+    /// The passes whose time is the AO's cost: those the pipeline runs that the same pipeline fed its AO from
+    /// outside does not (the AO passes and what only they read, such as a depth prefilter; not the G-buffer).
+    pub ao_passes: Vec<String>,
+    /// GPU time of [`BenchPoint::ao_passes`], milliseconds: the median over the rounds of each round's sum.
+    pub ao_ms: f64,
+    /// The lowest and highest round's sum of the AO passes.
+    pub ao_ms_spread: (f64, f64),
     /// Timed rounds (interleaved with every other configuration: A B C A B C ...).
     pub rounds: u32,
     /// Process CPU time per frame, milliseconds (median over rounds), where the adapter is the CPU (lavapipe: the
@@ -70,6 +77,9 @@ impl BenchPoint {
             is_no_ao: true,
             gpu_ms: f64::NAN,
             gpu_ms_spread: (f64::NAN, f64::NAN),
+            ao_passes: Vec::new(),
+            ao_ms: f64::NAN,
+            ao_ms_spread: (f64::NAN, f64::NAN),
             rounds: 0,
             cpu_ms: None,
             passes: Vec::new(),
@@ -82,11 +92,29 @@ impl BenchPoint {
         }
     }
 
-    /// Whether this point's time is clearly below `other`'s: both were timed in at least [`MIN_ROUNDS_TO_RANK`]
-    /// rounds and this one's slowest round is faster than `other`'s fastest.
-    pub fn clearly_faster_than(&self, other: &BenchPoint) -> bool {
-        self.rounds.min(other.rounds) >= MIN_ROUNDS_TO_RANK && self.gpu_ms_spread.1 < other.gpu_ms_spread.0
+    /// The median and the spread over rounds of what `cost` counts.
+    pub fn cost(&self, cost: Cost) -> (f64, (f64, f64)) {
+        match cost {
+            Cost::Frame => (self.gpu_ms, self.gpu_ms_spread),
+            Cost::AoPasses => (self.ao_ms, self.ao_ms_spread),
+        }
     }
+
+    /// Whether this point's `cost` is clearly below `other`'s: both were timed in at least [`MIN_ROUNDS_TO_RANK`]
+    /// rounds and this one's slowest round is faster than `other`'s fastest.
+    pub fn clearly_faster_than(&self, other: &BenchPoint, cost: Cost) -> bool {
+        self.rounds.min(other.rounds) >= MIN_ROUNDS_TO_RANK && self.cost(cost).1.1 < other.cost(cost).1.0
+    }
+}
+
+/// What a speed comparison counts as a configuration's cost.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Cost {
+    /// The whole frame's GPU time.
+    Frame,
+    /// The GPU time of the AO passes only ([`BenchPoint::ao_passes`]): the AO technique's own cost, without the
+    /// G-buffer, lighting and outlines that differ between files for reasons of their own.
+    AoPasses,
 }
 
 /// Fewer rounds than this give no spread worth the name: no speed ranking is claimed from them.
@@ -96,7 +124,7 @@ pub const MIN_ROUNDS_TO_RANK: u32 = 3;
 pub const NO_AO: &str = "no AO (constant 1)";
 
 /// The timing source that needs no footnote.
-const TIMESTAMPS: &str = "timestamps";
+pub(super) const TIMESTAMPS: &str = "timestamps";
 
 /// Indices of the points no other point dominates in (lower `gpu_ms`, lower unfitted AO RMSE), sorted by time.
 ///
@@ -106,10 +134,11 @@ pub fn pareto_front(points: &[BenchPoint]) -> Vec<usize> {
     pareto::front(&pairs(points))
 }
 
-/// The cheapest point with an unfitted AO RMSE `<= max_error` (ties on time: lower error, then earlier point); `None` when no
-/// finite point qualifies.
-pub fn best_at_error(points: &[BenchPoint], max_error: f64) -> Option<usize> {
-    pareto::cheapest_within(&pairs(points), max_error)
+/// The point cheapest in `cost` with an unfitted AO RMSE `<= max_error` (ties on time: lower error, then earlier
+/// point); `None` when no finite point qualifies.
+pub fn best_at_error(points: &[BenchPoint], max_error: f64, cost: Cost) -> Option<usize> {
+    let pairs: Vec<(f64, f64)> = points.iter().map(|p| (p.cost(cost).0, p.ao.rmse)).collect();
+    pareto::cheapest_within(&pairs, max_error)
 }
 
 /// Indices of the measured points the plot leaves out: non-finite time or error (the "no AO" row is drawn as a
@@ -143,7 +172,7 @@ fn by_time(points: &[BenchPoint]) -> Vec<usize> {
 
 /// `x` to `digits` significant digits, without exponent; non-finite values as Rust prints them (`NaN`, `inf`) so
 /// a failed measurement stays visible.
-fn sig(x: f64, digits: i32) -> String {
+pub(super) fn sig(x: f64, digits: i32) -> String {
     if !x.is_finite() {
         return format!("{x}");
     }
@@ -157,12 +186,12 @@ fn sig(x: f64, digits: i32) -> String {
 }
 
 /// Like [`sig`] with an explicit `+` on positive values (biases).
-fn signed(x: f64, digits: i32) -> String {
+pub(super) fn signed(x: f64, digits: i32) -> String {
     if x > 0.0 { format!("+{}", sig(x, digits)) } else { sig(x, digits) }
 }
 
 /// A "how many times" factor: two significant digits, three near 1 where "1.0×" would say nothing.
-fn ratio(x: f64) -> String {
+pub(super) fn ratio(x: f64) -> String {
     if x < 1.1 { sig(x, 3) } else { sig(x, 2) }
 }
 
@@ -177,7 +206,7 @@ fn optional(x: Option<f64>) -> String {
 }
 
 /// Keeps a cell on one line and its pipes from splitting the row.
-fn md_cell(text: &str) -> String {
+pub(super) fn md_cell(text: &str) -> String {
     text.replace('|', "\\|").replace(['\n', '\r'], " ")
 }
 
@@ -198,10 +227,10 @@ pub fn markdown_table(points: &[BenchPoint]) -> String {
     let front = pareto_front(points);
     let mut out = String::new();
     out.push_str(
-        "| Configuration | Settings | GPU ms (spread) | CPU ms | Passes (ms) | AO RMSE | occluded RMSE | skill \
-         | AO bias | raw AO RMSE | fitted RMSE (a / b) | FLIP mean / p99 | Pareto | Paper |\n",
+        "| Configuration | Settings | GPU ms (spread) | AO passes ms (spread) | CPU ms | Passes (ms) | AO RMSE \
+         | occluded RMSE | skill | AO bias | raw AO RMSE | fitted RMSE (a / b) | FLIP mean / p99 | Pareto | Paper |\n",
     );
-    out.push_str("|---|---|--:|--:|---|--:|--:|--:|--:|--:|--:|--:|:-:|:-:|\n");
+    out.push_str("|---|---|--:|--:|--:|---|--:|--:|--:|--:|--:|--:|--:|:-:|:-:|\n");
     let mut fallback_sources: Vec<&str> = Vec::new();
     let mut order = by_time(points);
     order.sort_by_key(|&i| points[i].is_no_ao);
@@ -269,16 +298,15 @@ pub fn scene_table(points: &[BenchPoint]) -> String {
     out
 }
 
-/// `median (min–max)` of a point's round medians; a dash for the "no AO" row.
-fn time_cell(p: &BenchPoint) -> String {
-    if p.is_no_ao {
+/// `median (min–max)` over a point's rounds of what `cost` counts; a dash for the "no AO" row (and for AO passes
+/// where none were found).
+pub(super) fn time_cell(p: &BenchPoint, cost: Cost) -> String {
+    if p.is_no_ao || (cost == Cost::AoPasses && p.ao_passes.is_empty()) {
         return "—".to_string();
     }
-    let mut ms = if p.rounds > 1 {
-        format!("{} ({}–{})", sig(p.gpu_ms, 3), sig(p.gpu_ms_spread.0, 3), sig(p.gpu_ms_spread.1, 3))
-    } else {
-        sig(p.gpu_ms, 3)
-    };
+    let (median, (low, high)) = p.cost(cost);
+    let mut ms =
+        if p.rounds > 1 { format!("{} ({}–{})", sig(median, 3), sig(low, 3), sig(high, 3)) } else { sig(median, 3) };
     if p.timing_source != TIMESTAMPS {
         ms.push('†');
     }
@@ -298,9 +326,10 @@ fn table_row(p: &BenchPoint, on_front: bool) -> String {
     };
     let fitted = format!("{} ({} / {})", sig(p.ao.rmse_fitted, 3), sig(p.ao.remap.0, 3), signed(p.ao.remap.1, 2));
     format!(
-        "| {label} | {} | {} | {} | {passes} | {} | {} | {} | {} | {} | {fitted} | {flip} | {} | {} |\n",
+        "| {label} | {} | {} | {} | {} | {passes} | {} | {} | {} | {} | {} | {fitted} | {flip} | {} | {} |\n",
         md_cell(&settings_text(p)),
-        time_cell(p),
+        time_cell(p, Cost::Frame),
+        time_cell(p, Cost::AoPasses),
         optional(p.cpu_ms),
         sig(p.ao.rmse, 3),
         sig(p.ao.rmse_occluded, 3),
@@ -333,7 +362,8 @@ fn csv_row(out: &mut String, fields: impl IntoIterator<Item = String>) {
 
 /// The CSV [`write_csv`] writes, as a string: one header row, then one row per point in the given (sweep) order.
 ///
-/// Columns: `label, pipeline, settings, is_paper, is_no_ao, pareto, gpu_ms, gpu_ms_min, gpu_ms_max, rounds, cpu_ms,
+/// Columns: `label, pipeline, settings, is_paper, is_no_ao, pareto, gpu_ms, gpu_ms_min, gpu_ms_max, ao_ms, ao_ms_min,
+/// ao_ms_max, ao_passes (space-separated names), rounds, cpu_ms,
 /// timing_source, ao_rmse (unfitted), ao_rmse_occluded, ao_skill, ao_bias, ao_rmse_no_ao, ao_rmse_occluded_no_ao,
 /// raw_ao_rmse, ao_rmse_fitted, remap_a, remap_b, pixels, occluded_pixels, flip_mean, flip_p99`, then `set.<name>` for every setting name any point has and `pass_ms.<name>` for every pass
 /// name any point has (in order of first appearance), empty where a point lacks it. A pass listed twice in one point
@@ -365,6 +395,10 @@ pub fn csv_string(points: &[BenchPoint]) -> String {
         "gpu_ms",
         "gpu_ms_min",
         "gpu_ms_max",
+        "ao_ms",
+        "ao_ms_min",
+        "ao_ms_max",
+        "ao_passes",
         "rounds",
         "cpu_ms",
         "timing_source",
@@ -407,6 +441,10 @@ pub fn csv_string(points: &[BenchPoint]) -> String {
             csv_number(p.gpu_ms),
             csv_number(p.gpu_ms_spread.0),
             csv_number(p.gpu_ms_spread.1),
+            csv_number(p.ao_ms),
+            csv_number(p.ao_ms_spread.0),
+            csv_number(p.ao_ms_spread.1),
+            p.ao_passes.join(" "),
             p.rounds.to_string(),
             p.cpu_ms.map(csv_number).unwrap_or_default(),
             p.timing_source.clone(),
@@ -452,7 +490,7 @@ pub fn bench_markdown(result: &BenchResult, options: &BenchOptions, adapter: &st
         options.ao,
         options.raw_ao.as_ref().map(|r| format!(", raw `{r}`")).unwrap_or_default()
     );
-    text.push_str(&summary(&result.points));
+    text.push_str(&super::summary::summary(&result.points));
     text.push_str("\n\n");
     text.push_str(&markdown_table(&result.points));
     let scenes = scene_table(&result.points);
@@ -671,103 +709,8 @@ impl Plot<'_> {
     }
 }
 
-/// A few markdown sentences, all on the unfitted error (what a user gets): the "no AO" baseline; the paper's
-/// configuration's time with its spread, error, occluded error and skill; for the paper's error, half of it and twice
-/// it, which configuration is cheapest and how its time compares with the paper's. "N× cheaper" is said only where
-/// the spreads separate (the slower round of one below the faster round of the other); otherwise the sentence says
-/// the times overlap. Without a paper point (or with a non-finite one) it describes the Pareto front's ends instead.
-pub fn summary(points: &[BenchPoint]) -> String {
-    let measured = points.iter().filter(|p| !p.is_no_ao).count();
-    if measured == 0 {
-        return "No configurations were measured.\n".to_string();
-    }
-    let mut out = String::from("Errors are unfitted (the AO as the pipeline writes it, against the reference). ");
-    if let Some(none) = points.iter().find(|p| p.is_no_ao) {
-        let _ = write!(
-            out,
-            "Doing nothing (AO ≡ 1) scores RMSE {} ({} over occluded pixels, {} of {} geometry pixels). ",
-            sig(none.ao.rmse, 3),
-            sig(none.ao.rmse_occluded, 3),
-            none.ao.occluded_pixels,
-            none.ao.pixels
-        );
-    }
-    let skipped = unplottable(points);
-    let front = pareto_front(points);
-    if !skipped.is_empty() {
-        let _ = write!(
-            out,
-            "{} of {measured} configurations have no finite time or error and are left out of the comparison. ",
-            skipped.len(),
-        );
-    }
-
-    let paper = points.iter().position(|p| p.is_paper);
-    let Some(paper) = paper.filter(|&i| !skipped.contains(&i)) else {
-        if paper.is_some() {
-            out.push_str("The paper's configuration has no finite time or error, so nothing is compared with it. ");
-        } else {
-            out.push_str("No configuration is marked as the paper's. ");
-        }
-        let _ = write!(out, "{} of {measured} configurations are on the Pareto front. ", front.len());
-        if let (Some(&fast), Some(&accurate)) = (front.first(), front.last()) {
-            let (f, a) = (&points[fast], &points[accurate]);
-            let _ = write!(
-                out,
-                "The fastest is **{}** ({} ms, RMSE {}); the most accurate is **{}** ({} ms, RMSE {}).",
-                md_cell(&f.label),
-                sig(f.gpu_ms, 3),
-                sig(f.ao.rmse, 3),
-                md_cell(&a.label),
-                sig(a.gpu_ms, 3),
-                sig(a.ao.rmse, 3)
-            );
-        }
-        return finish(out);
-    };
-
-    let p = &points[paper];
-    let _ = write!(
-        out,
-        "The paper's configuration (**{}**) takes {} ms of GPU time with AO RMSE {} (occluded {}, skill {}, bias {}) \
-         and is {}on the Pareto front ({} of {measured} configurations are).",
-        md_cell(&p.label),
-        time_cell(p),
-        sig(p.ao.rmse, 3),
-        sig(p.ao.rmse_occluded, 3),
-        sig(p.ao.skill, 3),
-        signed(p.ao.bias, 2),
-        if front.contains(&paper) { "" } else { "not " },
-        front.len(),
-    );
-    if let Some((scene, worst)) = worst_scene(p) {
-        let _ = write!(
-            out,
-            " Over the {} scenes of the set its worst is **{}** (RMSE {}, skill {}).",
-            p.per_scene.len(),
-            md_cell(scene),
-            sig(worst.rmse, 3),
-            sig(worst.skill, 3)
-        );
-    }
-    out.push('\n');
-
-    let levels = [
-        (1.0, "At the paper's error or lower"),
-        (0.5, "At half the paper's error"),
-        (2.0, "At twice the paper's error"),
-    ];
-    for (factor, what) in levels {
-        let level = p.ao.rmse * factor;
-        out.push_str("- ");
-        out.push_str(&level_sentence(points, paper, level, what));
-        out.push('\n');
-    }
-    out
-}
-
 /// The scene of a multi-scene point with the lowest skill; `None` for a single scene.
-fn worst_scene(p: &BenchPoint) -> Option<(&str, &AoError)> {
+pub(super) fn worst_scene(p: &BenchPoint) -> Option<(&str, &AoError)> {
     if p.per_scene.len() < 2 {
         return None;
     }
@@ -778,61 +721,12 @@ fn worst_scene(p: &BenchPoint) -> Option<(&str, &AoError)> {
         .map(|(scene, e)| (scene.as_str(), e))
 }
 
-fn finish(mut out: String) -> String {
-    if !out.ends_with('\n') {
-        out.push('\n');
-    }
-    out
-}
-
-/// One bullet: which configuration is cheapest at `level` and how it compares with the paper's time.
-fn level_sentence(points: &[BenchPoint], paper: usize, level: f64, what: &str) -> String {
-    let p = &points[paper];
-    let bound = format!("(RMSE ≤ {})", sig(level, 3));
-    let Some(best) = best_at_error(points, level) else {
-        return format!("{what} {bound}: no measured configuration gets there.");
-    };
-    let b = &points[best];
-    let name = md_cell(&b.label);
-    let cpu = match (b.cpu_ms, p.cpu_ms) {
-        (Some(b), Some(p)) => format!(", CPU {} ms a frame against the paper's {}", sig(b, 3), sig(p, 3)),
-        _ => String::new(),
-    };
-    let cost = format!("{} ms{cpu}, RMSE {}", time_cell(b), sig(b.ao.rmse, 3));
-    if best == paper {
-        return format!("{what} {bound}: nothing is cheaper than the paper's configuration.");
-    }
-    // A zero or negative time makes a ratio meaningless; give the numbers only.
-    if p.gpu_ms <= 0.0 || b.gpu_ms <= 0.0 {
-        return format!("{what} {bound}: the cheapest is **{name}** ({cost}).");
-    }
-    let qualifier = if level <= p.ao.rmse { "at equal or lower error" } else { "if that error is acceptable" };
-    if b.clearly_faster_than(p) {
-        format!("{what} {bound}: **{name}** is {}× cheaper {qualifier} ({cost}).", ratio(p.gpu_ms / b.gpu_ms))
-    } else if p.clearly_faster_than(b) {
-        format!(
-            "{what} {bound}: the cheapest is **{name}**, {}× the paper's time ({cost}).",
-            ratio(b.gpu_ms / p.gpu_ms)
-        )
-    } else if b.rounds.min(p.rounds) < MIN_ROUNDS_TO_RANK {
-        format!(
-            "{what} {bound}: **{name}** ({cost}); fewer than {MIN_ROUNDS_TO_RANK} timing rounds, so no speed ranking is \
-             claimed."
-        )
-    } else {
-        format!(
-            "{what} {bound}: **{name}** ({cost}); its time and the paper's overlap over the rounds, so no speed \
-             ranking is claimed."
-        )
-    }
-}
-
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
 
     /// An error whose figures are all derived from `rmse` in fixed ratios, so each column is recognisable.
-    fn error(rmse: f64) -> AoError {
+    pub(crate) fn error(rmse: f64) -> AoError {
         AoError {
             pixels: 1000,
             non_finite: 0,
@@ -845,10 +739,11 @@ mod tests {
             skill: 1.0 - (rmse * rmse) / (0.25 * 0.25),
             rmse_fitted: rmse / 2.0,
             remap: (1.02, -0.003),
+            fit_sums: crate::bench::metrics::FitSums::default(),
         }
     }
 
-    fn point(label: &str, gpu_ms: f64, ao_rmse: f64) -> BenchPoint {
+    pub(crate) fn point(label: &str, gpu_ms: f64, ao_rmse: f64) -> BenchPoint {
         BenchPoint {
             label: label.to_string(),
             pipeline: "ssao_toon".to_string(),
@@ -857,6 +752,10 @@ mod tests {
             is_no_ao: false,
             gpu_ms,
             gpu_ms_spread: (gpu_ms * 0.95, gpu_ms * 1.05),
+            // Half the frame, apart from the `ssao` entry of `passes`, so a column that reads the wrong field shows.
+            ao_passes: vec!["ssao".to_string()],
+            ao_ms: gpu_ms * 0.5,
+            ao_ms_spread: (gpu_ms * 0.45, gpu_ms * 0.55),
             rounds: 5,
             cpu_ms: Some(gpu_ms * 4.0),
             passes: vec![("gbuffer".to_string(), gpu_ms * 0.3), ("ssao".to_string(), gpu_ms * 0.7)],
@@ -869,11 +768,11 @@ mod tests {
         }
     }
 
-    fn paper(label: &str, gpu_ms: f64, ao_rmse: f64) -> BenchPoint {
+    pub(crate) fn paper(label: &str, gpu_ms: f64, ao_rmse: f64) -> BenchPoint {
         BenchPoint { is_paper: true, ..point(label, gpu_ms, ao_rmse) }
     }
 
-    fn sweep() -> Vec<BenchPoint> {
+    pub(crate) fn sweep() -> Vec<BenchPoint> {
         vec![
             paper("paper", 2.0, 0.10),
             point("cheap", 0.5, 0.20),
@@ -899,11 +798,11 @@ mod tests {
     #[test]
     fn best_at_error_over_points() {
         let points = sweep();
-        assert_eq!(best_at_error(&points, 0.10), Some(2));
-        assert_eq!(best_at_error(&points, 0.05), Some(4));
-        assert_eq!(best_at_error(&points, 1.0), Some(1));
-        assert_eq!(best_at_error(&points, 0.01), None);
-        assert_eq!(best_at_error(&[], 1.0), None);
+        assert_eq!(best_at_error(&points, 0.10, Cost::Frame), Some(2));
+        assert_eq!(best_at_error(&points, 0.05, Cost::Frame), Some(4));
+        assert_eq!(best_at_error(&points, 1.0, Cost::Frame), Some(1));
+        assert_eq!(best_at_error(&points, 0.01, Cost::Frame), None);
+        assert_eq!(best_at_error(&[], 1.0, Cost::Frame), None);
     }
 
     #[test]
@@ -939,9 +838,9 @@ mod tests {
         // Row a has no toon pass; row b has only toon and no scale setting nor FLIP.
         assert!(lines[1].ends_with(",4,0.5,0.3,0.7,"), "{}", lines[1]);
         assert!(lines[2].ends_with(",4,,,,0.25"), "{}", lines[2]);
-        // gpu 2 (1.9–2.1) over 5 rounds, cpu 8; rmse 0.05, occluded 0.15, skill 1 − 0.0025/0.0625 = 0.96, bias, the
+        // gpu 2 (1.9–2.1), AO passes 1 (0.9–1.1) in `ssao`, over 5 rounds, cpu 8; rmse 0.05, occluded 0.15, skill 1 − 0.0025/0.0625 = 0.96, bias, the
         // no-AO pair, no raw AO, fitted 0.025 with its map, the pixel counts, no FLIP.
-        assert!(lines[2].contains(",false,true,2,1.9,2.1,5,8,timestamps,0.05,"), "{}", lines[2]);
+        assert!(lines[2].contains(",false,true,2,1.9,2.1,1,0.9,1.1,ssao,5,8,timestamps,0.05,"), "{}", lines[2]);
         assert!(lines[2].contains(",0.96,-0.01,0.25,0.5,,0.025,1.02,-0.003,1000,140,,,"), "{}", lines[2]);
 
         let dir = tempfile::tempdir().expect("temp dir");
@@ -972,62 +871,18 @@ mod tests {
     }
 
     #[test]
-    fn summary_names_cheaper_configurations() {
-        let text = summary(&sweep());
-        assert!(text.contains("(**paper**) takes 2.00 (1.90–2.10) ms"), "{text}");
-        assert!(text.contains("with AO RMSE 0.100 (occluded 0.300, skill 0.840"), "{text}");
-        assert!(text.contains("**cheaper_same** is 2.0× cheaper at equal or lower error"), "{text}");
-        assert!(text.contains("**accurate**, 3.0× the paper's time"), "{text}");
-        assert!(
-            text.contains("(1.00 (0.950–1.05) ms, CPU 4.00 ms a frame against the paper's 8.00, RMSE 0.0900)"),
-            "{text}"
-        );
-
-        // Nothing beats the paper: it is the cheapest at its error, and nothing reaches half of it.
-        let alone = [paper("paper", 1.0, 0.1), point("worse", 2.0, 0.2)];
-        let text = summary(&alone);
-        assert!(text.contains("nothing is cheaper than the paper's configuration"), "{text}");
-        assert!(text.contains("no measured configuration gets there"), "{text}");
-
-        assert_eq!(summary(&[]), "No configurations were measured.\n");
-        assert!(summary(&[point("a", 1.0, 0.1)]).contains("No configuration is marked as the paper's"));
-        assert!(summary(&[paper("p", f64::NAN, 0.1)]).contains("no finite time or error"));
-    }
-
-    #[test]
-    fn no_speed_claim_where_the_spreads_overlap() {
-        // 1.8 ms against 2.0 ms by median, but rounds from 1.5 to 2.2 ms overlap the paper's 1.9–2.1 ms: the sentence
-        // must not rank them.
-        let mut close = point("close", 1.8, 0.09);
-        close.gpu_ms_spread = (1.5, 2.2);
-        let points = [paper("paper", 2.0, 0.10), close];
-        let text = summary(&points);
-        assert!(text.contains("**close**") && text.contains("overlap over the rounds"), "{text}");
-        assert!(!text.contains("× cheaper"), "{text}");
-        // Separated spreads: the claim is made.
-        let mut apart = point("apart", 1.0, 0.09);
-        apart.gpu_ms_spread = (0.9, 1.2);
-        let text = summary(&[paper("paper", 2.0, 0.10), apart.clone()]);
-        assert!(text.contains("**apart** is 2.0× cheaper"), "{text}");
-        // ... but not from too few rounds.
-        apart.rounds = MIN_ROUNDS_TO_RANK - 1;
-        let text = summary(&[paper("paper", 2.0, 0.10), apart]);
-        assert!(text.contains("fewer than 3 timing rounds") && !text.contains("× cheaper"), "{text}");
-    }
-
-    #[test]
     fn the_no_ao_row_is_listed_but_never_ranked() {
         let mut points = sweep();
         // Doing nothing "beats" every configuration's error here; it must still not be on the front or picked.
         points.push(BenchPoint::no_ao(error(0.01)));
         let no_ao = points.len() - 1;
         assert!(!pareto_front(&points).contains(&no_ao));
-        assert_ne!(best_at_error(&points, 1.0), Some(no_ao));
+        assert_ne!(best_at_error(&points, 1.0, Cost::Frame), Some(no_ao));
         assert!(unplottable(&points).is_empty(), "the no-AO row is not a failed measurement");
         let table = markdown_table(&points);
         let last_row = table.lines().rfind(|l| l.starts_with("| ")).expect("rows");
-        assert!(last_row.starts_with(&format!("| {NO_AO} | — | — | — | — | 0.0100 |")), "{last_row}");
-        let text = summary(&points);
+        assert!(last_row.starts_with(&format!("| {NO_AO} | — | — | — | — | — | 0.0100 |")), "{last_row}");
+        let text = crate::bench::summary::summary(&points);
         assert!(text.contains("Doing nothing (AO ≡ 1) scores RMSE 0.0100 (0.0300 over occluded pixels, 140 of 1000"));
         assert!(text.contains("is not on the Pareto front (3 of 5 configurations are)"), "{text}");
         assert!(csv_string(&points).lines().nth(6).expect("no-AO row").contains(",true,false,NaN,"));
@@ -1049,7 +904,7 @@ mod tests {
         assert_eq!(rows[1], "| other | 0.0500 / 0.150 / 0.96 | — | — |", "judged on one scene: no worst");
         assert!(rows[3].starts_with(&format!("| {NO_AO} | 0.250 / 0.750 / 0 |")), "{}", rows[3]);
         assert!(
-            summary(&[a.clone()])
+            crate::bench::summary::summary(&[a.clone()])
                 .contains("Over the 2 scenes of the set its worst is **bunny** (RMSE 0.200, skill 0.360)")
         );
         a.per_scene.truncate(1);

@@ -13,7 +13,7 @@ use super::metrics::{AoError, ao_error, flip_rgb8};
 use super::report::{BenchPoint, NO_AO};
 use super::sweep::{self, Point, Sweep};
 use crate::gpu::{FrameTimings, Gpu, TextureData, TimingSource, median};
-use crate::graph::{CompileOptions, PlannedPassKind};
+use crate::graph::{CompileOptions, Plan, PlannedPassKind};
 use crate::reference::{AoParams, ReferenceImage, reference_camera, reference_scene, trace_ao};
 use crate::spec::{Cull, TextureInit};
 use crate::{Error, Pipeline, Renderer};
@@ -206,8 +206,7 @@ fn fill_timing(point: &mut BenchPoint, rounds: &[(FrameTimings, Option<f64>)], c
     };
     let totals: Vec<f64> = rounds.iter().map(|(t, _)| t.total_ms()).collect();
     point.gpu_ms = median(totals.clone());
-    point.gpu_ms_spread =
-        (totals.iter().copied().fold(f64::INFINITY, f64::min), totals.iter().copied().fold(0.0, f64::max));
+    point.gpu_ms_spread = spread(&totals);
     point.rounds = rounds.len() as u32;
     point.passes = first
         .passes
@@ -217,12 +216,25 @@ fn fill_timing(point: &mut BenchPoint, rounds: &[(FrameTimings, Option<f64>)], c
             (pass.name.clone(), median(rounds.iter().filter_map(|(t, _)| t.passes.get(i).map(|p| p.ms)).collect()))
         })
         .collect();
+    let ao_totals: Vec<f64> = rounds
+        .iter()
+        .map(|(t, _)| t.passes.iter().filter(|p| point.ao_passes.contains(&p.name)).map(|p| p.ms).sum())
+        .collect();
+    if !point.ao_passes.is_empty() {
+        point.ao_ms = median(ao_totals.clone());
+        point.ao_ms_spread = spread(&ao_totals);
+    }
     point.timing_source = match first.source {
         TimingSource::GpuTimestamps => "timestamps".to_owned(),
         TimingSource::CpuFallback => "cpu (fallback)".to_owned(),
     };
     let cpu: Vec<f64> = rounds.iter().filter_map(|(_, c)| *c).collect();
     point.cpu_ms = (cpu_adapter && cpu.len() == rounds.len()).then(|| median(cpu));
+}
+
+/// The lowest and the highest of `values`.
+fn spread(values: &[f64]) -> (f64, f64) {
+    (values.iter().copied().fold(f64::INFINITY, f64::min), values.iter().copied().fold(0.0, f64::max))
 }
 
 /// Builds `point`, renders it once and judges its AO (and the toon image fed ground truth); the time comes later.
@@ -246,8 +258,10 @@ fn prepare(
             PlannedPassKind::Fullscreen | PlannedPassKind::Compute { .. } => None,
         })
         .unwrap_or(Cull::Back);
+    let fed = without_ao(pipeline, &options.ao)?;
+    let ao_passes = ao_passes(&plan, fed.as_ref(), &options.ao, size)?;
     let mut renderer = Renderer::new(gpu, pipeline, plan)?;
-    renderer.render(gpu, 1, false)?;
+    renderer.render(gpu, point.frames.max(1), false)?;
     let output = renderer.read_output(gpu)?;
     let label = point.label();
 
@@ -277,16 +291,16 @@ fn prepare(
     };
     let reference: &ReferenceImage = reference;
 
-    let ao = read_ao(gpu, pipeline, &renderer, &options.ao, size)?;
+    let ao = read_ao(gpu, pipeline, &renderer, &options.ao, (size, point.frames))?;
     let error = judge(&ao, reference, &label, &options.ao, notes)?;
     let raw_ao = match &options.raw_ao {
         Some(name) => {
-            let raw = read_ao(gpu, pipeline, &renderer, name, size)?;
+            let raw = read_ao(gpu, pipeline, &renderer, name, (size, point.frames))?;
             Some(judge(&raw, reference, &label, name, notes)?)
         }
         None => None,
     };
-    let flip = match fed_ground_truth(gpu, pipeline, &options.ao, size, reference) {
+    let flip = match fed_ground_truth(gpu, fed, &options.ao, size, reference) {
         Ok(Some(truth)) => {
             let (stats, _) = flip_rgb8(&rgb8(&truth), &rgb8(&output), size.0, size.1).map_err(Error::Usage)?;
             Some(stats)
@@ -307,6 +321,9 @@ fn prepare(
         // Filled in by the timing rounds.
         gpu_ms: f64::NAN,
         gpu_ms_spread: (f64::NAN, f64::NAN),
+        ao_passes,
+        ao_ms: f64::NAN,
+        ao_ms_spread: (f64::NAN, f64::NAN),
         rounds: 0,
         cpu_ms: None,
         passes: Vec::new(),
@@ -342,18 +359,19 @@ fn judge(
     Ok(error)
 }
 
-/// The AO texture `name` (`NAME` at the end of the frame, or `NAME@PASS`) at `size`.
+/// The AO texture `name` (`NAME` at the end of the last frame, or `NAME@PASS`: a probe renders the same number of
+/// frames) at `size`.
 fn read_ao(
     gpu: &Gpu,
     pipeline: &Pipeline,
     renderer: &Renderer,
     name: &str,
-    size: (u32, u32),
+    (size, frames): ((u32, u32), u32),
 ) -> Result<TextureData, Error> {
     let data = if name.contains('@') {
         let plan = pipeline.compile(&CompileOptions::new(size.0, size.1).showing(name))?.plan;
         let mut probe = Renderer::new(gpu, pipeline, plan)?;
-        probe.render(gpu, 1, false)?;
+        probe.render(gpu, frames.max(1), false)?;
         probe.read_output(gpu)?
     } else {
         let plan = renderer.executor.plan();
@@ -369,15 +387,10 @@ fn read_ao(
     Ok(data)
 }
 
-/// The pipeline's output with every pass that writes the AO texture disabled and the reference AO uploaded in its
-/// place: the same lighting and outlines, fed ground truth. `None` when the output *is* the AO (nothing to compare).
-fn fed_ground_truth(
-    gpu: &Gpu,
-    pipeline: &Pipeline,
-    ao: &str,
-    size: (u32, u32),
-    reference: &ReferenceImage,
-) -> Result<Option<TextureData>, Error> {
+/// The pipeline with every pass that writes the AO texture (`ao`, or the `NAME` of `NAME@PASS`) disabled, and the
+/// texture given initial content so that reading it without a writer is legal and the executor does not alias it:
+/// the same pipeline ready to be fed an AO from outside. `None` when the output *is* the AO.
+fn without_ao(pipeline: &Pipeline, ao: &str) -> Result<Option<Pipeline>, Error> {
     let name = ao.split('@').next().unwrap_or(ao);
     let mut fed = pipeline.clone();
     let spec = &mut fed.loaded.doc.value;
@@ -387,13 +400,42 @@ fn fed_ground_truth(
     let Some(texture) = spec.textures.get_mut(name) else {
         return Err(Error::Usage(format!("no texture named `{name}`")));
     };
-    // Initial content makes reading it without a writer legal, and keeps the executor from aliasing it.
     texture.init = Some(TextureInit::Constant([1.0; 4]));
     for pass in &mut spec.passes {
         if pass.common.writes.iter().any(|w| w == name) {
             pass.common.enabled = false;
         }
     }
+    Ok(Some(fed))
+}
+
+/// The passes a point's AO costs: those of its `plan` that the same pipeline fed its AO from outside (`fed`, see
+/// [`without_ao`]) does not run once compiled and culled, so a depth prefilter that only the AO reads counts, and the
+/// G-buffer, which lighting reads too, does not. When the output is the AO itself, the passes that write it.
+fn ao_passes(plan: &Plan, fed: Option<&Pipeline>, ao: &str, size: (u32, u32)) -> Result<Vec<String>, Error> {
+    let Some(fed) = fed else {
+        let name = ao.split('@').next().unwrap_or(ao);
+        let id = plan.texture_by_name(name).ok_or_else(|| Error::Usage(format!("no texture named `{name}`")))?;
+        return Ok(plan.passes.iter().filter(|p| p.writes.contains(&id)).map(|p| p.name.clone()).collect());
+    };
+    let kept = fed.compile(&CompileOptions::new(size.0, size.1))?.plan;
+    let kept: Vec<&str> = kept.passes.iter().map(|p| p.name.as_str()).collect();
+    Ok(plan.passes.iter().filter(|p| !kept.contains(&p.name.as_str())).map(|p| p.name.clone()).collect())
+}
+
+/// The output of `fed` (see [`without_ao`]) with the reference AO uploaded in place of the AO: the same lighting and
+/// outlines, fed ground truth. `None` when there is nothing to compare (the output is the AO, or nothing reads it).
+fn fed_ground_truth(
+    gpu: &Gpu,
+    fed: Option<Pipeline>,
+    ao: &str,
+    size: (u32, u32),
+    reference: &ReferenceImage,
+) -> Result<Option<TextureData>, Error> {
+    let Some(fed) = fed else {
+        return Ok(None);
+    };
+    let name = ao.split('@').next().unwrap_or(ao);
     let plan = fed.compile(&CompileOptions::new(size.0, size.1))?.plan;
     let id = plan.texture_by_name(name).ok_or_else(|| Error::Usage(format!("no texture named `{name}`")))?;
     if plan.textures[id.0].physical.is_empty() {

@@ -1,5 +1,6 @@
-//! What a bench sweeps: `--sweep NAME=a,b,c` over a uniform, a pass's repeat (`PASS.repeat`) or the resolution
-//! scale (`scale`), crossed with each other for every pipeline file given (variants as whole files). A sweep written
+//! What a bench sweeps: `--sweep NAME=a,b,c` over a uniform, a pass's repeat (`PASS.repeat`), the resolution
+//! scale (`scale`) or the frames rendered before the AO is judged (`frames`, for pipelines that accumulate over
+//! frames in persistent textures), crossed with each other for every pipeline file given (variants as whole files). A sweep written
 //! `STEM:NAME=a,b,c` applies to the pipeline file with that stem only (files disagree on ranges: the paper's kernel
 //! has at most 8 samples, the hemisphere's 64).
 
@@ -10,6 +11,12 @@ use crate::Pipeline;
 /// The name that sweeps the resolution: the output size is the bench size times the value.
 pub const SCALE: &str = "scale";
 
+/// The name that sweeps the frames rendered before judging: a temporal pipeline's AO after that many frames.
+pub const FRAMES: &str = "frames";
+
+/// The most frames a point may render before it is judged (bounded time).
+pub const MAX_FRAMES: u32 = 1024;
+
 /// What a sweep varies.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Axis {
@@ -19,6 +26,8 @@ pub enum Axis {
     Repeat(String),
     /// The resolution scale.
     Scale,
+    /// The frames rendered before the AO is judged.
+    Frames,
 }
 
 /// One `--sweep`.
@@ -62,6 +71,13 @@ fn parse_unscoped(text: &str) -> Result<Sweep, String> {
             }
         }
         Axis::Scale
+    } else if name == FRAMES {
+        for v in &values {
+            if !v.parse::<u32>().is_ok_and(|f| (1..=MAX_FRAMES).contains(&f)) {
+                return Err(format!("frames `{v}` must be a whole number in 1..={MAX_FRAMES}"));
+            }
+        }
+        Axis::Frames
     } else if let Some(pass) = name.strip_suffix(".repeat") {
         for v in &values {
             if !v.parse::<u32>().is_ok_and(|r| r >= 1) {
@@ -84,6 +100,8 @@ pub struct Point {
     pub settings: Vec<(String, String)>,
     /// The resolution scale (1 unless swept).
     pub scale: f32,
+    /// Frames rendered before the AO is judged (1 unless swept).
+    pub frames: u32,
 }
 
 impl Point {
@@ -98,10 +116,11 @@ impl Point {
     }
 }
 
-/// Applies a point's non-scale settings to a freshly loaded pipeline.
+/// Applies a point's settings other than `scale` and `frames` (which are not in the file) to a freshly loaded
+/// pipeline.
 pub fn apply(pipeline: &mut Pipeline, settings: &[(String, String)]) -> Result<(), String> {
     for (name, value) in settings {
-        if name == SCALE {
+        if name == SCALE || name == FRAMES {
             continue;
         }
         if let Some(pass) = name.strip_suffix(".repeat") {
@@ -125,7 +144,7 @@ fn applies(path: &std::path::Path, pipeline: &Pipeline, sweep: &Sweep) -> bool {
     match &sweep.axis {
         Axis::Uniform(name) => spec.uniforms.contains_key(name),
         Axis::Repeat(pass) => spec.passes.iter().any(|p| &p.common.name == pass),
-        Axis::Scale => true,
+        Axis::Scale | Axis::Frames => true,
     }
 }
 
@@ -136,12 +155,15 @@ pub fn points(pipelines: &[(PathBuf, Pipeline)], sweeps: &[Sweep]) -> Result<Vec
     for sweep in sweeps {
         if !pipelines.iter().any(|(path, p)| applies(path, p, sweep)) {
             let scope = sweep.only.as_ref().map(|s| format!(" among files named `{s}`")).unwrap_or_default();
-            return Err(format!("no pipeline{scope} has `{}` (a uniform, PASS.repeat or `scale`)", sweep.name));
+            return Err(format!(
+                "no pipeline{scope} has `{}` (a uniform, PASS.repeat, `scale` or `frames`)",
+                sweep.name
+            ));
         }
     }
     let mut out = Vec::new();
     for (path, pipeline) in pipelines {
-        let mut seen: Vec<(crate::spec::PipelineSpec, u32)> = Vec::new();
+        let mut seen: Vec<(crate::spec::PipelineSpec, u32, u32)> = Vec::new();
         let mut combos: Vec<Vec<(String, String)>> = vec![Vec::new()];
         for sweep in sweeps.iter().filter(|s| applies(path, pipeline, s)) {
             combos = combos
@@ -160,16 +182,17 @@ pub fn points(pipelines: &[(PathBuf, Pipeline)], sweeps: &[Sweep]) -> Result<Vec
         for settings in combos {
             let mut variant = pipeline.clone();
             apply(&mut variant, &settings).map_err(|e| format!("{}: {e}", path.display()))?;
-            let scale =
-                settings.iter().find(|(k, _)| k == SCALE).and_then(|(_, v)| v.parse::<f32>().ok()).unwrap_or(1.0);
-            let key = (variant.loaded.doc.value.clone(), scale.to_bits());
+            let value = |name: &str| settings.iter().find(|(k, _)| k == name).map(|(_, v)| v.as_str());
+            let scale = value(SCALE).and_then(|v| v.parse::<f32>().ok()).unwrap_or(1.0);
+            let frames = value(FRAMES).and_then(|v| v.parse::<u32>().ok()).unwrap_or(1);
+            let key = (variant.loaded.doc.value.clone(), scale.to_bits(), frames);
             if seen.contains(&key) {
                 continue;
             }
             seen.push(key);
             // Keep only the settings that change something, so labels say what differs from the file.
             let settings = settings.into_iter().filter(|s| !setting_is_default(pipeline, s)).collect();
-            out.push(Point { pipeline: path.clone(), settings, scale });
+            out.push(Point { pipeline: path.clone(), settings, scale, frames });
         }
     }
     Ok(out)
@@ -178,6 +201,9 @@ pub fn points(pipelines: &[(PathBuf, Pipeline)], sweeps: &[Sweep]) -> Result<Vec
 fn setting_is_default(pipeline: &Pipeline, setting: &(String, String)) -> bool {
     if setting.0 == SCALE {
         return setting.1.parse::<f32>().is_ok_and(|s| s == 1.0);
+    }
+    if setting.0 == FRAMES {
+        return setting.1.parse::<u32>().is_ok_and(|f| f == 1);
     }
     let mut variant = pipeline.clone();
     apply(&mut variant, std::slice::from_ref(setting)).is_ok() && variant.loaded.doc.value == pipeline.loaded.doc.value
@@ -199,6 +225,10 @@ mod tests {
         assert!(parse_sweep("blur.repeat=0").is_err());
         assert!(parse_sweep("scale=-1").is_err());
         assert!(parse_sweep("scale=nan").is_err());
+        assert_eq!(parse_sweep("frames=1,16").unwrap().axis, Axis::Frames);
+        assert!(parse_sweep("frames=0").is_err());
+        assert!(parse_sweep("frames=1025").is_err());
+        assert!(parse_sweep("frames=2.5").is_err());
     }
 
     fn paper() -> (PathBuf, Pipeline) {
