@@ -177,10 +177,14 @@ enum Command {
         /// --baseline says otherwise.
         #[arg(required = true)]
         pipelines: Vec<PathBuf>,
-        /// NAME=a,b,c: a uniform, PASS.repeat, or `scale` (resolution); repeatable, crossed. STEM:NAME=a,b,c
-        /// applies to the pipeline file with that stem only.
+        /// NAME=a,b,c: a uniform, PASS.repeat, `scale` (resolution) or `frames` (rendered before the AO is judged,
+        /// for temporal pipelines); repeatable, crossed. STEM:NAME=a,b,c applies to the pipeline file with that stem
+        /// only.
         #[arg(long = "sweep", value_name = "NAME=a,b,c")]
         sweeps: Vec<String>,
+        /// Like --sweep, but not crossed: each value is tried alone on the file as written.
+        #[arg(long = "vary", value_name = "NAME=a,b,c")]
+        varies: Vec<String>,
         /// Output size at scale 1, WIDTHxHEIGHT.
         #[arg(long, default_value = "320x180", value_parser = parse_size)]
         size: (u32, u32),
@@ -340,6 +344,7 @@ fn main() -> ExitCode {
         Some(Command::Bench {
             pipelines,
             sweeps,
+            varies,
             size,
             frames,
             rounds,
@@ -350,7 +355,15 @@ fn main() -> ExitCode {
             reference,
             out,
         }) => {
-            let parsed: Result<Vec<_>, _> = sweeps.iter().map(|s| pipewright::bench::sweep::parse_sweep(s)).collect();
+            let uncrossed = |text: &String| {
+                pipewright::bench::sweep::parse_sweep(text)
+                    .map(|sweep| pipewright::bench::sweep::Sweep { crossed: false, ..sweep })
+            };
+            let parsed: Result<Vec<_>, _> = sweeps
+                .iter()
+                .map(|s| pipewright::bench::sweep::parse_sweep(s))
+                .chain(varies.iter().map(uncrossed))
+                .collect();
             match parsed {
                 Ok(parsed) => {
                     let baseline = baseline.unwrap_or_else(|| pipelines[0].clone());

@@ -41,6 +41,9 @@ pub struct Sweep {
     pub values: Vec<String>,
     /// The file stem it is restricted to (`STEM:` prefix), if any.
     pub only: Option<String>,
+    /// Crossed with the file's other crossed sweeps (`--sweep`), or each value tried alone on the file as written
+    /// (`--vary`: one setting at a time, so four of them cost four points each, not a product).
+    pub crossed: bool,
 }
 
 /// Parses `NAME=a,b,c`.
@@ -88,7 +91,7 @@ fn parse_unscoped(text: &str) -> Result<Sweep, String> {
     } else {
         Axis::Uniform(name.clone())
     };
-    Ok(Sweep { axis, name, values, only: None })
+    Ok(Sweep { axis, name, values, only: None, crossed: true })
 }
 
 /// One configuration to measure.
@@ -148,9 +151,9 @@ fn applies(path: &std::path::Path, pipeline: &Pipeline, sweep: &Sweep) -> bool {
     }
 }
 
-/// Every point: for each pipeline, the file as written, then the cross product of the sweeps that apply to it
-/// (a sweep naming a uniform or pass the file lacks is left out for that file), without points equal to the file
-/// as written or to each other. Fails when a value is invalid for a file, or a sweep applies to no file.
+/// Every point: for each pipeline, the file as written, then the cross product of the crossed sweeps that apply to
+/// it (a sweep naming a uniform or pass the file lacks is left out for that file), then each value of each
+/// uncrossed sweep alone, without points equal to the file as written or to each other. Fails when a value is invalid for a file, or a sweep applies to no file.
 pub fn points(pipelines: &[(PathBuf, Pipeline)], sweeps: &[Sweep]) -> Result<Vec<Point>, String> {
     for sweep in sweeps {
         if !pipelines.iter().any(|(path, p)| applies(path, p, sweep)) {
@@ -165,7 +168,7 @@ pub fn points(pipelines: &[(PathBuf, Pipeline)], sweeps: &[Sweep]) -> Result<Vec
     for (path, pipeline) in pipelines {
         let mut seen: Vec<(crate::spec::PipelineSpec, u32, u32)> = Vec::new();
         let mut combos: Vec<Vec<(String, String)>> = vec![Vec::new()];
-        for sweep in sweeps.iter().filter(|s| applies(path, pipeline, s)) {
+        for sweep in sweeps.iter().filter(|s| s.crossed && applies(path, pipeline, s)) {
             combos = combos
                 .into_iter()
                 .flat_map(|combo| {
@@ -176,6 +179,9 @@ pub fn points(pipelines: &[(PathBuf, Pipeline)], sweeps: &[Sweep]) -> Result<Vec
                     })
                 })
                 .collect();
+        }
+        for sweep in sweeps.iter().filter(|s| !s.crossed && applies(path, pipeline, s)) {
+            combos.extend(sweep.values.iter().map(|v| vec![(sweep.name.clone(), v.clone())]));
         }
         // The file as written comes first, so it is never dropped as a duplicate of a sweep point.
         combos.insert(0, Vec::new());
@@ -251,6 +257,19 @@ mod tests {
                 "ssao_toon ssao_samples=4",
                 "ssao_toon blur.repeat=1"
             ]
+        );
+    }
+
+    #[test]
+    fn an_uncrossed_sweep_tries_each_value_alone() {
+        let mut alone = parse_sweep("ssao_radius=0.25,1.0").unwrap();
+        alone.crossed = false;
+        let sweeps = [parse_sweep("ssao_samples=4,8").unwrap(), alone];
+        let labels: Vec<String> = points(&[paper()], &sweeps).unwrap().iter().map(Point::label).collect();
+        // 8 samples is the file as written; the radii are not crossed with 4 samples.
+        assert_eq!(
+            labels,
+            ["ssao_toon", "ssao_toon ssao_samples=4", "ssao_toon ssao_radius=0.25", "ssao_toon ssao_radius=1.0"]
         );
     }
 
