@@ -177,7 +177,7 @@ enum Command {
         /// --baseline says otherwise.
         #[arg(required = true)]
         pipelines: Vec<PathBuf>,
-        /// NAME=a,b,c: a uniform, PASS.repeat, `scale` (resolution) or `frames` (rendered before the AO is judged,
+        /// NAME=a,b,c: a uniform, PASS.repeat (0 disables the pass), `scale` (resolution) or `frames` (rendered before the AO is judged,
         /// for temporal pipelines); repeatable, crossed. STEM:NAME=a,b,c applies to the pipeline file with that stem
         /// only.
         #[arg(long = "sweep", value_name = "NAME=a,b,c")]

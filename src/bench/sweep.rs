@@ -22,7 +22,7 @@ pub const MAX_FRAMES: u32 = 1024;
 pub enum Axis {
     /// A uniform of the pipeline file, by name (`--set` semantics: type and range are checked).
     Uniform(String),
-    /// The `repeat` of the pass of this name.
+    /// The `repeat` of the pass of this name; 0 disables it (a denoise left out).
     Repeat(String),
     /// The resolution scale.
     Scale,
@@ -83,8 +83,8 @@ fn parse_unscoped(text: &str) -> Result<Sweep, String> {
         Axis::Frames
     } else if let Some(pass) = name.strip_suffix(".repeat") {
         for v in &values {
-            if !v.parse::<u32>().is_ok_and(|r| r >= 1) {
-                return Err(format!("`{name}` value `{v}` must be a whole number ≥ 1"));
+            if v.parse::<u32>().is_err() {
+                return Err(format!("`{name}` value `{v}` must be a whole number (0 disables the pass)"));
             }
         }
         Axis::Repeat(pass.to_owned())
@@ -130,7 +130,12 @@ pub fn apply(pipeline: &mut Pipeline, settings: &[(String, String)]) -> Result<(
             let repeat: u32 = value.parse().map_err(|_| format!("`{name}` value `{value}` is not a whole number"))?;
             let spec = &mut pipeline.loaded.doc.value;
             let found = spec.passes.iter_mut().find(|p| p.common.name == pass);
-            found.ok_or_else(|| format!("no pass named `{pass}`"))?.common.repeat = repeat;
+            let common = &mut found.ok_or_else(|| format!("no pass named `{pass}`"))?.common;
+            if repeat == 0 {
+                common.enabled = false;
+            } else {
+                common.repeat = repeat;
+            }
         } else {
             pipeline.set_uniform(name, value).map_err(|e| e.to_string())?;
         }
@@ -228,7 +233,8 @@ mod tests {
         assert_eq!((scoped.only.as_deref(), scoped.name.as_str()), (Some("ssao_hemisphere"), "ssao_samples"));
         assert!(parse_sweep("ssao_samples").is_err());
         assert!(parse_sweep("x=").is_err());
-        assert!(parse_sweep("blur.repeat=0").is_err());
+        assert!(parse_sweep("blur.repeat=-1").is_err());
+        assert!(parse_sweep("blur.repeat=0").is_ok(), "0 disables the pass");
         assert!(parse_sweep("scale=-1").is_err());
         assert!(parse_sweep("scale=nan").is_err());
         assert_eq!(parse_sweep("frames=1,16").unwrap().axis, Axis::Frames);
@@ -258,6 +264,15 @@ mod tests {
                 "ssao_toon blur.repeat=1"
             ]
         );
+    }
+
+    #[test]
+    fn a_repeat_of_zero_disables_the_pass() {
+        let (_, mut pipeline) = paper();
+        apply(&mut pipeline, &[("blur.repeat".into(), "0".into())]).unwrap();
+        let blur = pipeline.loaded.doc.value.passes.iter().find(|p| p.common.name == "blur").expect("blur");
+        assert!(!blur.common.enabled);
+        assert_eq!(blur.common.repeat, 10, "the file's repeat is left alone");
     }
 
     #[test]
