@@ -1,5 +1,6 @@
-//! What a bench sweeps: `--sweep NAME=a,b,c` over a uniform, a pass's repeat (`PASS.repeat`) or the resolution
-//! scale (`scale`), crossed with each other for every pipeline file given (variants as whole files). A sweep written
+//! What a bench sweeps: `--sweep NAME=a,b,c` over a uniform, a pass's repeat (`PASS.repeat`), the resolution
+//! scale (`scale`) or the frames rendered before the AO is judged (`frames`, for pipelines that accumulate over
+//! frames in persistent textures), crossed with each other for every pipeline file given (variants as whole files). A sweep written
 //! `STEM:NAME=a,b,c` applies to the pipeline file with that stem only (files disagree on ranges: the paper's kernel
 //! has at most 8 samples, the hemisphere's 64).
 
@@ -10,15 +11,23 @@ use crate::Pipeline;
 /// The name that sweeps the resolution: the output size is the bench size times the value.
 pub const SCALE: &str = "scale";
 
+/// The name that sweeps the frames rendered before judging: a temporal pipeline's AO after that many frames.
+pub const FRAMES: &str = "frames";
+
+/// The most frames a point may render before it is judged (bounded time).
+pub const MAX_FRAMES: u32 = 1024;
+
 /// What a sweep varies.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Axis {
     /// A uniform of the pipeline file, by name (`--set` semantics: type and range are checked).
     Uniform(String),
-    /// The `repeat` of the pass of this name.
+    /// The `repeat` of the pass of this name; 0 disables it (a denoise left out).
     Repeat(String),
     /// The resolution scale.
     Scale,
+    /// The frames rendered before the AO is judged.
+    Frames,
 }
 
 /// One `--sweep`.
@@ -32,6 +41,9 @@ pub struct Sweep {
     pub values: Vec<String>,
     /// The file stem it is restricted to (`STEM:` prefix), if any.
     pub only: Option<String>,
+    /// Crossed with the file's other crossed sweeps (`--sweep`), or each value tried alone on the file as written
+    /// (`--vary`: one setting at a time, so four of them cost four points each, not a product).
+    pub crossed: bool,
 }
 
 /// Parses `NAME=a,b,c`.
@@ -62,17 +74,24 @@ fn parse_unscoped(text: &str) -> Result<Sweep, String> {
             }
         }
         Axis::Scale
+    } else if name == FRAMES {
+        for v in &values {
+            if !v.parse::<u32>().is_ok_and(|f| (1..=MAX_FRAMES).contains(&f)) {
+                return Err(format!("frames `{v}` must be a whole number in 1..={MAX_FRAMES}"));
+            }
+        }
+        Axis::Frames
     } else if let Some(pass) = name.strip_suffix(".repeat") {
         for v in &values {
-            if !v.parse::<u32>().is_ok_and(|r| r >= 1) {
-                return Err(format!("`{name}` value `{v}` must be a whole number ≥ 1"));
+            if v.parse::<u32>().is_err() {
+                return Err(format!("`{name}` value `{v}` must be a whole number (0 disables the pass)"));
             }
         }
         Axis::Repeat(pass.to_owned())
     } else {
         Axis::Uniform(name.clone())
     };
-    Ok(Sweep { axis, name, values, only: None })
+    Ok(Sweep { axis, name, values, only: None, crossed: true })
 }
 
 /// One configuration to measure.
@@ -84,6 +103,8 @@ pub struct Point {
     pub settings: Vec<(String, String)>,
     /// The resolution scale (1 unless swept).
     pub scale: f32,
+    /// Frames rendered before the AO is judged (1 unless swept).
+    pub frames: u32,
 }
 
 impl Point {
@@ -98,17 +119,23 @@ impl Point {
     }
 }
 
-/// Applies a point's non-scale settings to a freshly loaded pipeline.
+/// Applies a point's settings other than `scale` and `frames` (which are not in the file) to a freshly loaded
+/// pipeline.
 pub fn apply(pipeline: &mut Pipeline, settings: &[(String, String)]) -> Result<(), String> {
     for (name, value) in settings {
-        if name == SCALE {
+        if name == SCALE || name == FRAMES {
             continue;
         }
         if let Some(pass) = name.strip_suffix(".repeat") {
             let repeat: u32 = value.parse().map_err(|_| format!("`{name}` value `{value}` is not a whole number"))?;
             let spec = &mut pipeline.loaded.doc.value;
             let found = spec.passes.iter_mut().find(|p| p.common.name == pass);
-            found.ok_or_else(|| format!("no pass named `{pass}`"))?.common.repeat = repeat;
+            let common = &mut found.ok_or_else(|| format!("no pass named `{pass}`"))?.common;
+            if repeat == 0 {
+                common.enabled = false;
+            } else {
+                common.repeat = repeat;
+            }
         } else {
             pipeline.set_uniform(name, value).map_err(|e| e.to_string())?;
         }
@@ -125,25 +152,28 @@ fn applies(path: &std::path::Path, pipeline: &Pipeline, sweep: &Sweep) -> bool {
     match &sweep.axis {
         Axis::Uniform(name) => spec.uniforms.contains_key(name),
         Axis::Repeat(pass) => spec.passes.iter().any(|p| &p.common.name == pass),
-        Axis::Scale => true,
+        Axis::Scale | Axis::Frames => true,
     }
 }
 
-/// Every point: for each pipeline, the file as written, then the cross product of the sweeps that apply to it
-/// (a sweep naming a uniform or pass the file lacks is left out for that file), without points equal to the file
-/// as written or to each other. Fails when a value is invalid for a file, or a sweep applies to no file.
+/// Every point: for each pipeline, the file as written, then the cross product of the crossed sweeps that apply to
+/// it (a sweep naming a uniform or pass the file lacks is left out for that file), then each value of each
+/// uncrossed sweep alone, without points equal to the file as written or to each other. Fails when a value is invalid for a file, or a sweep applies to no file.
 pub fn points(pipelines: &[(PathBuf, Pipeline)], sweeps: &[Sweep]) -> Result<Vec<Point>, String> {
     for sweep in sweeps {
         if !pipelines.iter().any(|(path, p)| applies(path, p, sweep)) {
             let scope = sweep.only.as_ref().map(|s| format!(" among files named `{s}`")).unwrap_or_default();
-            return Err(format!("no pipeline{scope} has `{}` (a uniform, PASS.repeat or `scale`)", sweep.name));
+            return Err(format!(
+                "no pipeline{scope} has `{}` (a uniform, PASS.repeat, `scale` or `frames`)",
+                sweep.name
+            ));
         }
     }
     let mut out = Vec::new();
     for (path, pipeline) in pipelines {
-        let mut seen: Vec<(crate::spec::PipelineSpec, u32)> = Vec::new();
+        let mut seen: Vec<(crate::spec::PipelineSpec, u32, u32)> = Vec::new();
         let mut combos: Vec<Vec<(String, String)>> = vec![Vec::new()];
-        for sweep in sweeps.iter().filter(|s| applies(path, pipeline, s)) {
+        for sweep in sweeps.iter().filter(|s| s.crossed && applies(path, pipeline, s)) {
             combos = combos
                 .into_iter()
                 .flat_map(|combo| {
@@ -155,21 +185,25 @@ pub fn points(pipelines: &[(PathBuf, Pipeline)], sweeps: &[Sweep]) -> Result<Vec
                 })
                 .collect();
         }
+        for sweep in sweeps.iter().filter(|s| !s.crossed && applies(path, pipeline, s)) {
+            combos.extend(sweep.values.iter().map(|v| vec![(sweep.name.clone(), v.clone())]));
+        }
         // The file as written comes first, so it is never dropped as a duplicate of a sweep point.
         combos.insert(0, Vec::new());
         for settings in combos {
             let mut variant = pipeline.clone();
             apply(&mut variant, &settings).map_err(|e| format!("{}: {e}", path.display()))?;
-            let scale =
-                settings.iter().find(|(k, _)| k == SCALE).and_then(|(_, v)| v.parse::<f32>().ok()).unwrap_or(1.0);
-            let key = (variant.loaded.doc.value.clone(), scale.to_bits());
+            let value = |name: &str| settings.iter().find(|(k, _)| k == name).map(|(_, v)| v.as_str());
+            let scale = value(SCALE).and_then(|v| v.parse::<f32>().ok()).unwrap_or(1.0);
+            let frames = value(FRAMES).and_then(|v| v.parse::<u32>().ok()).unwrap_or(1);
+            let key = (variant.loaded.doc.value.clone(), scale.to_bits(), frames);
             if seen.contains(&key) {
                 continue;
             }
             seen.push(key);
             // Keep only the settings that change something, so labels say what differs from the file.
             let settings = settings.into_iter().filter(|s| !setting_is_default(pipeline, s)).collect();
-            out.push(Point { pipeline: path.clone(), settings, scale });
+            out.push(Point { pipeline: path.clone(), settings, scale, frames });
         }
     }
     Ok(out)
@@ -178,6 +212,9 @@ pub fn points(pipelines: &[(PathBuf, Pipeline)], sweeps: &[Sweep]) -> Result<Vec
 fn setting_is_default(pipeline: &Pipeline, setting: &(String, String)) -> bool {
     if setting.0 == SCALE {
         return setting.1.parse::<f32>().is_ok_and(|s| s == 1.0);
+    }
+    if setting.0 == FRAMES {
+        return setting.1.parse::<u32>().is_ok_and(|f| f == 1);
     }
     let mut variant = pipeline.clone();
     apply(&mut variant, std::slice::from_ref(setting)).is_ok() && variant.loaded.doc.value == pipeline.loaded.doc.value
@@ -196,9 +233,14 @@ mod tests {
         assert_eq!((scoped.only.as_deref(), scoped.name.as_str()), (Some("ssao_hemisphere"), "ssao_samples"));
         assert!(parse_sweep("ssao_samples").is_err());
         assert!(parse_sweep("x=").is_err());
-        assert!(parse_sweep("blur.repeat=0").is_err());
+        assert!(parse_sweep("blur.repeat=-1").is_err());
+        assert!(parse_sweep("blur.repeat=0").is_ok(), "0 disables the pass");
         assert!(parse_sweep("scale=-1").is_err());
         assert!(parse_sweep("scale=nan").is_err());
+        assert_eq!(parse_sweep("frames=1,16").unwrap().axis, Axis::Frames);
+        assert!(parse_sweep("frames=0").is_err());
+        assert!(parse_sweep("frames=1025").is_err());
+        assert!(parse_sweep("frames=2.5").is_err());
     }
 
     fn paper() -> (PathBuf, Pipeline) {
@@ -221,6 +263,28 @@ mod tests {
                 "ssao_toon ssao_samples=4",
                 "ssao_toon blur.repeat=1"
             ]
+        );
+    }
+
+    #[test]
+    fn a_repeat_of_zero_disables_the_pass() {
+        let (_, mut pipeline) = paper();
+        apply(&mut pipeline, &[("blur.repeat".into(), "0".into())]).unwrap();
+        let blur = pipeline.loaded.doc.value.passes.iter().find(|p| p.common.name == "blur").expect("blur");
+        assert!(!blur.common.enabled);
+        assert_eq!(blur.common.repeat, 10, "the file's repeat is left alone");
+    }
+
+    #[test]
+    fn an_uncrossed_sweep_tries_each_value_alone() {
+        let mut alone = parse_sweep("ssao_radius=0.25,1.0").unwrap();
+        alone.crossed = false;
+        let sweeps = [parse_sweep("ssao_samples=4,8").unwrap(), alone];
+        let labels: Vec<String> = points(&[paper()], &sweeps).unwrap().iter().map(Point::label).collect();
+        // 8 samples is the file as written; the radii are not crossed with 4 samples.
+        assert_eq!(
+            labels,
+            ["ssao_toon", "ssao_toon ssao_samples=4", "ssao_toon ssao_radius=0.25", "ssao_toon ssao_radius=1.0"]
         );
     }
 
