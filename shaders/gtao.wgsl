@@ -34,23 +34,8 @@
 // interleaved gradient noise (steps) of the target pixel, so a 4x4 spatial denoise afterwards averages every
 // rotation. The target may be smaller than the G-buffer (pipelines/gtao_half.ron): each target pixel then reads
 // the G-buffer texel under its centre (`map_texel`), and marches in that texel's full-resolution coordinates.
-// Off-screen samples end a side's march; background samples are open.
-//
-// Depth prefilter (optional, gtao_mip_levels >= 2; off by default, see pipelines/gtao_toon.ron for the measurements):
-// a sample at s pixels from p also reads G-buffer mip level m = clamp(floor(log2(s) - gtao_mip_offset), 0,
-// gtao_mip_levels - 1) of the chain `gtao_depth_mips` (gtao_prefilter.wgsl, gtao_prefilter_down.wgsl: level m >= 1
-// holds the NEAREST view depth of its footprint and the G-buffer texel where it is), and the side's horizon is the
-// max over both points, so the chain can only add occluders the marching missed between samples (XeGTAO reads a
-// chain instead of the G-buffer for the cache; here it is the accuracy). The chain's point is a real surface point:
-// its position is rebuilt from its own texel and depth, and the radius and tangent-plane tests are the same, so an
-// open plane still reads exactly 1 (a plain min chain read at the footprint's centre would put the nearest depth in
-// front of a tilted plane and occlude it). Such a point may lie off the slice plane, up to a footprint from the
-// path: it counts only on its own side of p's view ray and when its distance from the slice plane is at most
-// gtao_mip_max_slant times its distance within it (a point far to the side, projected into the slice, would rise
-// steeply and occlude a direction it is not in), and at its 3D angle from v, which is never above its projected one.
-//
-// Inputs: `view_depth` (0 = background), `normals` (view space, w = 1 on geometry), `gtao_depth_mips`. Output: the AO
-// target (1 = open), written to all channels.
+// Off-screen samples end a side's march; background samples are open. Inputs: `view_depth` (0 = background),
+// `normals` (view space, w = 1 on geometry). Output: the AO target (1 = open), written to all channels.
 
 #include "common.wgsl"
 
@@ -63,17 +48,18 @@ struct Params {
     gtao_steps: u32,
     gtao_step_power: f32,
     gtao_min_elevation: f32,
-    gtao_mip_levels: u32,
-    gtao_mip_offset: f32,
-    gtao_mip_max_slant: f32,
 }
 
 @group(0) @binding(0) var<uniform> u: Params;
 @group(0) @binding(1) var view_depth: texture_2d<f32>;
 @group(0) @binding(2) var normals: texture_2d<f32>;
-@group(0) @binding(3) var gtao_depth_mips: texture_2d<f32>; // gtao_prefilter.wgsl's chain
 
 #include "gtao_body.wgsl"
+
+// No depth prefilter here (gtao_prefiltered.wgsl has one): a far sample adds nothing beyond the G-buffer's.
+fn chain_candidate(q: vec2<f32>, offset: f32, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>, axis: vec3<f32>, side: vec3<f32>, low: f32) -> f32 {
+    return -2.0;
+}
 
 @fragment
 fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {

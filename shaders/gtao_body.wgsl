@@ -1,7 +1,9 @@
 // gtao_body.wgsl: the horizon-based AO of gtao.wgsl (whose header derives it) as an include-only function,
 // `horizon_ao(frag, shift)`, shared by gtao.wgsl and gtao_temporal.wgsl. The including file declares `u` (with
-// proj, inv_proj, resolution and the gtao_* members of gtao.wgsl's Params), `view_depth`, `normals` and
-// `gtao_depth_mips` (the prefilter chain of gtao_prefilter.wgsl), and includes common.wgsl first.
+// proj, inv_proj, resolution and the gtao_* members of gtao.wgsl's Params), `view_depth` and `normals`, includes
+// common.wgsl first, and defines `chain_candidate(q, offset, p, n, v, axis, side, low) -> f32`: what a far sample
+// adds from a depth prefilter chain (gtao_chain.wgsl, with its texture and uniforms; gtao_prefiltered.wgsl), or -2
+// where there is none (gtao.wgsl, gtao_temporal.wgsl).
 
 const PI: f32 = 3.14159265358979;
 const HALF_PI: f32 = 1.57079632679490;
@@ -17,21 +19,10 @@ fn gradient_noise(p: vec2<f32>) -> f32 {
     return fract(52.9829189 * fract(dot(p, vec2<f32>(0.06711056, 0.00583715))));
 }
 
-// The G-buffer mip level a sample at `offset` pixels from p reads (XeGTAO's choice): floor(log2(offset) -
-// gtao_mip_offset), clamped to [0, levels - 1], with levels = gtao_mip_levels capped by the chain (level m >= 1 is
-// level m - 1 of `gtao_depth_mips`); 0 or 1 level: every sample reads the G-buffer itself.
-fn sample_level(offset: f32) -> u32 {
-    let levels = min(u.gtao_mip_levels, textureNumLevels(gtao_depth_mips) + 1u);
-    if levels <= 1u {
-        return 0u;
-    }
-    let m = floor(log2(max(offset, 1e-30)) - u.gtao_mip_offset);
-    return u32(clamp(m, 0.0, f32(levels - 1u)));
-}
-
 // The cos(theta) of the surface point at G-buffer texel `qt` and view depth `z` if it counts for the horizon (see
-// `march`), else -2. `carried`: a point from the prefilter chain, tested against `side` and taken at its 3D angle.
-fn candidate(qt: vec2<i32>, z: f32, carried: bool, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>, axis: vec3<f32>, side: vec3<f32>, low: f32) -> f32 {
+// `march`), else -2. `carried`: a point from the prefilter chain, tested against `side` and `max_slant` (its
+// distance from the slice plane over its distance within it) and taken at its 3D angle.
+fn candidate(qt: vec2<i32>, z: f32, carried: bool, max_slant: f32, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>, axis: vec3<f32>, side: vec3<f32>, low: f32) -> f32 {
     if z <= 0.0 {
         return -2.0; // background: open
     }
@@ -41,7 +32,7 @@ fn candidate(qt: vec2<i32>, z: f32, carried: bool, p: vec3<f32>, n: vec3<f32>, v
     let dist = length(delta);
     let in_slice = delta - axis * dot(delta, axis);
     let len = length(in_slice);
-    let on_side = !carried || (dot(in_slice, side) > 0.0 && abs(dot(delta, axis)) <= u.gtao_mip_max_slant * len);
+    let on_side = !carried || (dot(in_slice, side) > 0.0 && abs(dot(delta, axis)) <= max_slant * len);
     if on_side && len > min_dist && dist < radius && dot(delta, n) > u.gtao_min_elevation * dist {
         // A G-buffer sample's angle in the slice plane; a carried point's in 3D, never above it.
         let c = dot(in_slice, v) / select(len, dist, carried);
@@ -63,14 +54,14 @@ fn candidate(qt: vec2<i32>, z: f32, carried: bool, p: vec3<f32>, n: vec3<f32>, v
 // the normal is stored at 16-bit precision, so only samples that rise above p's tangent plane by more than
 // `gtao_min_elevation` (the sine of the elevation angle) count: nothing below the tangent plane can occlude the
 // hemisphere, in the reference either.
-// A far sample also reads the prefilter chain (`sample_level`, gtao.wgsl's header): the nearest surface point of
+// A far sample also reads the prefilter chain where there is one (`chain_candidate`, gtao_chain.wgsl and
+// gtao_prefiltered.wgsl's header): the nearest surface point of
 // the chain texel under it, tested by `candidate` as a G-buffer sample is, plus two tests of its own: a carried
 // point lies up to a footprint from the march's path, so one on the far side of p's view ray (dot with `side` <= 0)
 // belongs to the other side's horizon, and one further from the slice plane than gtao_mip_max_slant times its
 // distance within it would, projected, rise steeply in a direction it is not in; both are skipped.
 fn march(frag: vec2<f32>, step: vec2<f32>, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>, axis: vec3<f32>, side: vec3<f32>, low: f32, jitter: f32) -> f32 {
     let size = textureDimensions(view_depth);
-    let chain_size = textureDimensions(gtao_depth_mips);
     let steps = clamp(u.gtao_steps, 1u, 64u);
     var best = -2.0;
     for (var j = 0u; j < steps; j++) {
@@ -80,18 +71,8 @@ fn march(frag: vec2<f32>, step: vec2<f32>, p: vec3<f32>, n: vec3<f32>, v: vec3<f
             break;
         }
         let qt = vec2<i32>(floor(q));
-        best = max(best, candidate(qt, textureLoad(view_depth, qt, 0).x, false, p, n, v, axis, side, low));
-        let level = sample_level(length(step) * t);
-        if level > 0u {
-            // Level `level` of the G-buffer is chain level level - 1; its size by shift (lavapipe: not
-            // textureDimensions(t, level), docs/pipeline-format.md).
-            let k = level - 1u;
-            let level_size = max(chain_size >> vec2<u32>(k), vec2<u32>(1u));
-            let ct = min(vec2<u32>(q * vec2<f32>(level_size) / vec2<f32>(size)), level_size - vec2<u32>(1u));
-            let c = textureLoad(gtao_depth_mips, ct, i32(k));
-            let z = select(0.0, c.x, c.w > 0.0);
-            best = max(best, candidate(vec2<i32>(c.yz), z, true, p, n, v, axis, side, low));
-        }
+        best = max(best, candidate(qt, textureLoad(view_depth, qt, 0).x, false, 0.0, p, n, v, axis, side, low));
+        best = max(best, chain_candidate(q, length(step) * t, p, n, v, axis, side, low));
     }
     return best;
 }

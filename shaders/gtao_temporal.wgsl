@@ -17,9 +17,6 @@ struct Params {
     gtao_steps: u32,
     gtao_step_power: f32,
     gtao_min_elevation: f32,
-    gtao_mip_levels: u32,
-    gtao_mip_offset: f32,
-    gtao_mip_max_slant: f32,
     gtao_frame_rotation: f32,
 }
 
@@ -27,11 +24,15 @@ struct Params {
 @group(0) @binding(1) var view_depth: texture_2d<f32>;
 @group(0) @binding(2) var normals: texture_2d<f32>;
 @group(0) @binding(3) var ao: texture_2d<f32>; // the history: .g counts the frames accumulated
-@group(0) @binding(4) var gtao_depth_mips: texture_2d<f32>; // gtao_prefilter.wgsl's chain
 
 const GOLDEN: f32 = 0.61803398874989; // (sqrt(5) - 1) / 2: the most evenly spread sequence fract(k * GOLDEN)
 
 #include "gtao_body.wgsl"
+
+// No depth prefilter here (gtao_prefiltered.wgsl has one): a far sample adds nothing beyond the G-buffer's.
+fn chain_candidate(q: vec2<f32>, offset: f32, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>, axis: vec3<f32>, side: vec3<f32>, low: f32) -> f32 {
+    return -2.0;
+}
 
 @fragment
 fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {

@@ -509,7 +509,7 @@ fn footprint(x: u32, big: u32, small: u32) -> std::ops::Range<u32> {
     start..end.max(start + 1)
 }
 
-/// `gtao_toon.ron` with the uniforms `sets`, drawing `scene` (or its own), rendered once at `size`: every level of
+/// `gtao_prefiltered.ron` with the uniforms `sets`, drawing `scene` (or its own), rendered once at `size`: every level of
 /// `gtao_depth_mips`, the G-buffer's `view_depth` and the raw AO (right after the `gtao` pass).
 fn gtao_prefiltered(
     sets: &[(&str, &str)],
@@ -521,7 +521,8 @@ fn gtao_prefiltered(
     pipewright::texture_data::TextureData,
 ) {
     let gpu = support::gpu();
-    let mut pipeline = pipewright::load(&root().join("pipelines/gtao_toon.ron")).unwrap_or_else(|e| panic!("{e}"));
+    let path = root().join("pipelines/gtao_prefiltered.ron");
+    let mut pipeline = pipewright::load(&path).unwrap_or_else(|e| panic!("{e}"));
     for (name, value) in sets {
         pipeline.set_uniform(name, value).unwrap_or_else(|e| panic!("{e}"));
     }
@@ -629,7 +630,7 @@ fn the_prefiltered_gtao_reads_exactly_one_on_an_open_tilted_plane() {
         assert!(dark.is_empty(), "{}: AO below 1 on the open plane at (index, AO) {dark:?}", scene.display());
     }
     let (_, _, prefiltered) = gtao_prefiltered(&on, None, size);
-    let (_, _, plain) = gtao_prefiltered(&[], None, size);
+    let (_, _, plain) = gtao_prefiltered(&[("gtao_mip_levels", "1")], None, size);
     let changed = prefiltered.texels.iter().zip(&plain.texels).filter(|(a, b)| (a[0] - b[0]).abs() > 1e-3).count();
     assert!(changed > 100, "the prefilter changes the default scene's AO on only {changed} pixels");
 }
