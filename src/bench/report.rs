@@ -282,14 +282,14 @@ pub fn scene_table(points: &[BenchPoint]) -> String {
         for scene in &scenes {
             match p.per_scene.iter().find(|(s, _)| s == scene) {
                 Some((_, e)) => {
-                    let _ = write!(out, " {} / {} / {} |", sig(e.rmse, 3), sig(e.rmse_occluded, 3), sig(e.skill, 2));
+                    let _ = write!(out, " {} / {} / {} |", sig(e.rmse, 3), sig(e.rmse_occluded, 3), sig(e.skill, 3));
                 }
                 None => out.push_str(" — |"),
             }
         }
         match worst_scene(p) {
             Some((scene, e)) if !p.is_no_ao => {
-                let _ = writeln!(out, " {} ({}) |", md_cell(scene), sig(e.skill, 2));
+                let _ = writeln!(out, " {} ({}) |", md_cell(scene), sig(e.skill, 3));
             }
             _ => out.push_str(" — |\n"),
         }
@@ -900,8 +900,8 @@ pub(super) mod tests {
         let rows: Vec<&str> = table.lines().filter(|l| l.starts_with("| ")).collect();
         assert_eq!(rows[0], "| Configuration | default | bunny | worst scene (skill) |");
         // skill of 0.2 against a no-AO RMSE of 0.25: 1 − 0.04 / 0.0625 = 0.36.
-        assert_eq!(rows[2], "| **paper** | 0.100 / 0.300 / 0.84 | 0.200 / 0.600 / 0.36 | bunny (0.36) |");
-        assert_eq!(rows[1], "| other | 0.0500 / 0.150 / 0.96 | — | — |", "judged on one scene: no worst");
+        assert_eq!(rows[2], "| **paper** | 0.100 / 0.300 / 0.840 | 0.200 / 0.600 / 0.360 | bunny (0.360) |");
+        assert_eq!(rows[1], "| other | 0.0500 / 0.150 / 0.960 | — | — |", "judged on one scene: no worst");
         assert!(rows[3].starts_with(&format!("| {NO_AO} | 0.250 / 0.750 / 0 |")), "{}", rows[3]);
         assert!(
             crate::bench::summary::summary(&[a.clone()])

@@ -294,9 +294,16 @@ fn prepare(
     let ao = read_ao(gpu, pipeline, &renderer, &options.ao, (size, point.frames))?;
     let error = judge(&ao, reference, &label, &options.ao, notes)?;
     let raw_ao = match &options.raw_ao {
-        Some(name) => {
+        Some(name) if has_pass_of(pipeline, name) => {
             let raw = read_ao(gpu, pipeline, &renderer, name, (size, point.frames))?;
             Some(judge(&raw, reference, &label, name, notes)?)
+        }
+        Some(name) => {
+            let note = format!("{label}: no raw AO (`{name}` names a pass this file does not have)");
+            if !notes.contains(&note) {
+                notes.push(note);
+            }
+            None
         }
         None => None,
     };
@@ -335,6 +342,15 @@ fn prepare(
         flip_p99: flip.map(|f| f64::from(f.p99)),
     };
     Ok((Prepared { renderer, point }, key))
+}
+
+/// Whether `NAME@PASS` names a pass of `pipeline` (a plain `NAME` always applies): a raw-AO probe such as
+/// `ao@ssao` means nothing for a file without an `ssao` pass, which then gets a note instead of failing the bench.
+fn has_pass_of(pipeline: &Pipeline, name: &str) -> bool {
+    match name.split_once('@') {
+        Some((_, pass)) => pipeline.loaded.doc.value.passes.iter().any(|p| p.common.name == pass),
+        None => true,
+    }
 }
 
 fn same_file(a: &Path, b: &Path) -> bool {
