@@ -27,6 +27,15 @@ fn map_texel(frag: vec2<f32>, dst_size: vec2<f32>, src_size: vec2<u32>) -> vec2<
     return clamp_texel(vec2<i32>(t), src_size);
 }
 
+// The texels [start, end) of a side of `big` texels that texel `x` of a side of `small` texels covers, one mip level
+// down (docs/pipeline-format.md): floor(x * big / small) to ceil((x + 1) * big / small), so an odd side gives three
+// texels and every texel of the larger level is covered; at least one texel.
+fn footprint_span(x: u32, big: u32, small: u32) -> vec2<u32> {
+    let start = x * big / small;
+    let end = max(min(((x + 1u) * big + small - 1u) / small, big), start + 1u);
+    return vec2<u32>(start, end);
+}
+
 // Normalised texture coordinate (0,0 top-left .. 1,1 bottom-right) of the centre of texel `p` of a `size` texture.
 fn texel_uv(p: vec2<i32>, size: vec2<u32>) -> vec2<f32> {
     return (vec2<f32>(p) + 0.5) / vec2<f32>(size);

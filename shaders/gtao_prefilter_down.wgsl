@@ -4,6 +4,8 @@
 // holding z_min, or (0, 0, 0, 0) when every covered texel is background. See gtao_prefilter.wgsl for why. Ties keep
 // the first texel in row-major order. The level's size is the per-level `resolution`.
 
+#include "common.wgsl"
+
 struct Params {
     resolution: vec2<f32>,
 }
@@ -11,19 +13,13 @@ struct Params {
 @group(0) @binding(0) var<uniform> u: Params;
 @group(0) @binding(1) var gtao_depth_mips: texture_2d<f32>;
 
-fn span(x: u32, big: u32, small: u32) -> vec2<u32> {
-    let start = x * big / small;
-    let end = max(min(((x + 1u) * big + small - 1u) / small, big), start + 1u);
-    return vec2<u32>(start, end);
-}
-
 @fragment
 fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let big = textureDimensions(gtao_depth_mips);
     let small = vec2<u32>(u.resolution);
     let xy = vec2<u32>(frag.xy);
-    let cols = span(xy.x, big.x, small.x);
-    let rows = span(xy.y, big.y, small.y);
+    let cols = footprint_span(xy.x, big.x, small.x);
+    let rows = footprint_span(xy.y, big.y, small.y);
     var best = vec4<f32>(0.0);
     for (var y = rows.x; y < rows.y; y++) {
         for (var x = cols.x; x < cols.y; x++) {

@@ -4,6 +4,8 @@
 // every texel of the larger level is covered and the bounds stay conservative. Reads `hiz` (one level); the level's
 // size is the per-level `resolution`.
 
+#include "common.wgsl"
+
 struct Params {
     resolution: vec2<f32>,
 }
@@ -11,19 +13,13 @@ struct Params {
 @group(0) @binding(0) var<uniform> u: Params;
 @group(0) @binding(1) var hiz: texture_2d<f32>;
 
-fn span(x: u32, big: u32, small: u32) -> vec2<u32> {
-    let start = x * big / small;
-    let end = max(min(((x + 1u) * big + small - 1u) / small, big), start + 1u);
-    return vec2<u32>(start, end);
-}
-
 @fragment
 fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let big = textureDimensions(hiz);
     let small = vec2<u32>(u.resolution);
     let xy = vec2<u32>(frag.xy);
-    let cols = span(xy.x, big.x, small.x);
-    let rows = span(xy.y, big.y, small.y);
+    let cols = footprint_span(xy.x, big.x, small.x);
+    let rows = footprint_span(xy.y, big.y, small.y);
     var lo = 3.4e38;
     var hi = -3.4e38;
     for (var y = rows.x; y < rows.y; y++) {

@@ -17,6 +17,27 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// A bench of `pipelines` (the first the baseline) at `size` against a `spp`-sample reference of radius 0.5 on each
+/// file's own scene: no sweeps, one round of one frame, AO texture `ao`.
+fn bench_options(pipelines: &[&str], size: (u32, u32), spp: u32) -> BenchOptions {
+    let pipelines: Vec<PathBuf> = pipelines.iter().map(|p| root().join(p)).collect();
+    BenchOptions {
+        baseline: pipelines[0].clone(),
+        pipelines,
+        sweeps: Vec::new(),
+        size,
+        frames: 1,
+        rounds: 1,
+        scenes: Vec::new(),
+        ao: "ao".into(),
+        raw_ao: None,
+        spp,
+        radius: 0.5,
+        seed: 0,
+        progress: false,
+    }
+}
+
 /// Coverage and linear depth of the traced primary hits against the GPU's `view_depth` of the default scene.
 #[test]
 fn the_reference_sees_the_gpu_pixels_and_depths() {
@@ -62,19 +83,10 @@ fn the_reference_sees_the_gpu_pixels_and_depths() {
 fn a_bench_measures_every_point_against_one_reference() {
     let gpu = support::gpu();
     let options = BenchOptions {
-        pipelines: vec![root().join("pipelines/ssao_toon.ron"), root().join("pipelines/ssao_hemisphere.ron")],
         sweeps: vec![parse_sweep("blur.repeat=2").expect("sweep")],
-        size: (96, 54),
-        frames: 1,
         rounds: 3,
-        scenes: Vec::new(),
-        ao: "ao".into(),
         raw_ao: Some("ao@ssao".into()),
-        baseline: root().join("pipelines/ssao_toon.ron"),
-        spp: 16,
-        radius: 0.5,
-        seed: 0,
-        progress: false,
+        ..bench_options(&["pipelines/ssao_toon.ron", "pipelines/ssao_hemisphere.ron"], (96, 54), 16)
     };
     let result = run(gpu, &options).unwrap_or_else(|e| panic!("{e}"));
     let labels: Vec<&str> = result.points.iter().map(|p| p.label.as_str()).collect();
@@ -126,19 +138,8 @@ fn a_frames_sweep_judges_the_ao_after_that_many_frames() {
     let gpu = support::gpu();
     let path = root().join("pipelines/gtao_temporal.ron");
     let options = BenchOptions {
-        pipelines: vec![path.clone()],
         sweeps: vec![parse_sweep("frames=1,8").expect("sweep")],
-        size: (64, 36),
-        frames: 1,
-        rounds: 1,
-        scenes: Vec::new(),
-        ao: "ao".into(),
-        raw_ao: None,
-        baseline: path.clone(),
-        spp: 16,
-        radius: 0.5,
-        seed: 0,
-        progress: false,
+        ..bench_options(&["pipelines/gtao_temporal.ron"], (64, 36), 16)
     };
     let result = run(gpu, &options).unwrap_or_else(|e| panic!("{e}"));
     let labels: Vec<&str> = result.points.iter().map(|p| p.label.as_str()).collect();
@@ -192,21 +193,7 @@ fn a_bench_over_a_scene_set_pools_and_lists_every_scene() {
     let gpu = support::gpu();
     let scenes =
         vec![root().join("assets/scenes/default.ron"), root().join("assets/scenes/hard/thin_and_touching.ron")];
-    let options = BenchOptions {
-        pipelines: vec![root().join("pipelines/ssao_hemisphere.ron")],
-        sweeps: Vec::new(),
-        size: (64, 36),
-        frames: 1,
-        rounds: 2,
-        scenes,
-        ao: "ao".into(),
-        raw_ao: None,
-        baseline: root().join("pipelines/ssao_hemisphere.ron"),
-        spp: 8,
-        radius: 0.5,
-        seed: 0,
-        progress: false,
-    };
+    let options = BenchOptions { rounds: 2, scenes, ..bench_options(&["pipelines/ssao_hemisphere.ron"], (64, 36), 8) };
     let result = run(gpu, &options).unwrap_or_else(|e| panic!("{e}"));
     let names: Vec<&str> = result.references.iter().map(|(name, _)| name.as_str()).collect();
     assert_eq!(names, ["default-64x36", "thin_and_touching-64x36"]);

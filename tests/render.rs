@@ -504,3 +504,28 @@ fn the_mouse_built_in_reaches_the_shader() {
     renderer.render(gpu, 1, false).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(renderer.read_output(gpu).expect("read").texels[0], [12.5, 3.0, -7.0, -1.5]);
 }
+
+/// Two threads rendering with GPU timings on one shared device (as the test binaries and any multi-threaded host
+/// do): every frame's timings come back. wgpu runs a buffer's map callback in whichever thread's `poll` collects it,
+/// so a frame's wait can return before another thread has run its callback; the wait must then poll again rather
+/// than report the timings lost (it did: "the frame finished but its timestamp buffer was not mapped").
+#[test]
+fn timings_survive_another_thread_polling_the_same_device() {
+    let gpu = support::gpu();
+    let path = root().join("pipelines/ssao_toon.ron");
+    let pipeline = pipewright::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let render = || {
+        let plan = pipeline.compile(&CompileOptions::new(32, 18)).unwrap_or_else(|e| panic!("{e}")).plan;
+        let mut renderer = pipewright::Renderer::new(gpu, &pipeline, plan).unwrap_or_else(|e| panic!("{e}"));
+        for round in 0..40 {
+            let timings = renderer.render(gpu, 3, true).unwrap_or_else(|e| panic!("round {round}: {e}"));
+            assert!(timings.is_some_and(|t| t.passes.len() == 5), "round {round}: no timings");
+        }
+    };
+    std::thread::scope(|scope| {
+        let threads: Vec<_> = (0..3).map(|_| scope.spawn(render)).collect();
+        for thread in threads {
+            thread.join().expect("a rendering thread panicked");
+        }
+    });
+}

@@ -166,6 +166,8 @@ impl RingBook {
 const MAP_PENDING: u8 = 0;
 const MAP_DONE: u8 = 1;
 const MAP_FAILED: u8 = 2;
+/// How long a finished frame's map callback may take to run on another thread's `poll` before it counts as lost.
+const MAP_CALLBACK_GRACE: std::time::Duration = std::time::Duration::from_secs(10);
 
 struct Slot {
     queries: wgpu::QuerySet,
@@ -325,9 +327,18 @@ impl TimestampRing {
             let submission_index = self.slots[slot].submission.clone();
             gpu.device.poll(wgpu::PollType::Wait { submission_index, timeout: None }).map_err(readback_error)?;
         }
-        let state = self.slots[slot].map_state.load(Ordering::Acquire);
-        if state == MAP_PENDING {
-            return Err(readback_error("the frame finished but its timestamp buffer was not mapped"));
+        // wgpu runs a map callback in whichever `poll` collects it: when another thread shares the device (tests do),
+        // its poll may be running this buffer's callback while ours has already returned. The submission is done,
+        // so the callback is due: poll again and yield until it has run, for a bounded time.
+        let deadline = std::time::Instant::now() + MAP_CALLBACK_GRACE;
+        let mut state = self.slots[slot].map_state.load(Ordering::Acquire);
+        while state == MAP_PENDING {
+            if std::time::Instant::now() > deadline {
+                return Err(readback_error("the frame finished but its timestamp buffer was not mapped"));
+            }
+            gpu.device.poll(wgpu::PollType::Poll).map_err(readback_error)?;
+            std::thread::yield_now();
+            state = self.slots[slot].map_state.load(Ordering::Acquire);
         }
         self.read_slot(slot, state).map(Some)
     }
