@@ -20,6 +20,30 @@ pub struct TextureData {
 }
 
 impl TextureData {
+    /// This texture read the way `load_bilinear` (`shaders/common.wgsl`) reads it at the centre of every pixel of a
+    /// `size` target, which is how every lighting shader reads its AO (`load_ao`): uv = (p + ½) / size, x = uv ·
+    /// this size − ½, the four texels around x (clamped to the edge) mixed by the fraction of x. At equal sizes it
+    /// returns every texel exactly. The bench and the hard-case suite judge an AO smaller than the output (one that
+    /// lighting upsamples itself) through it, as the user sees it.
+    pub fn read_as_lighting(&self, size: (u32, u32)) -> TextureData {
+        let (sw, sh) = (i64::from(self.width), i64::from(self.height));
+        let texel = |x: i64, y: i64| self.texels[(y.clamp(0, sh - 1) * sw + x.clamp(0, sw - 1)) as usize];
+        let mix = |a: [f32; 4], b: [f32; 4], t: f32| std::array::from_fn(|c| a[c] + (b[c] - a[c]) * t);
+        let mut texels = Vec::with_capacity(size.0 as usize * size.1 as usize);
+        for y in 0..size.1 {
+            for x in 0..size.0 {
+                let px = (x as f32 + 0.5) / size.0 as f32 * sw as f32 - 0.5;
+                let py = (y as f32 + 0.5) / size.1 as f32 * sh as f32 - 0.5;
+                let (ix, iy) = (px.floor() as i64, py.floor() as i64);
+                let (fx, fy) = (px - px.floor(), py - py.floor());
+                let top = mix(texel(ix, iy), texel(ix + 1, iy), fx);
+                let bottom = mix(texel(ix, iy + 1), texel(ix + 1, iy + 1), fx);
+                texels.push(mix(top, bottom, fy));
+            }
+        }
+        TextureData { width: size.0, height: size.1, format: self.format, texels }
+    }
+
     /// The texel at (x, y), 0-based from the top left.
     pub fn at(&self, x: u32, y: u32) -> [f32; 4] {
         self.texels[(y * self.width + x) as usize]
@@ -67,7 +91,28 @@ pub fn downsample(texels: &[[f32; 4]], from: (u32, u32), to: (u32, u32)) -> Vec<
 
 #[cfg(test)]
 mod tests {
-    use super::{downsample, footprint};
+    use super::{TextureData, downsample, footprint};
+    use crate::spec::Format;
+
+    fn row(values: &[f32]) -> TextureData {
+        TextureData {
+            width: values.len() as u32,
+            height: 1,
+            format: Format::R16Float,
+            texels: values.iter().map(|&v| [v, v, v, 1.0]).collect(),
+        }
+    }
+
+    #[test]
+    fn read_as_lighting_interpolates_between_texel_centres_and_clamps_at_the_edges() {
+        // Pixel centres 0.5 … 3.5 of 4 map to x = −0.25, 0.25, 0.75, 1.25 of the 2 texels: the first and last clamp
+        // to the edge texel, the middle two are ¼ and ¾ of the way from texel 0 to texel 1.
+        let up = row(&[0.0, 1.0]).read_as_lighting((4, 1));
+        let values: Vec<f32> = up.texels.iter().map(|t| t[0]).collect();
+        assert_eq!(values, [0.0, 0.25, 0.75, 1.0]);
+        let same = row(&[0.1, 0.7, 0.3]);
+        assert_eq!(same.read_as_lighting((3, 1)).texels, same.texels, "the same size returns every texel");
+    }
 
     #[test]
     fn footprints_halve_even_sides_and_cover_odd_ones() {

@@ -186,6 +186,50 @@ fn reference_and_bench_report_bad_input_without_a_panic() {
     assert!(!std::path::Path::new(&out).exists(), "nothing written on error");
 }
 
+/// An AO smaller than the output (`gtao_half_bilinear.ron`: a half-size `ao` that lighting reads bilinearly) is
+/// judged as lighting reads it: the bench's error equals that of the half-size AO upsampled here by hand, tap by tap
+/// as `load_bilinear` in `shaders/common.wgsl` does it, and not that of a nearest-texel upsample.
+#[test]
+fn a_half_size_ao_is_judged_as_lighting_reads_it() {
+    let gpu = support::gpu();
+    let (w, h) = (64u32, 36u32);
+    let result =
+        run(gpu, &bench_options(&["pipelines/gtao_half_bilinear.ron"], (w, h), 16)).unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        result.notes.iter().any(|n| n.contains("`ao` is 32×18; judged at 64×36 as lighting reads it")),
+        "{:?}",
+        result.notes
+    );
+    let pipeline = pipewright::load(&root().join("pipelines/gtao_half_bilinear.ron")).unwrap_or_else(|e| panic!("{e}"));
+    let plan = pipeline.compile(&CompileOptions::new(w, h).retaining(["ao"])).unwrap_or_else(|e| panic!("{e}")).plan;
+    let mut renderer = pipewright::Renderer::new(gpu, &pipeline, plan).unwrap_or_else(|e| panic!("{e}"));
+    renderer.render(gpu, 1, false).unwrap_or_else(|e| panic!("{e}"));
+    let id = renderer.executor.plan().texture_by_name("ao").expect("retained");
+    let half = renderer.executor.read(gpu, id).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!((half.width, half.height), (32, 18));
+    let at = |x: i64, y: i64| half.texels[(y.clamp(0, 17) * 32 + x.clamp(0, 31)) as usize][0];
+    let (mut bilinear, mut nearest) = (Vec::new(), Vec::new());
+    for y in 0..h {
+        for x in 0..w {
+            // Pixel centre (x + ½) / 64 of the width is texel coordinate (x + ½) / 2 − ½ of 32: texels floor of that
+            // and the next, weighted by its fraction (a quarter or three quarters at this exact 2:1 ratio).
+            let (sx, sy) = ((x as f32 + 0.5) / 2.0 - 0.5, (y as f32 + 0.5) / 2.0 - 0.5);
+            let (x0, y0) = (sx.floor() as i64, sy.floor() as i64);
+            let (fx, fy) = (sx - sx.floor(), sy - sy.floor());
+            let top = at(x0, y0) * (1.0 - fx) + at(x0 + 1, y0) * fx;
+            let bottom = at(x0, y0 + 1) * (1.0 - fx) + at(x0 + 1, y0 + 1) * fx;
+            bilinear.push(top * (1.0 - fy) + bottom * fy);
+            nearest.push(at(i64::from(x / 2), i64::from(y / 2)));
+        }
+    }
+    let reference = &result.references[0].1;
+    let by_hand = pipewright::bench::metrics::ao_error(&bilinear, reference).unwrap_or_else(|e| panic!("{e}"));
+    let blocky = pipewright::bench::metrics::ao_error(&nearest, reference).unwrap_or_else(|e| panic!("{e}"));
+    let judged = result.points[0].ao.rmse;
+    assert!((judged - by_hand.rmse).abs() < 1e-6, "bench {judged} against the bilinear AO by hand {}", by_hand.rmse);
+    assert!((judged - blocky.rmse).abs() > 1e-4, "bench {judged} is the nearest-texel AO's {}", blocky.rmse);
+}
+
 /// A scene set: the same point judged on two scenes, its error pooled over both and listed per scene, the "no AO"
 /// row likewise; the time is taken once (on the first scene).
 #[test]

@@ -276,6 +276,7 @@ snapshot_tests!(
     compute_blur,
     debug_views,
     gtao_half,
+    gtao_half_bilinear,
     gtao_prefiltered,
     gtao_temporal,
     gtao_toon,

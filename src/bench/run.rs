@@ -292,10 +292,13 @@ fn prepare(
     let reference: &ReferenceImage = reference;
 
     let ao = read_ao(gpu, pipeline, &renderer, &options.ao, (size, point.frames))?;
+    let stem = point.pipeline.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+    let ao = at_output_size(ao, size, &stem, &options.ao, notes);
     let error = judge(&ao, reference, &label, &options.ao, notes)?;
     let raw_ao = match &options.raw_ao {
         Some(name) if has_pass_of(pipeline, name) => {
             let raw = read_ao(gpu, pipeline, &renderer, name, (size, point.frames))?;
+            let raw = at_output_size(raw, size, &stem, name, notes);
             Some(judge(&raw, reference, &label, name, notes)?)
         }
         Some(name) => {
@@ -314,11 +317,14 @@ fn prepare(
         }
         Ok(None) => None,
         Err(error) => {
-            notes.push(format!("{label}: no toon comparison with ground-truth AO: {error}"));
+            let note = format!("{stem}: no toon comparison with ground-truth AO: {error}");
+            if !notes.contains(&note) {
+                notes.push(note);
+            }
             None
         }
     };
-    let pipeline_name = point.pipeline.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+    let pipeline_name = stem;
     let point = BenchPoint {
         label,
         pipeline: pipeline_name,
@@ -394,13 +400,23 @@ fn read_ao(
         let id = plan.texture_by_name(name).ok_or_else(|| Error::Usage(format!("no texture named `{name}`")))?;
         renderer.executor.read(gpu, id)?
     };
-    if (data.width, data.height) != size {
-        return Err(Error::Usage(format!(
-            "`{name}` is {}×{}, the output {}×{}: only full-resolution AO is compared",
-            data.width, data.height, size.0, size.1
-        )));
-    }
     Ok(data)
+}
+
+/// `data` at the output `size`: as it is, or, for an AO of another size (a half-resolution AO that lighting
+/// upsamples itself), as lighting reads it ([`TextureData::read_as_lighting`]), with a note (once per file) saying so.
+fn at_output_size(data: TextureData, size: (u32, u32), file: &str, name: &str, notes: &mut Vec<String>) -> TextureData {
+    if (data.width, data.height) == size {
+        return data;
+    }
+    let note = format!(
+        "{file}: `{name}` is {}×{}; judged at {}×{} as lighting reads it (bilinear, clamp-to-edge: `load_ao`)",
+        data.width, data.height, size.0, size.1
+    );
+    if !notes.contains(&note) {
+        notes.push(note);
+    }
+    data.read_as_lighting(size)
 }
 
 /// The pipeline with every pass that writes the AO texture (`ao`, or the `NAME` of `NAME@PASS`) disabled, and the
@@ -456,6 +472,13 @@ fn fed_ground_truth(
     let id = plan.texture_by_name(name).ok_or_else(|| Error::Usage(format!("no texture named `{name}`")))?;
     if plan.textures[id.0].physical.is_empty() {
         return Ok(None);
+    }
+    let texture_size = plan.textures[id.0].size;
+    if texture_size != size {
+        return Err(Error::Usage(format!(
+            "`{name}` is {}×{}, the reference {}×{}: the reference cannot stand in for it",
+            texture_size.0, texture_size.1, size.0, size.1
+        )));
     }
     let renderer = Renderer::new(gpu, &fed, plan)?;
     renderer.executor.upload(gpu, id, &reference.ao_texels())?;

@@ -22,7 +22,7 @@ pub const MAX_FRAMES: u32 = 1024;
 pub enum Axis {
     /// A uniform of the pipeline file, by name (`--set` semantics: type and range are checked).
     Uniform(String),
-    /// The `repeat` of the pass of this name; 0 disables it (a denoise left out).
+    /// The `repeat` of the pass of this name; 0 disables it (a denoise left out), any other count enables it.
     Repeat(String),
     /// The resolution scale.
     Scale,
@@ -131,9 +131,9 @@ pub fn apply(pipeline: &mut Pipeline, settings: &[(String, String)]) -> Result<(
             let spec = &mut pipeline.loaded.doc.value;
             let found = spec.passes.iter_mut().find(|p| p.common.name == pass);
             let common = &mut found.ok_or_else(|| format!("no pass named `{pass}`"))?.common;
-            if repeat == 0 {
-                common.enabled = false;
-            } else {
+            // 0 disables the pass; any other count runs it that many times, enabling a pass the file disables.
+            common.enabled = repeat > 0;
+            if repeat > 0 {
                 common.repeat = repeat;
             }
         } else {
@@ -273,6 +273,9 @@ mod tests {
         let blur = pipeline.loaded.doc.value.passes.iter().find(|p| p.common.name == "blur").expect("blur");
         assert!(!blur.common.enabled);
         assert_eq!(blur.common.repeat, 10, "the file's repeat is left alone");
+        apply(&mut pipeline, &[("blur.repeat".into(), "2".into())]).unwrap();
+        let blur = pipeline.loaded.doc.value.passes.iter().find(|p| p.common.name == "blur").expect("blur");
+        assert!(blur.common.enabled && blur.common.repeat == 2, "a count turns a disabled pass back on");
     }
 
     #[test]

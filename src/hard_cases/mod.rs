@@ -344,7 +344,8 @@ fn render(
     Ok(Rendered {
         non_finite,
         ao_outside,
-        ao: read(&contract.ao)?,
+        // An AO smaller than the output (lighting upsamples it) is checked as lighting reads it.
+        ao: read(&contract.ao)?.map(|ao| ao.read_as_lighting((output.width, output.height))),
         shaded,
         lit,
         view_depth: read(&contract.view_depth)?,
