@@ -98,13 +98,8 @@ pub fn ao_figure(gpu: &Gpu, options: &FigureOptions) -> Result<AoFigure, Error> 
             .plan()
             .texture_by_name(&options.ao)
             .ok_or_else(|| Error::Usage(format!("{label}: no texture named `{}`", options.ao)))?;
-        let data = renderer.executor.read(gpu, id)?;
-        if (data.width, data.height) != options.size {
-            return Err(Error::Usage(format!(
-                "{label}: `{}` is {}×{}, the figure {width}×{height}: only full-resolution AO is shown",
-                options.ao, data.width, data.height
-            )));
-        }
+        // An AO of another size (one that lighting upsamples itself) is shown and judged as lighting reads it.
+        let data = renderer.executor.read(gpu, id)?.read_as_lighting(options.size);
         let reference = match &mut reference {
             Some(traced) => &*traced,
             None => {
