@@ -5,34 +5,30 @@
 
 mod support;
 
-use std::path::PathBuf;
-
 use pipewright::graph::CompileOptions;
 use pipewright::{Renderer, load};
 
 /// Bins of the histogram.
 const BINS: u32 = 16;
 
-struct Fixture {
-    dir: tempfile::TempDir,
+struct Fixture(support::Project);
+
+impl std::ops::Deref for Fixture {
+    type Target = support::Project;
+
+    fn deref(&self) -> &support::Project {
+        &self.0
+    }
 }
 
 impl Fixture {
     fn new(edits: &[(&str, &str)], shader_edits: &[(&str, &str)]) -> Self {
-        let fixture = Self { dir: tempfile::tempdir().expect("temp dir") };
+        let fixture = Self(support::Project::new(&[]));
         fixture.write("pattern.wgsl", PATTERN);
         fixture.write("count.wgsl", &edited(COUNT, shader_edits));
         fixture.write("draw.wgsl", DRAW);
         fixture.write("pipeline.ron", &edited(PIPELINE, edits));
         fixture
-    }
-
-    fn write(&self, name: &str, text: &str) {
-        std::fs::write(self.dir.path().join(name), text).expect("write fixture");
-    }
-
-    fn path(&self) -> PathBuf {
-        self.dir.path().join("pipeline.ron")
     }
 
     /// The histogram after `frames` frames at 23×11, from the buffer and from the drawn texture.

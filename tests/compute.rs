@@ -9,29 +9,25 @@ use std::path::{Path, PathBuf};
 use pipewright::graph::{CompileOptions, PlannedPassKind};
 
 /// A scratch project: a pipeline file and shaders in a temporary directory.
-struct Fixture {
-    dir: tempfile::TempDir,
+struct Fixture(support::Project);
+
+impl std::ops::Deref for Fixture {
+    type Target = support::Project;
+
+    fn deref(&self) -> &support::Project {
+        &self.0
+    }
 }
 
 impl Fixture {
     /// `gen` (fullscreen, writes `a`: uv in rg) then `invert` (compute, `b = 1 - a`), with `edits` applied to the
     /// pipeline text and `shader_edits` to the compute shader.
     fn new(edits: &[(&str, &str)], shader_edits: &[(&str, &str)]) -> Self {
-        let fixture = Self { dir: tempfile::tempdir().expect("temp dir") };
+        let fixture = Self(support::Project::new(&[]));
         fixture.write("gen.wgsl", GEN_SHADER);
         fixture.write("invert.wgsl", &edited(INVERT_SHADER, shader_edits));
         fixture.write("pipeline.ron", &edited(PIPELINE, edits));
         fixture
-    }
-
-    fn write(&self, name: &str, text: &str) -> PathBuf {
-        let path = self.dir.path().join(name);
-        std::fs::write(&path, text).expect("write fixture");
-        path
-    }
-
-    fn path(&self) -> PathBuf {
-        self.dir.path().join("pipeline.ron")
     }
 
     /// The rendered error of compiling at 37×21 (panics if it compiled).

@@ -1,32 +1,31 @@
 //! Every class of user mistake gives a rendered message naming file, line and column, with the offending line shown,
 //! and never a panic. These run without a GPU: they stop at `check`/`plan`.
 
-use std::path::{Path, PathBuf};
+mod support;
+
+use std::path::Path;
 
 use pipewright::graph::CompileOptions;
 
 /// A scratch project: a pipeline file and shaders in a temporary directory.
-struct Fixture {
-    dir: tempfile::TempDir,
+struct Fixture(support::Project);
+
+impl std::ops::Deref for Fixture {
+    type Target = support::Project;
+
+    fn deref(&self) -> &support::Project {
+        &self.0
+    }
 }
 
 impl Fixture {
     fn new() -> Self {
-        Self { dir: tempfile::tempdir().expect("temp dir") }
-    }
-
-    fn write(&self, name: &str, text: &str) -> PathBuf {
-        let path = self.dir.path().join(name);
-        if let Some(parent) = path.parent() {
-            std::fs::create_dir_all(parent).expect("mkdir");
-        }
-        std::fs::write(&path, text).expect("write fixture");
-        path
+        Self(support::Project::new(&[]))
     }
 
     /// Loads and compiles `pipeline.ron`; returns the rendered error (panics if it compiled).
     fn error(&self, size: (u32, u32)) -> String {
-        match compile(&self.dir.path().join("pipeline.ron"), size) {
+        match compile(&self.path(), size) {
             Ok(()) => panic!("expected an error, the pipeline compiled"),
             Err(text) => {
                 println!("{text}");
@@ -91,7 +90,7 @@ fn good_fixture() -> Fixture {
 #[test]
 fn the_fixture_itself_compiles() {
     let f = good_fixture();
-    compile(&f.dir.path().join("pipeline.ron"), (64, 64)).expect("fixture compiles");
+    compile(&f.path(), (64, 64)).expect("fixture compiles");
 }
 
 #[test]
@@ -409,7 +408,7 @@ fn truncated_pipeline_files_never_panic() {
 #[test]
 fn retaining_an_unknown_texture_says_did_you_mean() {
     let f = good_fixture();
-    let pipeline = pipewright::load(&f.dir.path().join("pipeline.ron")).unwrap_or_else(|e| panic!("{e}"));
+    let pipeline = pipewright::load(&f.path()).unwrap_or_else(|e| panic!("{e}"));
     let text = match pipeline.compile(&CompileOptions::new(64, 64).retaining(["bb"])) {
         Ok(_) => panic!("retaining a texture the file does not have must be an error"),
         Err(e) => e.to_string(),
@@ -478,7 +477,7 @@ fn a_filtering_sampler_on_r32float_is_refused_on_both_sides() {
         "scale.wgsl",
         &SAMPLING_SHADER.replace("textureSample(src, linear_clamp", "textureSample(src, nearest_clamp"),
     );
-    compile(&f.dir.path().join("pipeline.ron"), (64, 64)).expect("a nearest sampler filters nothing");
+    compile(&f.path(), (64, 64)).expect("a nearest sampler filters nothing");
 }
 
 /// A fullscreen pass draws the runner's triangle: a shader's own @vertex would be silently ignored, so it is refused.

@@ -4,33 +4,34 @@
 
 mod support;
 
-use std::path::PathBuf;
 use std::process::Command;
 
 use pipewright::gpu::TextureData;
 
 /// A scratch project: a pipeline file and its shaders in a temporary directory.
-struct Fixture {
-    dir: tempfile::TempDir,
+struct Fixture(support::Project);
+
+impl std::ops::Deref for Fixture {
+    type Target = support::Project;
+
+    fn deref(&self) -> &support::Project {
+        &self.0
+    }
 }
 
 impl Fixture {
     /// The files of [`FILES`], each with its edits applied (`(file, from, to)`), and `pipeline.ron`.
     fn new(pipeline: &str, edits: &[(&str, &str, &str)]) -> Self {
-        let fixture = Self { dir: tempfile::tempdir().expect("temp dir") };
+        let fixture = Self(support::Project::new(&[]));
         for (name, text) in FILES.iter().chain([("pipeline.ron", pipeline)].iter()) {
             let mut text = (*text).to_owned();
             for (_, from, to) in edits.iter().filter(|(file, _, _)| file == name) {
                 assert!(text.contains(from), "`{from}` is not in {name}");
                 text = text.replacen(from, to, 1);
             }
-            std::fs::write(fixture.dir.path().join(name), text).expect("write fixture");
+            fixture.write(name, &text);
         }
         fixture
-    }
-
-    fn path(&self) -> PathBuf {
-        self.dir.path().join("pipeline.ron")
     }
 
     /// The rendered error of compiling at 37×21 (panics if it compiled).
@@ -40,7 +41,7 @@ impl Fixture {
 
     /// The 1-based line of the first line of `file` containing `needle`, as written to disk.
     fn line_of(&self, file: &str, needle: &str) -> usize {
-        let text = std::fs::read_to_string(self.dir.path().join(file)).expect("fixture file");
+        let text = std::fs::read_to_string(self.dir().join(file)).expect("fixture file");
         1 + text.lines().position(|l| l.contains(needle)).unwrap_or_else(|| panic!("`{needle}` not in {file}"))
     }
 }
@@ -253,7 +254,7 @@ fn the_documented_shadertoy_port_renders_with_a_bottom_left_origin() {
 )
 "#;
     let fixture = Fixture::new(pipeline, &[]);
-    std::fs::write(fixture.dir.path().join("toy.frag"), block).expect("write toy.frag");
+    fixture.write("toy.frag", block);
     let expected = |x: u32, y: u32| {
         let (u, v) = uv(x, y);
         [u, 1.0 - v, 0.5, 1.0]

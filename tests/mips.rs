@@ -6,20 +6,24 @@
 
 mod support;
 
-use std::path::PathBuf;
-
 use pipewright::graph::{CompileOptions, Plan, level_size};
 use pipewright::texture_data::{TextureData, footprint};
 use pipewright::{Renderer, load};
 
 /// A scratch project: a pipeline file and its shaders in a temporary directory.
-struct Fixture {
-    dir: tempfile::TempDir,
+struct Fixture(support::Project);
+
+impl std::ops::Deref for Fixture {
+    type Target = support::Project;
+
+    fn deref(&self) -> &support::Project {
+        &self.0
+    }
 }
 
 impl Fixture {
     fn new(pipeline: &str) -> Self {
-        let fixture = Self { dir: tempfile::tempdir().expect("temp dir") };
+        let fixture = Self(support::Project::new(&[]));
         for (name, text) in [
             ("pattern.wgsl", PATTERN),
             ("box_down.wgsl", BOX_DOWN),
@@ -31,16 +35,6 @@ impl Fixture {
         }
         fixture.write("pipeline.ron", pipeline);
         fixture
-    }
-
-    fn write(&self, name: &str, text: &str) -> PathBuf {
-        let path = self.dir.path().join(name);
-        std::fs::write(&path, text).expect("write fixture");
-        path
-    }
-
-    fn path(&self) -> PathBuf {
-        self.dir.path().join("pipeline.ron")
     }
 
     /// Renders one frame at `size` and reads every level of `texture` back.
@@ -355,7 +349,7 @@ fn an_image_with_mips_uploads_its_box_filtered_levels() {
     );
     let values = [0u8, 40, 80, 120, 160, 200, 240, 255];
     let image = image::GrayImage::from_raw(4, 2, values.to_vec()).expect("image");
-    image.save(fixture.dir.path().join("photo.png")).expect("save png");
+    image.save(fixture.dir().join("photo.png")).expect("save png");
     let out = support::render(support::gpu(), &fixture.path(), (2, 1), &support::Job::default()).expect("render");
     let mean = |a: u8, b: u8, c: u8, d: u8| (f32::from(a) + f32::from(b) + f32::from(c) + f32::from(d)) / 4.0 / 255.0;
     let expected = [mean(0, 40, 160, 200), mean(80, 120, 240, 255)];

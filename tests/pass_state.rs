@@ -3,8 +3,6 @@
 
 mod support;
 
-use std::path::PathBuf;
-
 use pipewright::graph::CompileOptions;
 
 const SOLID_SHADER: &str = "struct P { color: vec4<f32> }
@@ -34,20 +32,19 @@ fn pipeline_text(format: &str, over_state: &str) -> String {
     )
 }
 
-struct Fixture {
-    dir: tempfile::TempDir,
+struct Fixture(support::Project);
+
+impl std::ops::Deref for Fixture {
+    type Target = support::Project;
+
+    fn deref(&self) -> &support::Project {
+        &self.0
+    }
 }
 
 impl Fixture {
     fn new(text: &str) -> Self {
-        let dir = tempfile::tempdir().expect("temp dir");
-        std::fs::write(dir.path().join("solid.wgsl"), SOLID_SHADER).expect("write shader");
-        std::fs::write(dir.path().join("pipeline.ron"), text).expect("write pipeline");
-        Self { dir }
-    }
-
-    fn path(&self) -> PathBuf {
-        self.dir.path().join("pipeline.ron")
+        Self(support::Project::new(&[("solid.wgsl", SOLID_SHADER), ("pipeline.ron", text)]))
     }
 
     fn error(&self) -> String {
@@ -181,7 +178,7 @@ fn two_targets(over_state: &str) -> Fixture {
     )
     .replace(r#""b": (format: Rgba16Float) }"#, r#""b": (format: Rgba16Float), "both": (format: Rgba32Float, size: Absolute(2, 1)) }"#);
     let fixture = Fixture::new(&text);
-    std::fs::write(fixture.dir.path().join("two.wgsl"), TWO_TARGETS_SHADER).expect("write shader");
+    fixture.write("two.wgsl", TWO_TARGETS_SHADER);
     // Pixel 0 shows `a`, pixel 1 shows `b`.
     let pick = "@group(0) @binding(0) var a: texture_2d<f32>;
 @group(0) @binding(1) var b: texture_2d<f32>;
@@ -190,7 +187,7 @@ fn main(@builtin(position) p: vec4<f32>) -> @location(0) vec4<f32> {
     return select(textureLoad(a, vec2<u32>(0u), 0), textureLoad(b, vec2<u32>(0u), 0), p.x > 1.0);
 }
 ";
-    std::fs::write(fixture.dir.path().join("pick.wgsl"), pick).expect("write shader");
+    fixture.write("pick.wgsl", pick);
     fixture
 }
 

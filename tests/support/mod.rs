@@ -349,3 +349,41 @@ pub fn compile_error(path: &Path, size: (u32, u32)) -> String {
         }
     }
 }
+
+/// A scratch project: files written into a temporary directory (removed when dropped), with `pipeline.ron` as its
+/// pipeline file. A test target wraps it in a `Fixture` of its own (the shaders it writes, what it renders) and
+/// derefs to it for `write` and `path`.
+pub struct Project {
+    dir: tempfile::TempDir,
+}
+
+impl Project {
+    /// `files` (name, text) written into a new temporary directory.
+    pub fn new(files: &[(&str, &str)]) -> Self {
+        let project = Self { dir: tempfile::tempdir().expect("temp dir") };
+        for (name, text) in files {
+            project.write(name, text);
+        }
+        project
+    }
+
+    /// Writes `name` (creating its folders) and returns its path.
+    pub fn write(&self, name: &str, text: &str) -> PathBuf {
+        let path = self.dir.path().join(name);
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent).expect("create the fixture's folders");
+        }
+        std::fs::write(&path, text).expect("write fixture");
+        path
+    }
+
+    /// The folder.
+    pub fn dir(&self) -> &Path {
+        self.dir.path()
+    }
+
+    /// `pipeline.ron` in it.
+    pub fn path(&self) -> PathBuf {
+        self.dir.path().join("pipeline.ron")
+    }
+}
