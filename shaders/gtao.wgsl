@@ -55,11 +55,7 @@ struct Params {
 @group(0) @binding(2) var normals: texture_2d<f32>;
 
 #include "gtao_body.wgsl"
-
-// No depth prefilter here (gtao_prefiltered.wgsl has one): a far sample adds nothing beyond the G-buffer's.
-fn chain_candidate(q: vec2<f32>, offset: f32, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>, axis: vec3<f32>, side: vec3<f32>, low: f32) -> f32 {
-    return -2.0;
-}
+#include "gtao_no_chain.wgsl"
 
 @fragment
 fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {

@@ -1,9 +1,9 @@
 // gtao_body.wgsl: the horizon-based AO of gtao.wgsl (whose header derives it) as an include-only function,
-// `horizon_ao(frag, shift)`, shared by gtao.wgsl and gtao_temporal.wgsl. The including file declares `u` (with
-// proj, inv_proj, resolution and the gtao_* members of gtao.wgsl's Params), `view_depth` and `normals`, includes
-// common.wgsl first, and defines `chain_candidate(q, offset, p, n, v, axis, side, low) -> f32`: what a far sample
-// adds from a depth prefilter chain (gtao_chain.wgsl, with its texture and uniforms; gtao_prefiltered.wgsl), or -2
-// where there is none (gtao.wgsl, gtao_temporal.wgsl).
+// `horizon_ao(frag, shift)`, shared by gtao.wgsl, gtao_prefiltered.wgsl and gtao_temporal.wgsl. The includer
+// declares `u` (with proj, inv_proj, resolution and the gtao_* members of gtao.wgsl's Params), `view_depth` and
+// `normals`, includes common.wgsl first, and defines `chain_candidate(q, offset, p, n, v, axis, side, low) -> f32`:
+// what a far sample adds from a depth prefilter chain (gtao_chain.wgsl, with its texture and uniforms;
+// gtao_prefiltered.wgsl), or -2 where there is none (gtao_no_chain.wgsl: gtao.wgsl, gtao_temporal.wgsl).
 
 const PI: f32 = 3.14159265358979;
 const HALF_PI: f32 = 1.57079632679490;

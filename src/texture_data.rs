@@ -22,10 +22,13 @@ pub struct TextureData {
 impl TextureData {
     /// This texture read the way `load_bilinear` (`shaders/common.wgsl`) reads it at the centre of every pixel of a
     /// `size` target, which is how every lighting shader reads its AO (`load_ao`): uv = (p + ½) / size, x = uv ·
-    /// this size − ½, the four texels around x (clamped to the edge) mixed by the fraction of x. At equal sizes it
-    /// returns every texel exactly. The bench and the hard-case suite judge an AO smaller than the output (one that
-    /// lighting upsamples itself) through it, as the user sees it.
-    pub fn read_as_lighting(&self, size: (u32, u32)) -> TextureData {
+    /// this size − ½, the four texels around x (clamped to the edge) mixed by the fraction of x; at equal sizes that
+    /// is this texture itself, unchanged and not copied. The bench and the hard-case suite judge an AO smaller than
+    /// the output (one that lighting upsamples itself) through it, as the user sees it.
+    pub fn read_as_lighting(self, size: (u32, u32)) -> TextureData {
+        if (self.width, self.height) == size {
+            return self;
+        }
         let (sw, sh) = (i64::from(self.width), i64::from(self.height));
         let texel = |x: i64, y: i64| self.texels[(y.clamp(0, sh - 1) * sw + x.clamp(0, sw - 1)) as usize];
         let mix = |a: [f32; 4], b: [f32; 4], t: f32| std::array::from_fn(|c| a[c] + (b[c] - a[c]) * t);
@@ -111,7 +114,7 @@ mod tests {
         let values: Vec<f32> = up.texels.iter().map(|t| t[0]).collect();
         assert_eq!(values, [0.0, 0.25, 0.75, 1.0]);
         let same = row(&[0.1, 0.7, 0.3]);
-        assert_eq!(same.read_as_lighting((3, 1)).texels, same.texels, "the same size returns every texel");
+        assert_eq!(same.clone().read_as_lighting((3, 1)).texels, same.texels, "the same size returns every texel");
     }
 
     #[test]

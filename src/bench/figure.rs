@@ -10,7 +10,7 @@ use std::path::PathBuf;
 
 use super::metrics::{AoError, ao_error};
 use crate::gpu::{Gpu, TextureData};
-use crate::graph::{CompileOptions, PlannedPassKind};
+use crate::graph::CompileOptions;
 use crate::output::Mapping;
 use crate::output::montage::{Layout, Montage};
 use crate::reference::{AoParams, ReferenceImage, reference_camera, reference_scene, trace_ao};
@@ -82,14 +82,7 @@ pub fn ao_figure(gpu: &Gpu, options: &FigureOptions) -> Result<AoFigure, Error> 
         let mut pipeline = crate::load(path)?;
         pipeline.replace_scene(&options.scene)?;
         let plan = pipeline.compile(&CompileOptions::new(width, height).retaining([options.ao.clone()]))?.plan;
-        let cull = plan
-            .passes
-            .iter()
-            .find_map(|p| match p.kind {
-                PlannedPassKind::Scene { cull, .. } => Some(cull),
-                PlannedPassKind::Fullscreen | PlannedPassKind::Compute { .. } => None,
-            })
-            .unwrap_or(Cull::Back);
+        let cull = plan.scene_cull().unwrap_or(Cull::Back);
         let mut renderer = Renderer::new(gpu, &pipeline, plan)?;
         renderer.render(gpu, options.frames.max(1), false)?;
         let label = path.file_stem().map_or_else(|| path.display().to_string(), |s| s.to_string_lossy().into_owned());

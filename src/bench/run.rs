@@ -13,7 +13,7 @@ use super::metrics::{AoError, ao_error, flip_rgb8};
 use super::report::{BenchPoint, NO_AO};
 use super::sweep::{self, Point, Sweep};
 use crate::gpu::{FrameTimings, Gpu, TextureData, TimingSource, median};
-use crate::graph::{CompileOptions, Plan, PlannedPassKind};
+use crate::graph::{CompileOptions, Plan};
 use crate::reference::{AoParams, ReferenceImage, reference_camera, reference_scene, trace_ao};
 use crate::spec::{Cull, TextureInit};
 use crate::{Error, Pipeline, Renderer};
@@ -250,16 +250,18 @@ fn prepare(
     // `--ao NAME` / `--raw-ao NAME` are read after the frame: retain them (`NAME@PASS` renders a probe of its own).
     let read_back = [Some(&options.ao), options.raw_ao.as_ref()].into_iter().flatten().filter(|n| !n.contains('@'));
     let plan = pipeline.compile(&CompileOptions::new(size.0, size.1).retaining(read_back))?.plan;
-    let cull = plan
-        .passes
-        .iter()
-        .find_map(|p| match p.kind {
-            PlannedPassKind::Scene { cull, .. } => Some(cull),
-            PlannedPassKind::Fullscreen | PlannedPassKind::Compute { .. } => None,
-        })
-        .unwrap_or(Cull::Back);
-    let fed = without_ao(pipeline, &options.ao)?;
-    let ao_passes = ao_passes(&plan, fed.as_ref(), &options.ao, size)?;
+    let cull = plan.scene_cull().unwrap_or(Cull::Back);
+    let stem = point.pipeline.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+    // A file that cannot be fed its AO from outside still gets its error judged (a missing AO texture fails below,
+    // where it is read); it loses the FLIP comparison and counts the AO's writers as its AO passes.
+    let fed = without_ao(pipeline, &options.ao, size).unwrap_or_else(|error| {
+        let note = format!("{stem}: no toon comparison with ground-truth AO: {error}");
+        if !notes.contains(&note) {
+            notes.push(note);
+        }
+        None
+    });
+    let ao_passes = ao_passes(&plan, fed.as_ref().map(|(_, plan)| plan), &options.ao)?;
     let mut renderer = Renderer::new(gpu, pipeline, plan)?;
     renderer.render(gpu, point.frames.max(1), false)?;
     let output = renderer.read_output(gpu)?;
@@ -292,7 +294,6 @@ fn prepare(
     let reference: &ReferenceImage = reference;
 
     let ao = read_ao(gpu, pipeline, &renderer, &options.ao, (size, point.frames))?;
-    let stem = point.pipeline.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned());
     let ao = at_output_size(ao, size, &stem, &options.ao, notes);
     let error = judge(&ao, reference, &label, &options.ao, notes)?;
     let raw_ao = match &options.raw_ao {
@@ -406,23 +407,22 @@ fn read_ao(
 /// `data` at the output `size`: as it is, or, for an AO of another size (a half-resolution AO that lighting
 /// upsamples itself), as lighting reads it ([`TextureData::read_as_lighting`]), with a note (once per file) saying so.
 fn at_output_size(data: TextureData, size: (u32, u32), file: &str, name: &str, notes: &mut Vec<String>) -> TextureData {
-    if (data.width, data.height) == size {
-        return data;
-    }
-    let note = format!(
-        "{file}: `{name}` is {}×{}; judged at {}×{} as lighting reads it (bilinear, clamp-to-edge: `load_ao`)",
-        data.width, data.height, size.0, size.1
-    );
-    if !notes.contains(&note) {
-        notes.push(note);
+    if (data.width, data.height) != size {
+        let note = format!(
+            "{file}: `{name}` is {}×{}; judged at {}×{} as lighting reads it (bilinear, clamp-to-edge: `load_ao`)",
+            data.width, data.height, size.0, size.1
+        );
+        if !notes.contains(&note) {
+            notes.push(note);
+        }
     }
     data.read_as_lighting(size)
 }
 
 /// The pipeline with every pass that writes the AO texture (`ao`, or the `NAME` of `NAME@PASS`) disabled, and the
 /// texture given initial content so that reading it without a writer is legal and the executor does not alias it:
-/// the same pipeline ready to be fed an AO from outside. `None` when the output *is* the AO.
-fn without_ao(pipeline: &Pipeline, ao: &str) -> Result<Option<Pipeline>, Error> {
+/// the same pipeline ready to be fed an AO from outside, with its plan at `size`. `None` when the output *is* the AO.
+fn without_ao(pipeline: &Pipeline, ao: &str, size: (u32, u32)) -> Result<Option<(Pipeline, Plan)>, Error> {
     let name = ao.split('@').next().unwrap_or(ao);
     let mut fed = pipeline.clone();
     let spec = &mut fed.loaded.doc.value;
@@ -438,20 +438,21 @@ fn without_ao(pipeline: &Pipeline, ao: &str) -> Result<Option<Pipeline>, Error> 
             pass.common.enabled = false;
         }
     }
-    Ok(Some(fed))
+    let plan = fed.compile(&CompileOptions::new(size.0, size.1))?.plan;
+    Ok(Some((fed, plan)))
 }
 
-/// The passes a point's AO costs: those of its `plan` that the same pipeline fed its AO from outside (`fed`, see
-/// [`without_ao`]) does not run once compiled and culled, so a depth prefilter that only the AO reads counts, and the
-/// G-buffer, which lighting reads too, does not. When the output is the AO itself, the passes that write it.
-fn ao_passes(plan: &Plan, fed: Option<&Pipeline>, ao: &str, size: (u32, u32)) -> Result<Vec<String>, Error> {
+/// The passes a point's AO costs: those of its `plan` that the plan of the same pipeline fed its AO from outside
+/// (`fed`, see [`without_ao`]; compiled and culled) does not run, so a depth prefilter that only the AO reads counts,
+/// and the G-buffer, which lighting reads too, does not. Without a fed plan (the output is the AO itself, or the file
+/// cannot be fed), the passes that write the AO.
+fn ao_passes(plan: &Plan, fed: Option<&Plan>, ao: &str) -> Result<Vec<String>, Error> {
     let Some(fed) = fed else {
         let name = ao.split('@').next().unwrap_or(ao);
         let id = plan.texture_by_name(name).ok_or_else(|| Error::Usage(format!("no texture named `{name}`")))?;
         return Ok(plan.passes.iter().filter(|p| p.writes.contains(&id)).map(|p| p.name.clone()).collect());
     };
-    let kept = fed.compile(&CompileOptions::new(size.0, size.1))?.plan;
-    let kept: Vec<&str> = kept.passes.iter().map(|p| p.name.as_str()).collect();
+    let kept: Vec<&str> = fed.passes.iter().map(|p| p.name.as_str()).collect();
     Ok(plan.passes.iter().filter(|p| !kept.contains(&p.name.as_str())).map(|p| p.name.clone()).collect())
 }
 
@@ -459,16 +460,15 @@ fn ao_passes(plan: &Plan, fed: Option<&Pipeline>, ao: &str, size: (u32, u32)) ->
 /// outlines, fed ground truth. `None` when there is nothing to compare (the output is the AO, or nothing reads it).
 fn fed_ground_truth(
     gpu: &Gpu,
-    fed: Option<Pipeline>,
+    fed: Option<(Pipeline, Plan)>,
     ao: &str,
     size: (u32, u32),
     reference: &ReferenceImage,
 ) -> Result<Option<TextureData>, Error> {
-    let Some(fed) = fed else {
+    let Some((fed, plan)) = fed else {
         return Ok(None);
     };
     let name = ao.split('@').next().unwrap_or(ao);
-    let plan = fed.compile(&CompileOptions::new(size.0, size.1))?.plan;
     let id = plan.texture_by_name(name).ok_or_else(|| Error::Usage(format!("no texture named `{name}`")))?;
     if plan.textures[id.0].physical.is_empty() {
         return Ok(None);
@@ -480,9 +480,8 @@ fn fed_ground_truth(
             texture_size.0, texture_size.1, size.0, size.1
         )));
     }
-    let renderer = Renderer::new(gpu, &fed, plan)?;
+    let mut renderer = Renderer::new(gpu, &fed, plan)?;
     renderer.executor.upload(gpu, id, &reference.ao_texels())?;
-    let mut renderer = renderer;
     renderer.render(gpu, 1, false)?;
     Ok(Some(renderer.read_output(gpu)?))
 }

@@ -383,6 +383,15 @@ impl Plan {
         self.passes.iter().any(|p| matches!(p.kind, PlannedPassKind::Scene { albedo: Some(_), .. }))
     }
 
+    /// The face culling of the first scene pass (the primary visibility a ray-traced reference of the same pixels
+    /// must match); `None` without a scene pass.
+    pub fn scene_cull(&self) -> Option<Cull> {
+        self.passes.iter().find_map(|p| match p.kind {
+            PlannedPassKind::Scene { cull, .. } => Some(cull),
+            PlannedPassKind::Fullscreen | PlannedPassKind::Compute { .. } => None,
+        })
+    }
+
     /// The logical texture of this name.
     pub fn texture_by_name(&self, name: &str) -> Option<TextureId> {
         self.textures.iter().position(|t| t.name == name).map(TextureId)
