@@ -32,7 +32,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 use half::f16;
 use pipewright::gpu::executor::FULLSCREEN_VS;
-use pipewright::gpu::{Gpu, median};
+use pipewright::gpu::{Gpu, UniformBinding, median};
 use pipewright::graph::CompileOptions;
 use pipewright::mesh::AttributeNeeds;
 use pipewright::scene::{Scene, build_scene};
@@ -1128,7 +1128,9 @@ fn report(gpu: &Gpu, args: &Args, matched: &Match, samples: &Samples, harness: &
          \"GPU\" is the CPU, so other load moves both paths) with `cargo bench --bench handwritten -- {}`.\n",
         args_text.join(" ")
     );
-    let _ = writeln!(md, "- adapter: {}", gpu.describe());
+    let conditions = gpu.timing_conditions();
+    let _ = writeln!(md, "- timed on: {} (the harness)", conditions.line());
+    let _ = writeln!(md, "- hand-written path: uniform blocks bound as uniform, {} build", conditions.profile);
     let _ = writeln!(md, "- size: {w}×{h}");
     let _ = writeln!(
         md,
@@ -1156,13 +1158,24 @@ fn report(gpu: &Gpu, args: &Args, matched: &Match, samples: &Samples, harness: &
         let _ = writeln!(md, "| {name} | {a} | {b} |");
     }
 
-    let _ = writeln!(md, "\n| harness / hand-written | median of per-round ratios | range over rounds |");
-    let _ = writeln!(md, "|---|---:|---:|");
-    let figures: [(&str, Figure); 3] =
-        [("GPU total", |s| s.gpu_total()), ("CPU encode", |s| s.cpu_encode_ms), ("wall frame", |s| s.wall_ms)];
-    for (name, f) in figures {
-        let r = ratio(samples, f);
-        let _ = writeln!(md, "| {name} | {:.3} | {:.3}–{:.3} |", r.median, r.min, r.max);
+    if conditions.uniforms == UniformBinding::Uniform {
+        let _ = writeln!(md, "\n| harness / hand-written | median of per-round ratios | range over rounds |");
+        let _ = writeln!(md, "|---|---:|---:|");
+        let figures: [(&str, Figure); 3] =
+            [("GPU total", |s| s.gpu_total()), ("CPU encode", |s| s.cpu_encode_ms), ("wall frame", |s| s.wall_ms)];
+        for (name, f) in figures {
+            let r = ratio(samples, f);
+            let _ = writeln!(md, "| {name} | {:.3} | {:.3}–{:.3} |", r.median, r.min, r.max);
+        }
+    } else {
+        // The two paths ran different shaders' binding code: a ratio would measure the workaround, not the harness.
+        let _ = writeln!(
+            md,
+            "\n**No ratio:** the harness bound uniform blocks as read-only storage (the lavapipe workaround of \
+             `src/gpu/workaround.rs`) and the hand-written path as uniforms, so the two columns were timed under \
+             different conditions. Run on a driver without the workaround (Mesa >= 23.1) or with \
+             `PIPEWRIGHT_STORAGE_UNIFORMS=0` for a ratio."
+        );
     }
 
     // What the CPU figures are made of: the harness skips unchanged uniform writes but does more bookkeeping.

@@ -23,6 +23,7 @@ pub mod live;
 
 pub mod mesh;
 pub mod output;
+pub mod process;
 #[cfg(feature = "reference")]
 pub mod reference;
 pub mod scaffold;
@@ -50,6 +51,9 @@ pub enum Error {
     /// A bad command-line value (`--set`, `--size`, `--ao`, `--sweep`...).
     #[error("{0}")]
     Usage(String),
+    /// Timings taken under different conditions (adapter, driver, uniform binding, build) were to be compared.
+    #[error(transparent)]
+    MixedTimings(#[from] gpu::MixedConditions),
     /// The OS refused to read, write or list a path.
     #[error("cannot {action} {}: {source}", path.display())]
     Io {

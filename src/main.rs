@@ -144,9 +144,17 @@ enum Command {
         /// Output size, WIDTHxHEIGHT.
         #[arg(long, default_value = "1920x1080", value_parser = parse_size)]
         size: (u32, u32),
-        /// Timed frames per pipeline, after one warm-up frame.
+        /// Timed frames per pipeline per round, after one warm-up frame.
         #[arg(long, default_value_t = 10)]
         frames: u32,
+        /// Interleaved rounds: every file is timed once per round, in file order; the report gives the median of
+        /// the round medians and their spread.
+        #[arg(long, default_value_t = 3)]
+        rounds: u32,
+        /// After the rounds, render each file 20 frames and then this many more, and report the growth of resident
+        /// memory and of the driver's counters (0: no long run).
+        #[arg(long, default_value_t = 0)]
+        long: u32,
         /// Also write the report (markdown) to this file.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -387,7 +395,10 @@ fn main() -> ExitCode {
                 Err(e) => Err(Error::Usage(e)),
             }
         }
-        Some(Command::Profile { pipelines, size, frames, out }) => profile(pipelines, size, frames, out.as_deref()),
+        Some(Command::Profile { pipelines, size, frames, rounds, long, out }) => {
+            let options = pipewright::bench::profile::ProfileOptions { size, frames, rounds, long_frames: long };
+            profile(pipelines, &options, out.as_deref())
+        }
         Some(Command::Montage { output, pipelines, size, columns }) => montage(&output, &pipelines, size, columns),
         Some(Command::HardCases(args)) => return hard_cases(&args),
         Some(Command::AoFigure { output, pipelines, scene, size, ao, frames, reference }) => {
@@ -560,7 +571,11 @@ fn all_pipelines() -> Result<Vec<PathBuf>, Error> {
     Ok(paths)
 }
 
-fn profile(pipelines: Vec<PathBuf>, size: (u32, u32), frames: u32, out: Option<&Path>) -> Result<(), Error> {
+fn profile(
+    pipelines: Vec<PathBuf>,
+    options: &pipewright::bench::profile::ProfileOptions,
+    out: Option<&Path>,
+) -> Result<(), Error> {
     // The pipelines named on the command line go into the printed command; the default (every file) needs none.
     let named: Vec<String> = pipelines.iter().map(|p| p.display().to_string()).collect();
     let pipelines = if pipelines.is_empty() { all_pipelines()? } else { pipelines };
@@ -569,19 +584,22 @@ fn profile(pipelines: Vec<PathBuf>, size: (u32, u32), frames: u32, out: Option<&
     }
     let gpu = Gpu::new()?;
     eprintln!("adapter: {}", gpu.describe());
-    let mut rows = Vec::new();
-    for path in &pipelines {
-        eprintln!("profiling {}", path.display());
-        rows.push(pipewright::bench::profile::profile_pipeline(&gpu, path, size, frames)?);
+    let rows = pipewright::bench::profile::profile(&gpu, &pipelines, options)?;
+    let (w, h) = options.size;
+    let mut command = format!(
+        "cargo run --release -- profile --size {w}x{h} --frames {} --rounds {}",
+        options.frames, options.rounds
+    );
+    if options.long_frames > 0 {
+        command.push_str(&format!(" --long {}", options.long_frames));
     }
-    let mut command = format!("cargo run --release -- profile --size {}x{} --frames {frames}", size.0, size.1);
     if let Some(out) = out {
         command.push_str(&format!(" --out {}", out.display()));
     }
     for name in &named {
         command.push_str(&format!(" {name}"));
     }
-    let text = pipewright::bench::profile::markdown(&rows, &gpu.describe(), &command);
+    let text = pipewright::bench::profile::markdown(&rows, &command)?;
     outln!("{text}");
     if let Some(out) = out {
         write_file(out, text.as_bytes())?;

@@ -5,7 +5,7 @@ mod support;
 
 use std::path::{Path, PathBuf};
 
-use pipewright::bench::profile::{frame_dependent_blocks, profile_pipeline};
+use pipewright::bench::profile::{ProfileOptions, frame_dependent_blocks, profile};
 use pipewright::gpu::{DeviceCounters, Gpu};
 use pipewright::graph::CompileOptions;
 use pipewright::spec::UniformSpec;
@@ -14,13 +14,7 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// wgpu-hal's counters are per device, and the test binary shares one device: tests that read them run one at a
-/// time.
-static COUNTERS: std::sync::Mutex<()> = std::sync::Mutex::new(());
-
-fn exclusive() -> std::sync::MutexGuard<'static, ()> {
-    COUNTERS.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
-}
+use support::exclusive;
 
 fn settled(gpu: &Gpu) -> DeviceCounters {
     // wgpu frees dropped resources at the next submission it sees complete: submit nothing, then wait.
@@ -108,8 +102,9 @@ fn the_steady_state_creates_nothing_and_rewrites_only_changed_uniforms() {
 fn the_plan_memory_is_what_the_driver_allocates() {
     let _serial = exclusive();
     let gpu = support::gpu();
-    let row =
-        profile_pipeline(gpu, &root().join("pipelines/ssao_toon.ron"), (320, 180), 1).unwrap_or_else(|e| panic!("{e}"));
+    let options = ProfileOptions { size: (320, 180), frames: 1, rounds: 1, long_frames: 0 };
+    let rows = profile(gpu, &[root().join("pipelines/ssao_toon.ron")], &options).unwrap_or_else(|e| panic!("{e}"));
+    let row = &rows[0];
     let planned = row.bytes_planned as i64;
     assert!(row.device_texture_bytes >= planned, "driver {} < plan {planned}", row.device_texture_bytes);
     // Measured on lavapipe: 1.0× plus row alignment; 10% leaves room for another driver version's alignment.

@@ -4,9 +4,11 @@
 //!
 //! The bug this guards against was the driver's: lavapipe before Mesa 23.1 recompiles a shader whose `if` or loop
 //! conditions read uniforms each time its pipeline is bound, and never frees the old variant (~0.7 MB per frame for
-//! every SSAO pipeline). The runner binds uniform blocks as read-only storage there (`gpu::workaround`);
-//! `PIPEWRIGHT_STORAGE_UNIFORMS=0` turns that off and makes this test fail. It also checks that frames never pile up
-//! on the device queue (`MAX_FRAMES_IN_FLIGHT`). See docs/memory-and-timing.md.
+//! every SSAO pipeline). The runner binds uniform blocks as read-only storage there (`gpu::workaround`); on such a
+//! driver `PIPEWRIGHT_STORAGE_UNIFORMS=0` turns that off and makes this test fail (e.g. Mesa 22.3's lavapipe selected
+//! with `VK_DRIVER_FILES`). CI runs Mesa 25 (`.ci/install-lavapipe`), where uniforms are bound as uniforms and this
+//! test holds without the workaround. It also checks that frames never pile up on the device queue
+//! (`MAX_FRAMES_IN_FLIGHT`). See docs/memory-and-timing.md.
 
 mod support;
 
@@ -48,27 +50,6 @@ fn settled(gpu: &Gpu) -> DeviceCounters {
     gpu.counters()
 }
 
-/// Every counted object and byte: all must be equal after 20 and after 520 frames.
-fn counted(c: &DeviceCounters) -> [(&'static str, isize); 15] {
-    [
-        ("textures", c.textures),
-        ("texture views", c.texture_views),
-        ("buffers", c.buffers),
-        ("bind groups", c.bind_groups),
-        ("bind group layouts", c.bind_group_layouts),
-        ("pipeline layouts", c.pipeline_layouts),
-        ("render pipelines", c.render_pipelines),
-        ("shader modules", c.shader_modules),
-        ("samplers", c.samplers),
-        ("query sets", c.query_sets),
-        ("fences", c.fences),
-        ("command encoders", c.command_encoders),
-        ("texture memory", c.texture_memory),
-        ("buffer memory", c.buffer_memory),
-        ("memory allocations", c.memory_allocations),
-    ]
-}
-
 /// Renders `frames` frames untimed (as `render --frames N` does) and returns the largest resident set seen after any
 /// of them, KiB, and the command encoders alive right after the last submit (before anything is waited for).
 fn run(gpu: &Gpu, renderer: &mut pipewright::Renderer, frames: u32) -> (u64, isize) {
@@ -84,6 +65,7 @@ fn run(gpu: &Gpu, renderer: &mut pipewright::Renderer, frames: u32) -> (u64, isi
 /// frames queued on the device stay bounded (command encoders alive at the last submit, [`QUEUED_ENCODERS_MAX`]).
 #[test]
 fn memory_is_flat_over_500_frames_for_every_pipeline() {
+    let _serial = support::exclusive();
     let gpu = support::gpu();
     let mut failures = Vec::new();
     let mut figures = Vec::new();
@@ -110,7 +92,7 @@ fn memory_is_flat_over_500_frames_for_every_pipeline() {
         if growth > RSS_GROWTH_MAX_KIB {
             failures.push(format!("{name}: resident memory grew {growth} KiB (bound {RSS_GROWTH_MAX_KIB} KiB)"));
         }
-        for ((what, before), (_, after)) in counted(&warm).into_iter().zip(counted(&long)) {
+        for ((what, before), (_, after)) in warm.named().into_iter().zip(long.named()) {
             if before != after {
                 failures.push(format!(
                     "{name}: wgpu-hal {what} {before} after {WARM_UP_FRAMES} frames, {after} after {}",
@@ -128,4 +110,37 @@ fn memory_is_flat_over_500_frames_for_every_pipeline() {
     }
     eprintln!("{}", figures.join("\n"));
     assert!(failures.is_empty(), "memory grew:\n{}\n\nall figures:\n{}", failures.join("\n"), figures.join("\n"));
+}
+
+/// `pipewright profile --rounds R --long N` (what docs/gpu-check.sh and docs/memory-and-timing.md run): every file
+/// timed once per round with the round medians' spread around the median, and the long run's memory reported flat for
+/// a file this test already shows flat above.
+#[test]
+fn profile_times_in_rounds_and_reports_the_long_run() {
+    use pipewright::bench::profile::{ProfileOptions, markdown, profile};
+    let _serial = support::exclusive();
+    let gpu = support::gpu();
+    let paths = [support::root().join("pipelines/ssao_toon.ron"), support::root().join("pipelines/phong.ron")];
+    let options = ProfileOptions { size: SIZE, frames: 2, rounds: 3, long_frames: 40 };
+    let rows = profile(gpu, &paths, &options).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(rows.len(), 2);
+    for row in &rows {
+        assert_eq!(row.rounds, 3);
+        let total = row.timings.total_ms();
+        let (lo, hi) = row.gpu_ms_spread;
+        assert!(total > 0.0 && lo <= total && total <= hi, "{}: {total} outside {lo}–{hi}", row.pipeline.display());
+        let run = row.memory.as_ref().expect("a long run was asked for");
+        assert_eq!(run.frames, 40);
+        assert!(run.counters_changed.is_empty(), "{}: {:?}", row.pipeline.display(), run.counters_changed);
+        assert!(run.rss_growth() <= RSS_GROWTH_MAX_KIB * 1024, "{}: +{} B", row.pipeline.display(), run.rss_growth());
+        assert_eq!(row.conditions, gpu.timing_conditions());
+    }
+    let text = markdown(&rows, "profile").unwrap_or_else(|e| panic!("{e}"));
+    assert!(text.contains("Timed on: ") && text.contains("uniform blocks bound as"), "{text}");
+    assert!(text.contains("### Memory over a long run") && text.contains("| ssao_toon |"), "{text}");
+    // Rows timed under other conditions are refused, not tabled together.
+    let mut mixed = rows.clone();
+    mixed[1].conditions.driver.push_str(" (another build)");
+    let refused = markdown(&mixed, "profile").expect_err("mixed conditions must be refused");
+    assert!(refused.to_string().contains("refusing to compare timings"), "{refused}");
 }

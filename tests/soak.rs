@@ -253,7 +253,7 @@ fn hundreds_of_saves_of_every_file_kind_every_way_stay_correct_and_flat_in_memor
 
 /// Process RSS in MiB (`VmRSS`).
 fn rss_mib() -> f64 {
-    pipewright::live::script::process_rss().expect("VmRSS in /proc/self/status") as f64 / (1024.0 * 1024.0)
+    pipewright::process::process_rss().expect("VmRSS in /proc/self/status") as f64 / (1024.0 * 1024.0)
 }
 
 /// wgpu-hal's counters once the device is idle, without `textures` (wgpu-hal 30's Vulkan backend never counts a

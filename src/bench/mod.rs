@@ -4,7 +4,6 @@
 //!
 //! May use: everything below the front ends (`graph`, `gpu`, `scene`, `output`, `reference`).
 
-pub mod cpu_time;
 pub mod figure;
 pub mod metrics;
 pub mod pareto;

@@ -17,6 +17,7 @@ use plotters::prelude::*;
 use super::metrics::AoError;
 use super::pareto;
 use super::run::{BenchOptions, BenchResult};
+use crate::gpu::conditions::{MixedConditions, TimingConditions, same_conditions};
 
 /// One row of a bench: a measured configuration, or the "no AO" baseline.
 #[derive(Clone, Debug, PartialEq)]
@@ -53,6 +54,9 @@ pub struct BenchPoint {
     pub passes: Vec<(String, f64)>,
     /// How the times were taken: `"timestamps"` or `"cpu (fallback)"`.
     pub timing_source: String,
+    /// The adapter, driver, uniform binding and build the times were taken under; `None` for a point never timed
+    /// (the "no AO" row). Points whose conditions differ are never ranked against each other.
+    pub conditions: Option<TimingConditions>,
     /// The AO against the reference (unfitted headline, occluded pixels, no-AO baseline, skill, the fit), pooled
     /// over every scene of the set ([`AoError::pooled`]).
     pub ao: AoError,
@@ -84,6 +88,7 @@ impl BenchPoint {
             cpu_ms: None,
             passes: Vec::new(),
             timing_source: "none".to_string(),
+            conditions: None,
             ao: error,
             per_scene: Vec::new(),
             raw_ao: None,
@@ -102,8 +107,11 @@ impl BenchPoint {
 
     /// Whether this point's `cost` is clearly below `other`'s: both were timed in at least [`MIN_ROUNDS_TO_RANK`]
     /// rounds and this one's slowest round is faster than `other`'s fastest.
+    /// Points timed under different [`TimingConditions`] are never clearly faster than each other.
     pub fn clearly_faster_than(&self, other: &BenchPoint, cost: Cost) -> bool {
-        self.rounds.min(other.rounds) >= MIN_ROUNDS_TO_RANK && self.cost(cost).1.1 < other.cost(cost).1.0
+        self.conditions == other.conditions
+            && self.rounds.min(other.rounds) >= MIN_ROUNDS_TO_RANK
+            && self.cost(cost).1.1 < other.cost(cost).1.0
     }
 }
 
@@ -125,6 +133,11 @@ pub const NO_AO: &str = "no AO (constant 1)";
 
 /// The timing source that needs no footnote.
 pub(super) const TIMESTAMPS: &str = "timestamps";
+
+/// `Ok` when every timed point was timed under the same conditions; else the first pair that differs.
+pub fn comparable(points: &[BenchPoint]) -> Result<(), MixedConditions> {
+    same_conditions(points.iter().map(|p| (p.label.as_str(), p.conditions.as_ref())))
+}
 
 /// Indices of the points no other point dominates in (lower `gpu_ms`, lower unfitted AO RMSE), sorted by time.
 ///
@@ -364,7 +377,7 @@ fn csv_row(out: &mut String, fields: impl IntoIterator<Item = String>) {
 ///
 /// Columns: `label, pipeline, settings, is_paper, is_no_ao, pareto, gpu_ms, gpu_ms_min, gpu_ms_max, ao_ms, ao_ms_min,
 /// ao_ms_max, ao_passes (space-separated names), rounds, cpu_ms,
-/// timing_source, ao_rmse (unfitted), ao_rmse_occluded, ao_skill, ao_bias, ao_rmse_no_ao, ao_rmse_occluded_no_ao,
+/// timing_source, uniforms (`uniform` or `storage`), driver, profile, ao_rmse (unfitted), ao_rmse_occluded, ao_skill, ao_bias, ao_rmse_no_ao, ao_rmse_occluded_no_ao,
 /// raw_ao_rmse, ao_rmse_fitted, remap_a, remap_b, pixels, occluded_pixels, flip_mean, flip_p99`, then `set.<name>` for every setting name any point has and `pass_ms.<name>` for every pass
 /// name any point has (in order of first appearance), empty where a point lacks it. A pass listed twice in one point
 /// is summed. Numbers are written at full precision; absent FLIP values are empty.
@@ -402,6 +415,9 @@ pub fn csv_string(points: &[BenchPoint]) -> String {
         "rounds",
         "cpu_ms",
         "timing_source",
+        "uniforms",
+        "driver",
+        "profile",
         "ao_rmse",
         "ao_rmse_occluded",
         "ao_skill",
@@ -448,6 +464,9 @@ pub fn csv_string(points: &[BenchPoint]) -> String {
             p.rounds.to_string(),
             p.cpu_ms.map(csv_number).unwrap_or_default(),
             p.timing_source.clone(),
+            p.conditions.as_ref().map(|c| c.uniforms.name().to_owned()).unwrap_or_default(),
+            p.conditions.as_ref().map(|c| c.driver.clone()).unwrap_or_default(),
+            p.conditions.as_ref().map(|c| c.profile.to_owned()).unwrap_or_default(),
             csv_number(p.ao.rmse),
             csv_number(p.ao.rmse_occluded),
             csv_number(p.ao.skill),
@@ -477,12 +496,13 @@ pub fn write_csv(points: &[BenchPoint], path: &Path) -> Result<(), crate::Error>
     Ok(crate::fsio::write_atomic(path, csv_string(points).as_bytes())?)
 }
 
-/// The markdown of `bench.md`: how it was made (`args`, the command line after `pipewright`), on which adapter,
+/// The markdown of `bench.md`: how it was made (`args`, the command line after `pipewright`), under which timing
+/// conditions (`adapter`: [`TimingConditions::line`]),
 /// the reference's parameters, the summary, the table, the per-scene table and the run's notes.
 pub fn bench_markdown(result: &BenchResult, options: &BenchOptions, adapter: &str, args: &str) -> String {
     let mut text = format!(
         "Generated by `pipewright bench` (`src/bench/`); do not edit by hand. Regenerate with:\n\n```sh\ncargo run \
-         --release -- {args}\n```\n\nAdapter: {adapter}.\n\nReference: {} spp, radius {}, seed {}; errors over \
+         --release -- {args}\n```\n\nTimed on: {adapter}.\n\nReference: {} spp, radius {}, seed {}; errors over \
          geometry pixels, unfitted unless a column says otherwise; AO texture `{}`{}.\n\n",
         options.spp,
         options.radius,
@@ -760,11 +780,21 @@ pub(super) mod tests {
             cpu_ms: Some(gpu_ms * 4.0),
             passes: vec![("gbuffer".to_string(), gpu_ms * 0.3), ("ssao".to_string(), gpu_ms * 0.7)],
             timing_source: TIMESTAMPS.to_string(),
+            conditions: Some(test_conditions(crate::gpu::conditions::UniformBinding::Uniform)),
             ao: error(ao_rmse),
             per_scene: Vec::new(),
             raw_ao: None,
             flip_mean: Some(0.03),
             flip_p99: Some(0.21),
+        }
+    }
+
+    pub(crate) fn test_conditions(uniforms: crate::gpu::conditions::UniformBinding) -> TimingConditions {
+        TimingConditions {
+            adapter: "llvmpipe (Cpu, Vulkan)".to_string(),
+            driver: "llvmpipe Mesa 25.0.7".to_string(),
+            uniforms,
+            profile: "release",
         }
     }
 

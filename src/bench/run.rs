@@ -8,12 +8,12 @@
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-use super::cpu_time::process_cpu_time;
 use super::metrics::{AoError, ao_error, flip_rgb8};
 use super::report::{BenchPoint, NO_AO};
 use super::sweep::{self, Point, Sweep};
 use crate::gpu::{FrameTimings, Gpu, TextureData, TimingSource, median};
 use crate::graph::{CompileOptions, Plan};
+use crate::process::process_cpu_time;
 use crate::reference::{AoParams, ReferenceImage, reference_camera, reference_scene, trace_ao};
 use crate::spec::{Cull, TextureInit};
 use crate::{Error, Pipeline, Renderer};
@@ -193,6 +193,7 @@ fn time_rounds(gpu: &Gpu, prepared: &mut [Prepared], options: &BenchOptions) -> 
     }
     for (ready, rounds_of_point) in prepared.iter_mut().zip(measured) {
         fill_timing(&mut ready.point, &rounds_of_point, gpu.is_cpu());
+        ready.point.conditions = Some(gpu.timing_conditions());
     }
     Ok(())
 }
@@ -342,6 +343,7 @@ fn prepare(
         cpu_ms: None,
         passes: Vec::new(),
         timing_source: "none".to_owned(),
+        conditions: None,
         ao: error,
         per_scene: vec![(key.0.clone(), error)],
         raw_ao,

@@ -6,8 +6,8 @@
 use std::fmt::Write as _;
 
 use super::report::{
-    BenchPoint, Cost, MIN_ROUNDS_TO_RANK, best_at_error, md_cell, pareto_front, ratio, sig, signed, time_cell,
-    unplottable, worst_scene,
+    BenchPoint, Cost, MIN_ROUNDS_TO_RANK, best_at_error, comparable, md_cell, pareto_front, ratio, sig, signed,
+    time_cell, unplottable, worst_scene,
 };
 
 /// A few markdown sentences, all on the unfitted error (what a user gets): the "no AO" baseline; the paper's
@@ -21,6 +21,10 @@ pub fn summary(points: &[BenchPoint]) -> String {
         return "No configurations were measured.\n".to_string();
     }
     let mut out = String::from("Errors are unfitted (the AO as the pipeline writes it, against the reference). ");
+    if let Err(mixed) = comparable(points) {
+        let _ = write!(out, "No speed comparison: {mixed}.");
+        return finish(out);
+    }
     if let Some(none) = points.iter().find(|p| p.is_no_ao) {
         let _ = write!(
             out,
@@ -198,6 +202,21 @@ mod tests {
         assert_eq!(summary(&[]), "No configurations were measured.\n");
         assert!(summary(&[point("a", 1.0, 0.1)]).contains("No configuration is marked as the paper's"));
         assert!(summary(&[paper("p", f64::NAN, 0.1)]).contains("no finite time or error"));
+    }
+
+    #[test]
+    fn no_ranking_across_timing_conditions() {
+        use crate::bench::report::tests::test_conditions;
+        use crate::gpu::conditions::UniformBinding;
+        // Clearly cheaper by its spread, but timed with uniform blocks bound as storage: no claim at all.
+        let mut apart = point("apart", 1.0, 0.09);
+        apart.gpu_ms_spread = (0.9, 1.2);
+        apart.conditions = Some(test_conditions(UniformBinding::Storage));
+        let paper = paper("paper", 2.0, 0.10);
+        assert!(!apart.clearly_faster_than(&paper, Cost::Frame));
+        let text = summary(&[paper, apart]);
+        assert!(text.contains("No speed comparison: refusing to compare timings"), "{text}");
+        assert!(text.contains("bound as storage") && !text.contains("× cheaper"), "{text}");
     }
 
     #[test]

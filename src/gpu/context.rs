@@ -62,7 +62,8 @@ pub enum GpuError {
 
 /// The install hint printed with a missing adapter.
 pub const INSTALL_HINT: &str = "no GPU adapter: install a Vulkan driver. Without a GPU, Mesa's lavapipe runs Vulkan on the CPU: \
-`sudo apt-get install mesa-vulkan-drivers libvulkan1` (Debian/Ubuntu), then pin it with \
+`sudo apt-get install mesa-vulkan-drivers libvulkan1` (Debian/Ubuntu; `bash .ci/install-lavapipe` in this \
+repository takes Mesa >= 23.1, from bookworm-backports on Debian 12), then pin it with \
 `WGPU_BACKEND=vulkan WGPU_ADAPTER_NAME=llvmpipe`";
 
 /// Live objects and memory on a device, as wgpu-hal counts them (see [`Gpu::counters`]).
@@ -101,6 +102,30 @@ pub struct DeviceCounters {
     pub buffer_memory: isize,
     /// Device memory allocations (blocks of the allocator).
     pub memory_allocations: isize,
+}
+
+impl DeviceCounters {
+    /// Every counter with its name, in declaration order (for reports and for comparing two readings).
+    pub fn named(&self) -> [(&'static str, isize); 16] {
+        [
+            ("textures", self.textures),
+            ("buffers", self.buffers),
+            ("bind groups", self.bind_groups),
+            ("render pipelines", self.render_pipelines),
+            ("compute pipelines", self.compute_pipelines),
+            ("shader modules", self.shader_modules),
+            ("texture views", self.texture_views),
+            ("samplers", self.samplers),
+            ("bind group layouts", self.bind_group_layouts),
+            ("pipeline layouts", self.pipeline_layouts),
+            ("query sets", self.query_sets),
+            ("command encoders", self.command_encoders),
+            ("fences", self.fences),
+            ("texture memory", self.texture_memory),
+            ("buffer memory", self.buffer_memory),
+            ("memory allocations", self.memory_allocations),
+        ]
+    }
 }
 
 /// A device ready to run plans.
@@ -250,13 +275,10 @@ impl Gpu {
         self.pipelines.clear();
     }
 
-    /// One line naming the adapter, driver and backend (logged with every image made or checked).
+    /// One line naming the adapter, backend, driver version, uniform binding and build profile: the conditions every
+    /// timing here is taken under ([`super::TimingConditions`]), logged with every image made, checked or timed.
     pub fn describe(&self) -> String {
-        let info = &self.info;
-        format!(
-            "{} ({:?}, {:?}, driver {} {})",
-            info.name, info.device_type, info.backend, info.driver, info.driver_info
-        )
+        self.timing_conditions().line()
     }
 
     /// Whether the adapter is the CPU itself (lavapipe, SwiftShader, WARP): its "GPU" work runs on this process's

@@ -3,6 +3,7 @@
 //!
 //! May use: `graph` (plans), `scene`, `spec` (formats), `shader` (modules to hand to wgpu).
 
+pub mod conditions;
 pub mod context;
 pub mod executor;
 pub mod formats;
@@ -15,6 +16,7 @@ pub mod uniforms;
 pub mod viewer_blit;
 pub mod workaround;
 
+pub use conditions::{MixedConditions, TimingConditions, UniformBinding};
 pub use context::{DeviceCounters, Gpu, GpuError, INSTALL_HINT};
 pub use executor::{Executor, FrameStats, MAX_FRAMES_IN_FLIGHT, MeshBuffers, ResourceReport};
 pub use readback::TextureData;

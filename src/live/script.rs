@@ -149,14 +149,6 @@ pub fn read(path: &Path) -> Result<Vec<Step>, Error> {
     })
 }
 
-/// The process's resident set size in bytes (`VmRSS` of `/proc/self/status`; `None` where there is none).
-pub fn process_rss() -> Option<u64> {
-    let status = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = status.lines().find(|l| l.starts_with("VmRSS:"))?;
-    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kib * 1024)
-}
-
 fn write_in_place(path: &Path, text: &[u8]) -> Result<(), Error> {
     let io = |source: std::io::Error| Error::Io { action: "write", path: path.to_path_buf(), source };
     let mut file = std::fs::OpenOptions::new().write(true).truncate(true).create(true).open(path).map_err(io)?;

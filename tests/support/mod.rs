@@ -7,12 +7,21 @@
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
-use std::sync::OnceLock;
+use std::sync::{Mutex, MutexGuard, OnceLock, PoisonError};
 
 use pipewright::gpu::{Gpu, TextureData};
 use pipewright::graph::CompileOptions;
 pub use pipewright::output::FloatBuffer;
 use pipewright::{Pipeline, Renderer};
+
+/// wgpu-hal's counters and the process's resident memory are per device and per process, and a test binary shares
+/// one device: tests that read them hold this while they run, so they run one at a time.
+static COUNTERS: Mutex<()> = Mutex::new(());
+
+/// Holds the test binary's device and process for one test (see [`COUNTERS`]).
+pub fn exclusive() -> MutexGuard<'static, ()> {
+    COUNTERS.lock().unwrap_or_else(PoisonError::into_inner)
+}
 
 /// The crate root (where `pipelines/`, `shaders/` and `tests/` are).
 pub fn root() -> &'static Path {

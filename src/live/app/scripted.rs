@@ -7,7 +7,7 @@ use std::time::Instant;
 use super::{Continue, LiveOptions, Running, mib, script_error};
 use crate::Error;
 use crate::live::reload::file_state;
-use crate::live::script::{self, FrameCheck, Step};
+use crate::live::script::{FrameCheck, Step};
 
 impl Running {
     /// Runs script steps that do not need a frame; returns whether to keep running.
@@ -179,7 +179,7 @@ impl Running {
         // Dropped objects are released once the device is idle.
         self.gpu.wait_idle();
         let counters = self.gpu.counters();
-        (script::process_rss().unwrap_or(0), (counters.texture_memory + counters.buffer_memory) as i64)
+        (crate::process::process_rss().unwrap_or(0), (counters.texture_memory + counters.buffer_memory) as i64)
     }
 
     fn reloaded_since_write(&self) -> bool {

@@ -1,4 +1,6 @@
-//! Process CPU time: on a CPU adapter (lavapipe) the "GPU" work runs on this process's threads, so the CPU time the
+//! The process's own resource figures: its CPU time and its resident memory.
+//!
+//! CPU time: on a CPU adapter (lavapipe) the "GPU" work runs on this process's threads, so the CPU time the
 //! process spends over a frame is the work the frame cost, and it moves far less than wall-clock timestamps when other
 //! programs share the cores (they take wall time from us, not CPU time).
 
@@ -22,6 +24,14 @@ pub fn process_cpu_time() -> Option<Duration> {
     }
 }
 
+/// The process's resident set size in bytes (`VmRSS` of `/proc/self/status`; `None` where there is none).
+pub fn process_rss() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmRSS:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -38,5 +48,14 @@ mod tests {
         }
         let busy = process_cpu_time().expect("clock") - start;
         assert!(busy > Duration::from_millis(20), "{busy:?} for 2e8 multiply-adds (x = {x})");
+    }
+
+    #[test]
+    fn resident_memory_counts_touched_pages() {
+        let before = process_rss().expect("VmRSS on this platform");
+        // 64 MiB written page by page must be resident while held (other test threads can only add to it).
+        let block = vec![1u8; 64 << 20];
+        let during = process_rss().expect("VmRSS");
+        assert!(during >= before + (48 << 20), "{before} -> {during} bytes with 64 MiB held ({})", block[12345]);
     }
 }
