@@ -53,8 +53,9 @@ step "AO rows on the default scene at $ao_size ($spp spp)"
     --scene assets/scenes/default.ron --size "$ao_size" --frames "$frames" --rounds "$rounds" --spp "$spp" \
     --radius 0.5 --out "$work/bench" >/dev/null
 
-# The memory check fails the run: a changed driver counter is a leak.
-if grep -E '^\| [a-z0-9_]+ \| [0-9.]+ \| [0-9]+ \| ' "$work/profile.md" | grep -v '| none |$' >/dev/null; then
+# The memory check fails the run: a pipeline whose memory is not flat over the long run leaks (profile's "flat"
+# column: no driver counter changed, resident memory within its bound).
+if grep -F '| **no** |' "$work/profile.md" >/dev/null; then
     leaked=1
 else
     leaked=0
@@ -81,6 +82,6 @@ fi
 mv "$out.tmp" "$out"
 step "wrote $out"
 if [ "$leaked" -ne 0 ]; then
-    echo "gpu-check: a driver counter changed over the long run (see the memory table in $out)" >&2
+    echo "gpu-check: memory grew over the long run (the \"flat\" column of the memory table in $out)" >&2
     exit 1
 fi

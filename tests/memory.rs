@@ -26,7 +26,7 @@ const LONG_FRAMES: u32 = 500;
 /// workaround the growth is 0 KiB for nine files and 804 KiB for one (allocator arenas settling); with it turned off
 /// (`PIPEWRIGHT_STORAGE_UNIFORMS=0`) every SSAO pipeline grew 250–349 MiB (0.5–0.7 MiB per frame) and `phong` 0. 8 MiB
 /// is ten times the largest noise and thirty times below the smallest growth the bug caused.
-const RSS_GROWTH_MAX_KIB: u64 = 8 * 1024;
+const RSS_GROWTH_MAX_KIB: u64 = pipewright::bench::profile::FLAT_RSS_GROWTH / 1024;
 
 /// Most command encoders alive right after a submit: one per frame the GPU has not finished (the runner allows
 /// `gpu::MAX_FRAMES_IN_FLIGHT` = 2), one for the readback, one idle in wgpu's pool. Measured: 4 for every file; 5
@@ -132,12 +132,19 @@ fn profile_times_in_rounds_and_reports_the_long_run() {
         let run = row.memory.as_ref().expect("a long run was asked for");
         assert_eq!(run.frames, 40);
         assert!(run.counters_changed.is_empty(), "{}: {:?}", row.pipeline.display(), run.counters_changed);
-        assert!(run.rss_growth() <= RSS_GROWTH_MAX_KIB * 1024, "{}: +{} B", row.pipeline.display(), run.rss_growth());
+        assert!(run.is_flat(), "{}: +{} B", row.pipeline.display(), run.rss_growth());
         assert_eq!(row.conditions, gpu.timing_conditions());
     }
     let text = markdown(&rows, "profile").unwrap_or_else(|e| panic!("{e}"));
     assert!(text.contains("Timed on: ") && text.contains("uniform blocks bound as"), "{text}");
     assert!(text.contains("### Memory over a long run") && text.contains("| ssao_toon |"), "{text}");
+    assert!(text.contains("| none | yes |") && !text.contains("**no**"), "{text}");
+    // A run that grew past the bound reads as not flat (what docs/gpu-check.sh fails on).
+    let mut grown = rows.clone();
+    let run = grown[0].memory.as_mut().expect("a long run");
+    run.rss_peak = run.rss_start + pipewright::bench::profile::FLAT_RSS_GROWTH + 1;
+    assert!(!run.is_flat());
+    assert!(markdown(&grown, "profile").expect("same conditions").contains("| **no** |"));
     // Rows timed under other conditions are refused, not tabled together.
     let mut mixed = rows.clone();
     mixed[1].conditions.driver.push_str(" (another build)");

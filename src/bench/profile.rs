@@ -85,10 +85,20 @@ pub struct MemoryRun {
     pub counters_changed: Vec<(&'static str, isize, isize)>,
 }
 
+/// The most the resident set may grow over a long run and still count as flat, bytes: ten times the allocator noise
+/// `tests/memory.rs` measured (≤ 0.8 MiB), thirty times below the smallest growth the driver leak caused over 500
+/// frames (250 MiB; docs/memory-and-timing.md).
+pub const FLAT_RSS_GROWTH: u64 = 8 << 20;
+
 impl MemoryRun {
     /// Growth of the resident set from the baseline to the peak, bytes.
     pub fn rss_growth(&self) -> u64 {
         self.rss_peak.saturating_sub(self.rss_start)
+    }
+
+    /// No driver counter changed and the resident set grew at most [`FLAT_RSS_GROWTH`].
+    pub fn is_flat(&self) -> bool {
+        self.counters_changed.is_empty() && self.rss_growth() <= FLAT_RSS_GROWTH
     }
 }
 
@@ -344,23 +354,25 @@ fn memory_table(out: &mut String, rows: &[ProfileRow]) {
         "\n### Memory over a long run\n\nEach file alone: {MEMORY_WARM_UP} frames, then {} more, untimed (as \
          `render --frames N` runs them). Resident memory is the process's (every file before it was built in the same \
          process, so compare growth, not levels); the driver counters are wgpu-hal's objects and bytes, which must \
-         not change.\n",
-        first.frames
+         not change. \"Flat\": no counter changed and resident memory grew at most {} MiB.\n",
+        first.frames,
+        FLAT_RSS_GROWTH >> 20
     );
     let _ = writeln!(
         out,
-        "| pipeline | RSS after {MEMORY_WARM_UP} frames (MiB) | growth to peak (KiB) | counters changed |"
+        "| pipeline | RSS after {MEMORY_WARM_UP} frames (MiB) | growth to peak (KiB) | counters changed | flat |"
     );
-    let _ = writeln!(out, "|---|---:|---:|---|");
+    let _ = writeln!(out, "|---|---:|---:|---|---|");
     for (row, run) in runs {
         let changed: Vec<String> = run.counters_changed.iter().map(|(w, a, b)| format!("{w} {a} → {b}")).collect();
         let _ = writeln!(
             out,
-            "| {} | {:.1} | {} | {} |",
+            "| {} | {:.1} | {} | {} | {} |",
             display_name(&row.pipeline),
             run.rss_start as f64 / f64::from(1u32 << 20),
             run.rss_growth() / 1024,
-            if changed.is_empty() { "none".to_owned() } else { changed.join(", ") }
+            if changed.is_empty() { "none".to_owned() } else { changed.join(", ") },
+            if run.is_flat() { "yes" } else { "**no**" }
         );
     }
 }
