@@ -12,6 +12,12 @@ use pipewright::{Error, Pipeline, Renderer, output};
 /// The pipeline `cargo run --release` runs with no arguments.
 const DEFAULT_PIPELINE: &str = "pipelines/ssao_toon.ron";
 
+/// The repository's scene set (`tune --scenes`).
+const DEFAULT_SCENE_SET: &str = "assets/scenes/sets/ao.ron";
+
+/// Where `bench` and `tune` keep traced references across runs.
+const DEFAULT_REFERENCE_CACHE: &str = "target/pipewright/references";
+
 /// `println!` that ends the program quietly (exit 0) when stdout was closed (`pipewright plan ... | head`) instead
 /// of panicking.
 macro_rules! outln {
@@ -200,6 +206,14 @@ enum Command {
         /// scene; times are taken on the first.
         #[arg(long = "scene", value_name = "SCENE.ron")]
         scenes: Vec<PathBuf>,
+        /// A scene set file (`train` and `validation` lists of scene files): every point is judged on both splits,
+        /// apart, and the headline figures (summary, Pareto front, AO RMSE column) are the validation split's; the
+        /// train split's stands beside them. Not with --scene.
+        #[arg(long = "scenes", value_name = "SET.ron", conflicts_with = "scenes")]
+        scene_set: Option<PathBuf>,
+        /// Where traced references are kept across runs (keyed by scene content, size, spp, radius and seed).
+        #[arg(long, default_value = DEFAULT_REFERENCE_CACHE)]
+        reference_cache: PathBuf,
         /// The AO texture judged (its final version), or NAME@PASS.
         #[arg(long, default_value = "ao")]
         ao: String,
@@ -215,6 +229,12 @@ enum Command {
         #[arg(long, default_value = "target/bench")]
         out: PathBuf,
     },
+    /// Search a pipeline file's declared uniform ranges (those its AO passes read), the repeat counts of its AO
+    /// passes that repeat over their own output, and its AO texture's `Relative` size, for the lowest pooled
+    /// unfitted MSE on the train split of a scene set with the AO passes' time within --budget-ms (coordinate
+    /// search); print the path it took, judge the chosen point beside the file on the validation split, and write
+    /// NAME.tuned.ron beside the file (the first free name; never over a file).
+    Tune(TuneArgs),
     /// Draw each pipeline's AO beside the ray-traced reference (top row) with its error map |ao − reference| under it
     /// (bottom row; 0 black, 0.5 and above white; the reference's own standard error under it on the same scale),
     /// and print each one's unfitted error.
@@ -341,6 +361,7 @@ fn main() -> ExitCode {
         Some(Command::Reference { scene, output, size, ao, cull }) => {
             reference(&scene, &output, size, ao.params(), cull)
         }
+        Some(Command::Tune(args)) => tune(&args),
         Some(Command::Bench {
             pipelines,
             sweeps,
@@ -349,6 +370,8 @@ fn main() -> ExitCode {
             frames,
             rounds,
             scenes,
+            scene_set,
+            reference_cache,
             ao,
             raw_ao,
             baseline,
@@ -364,9 +387,16 @@ fn main() -> ExitCode {
                 .map(|s| pipewright::bench::sweep::parse_sweep(s))
                 .chain(varies.iter().map(uncrossed))
                 .collect();
-            match parsed {
-                Ok(parsed) => {
+            let set = scene_set.map(|path| pipewright::spec::scene_set::load_scene_set(&path)).transpose();
+            match (parsed, set) {
+                (Err(e), _) => Err(Error::Usage(e)),
+                (_, Err(report)) => Err(Error::File(report)),
+                (Ok(parsed), Ok(set)) => {
                     let baseline = baseline.unwrap_or_else(|| pipelines[0].clone());
+                    let (scenes, validation) = match set {
+                        Some(set) => (set.train, set.validation),
+                        None => (scenes, Vec::new()),
+                    };
                     let options = pipewright::bench::run::BenchOptions {
                         pipelines,
                         sweeps: parsed,
@@ -374,6 +404,7 @@ fn main() -> ExitCode {
                         frames,
                         rounds,
                         scenes,
+                        validation,
                         ao,
                         raw_ao,
                         baseline,
@@ -381,10 +412,10 @@ fn main() -> ExitCode {
                         radius: reference.radius,
                         seed: reference.seed,
                         progress: true,
+                        reference_cache: Some(reference_cache),
                     };
                     bench(&options, &out)
                 }
-                Err(e) => Err(Error::Usage(e)),
             }
         }
         Some(Command::Profile { pipelines, size, frames, out }) => profile(pipelines, size, frames, out.as_deref()),
@@ -745,6 +776,121 @@ fn check(paths: &[PathBuf], json: bool, size: (u32, u32)) -> ExitCode {
         outln!("{}", serde_json::to_string_pretty(&reports).unwrap_or_default());
     }
     if failed { ExitCode::FAILURE } else { ExitCode::SUCCESS }
+}
+
+/// `pipewright tune`.
+#[derive(clap::Args)]
+struct TuneArgs {
+    /// The pipeline file.
+    pipeline: PathBuf,
+    /// The scene set file: the search fits on its `train` split; the chosen point is judged on `validation`.
+    #[arg(long, value_name = "SET.ron", default_value = DEFAULT_SCENE_SET)]
+    scenes: PathBuf,
+    /// Output size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "320x180", value_parser = parse_size)]
+    size: (u32, u32),
+    /// The most the AO passes may take, milliseconds (median over the timing rounds); default: no bound.
+    #[arg(long, value_parser = parse_budget)]
+    budget_ms: Option<f64>,
+    /// The most points evaluated, the file as written included.
+    #[arg(long, default_value_t = 40, value_parser = clap::value_parser!(u32).range(1..=10000))]
+    evaluations: u32,
+    /// Timed frames per round and evaluation, after one warm-up frame.
+    #[arg(long, default_value_t = 3)]
+    frames: u32,
+    /// Timing rounds per evaluation (the AO passes' time is the median over them).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    rounds: u32,
+    /// The AO texture judged (its final version), or NAME@PASS.
+    #[arg(long, default_value = "ao")]
+    ao: String,
+    #[command(flatten)]
+    reference: ReferenceArgs,
+    /// Where traced references are kept across runs (keyed by scene content, size, spp, radius and seed).
+    #[arg(long, default_value = DEFAULT_REFERENCE_CACHE)]
+    reference_cache: PathBuf,
+}
+
+/// `--budget-ms`: a finite number of milliseconds above 0.
+fn parse_budget(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(ms) if ms.is_finite() && ms > 0.0 => Ok(ms),
+        _ => Err(format!("expected milliseconds (a finite number > 0), got `{text}`")),
+    }
+}
+
+/// What `tune` prints while it searches: the dimensions, then each evaluation above a progress bar (on stderr).
+struct TuneProgress {
+    bar: Option<indicatif::ProgressBar>,
+}
+
+impl pipewright::bench::tune::Observer for TuneProgress {
+    fn searching(&mut self, dims: &[pipewright::bench::tune::space::Dim], evaluations: usize) {
+        outln!("searching {} dimension{} for at most {evaluations} evaluations:", dims.len(), plural(dims.len()));
+        for dim in dims {
+            outln!("  {}", dim.describe());
+        }
+        let bar = indicatif::ProgressBar::new(evaluations as u64);
+        if let Ok(style) = indicatif::ProgressStyle::with_template("tune {bar:40} {pos}/{len} evaluations, eta {eta}") {
+            bar.set_style(style);
+        }
+        self.bar = Some(bar);
+    }
+
+    fn evaluated(&mut self, evaluation: &pipewright::bench::tune::Evaluation) {
+        match &self.bar {
+            Some(bar) => {
+                bar.suspend(|| outln!("{}", evaluation.line()));
+                bar.inc(1);
+            }
+            None => outln!("{}", evaluation.line()),
+        }
+    }
+
+    fn judging(&mut self) {
+        if let Some(bar) = self.bar.take() {
+            bar.finish_and_clear();
+        }
+        eprintln!("judging the file and the chosen point on the validation split");
+    }
+}
+
+fn plural(n: usize) -> &'static str {
+    if n == 1 { "" } else { "s" }
+}
+
+fn tune(args: &TuneArgs) -> Result<(), Error> {
+    let set = pipewright::spec::scene_set::load_scene_set(&args.scenes)?;
+    let options = pipewright::bench::tune::TuneOptions {
+        pipeline: args.pipeline.clone(),
+        train: set.train,
+        validation: set.validation,
+        size: args.size,
+        budget_ms: args.budget_ms,
+        evaluations: args.evaluations as usize,
+        frames: args.frames,
+        rounds: args.rounds,
+        ao: args.ao.clone(),
+        spp: args.reference.spp,
+        radius: args.reference.radius,
+        seed: args.reference.seed,
+        reference_cache: Some(args.reference_cache.clone()),
+        progress: true,
+    };
+    let gpu = Gpu::new()?;
+    eprintln!("adapter: {}", gpu.describe());
+    let mut progress = TuneProgress { bar: None };
+    let tuned = pipewright::bench::tune::tune(&gpu, &options, &mut progress)?;
+    if let Some(bar) = progress.bar.take() {
+        bar.finish_and_clear();
+    }
+    for note in &tuned.notes {
+        outln!("note: {note}");
+    }
+    for line in tuned.summary() {
+        outln!("{line}");
+    }
+    Ok(())
 }
 
 /// `pipewright hard-cases`.

@@ -29,12 +29,14 @@ fn bench_options(pipelines: &[&str], size: (u32, u32), spp: u32) -> BenchOptions
         frames: 1,
         rounds: 1,
         scenes: Vec::new(),
+        validation: Vec::new(),
         ao: "ao".into(),
         raw_ao: None,
         spp,
         radius: 0.5,
         seed: 0,
         progress: false,
+        reference_cache: None,
     }
 }
 
@@ -243,9 +245,9 @@ fn a_bench_over_a_scene_set_pools_and_lists_every_scene() {
     assert_eq!(names, ["default-64x36", "thin_and_touching-64x36"]);
     assert_eq!(result.points.len(), 2, "one configuration and one no-AO row");
     for p in &result.points {
-        let scenes: Vec<&str> = p.per_scene.iter().map(|(s, _)| s.as_str()).collect();
+        let scenes: Vec<&str> = p.per_scene.iter().map(|s| s.scene.as_str()).collect();
         assert_eq!(scenes, ["default", "thin_and_touching"], "{}", p.label);
-        let (a, b) = (&p.per_scene[0].1, &p.per_scene[1].1);
+        let (a, b) = (&p.per_scene[0].error, &p.per_scene[1].error);
         assert_eq!(p.ao.pixels, a.pixels + b.pixels, "{}", p.label);
         let (lo, hi) = (a.rmse.min(b.rmse), a.rmse.max(b.rmse));
         assert!(

@@ -17,6 +17,7 @@ use plotters::prelude::*;
 use super::metrics::AoError;
 use super::pareto;
 use super::run::{BenchOptions, BenchResult};
+pub use crate::spec::scene_set::Split;
 
 /// One row of a bench: a measured configuration, or the "no AO" baseline.
 #[derive(Clone, Debug, PartialEq)]
@@ -54,19 +55,48 @@ pub struct BenchPoint {
     /// How the times were taken: `"timestamps"` or `"cpu (fallback)"`.
     pub timing_source: String,
     /// The AO against the reference (unfitted headline, occluded pixels, no-AO baseline, skill, the fit), pooled
-    /// over every scene of the set ([`AoError::pooled`]).
+    /// over every scene of the set ([`AoError::pooled`]); with a validation split, over the validation scenes only
+    /// (the headline is a figure the settings were not chosen on).
     pub ao: AoError,
-    /// The same per scene, in the set's order (one entry when the bench ran on one scene).
-    pub per_scene: Vec<(String, AoError)>,
-    /// The same for the raw AO, before the blur, when the bench was asked for it.
+    /// With a validation split, the same pooled over the train split; `None` without a split ([`BenchPoint::ao`] is
+    /// then the whole set's).
+    pub train: Option<AoError>,
+    /// The same per scene, in the set's order, train split first (one entry when the bench ran on one scene).
+    pub per_scene: Vec<SceneError>,
+    /// The same for the raw AO, before the blur, when the bench was asked for it (the validation split's, with one).
     pub raw_ao: Option<AoError>,
-    /// Mean FLIP error of the toon image against the same toon pass fed ground-truth AO; `None` without a toon pass.
+    /// Mean FLIP error of the toon image against the same toon pass fed ground-truth AO (over the validation split,
+    /// with one); `None` without a toon pass.
     pub flip_mean: Option<f64>,
     /// 99th percentile of the same FLIP error map.
     pub flip_p99: Option<f64>,
 }
 
+/// One scene's error of a point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneError {
+    /// The scene file's stem.
+    pub scene: String,
+    /// Which split of the set it is in ([`Split::Train`] for every scene of a bench without a split).
+    pub split: Split,
+    /// The error on it.
+    pub error: AoError,
+}
+
+impl SceneError {
+    /// A scene of the train split (or of a bench without a split).
+    pub fn train(scene: &str, error: AoError) -> Self {
+        SceneError { scene: scene.to_owned(), split: Split::Train, error }
+    }
+}
+
 impl BenchPoint {
+    /// The error on the train split: [`BenchPoint::train`] with a split, else [`BenchPoint::ao`] (the whole set is
+    /// the train split).
+    pub fn train_error(&self) -> &AoError {
+        self.train.as_ref().unwrap_or(&self.ao)
+    }
+
     /// The "no AO" row for `error` (a constant AO of 1 judged against the reference).
     pub fn no_ao(error: AoError) -> Self {
         BenchPoint {
@@ -85,6 +115,7 @@ impl BenchPoint {
             passes: Vec::new(),
             timing_source: "none".to_string(),
             ao: error,
+            train: None,
             per_scene: Vec::new(),
             raw_ao: None,
             flip_mean: None,
@@ -225,12 +256,17 @@ fn settings_text(point: &BenchPoint) -> String {
 /// `†` and a footnote under the table naming their source.
 pub fn markdown_table(points: &[BenchPoint]) -> String {
     let front = pareto_front(points);
+    let split = has_split(points);
     let mut out = String::new();
-    out.push_str(
-        "| Configuration | Settings | GPU ms (spread) | AO passes ms (spread) | CPU ms | Passes (ms) | AO RMSE \
-         | occluded RMSE | skill | AO bias | raw AO RMSE | fitted RMSE (a / b) | FLIP mean / p99 | Pareto | Paper |\n",
+    let (ao, train) = if split { ("validation AO RMSE", " train AO RMSE |") } else { ("AO RMSE", "") };
+    let _ = writeln!(
+        out,
+        "| Configuration | Settings | GPU ms (spread) | AO passes ms (spread) | CPU ms | Passes (ms) | {ao} |{train} \
+         occluded RMSE | skill | AO bias | raw AO RMSE | fitted RMSE (a / b) | FLIP mean / p99 | Pareto | Paper |",
     );
-    out.push_str("|---|---|--:|--:|--:|---|--:|--:|--:|--:|--:|--:|--:|:-:|:-:|\n");
+    out.push_str(if split { "|---|---|--:|--:|--:|---|--:|--:|--:|--:|--:|--:|--:|--:|:-:|:-:|\n" } else {
+        "|---|---|--:|--:|--:|---|--:|--:|--:|--:|--:|--:|--:|:-:|:-:|\n"
+    });
     let mut fallback_sources: Vec<&str> = Vec::new();
     let mut order = by_time(points);
     order.sort_by_key(|&i| points[i].is_no_ao);
@@ -239,7 +275,7 @@ pub fn markdown_table(points: &[BenchPoint]) -> String {
         if !p.is_no_ao && p.timing_source != TIMESTAMPS && !fallback_sources.contains(&p.timing_source.as_str()) {
             fallback_sources.push(&p.timing_source);
         }
-        out.push_str(&table_row(p, front.contains(&i)));
+        out.push_str(&table_row(p, front.contains(&i), split));
     }
     if !fallback_sources.is_empty() {
         let sources = fallback_sources.iter().map(|s| format!("`{}`", md_cell(s))).collect::<Vec<_>>().join(", ");
@@ -252,23 +288,32 @@ pub fn markdown_table(points: &[BenchPoint]) -> String {
 }
 
 /// The scene set: one row per configuration (sorted by GPU time, the "no AO" rows last), one column per scene with
-/// the unfitted RMSE, the occluded RMSE and the skill, and the worst scene (lowest skill) at the end. Empty when
-/// every point was judged on a single scene.
+/// the unfitted RMSE, the occluded RMSE and the skill (with a validation split, each column names its split), and
+/// the worst scene (lowest skill; of the validation split, with one) at the end. Empty when every point was judged
+/// on a single scene.
 pub fn scene_table(points: &[BenchPoint]) -> String {
-    let mut scenes: Vec<&str> = Vec::new();
+    let mut scenes: Vec<(&str, Split)> = Vec::new();
     for p in points {
-        for (scene, _) in &p.per_scene {
-            if !scenes.contains(&scene.as_str()) {
-                scenes.push(scene);
+        for s in &p.per_scene {
+            if !scenes.contains(&(s.scene.as_str(), s.split)) {
+                scenes.push((s.scene.as_str(), s.split));
             }
         }
     }
     if scenes.len() < 2 {
         return String::new();
     }
+    let split = scenes.iter().any(|(_, split)| *split == Split::Validation);
     let mut out = String::from("| Configuration |");
-    for scene in &scenes {
-        let _ = write!(out, " {} |", md_cell(scene));
+    for (scene, of) in &scenes {
+        match split {
+            true => {
+                let _ = write!(out, " {} ({}) |", md_cell(scene), of.name());
+            }
+            false => {
+                let _ = write!(out, " {} |", md_cell(scene));
+            }
+        }
     }
     out.push_str(" worst scene (skill) |\n|---|");
     out.push_str(&"--:|".repeat(scenes.len()));
@@ -279,9 +324,9 @@ pub fn scene_table(points: &[BenchPoint]) -> String {
         let p = &points[i];
         let label = if p.is_paper { format!("**{}**", md_cell(&p.label)) } else { md_cell(&p.label) };
         let _ = write!(out, "| {label} |");
-        for scene in &scenes {
-            match p.per_scene.iter().find(|(s, _)| s == scene) {
-                Some((_, e)) => {
+        for (scene, of) in &scenes {
+            match p.per_scene.iter().find(|s| s.scene == *scene && s.split == *of).map(|s| &s.error) {
+                Some(e) => {
                     let _ = write!(out, " {} / {} / {} |", sig(e.rmse, 3), sig(e.rmse_occluded, 3), sig(e.skill, 3));
                 }
                 None => out.push_str(" — |"),
@@ -313,7 +358,12 @@ pub(super) fn time_cell(p: &BenchPoint, cost: Cost) -> String {
     ms
 }
 
-fn table_row(p: &BenchPoint, on_front: bool) -> String {
+/// Whether the points were judged on a set with a validation split (the headline is then the validation error).
+pub fn has_split(points: &[BenchPoint]) -> bool {
+    points.iter().any(|p| p.train.is_some())
+}
+
+fn table_row(p: &BenchPoint, on_front: bool, split: bool) -> String {
     let label = if p.is_paper { format!("**{}**", md_cell(&p.label)) } else { md_cell(&p.label) };
     let passes = if p.passes.is_empty() {
         "—".to_string()
@@ -325,8 +375,9 @@ fn table_row(p: &BenchPoint, on_front: bool) -> String {
         (mean, p99) => format!("{} / {}", optional(mean), optional(p99)),
     };
     let fitted = format!("{} ({} / {})", sig(p.ao.rmse_fitted, 3), sig(p.ao.remap.0, 3), signed(p.ao.remap.1, 2));
+    let train = if split { format!(" {} |", optional(p.train.map(|t| t.rmse))) } else { String::new() };
     format!(
-        "| {label} | {} | {} | {} | {} | {passes} | {} | {} | {} | {} | {} | {fitted} | {flip} | {} | {} |\n",
+        "| {label} | {} | {} | {} | {} | {passes} | {} |{train} {} | {} | {} | {} | {fitted} | {flip} | {} | {} |\n",
         md_cell(&settings_text(p)),
         time_cell(p, Cost::Frame),
         time_cell(p, Cost::AoPasses),
@@ -365,7 +416,8 @@ fn csv_row(out: &mut String, fields: impl IntoIterator<Item = String>) {
 /// Columns: `label, pipeline, settings, is_paper, is_no_ao, pareto, gpu_ms, gpu_ms_min, gpu_ms_max, ao_ms, ao_ms_min,
 /// ao_ms_max, ao_passes (space-separated names), rounds, cpu_ms,
 /// timing_source, ao_rmse (unfitted), ao_rmse_occluded, ao_skill, ao_bias, ao_rmse_no_ao, ao_rmse_occluded_no_ao,
-/// raw_ao_rmse, ao_rmse_fitted, remap_a, remap_b, pixels, occluded_pixels, flip_mean, flip_p99`, then `set.<name>` for every setting name any point has and `pass_ms.<name>` for every pass
+/// raw_ao_rmse, ao_rmse_fitted, remap_a, remap_b, pixels, occluded_pixels, flip_mean, flip_p99, train_ao_rmse,
+/// train_ao_skill` (the `ao_*` figures are the validation split's with a split, the `train_*` empty without), then `set.<name>` for every setting name any point has and `pass_ms.<name>` for every pass
 /// name any point has (in order of first appearance), empty where a point lacks it. A pass listed twice in one point
 /// is summed. Numbers are written at full precision; absent FLIP values are empty.
 pub fn csv_string(points: &[BenchPoint]) -> String {
@@ -416,6 +468,8 @@ pub fn csv_string(points: &[BenchPoint]) -> String {
         "occluded_pixels",
         "flip_mean",
         "flip_p99",
+        "train_ao_rmse",
+        "train_ao_skill",
     ];
     csv_row(
         &mut out,
@@ -462,6 +516,8 @@ pub fn csv_string(points: &[BenchPoint]) -> String {
             p.ao.occluded_pixels.to_string(),
             p.flip_mean.map(csv_number).unwrap_or_default(),
             p.flip_p99.map(csv_number).unwrap_or_default(),
+            p.train.map(|t| csv_number(t.rmse)).unwrap_or_default(),
+            p.train.map(|t| csv_number(t.skill)).unwrap_or_default(),
         ];
         let settings_cols = setting_names
             .iter()
@@ -490,6 +546,18 @@ pub fn bench_markdown(result: &BenchResult, options: &BenchOptions, adapter: &st
         options.ao,
         options.raw_ao.as_ref().map(|r| format!(", raw `{r}`")).unwrap_or_default()
     );
+    if !options.validation.is_empty() {
+        let stems = |paths: &[std::path::PathBuf]| {
+            let names: Vec<String> =
+                paths.iter().map(|p| p.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned())).collect();
+            names.join(", ")
+        };
+        text.push_str(&format!(
+            "Scene set: train split {}; validation split {} (the headline figures).\n\n",
+            stems(&options.scenes),
+            stems(&options.validation)
+        ));
+    }
     text.push_str(&super::summary::summary(&result.points));
     text.push_str("\n\n");
     text.push_str(&markdown_table(&result.points));
@@ -709,16 +777,24 @@ impl Plot<'_> {
     }
 }
 
-/// The scene of a multi-scene point with the lowest skill; `None` for a single scene.
+/// The scenes a point's headline is pooled over: the validation split's, with one, else every scene.
+pub(super) fn headline_scenes(p: &BenchPoint) -> Vec<&SceneError> {
+    let split = p.train.is_some() || p.per_scene.iter().any(|s| s.split == Split::Validation);
+    p.per_scene.iter().filter(|s| !split || s.split == Split::Validation).collect()
+}
+
+/// The scene with the lowest skill among those the headline is pooled over ([`headline_scenes`]); `None` when
+/// that is a single scene.
 pub(super) fn worst_scene(p: &BenchPoint) -> Option<(&str, &AoError)> {
-    if p.per_scene.len() < 2 {
+    let scenes = headline_scenes(p);
+    if scenes.len() < 2 {
         return None;
     }
-    p.per_scene
-        .iter()
-        .filter(|(_, e)| e.skill.is_finite())
-        .min_by(|a, b| a.1.skill.total_cmp(&b.1.skill))
-        .map(|(scene, e)| (scene.as_str(), e))
+    scenes
+        .into_iter()
+        .filter(|s| s.error.skill.is_finite())
+        .min_by(|a, b| a.error.skill.total_cmp(&b.error.skill))
+        .map(|s| (s.scene.as_str(), &s.error))
 }
 
 #[cfg(test)]
@@ -761,6 +837,7 @@ pub(super) mod tests {
             passes: vec![("gbuffer".to_string(), gpu_ms * 0.3), ("ssao".to_string(), gpu_ms * 0.7)],
             timing_source: TIMESTAMPS.to_string(),
             ao: error(ao_rmse),
+            train: None,
             per_scene: Vec::new(),
             raw_ao: None,
             flip_mean: Some(0.03),
@@ -891,11 +968,11 @@ pub(super) mod tests {
     #[test]
     fn the_scene_table_lists_every_scene_and_the_worst() {
         let mut a = paper("paper", 2.0, 0.10);
-        a.per_scene = vec![("default".to_string(), error(0.10)), ("bunny".to_string(), error(0.20))];
+        a.per_scene = vec![SceneError::train("default", error(0.10)), SceneError::train("bunny", error(0.20))];
         let mut b = point("other", 1.0, 0.05);
-        b.per_scene = vec![("default".to_string(), error(0.05))];
+        b.per_scene = vec![SceneError::train("default", error(0.05))];
         let mut none = BenchPoint::no_ao(error(0.25));
-        none.per_scene = vec![("default".to_string(), error(0.25)), ("bunny".to_string(), error(0.25))];
+        none.per_scene = vec![SceneError::train("default", error(0.25)), SceneError::train("bunny", error(0.25))];
         let table = scene_table(&[a.clone(), b, none]);
         let rows: Vec<&str> = table.lines().filter(|l| l.starts_with("| ")).collect();
         assert_eq!(rows[0], "| Configuration | default | bunny | worst scene (skill) |");

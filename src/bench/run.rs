@@ -5,12 +5,13 @@
 //! and, on a CPU adapter, the process CPU time per frame. A "no AO" row (a constant AO of 1) is judged against every
 //! reference the bench traced.
 
-use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use super::cpu_time::process_cpu_time;
 use super::metrics::{AoError, ao_error, flip_rgb8};
-use super::report::{BenchPoint, NO_AO};
+use super::pool::{no_ao_rows, pool_scenes};
+use super::references::{ReferenceKey, References, key_of};
+use super::report::{BenchPoint, SceneError, Split};
 use super::sweep::{self, Point, Sweep};
 use crate::gpu::{FrameTimings, Gpu, TextureData, TimingSource, median};
 use crate::graph::{CompileOptions, Plan};
@@ -32,8 +33,13 @@ pub struct BenchOptions {
     /// Interleaved timing rounds (every point once per round); the spread over rounds decides ranking claims.
     pub rounds: u32,
     /// The scene set: every point is judged on each of these scene files (in place of the pipeline's own scene) and
-    /// its error pooled over them; empty: each pipeline's own scene. Times are taken on the first scene.
+    /// its error pooled over them; empty: each pipeline's own scene. Times are taken on the first scene. With a
+    /// validation split, this is the train split.
     pub scenes: Vec<PathBuf>,
+    /// The validation split of the set (`--scenes SET`): every point is also judged on these scene files, apart; its
+    /// error pooled over them is the headline ([`BenchPoint::ao`]) and the train split's stands beside it
+    /// ([`BenchPoint::train`]). Empty: no split.
+    pub validation: Vec<PathBuf>,
     /// The texture whose final version is the AO to judge (`ao`), or `NAME@PASS` for it right after a pass.
     pub ao: String,
     /// A second AO texture to judge too, typically the raw AO before the blur (`ao@ssao`).
@@ -46,8 +52,10 @@ pub struct BenchOptions {
     pub radius: f32,
     /// Reference seed.
     pub seed: u64,
-    /// Show progress bars while tracing.
+    /// Show progress: a line per point and timing round, bars while tracing.
     pub progress: bool,
+    /// The folder where traced references are kept across runs ([`super::references`]); `None`: this run only.
+    pub reference_cache: Option<PathBuf>,
 }
 
 /// A finished bench.
@@ -60,9 +68,6 @@ pub struct BenchResult {
     pub notes: Vec<String>,
 }
 
-/// A traced reference is reused for every point with the same scene file (by stem) and size.
-type ReferenceKey = (String, (u32, u32));
-
 fn scaled(size: (u32, u32), scale: f32) -> (u32, u32) {
     let s = |v: u32| ((v as f32 * scale).round() as u32).max(1);
     (s(size.0), s(size.1))
@@ -74,102 +79,92 @@ struct Prepared {
     point: BenchPoint,
 }
 
-/// Runs every point of `options` on `gpu`.
+/// Runs every point of `options` on `gpu` (references in memory, and in `options.reference_cache`).
 pub fn run(gpu: &Gpu, options: &BenchOptions) -> Result<BenchResult, Error> {
+    let mut references = References::new(options.reference_cache.clone());
+    let configured = configure(options)?;
+    run_configured(gpu, &configured, options, &mut references)
+}
+
+/// Every point of `options`' sweeps over its pipelines, each with its pipeline loaded and the point's settings
+/// applied (the file as written first).
+pub fn configure(options: &BenchOptions) -> Result<Vec<(Point, Pipeline)>, Error> {
     let mut loaded = Vec::new();
     for path in &options.pipelines {
         loaded.push((path.clone(), crate::load(path)?));
     }
     let points = sweep::points(&loaded, &options.sweeps).map_err(Error::Usage)?;
-    let mut references: HashMap<ReferenceKey, ReferenceImage> = HashMap::new();
-    // The references in the order points first used them: the no-AO rows follow that order (the paper's first).
-    let mut used: Vec<ReferenceKey> = Vec::new();
-    let mut notes = Vec::new();
-    let mut prepared = Vec::new();
-    let scenes: Vec<Option<&PathBuf>> =
-        if options.scenes.is_empty() { vec![None] } else { options.scenes.iter().map(Some).collect() };
-    for (index, point) in points.iter().enumerate() {
-        eprintln!("[{}/{}] {}", index + 1, points.len(), point.label());
+    let mut configured = Vec::new();
+    for point in points {
         let mut pipeline = loaded
             .iter()
             .find(|(p, _)| p == &point.pipeline)
             .map(|(_, p)| p.clone())
             .ok_or_else(|| Error::Usage(format!("sweep point {} names a pipeline not loaded", point.label())))?;
         sweep::apply(&mut pipeline, &point.settings).map_err(Error::Usage)?;
-        let mut judged: Vec<Prepared> = Vec::new();
-        for scene in &scenes {
+        configured.push((point, pipeline));
+    }
+    Ok(configured)
+}
+
+/// The scenes every point is judged on, with their split: the set's (train split first), or the pipeline's own.
+fn scene_splits(options: &BenchOptions) -> Vec<(Option<&PathBuf>, Split)> {
+    let mut scenes: Vec<(Option<&PathBuf>, Split)> = options.scenes.iter().map(|s| (Some(s), Split::Train)).collect();
+    if scenes.is_empty() {
+        scenes.push((None, Split::Train));
+    }
+    scenes.extend(options.validation.iter().map(|s| (Some(s), Split::Validation)));
+    scenes
+}
+
+/// Benches `configured` points (each with its pipeline as it is to be measured: settings applied) as [`run`] does,
+/// judging against `references`, which keeps what it traces for later calls (a tune's every evaluation).
+pub fn run_configured(
+    gpu: &Gpu,
+    configured: &[(Point, Pipeline)],
+    options: &BenchOptions,
+    references: &mut References,
+) -> Result<BenchResult, Error> {
+    // The references in the order points first used them: the no-AO rows follow that order (the paper's first).
+    let mut used: Vec<(ReferenceKey, Split)> = Vec::new();
+    let mut notes = Vec::new();
+    let mut prepared = Vec::new();
+    let scenes = scene_splits(options);
+    for (index, (point, pipeline)) in configured.iter().enumerate() {
+        if options.progress {
+            eprintln!("[{}/{}] {}", index + 1, configured.len(), point.label());
+        }
+        let mut pipeline = pipeline.clone();
+        let mut renderer = None;
+        let mut judged = Vec::new();
+        for (scene, split) in &scenes {
             if let Some(scene) = scene {
                 pipeline.replace_scene(scene)?;
             }
-            let (ready, key) = prepare(gpu, &pipeline, point, options, &mut references, &mut notes)?;
-            if !used.contains(&key) {
-                used.push(key);
+            let (ready, key) = prepare(gpu, &pipeline, (point, *split), options, references, &mut notes)?;
+            if !used.contains(&(key.clone(), *split)) {
+                used.push((key, *split));
             }
-            judged.push(ready);
+            // The first scene's renderer is the one timed.
+            renderer.get_or_insert(ready.renderer);
+            judged.push(ready.point);
         }
-        prepared.push(pool_scenes(judged));
+        let Some(renderer) = renderer else { unreachable!("every point is judged on at least one scene") };
+        prepared.push(Prepared { renderer, point: pool_scenes(judged) });
     }
     time_rounds(gpu, &mut prepared, options)?;
-    let mut result =
-        BenchResult { points: prepared.into_iter().map(|p| p.point).collect(), references: Vec::new(), notes };
-    result.points.extend(no_ao_rows(&used, &references)?);
-    let mut traced: Vec<_> = references.into_iter().collect();
+    let mut points: Vec<BenchPoint> = prepared.into_iter().map(|p| p.point).collect();
+    points.extend(no_ao_rows(&used, references)?);
+    let mut traced: Vec<(String, ReferenceImage)> = Vec::new();
+    for (key, _) in &used {
+        if let Some(image) = references.get(key)
+            && !traced.iter().any(|(name, _)| *name == key.label())
+        {
+            traced.push((key.label(), image.clone()));
+        }
+    }
     traced.sort_by(|a, b| a.0.cmp(&b.0));
-    result.references = traced.into_iter().map(|(key, image)| (reference_name(&key), image)).collect();
-    Ok(result)
-}
-
-/// One point from its judgements on every scene of the set: the first scene's renderer (the one timed), the error
-/// pooled over the scenes and listed per scene, the FLIP mean of the scenes' means and the largest p99.
-fn pool_scenes(judged: Vec<Prepared>) -> Prepared {
-    let per_scene: Vec<(String, AoError)> = judged.iter().flat_map(|j| j.point.per_scene.clone()).collect();
-    let errors: Vec<AoError> = per_scene.iter().map(|(_, e)| *e).collect();
-    let raw: Option<Vec<AoError>> = judged.iter().map(|j| j.point.raw_ao).collect();
-    let flips: Option<Vec<(f64, f64)>> = judged.iter().map(|j| j.point.flip_mean.zip(j.point.flip_p99)).collect();
-    let mut judged = judged.into_iter();
-    let Some(mut first) = judged.next() else { unreachable!("every point is judged on at least one scene") };
-    first.point.ao = AoError::pooled(&errors);
-    first.point.per_scene = per_scene;
-    first.point.raw_ao = raw.map(|r| AoError::pooled(&r));
-    if let Some(flips) = flips.filter(|f| f.len() > 1) {
-        first.point.flip_mean = Some(flips.iter().map(|f| f.0).sum::<f64>() / flips.len() as f64);
-        first.point.flip_p99 = flips.iter().map(|f| f.1).reduce(f64::max);
-    }
-    first
-}
-
-/// The "no AO" rows: one per output size (sweeps over `scale` judge at other sizes), pooled over the scenes traced
-/// at that size, in the order points first used them.
-fn no_ao_rows(
-    used: &[ReferenceKey],
-    references: &HashMap<ReferenceKey, ReferenceImage>,
-) -> Result<Vec<BenchPoint>, Error> {
-    let mut sizes: Vec<(u32, u32)> = Vec::new();
-    for (_, size) in used {
-        if !sizes.contains(size) {
-            sizes.push(*size);
-        }
-    }
-    let mut rows = Vec::new();
-    for size in &sizes {
-        let mut per_scene = Vec::new();
-        for key in used.iter().filter(|(_, s)| s == size) {
-            let reference = &references[key];
-            per_scene.push((key.0.clone(), ao_error(&vec![1.0; reference.ao.len()], reference).map_err(Error::Usage)?));
-        }
-        let errors: Vec<AoError> = per_scene.iter().map(|(_, e)| *e).collect();
-        let mut row = BenchPoint::no_ao(AoError::pooled(&errors));
-        row.per_scene = per_scene;
-        if sizes.len() > 1 {
-            row.label = format!("{NO_AO}, {}x{}", size.0, size.1);
-        }
-        rows.push(row);
-    }
-    Ok(rows)
-}
-
-fn reference_name((scene, size): &ReferenceKey) -> String {
-    format!("{scene}-{}x{}", size.0, size.1)
+    Ok(BenchResult { points, references: traced, notes })
 }
 
 /// Times every prepared point in `options.rounds` interleaved rounds and fills in its time, spread and CPU time.
@@ -178,7 +173,9 @@ fn time_rounds(gpu: &Gpu, prepared: &mut [Prepared], options: &BenchOptions) -> 
     let frames = options.frames.max(1) + 1;
     let mut measured: Vec<Vec<(FrameTimings, Option<f64>)>> = (0..prepared.len()).map(|_| Vec::new()).collect();
     for round in 0..rounds {
-        eprintln!("timing round {}/{rounds} ({} points × {frames} frames)", round + 1, prepared.len());
+        if options.progress {
+            eprintln!("timing round {}/{rounds} ({} points × {frames} frames)", round + 1, prepared.len());
+        }
         for (ready, rounds_of_point) in prepared.iter_mut().zip(&mut measured) {
             let cpu_start = process_cpu_time();
             let timings = ready.renderer.render(gpu, frames, true)?;
@@ -241,9 +238,9 @@ fn spread(values: &[f64]) -> (f64, f64) {
 fn prepare(
     gpu: &Gpu,
     pipeline: &Pipeline,
-    point: &Point,
+    (point, split): (&Point, Split),
     options: &BenchOptions,
-    references: &mut HashMap<ReferenceKey, ReferenceImage>,
+    references: &mut References,
     notes: &mut Vec<String>,
 ) -> Result<(Prepared, ReferenceKey), Error> {
     let size = scaled(options.size, point.scale);
@@ -267,30 +264,20 @@ fn prepare(
     let output = renderer.read_output(gpu)?;
     let label = point.label();
 
-    // Pipelines that draw different scene files get references of their own.
-    let scene_name = match &pipeline.loaded.scene {
-        Some(source) => {
-            let path = pipeline.loaded.sources.path(source.file);
-            path.file_stem().map_or_else(|| path.display().to_string(), |s| s.to_string_lossy().into_owned())
-        }
-        None => String::from("no-scene"),
-    };
-    let key = (scene_name, size);
-    let reference = match references.entry(key.clone()) {
-        std::collections::hash_map::Entry::Occupied(traced) => traced.into_mut(),
-        std::collections::hash_map::Entry::Vacant(slot) => {
-            let Some(scene) = renderer.executor.scene() else {
-                return Err(Error::Usage(format!("{label}: the pipeline draws no scene, so there is no AO to judge")));
-            };
+    let no_scene = || Error::Usage(format!("{label}: the pipeline draws no scene, so there is no AO to judge"));
+    let scene = renderer.executor.scene().ok_or_else(no_scene)?;
+    let source = pipeline.loaded.scene.as_ref().ok_or_else(no_scene)?;
+    let key = reference_key(pipeline, source, scene, size, options, cull)?;
+    let (reference, _) = references.get_or_trace(&key, || {
+        if options.progress {
             eprintln!(
                 "tracing the reference at {}×{} ({} spp, radius {})",
                 size.0, size.1, options.spp, options.radius
             );
-            let camera = reference_camera(&scene.camera, size, cull);
-            let params = AoParams { samples_per_pixel: options.spp, radius: options.radius, seed: options.seed };
-            slot.insert(trace_ao(&reference_scene(scene), &camera, &params, options.progress))
         }
-    };
+        let camera = reference_camera(&scene.camera, size, cull);
+        trace_ao(&reference_scene(scene), &camera, &params_of(options), options.progress)
+    })?;
     let reference: &ReferenceImage = reference;
 
     let ao = read_ao(gpu, pipeline, &renderer, &options.ao, (size, point.frames))?;
@@ -343,12 +330,33 @@ fn prepare(
         passes: Vec::new(),
         timing_source: "none".to_owned(),
         ao: error,
-        per_scene: vec![(key.0.clone(), error)],
+        train: None,
+        per_scene: vec![SceneError { scene: key.name.clone(), split, error }],
         raw_ao,
         flip_mean: flip.map(|f| f64::from(f.mean)),
         flip_p99: flip.map(|f| f64::from(f.p99)),
     };
     Ok((Prepared { renderer, point }, key))
+}
+
+fn params_of(options: &BenchOptions) -> AoParams {
+    AoParams { samples_per_pixel: options.spp, radius: options.radius, seed: options.seed }
+}
+
+/// The key of the reference a point drawing `scene` (built from `source`) at `size` is judged against: pipelines that draw different
+/// scene files get references of their own, and a scene's reference is traced again only when its content or the
+/// tracing changed ([`key_of`]).
+fn reference_key(
+    pipeline: &Pipeline,
+    source: &crate::spec::SceneSource,
+    scene: &crate::scene::Scene,
+    size: (u32, u32),
+    options: &BenchOptions,
+    cull: Cull,
+) -> Result<ReferenceKey, Error> {
+    let path = pipeline.loaded.sources.path(source.file);
+    let name = path.file_stem().map_or_else(|| path.display().to_string(), |s| s.to_string_lossy().into_owned());
+    key_of(source, scene, &name, size, &params_of(options), cull)
 }
 
 /// Whether `NAME@PASS` names a pass of `pipeline` (a plain `NAME` always applies): a raw-AO probe such as

@@ -6,8 +6,8 @@
 use std::fmt::Write as _;
 
 use super::report::{
-    BenchPoint, Cost, MIN_ROUNDS_TO_RANK, best_at_error, md_cell, pareto_front, ratio, sig, signed, time_cell,
-    unplottable, worst_scene,
+    BenchPoint, Cost, MIN_ROUNDS_TO_RANK, Split, best_at_error, has_split, headline_scenes, md_cell, pareto_front,
+    ratio, sig, signed, time_cell, unplottable, worst_scene,
 };
 
 /// A few markdown sentences, all on the unfitted error (what a user gets): the "no AO" baseline; the paper's
@@ -21,6 +21,9 @@ pub fn summary(points: &[BenchPoint]) -> String {
         return "No configurations were measured.\n".to_string();
     }
     let mut out = String::from("Errors are unfitted (the AO as the pipeline writes it, against the reference). ");
+    if has_split(points) {
+        split_sentence(&mut out, points);
+    }
     if let Some(none) = points.iter().find(|p| p.is_no_ao) {
         let _ = write!(
             out,
@@ -82,8 +85,9 @@ pub fn summary(points: &[BenchPoint]) -> String {
     if let Some((scene, worst)) = worst_scene(p) {
         let _ = write!(
             out,
-            " Over the {} scenes of the set its worst is **{}** (RMSE {}, skill {}).",
-            p.per_scene.len(),
+            " Over the {} {} its worst is **{}** (RMSE {}, skill {}).",
+            headline_scenes(p).len(),
+            if p.train.is_some() { "validation scenes" } else { "scenes of the set" },
             md_cell(scene),
             sig(worst.rmse, 3),
             sig(worst.skill, 3)
@@ -104,6 +108,33 @@ pub fn summary(points: &[BenchPoint]) -> String {
         level_bullets(&mut out, points, paper, Cost::AoPasses);
     }
     out
+}
+
+/// With a validation split: which scenes the figures below are on, and where the train split's are.
+fn split_sentence(out: &mut String, points: &[BenchPoint]) {
+    let names = |split: Split| {
+        let mut names: Vec<&str> = Vec::new();
+        for p in points {
+            for s in p.per_scene.iter().filter(|s| s.split == split) {
+                if !names.contains(&s.scene.as_str()) {
+                    names.push(&s.scene);
+                }
+            }
+        }
+        names.iter().map(|n| md_cell(n)).collect::<Vec<_>>()
+    };
+    let (validation, train) = (names(Split::Validation), names(Split::Train));
+    let _ = write!(
+        out,
+        "Every figure below is the **validation** split's ({} scene{}: {}), which no setting was chosen on; the train \
+         split's ({} scene{}: {}) stands beside it in the table. ",
+        validation.len(),
+        if validation.len() == 1 { "" } else { "s" },
+        validation.join(", "),
+        train.len(),
+        if train.len() == 1 { "" } else { "s" },
+        train.join(", "),
+    );
 }
 
 /// The three bullets (the paper's error, half of it, twice it) ranked by `cost`.

@@ -12,6 +12,8 @@ pub enum FileKind {
     Pipeline,
     /// A scene RON file (`scene: File(..)` or `--scene`).
     Scene,
+    /// A scene set RON file (`--scenes`: a train and a validation list of scene files).
+    SceneSet,
     /// A WGSL shader or a file it `#include`s.
     Shader,
     /// A Wavefront OBJ mesh.
@@ -31,7 +33,7 @@ impl FileKind {
     pub fn cap(self) -> u64 {
         match self {
             FileKind::Pipeline | FileKind::Scene | FileKind::Shader | FileKind::Mtl => 16 << 20,
-            FileKind::Script => 1 << 20,
+            FileKind::Script | FileKind::SceneSet => 1 << 20,
             FileKind::Image => 256 << 20,
             FileKind::Obj => 512 << 20,
             // 20 header bytes plus the largest image `reference` writes (16384² texels, 4 channels of f32).
@@ -44,6 +46,7 @@ impl FileKind {
         match self {
             FileKind::Pipeline => "a pipeline file",
             FileKind::Scene => "a scene file",
+            FileKind::SceneSet => "a scene set file",
             FileKind::Shader => "a shader",
             FileKind::Obj => "an OBJ file",
             FileKind::Mtl => "a material library",

@@ -19,18 +19,7 @@ pub struct Overlay {
     pub uniforms: BTreeMap<String, UniformSpec>,
 }
 
-/// The value components of a uniform (ranges and steps left out), for comparing two values.
-pub fn components(spec: &UniformSpec) -> Vec<f64> {
-    match spec {
-        UniformSpec::F32 { value, .. } => vec![f64::from(*value)],
-        UniformSpec::I32 { value, .. } => vec![f64::from(*value)],
-        UniformSpec::U32 { value, .. } => vec![f64::from(*value)],
-        UniformSpec::Bool { value } => vec![f64::from(u8::from(*value))],
-        UniformSpec::Vec2 { value } => value.iter().copied().map(f64::from).collect(),
-        UniformSpec::Vec3 { value } => value.iter().copied().map(f64::from).collect(),
-        UniformSpec::Vec4 { value } | UniformSpec::Color { value } => value.iter().copied().map(f64::from).collect(),
-    }
-}
+pub use crate::spec::edit::components;
 
 /// Whether two uniforms have the same type and value (ranges may differ).
 pub fn same_value(a: &UniformSpec, b: &UniformSpec) -> bool {

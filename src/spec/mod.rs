@@ -2,10 +2,12 @@
 //!
 //! May use: `diag`. Knows nothing of shaders, graphs or GPUs.
 
+pub mod edit;
 pub mod image;
 pub mod overrides;
 pub mod ron_tree;
 pub mod scene;
+pub mod scene_set;
 pub mod types;
 pub mod validate;
 
