@@ -186,7 +186,7 @@ fn tune_and_bench_refuse_bad_sets_and_pipelines_without_writing() {
         (&["tune", &pipeline, "--scenes", &set, "--reference-cache", &cache], "set.ron:3:18"),
         (&["bench", &pipeline, "--scenes", &set, "--reference-cache", &cache], "set.ron:3:18"),
         (&["bench", &pipeline, "--scenes", &set, "--scene", "assets/scenes/default.ron"], "cannot be used with"),
-        (&["tune", &pipeline, "--budget-ms", "-1"], "a finite number > 0"),
+        (&["tune", &pipeline, "--budget-ms", "0"], "a finite number > 0"),
     ];
     for (args, expected) in cases {
         let output = std::process::Command::new(env!("CARGO_BIN_EXE_pipewright"))
