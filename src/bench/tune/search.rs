@@ -9,8 +9,8 @@
 //! again.
 //!
 //! "Better" puts every point within the budget before every point over it: among points within the budget, lower
-//! error wins (then lower cost); among points over it, lower cost wins, so a start over the budget walks towards
-//! it. A failed evaluation (NaN error) loses to everything. Nothing here measures: the cost and error come from the
+//! error wins (an equal error is no improvement, so a setting that changes nothing stays as written); among points
+//! over it, lower cost wins, so a start over the budget walks towards it. A failed evaluation (NaN error) loses to everything. Nothing here measures: the cost and error come from the
 //! caller (the unit tests give fake ones).
 
 use std::cmp::Ordering;
@@ -59,8 +59,10 @@ pub fn compare(a: &Outcome, b: &Outcome, budget: Option<f64>) -> Ordering {
         (false, true) => 0,
         (false, false) => 1,
     };
+    // Within the budget the error alone decides: a change that leaves the error exactly as it was is no
+    // improvement (it would be kept for timing noise alone).
     let key = |o: &Outcome| match class(o) {
-        0 => (o.error, o.cost),
+        0 => (o.error, 0.0),
         1 => (o.cost, o.error),
         _ => (0.0, 0.0),
     };
@@ -274,6 +276,8 @@ mod tests {
         assert_eq!(compare(&cheaper_over, &over, budget), Ordering::Less, "over the budget: the cheaper");
         assert_eq!(compare(&over, &failed, budget), Ordering::Less);
         assert_eq!(compare(&over, &ok, None), Ordering::Less, "no budget: error alone");
+        let same_error_cheaper = Outcome { error: 0.5, cost: 1.0 };
+        assert_eq!(compare(&same_error_cheaper, &ok, budget), Ordering::Equal, "an equal error is no improvement");
         // A failed start is left for the first point that works.
         let result = search(&[5], &[0], None, 10, |x| Outcome {
             error: if x[0] == 0 { f64::NAN } else { x[0] as f64 },
