@@ -206,7 +206,8 @@ fn level_sentence(points: &[BenchPoint], paper: usize, level: f64, what: &str, c
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::bench::report::tests::{paper, point, sweep};
+    use crate::bench::report::tests::{error, paper, point, sweep};
+    use crate::bench::report::{SceneError, markdown_table, scene_table};
 
     #[test]
     fn summary_names_cheaper_configurations() {
@@ -263,5 +264,29 @@ mod tests {
         apart.rounds = MIN_ROUNDS_TO_RANK - 1;
         let text = summary(&[paper("paper", 2.0, 0.10), apart]);
         assert!(text.contains("fewer than 3 timing rounds") && !text.contains("× cheaper"), "{text}");
+    }
+
+    #[test]
+    fn with_a_validation_split_the_sentences_and_the_worst_scene_are_the_validation_splits() {
+        let mut p = paper("paper", 2.0, 0.10);
+        let scene = |name: &str, split, rmse| SceneError { scene: name.to_owned(), split, error: error(rmse) };
+        // The train split's worst scene (bunny, 0.30) is worse than anything in validation: it must not be named.
+        p.per_scene = vec![
+            scene("default", Split::Train, 0.05),
+            scene("bunny", Split::Train, 0.30),
+            scene("beetle", Split::Validation, 0.08),
+            scene("spot", Split::Validation, 0.12),
+        ];
+        p.train = Some(error(0.2));
+        let text = summary(std::slice::from_ref(&p));
+        assert!(text.contains("the **validation** split's (2 scenes: beetle, spot)"), "{text}");
+        assert!(text.contains("the train split's (2 scenes: default, bunny)"), "{text}");
+        assert!(text.contains("Over the 2 validation scenes its worst is **spot**"), "{text}");
+        let table = markdown_table(std::slice::from_ref(&p));
+        assert!(table.contains("| validation AO RMSE | train AO RMSE |"), "{table}");
+        assert!(table.contains("| 0.100 | 0.200 |"), "validation then train: {table}");
+        let scenes = scene_table(&[p]);
+        assert!(scenes.contains("| default (train) | bunny (train) | beetle (validation) | spot (validation) |"));
+        assert!(scenes.contains("| spot (0.770) |"), "{scenes}");
     }
 }
