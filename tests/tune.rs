@@ -82,8 +82,10 @@ fn tune_never_writes_over_an_input_and_its_chosen_train_error_is_a_fresh_bench_o
     let taken = dir.path().join("hemi.tuned.ron");
     std::fs::write(&taken, "// the user's own file\n").expect("write");
     let cache = dir.path().join("cache");
-    let (train, validation) = (vec![scene("default.ron"), scene("hard/thin_and_touching.ron")], vec![scene("hard/edge_cut.ron")]);
-    let inputs: Vec<PathBuf> = [pipeline.clone(), taken.clone()].into_iter().chain(train.clone()).chain(validation.clone()).collect();
+    let (train, validation) =
+        (vec![scene("default.ron"), scene("hard/thin_and_touching.ron")], vec![scene("hard/edge_cut.ron")]);
+    let inputs: Vec<PathBuf> =
+        [pipeline.clone(), taken.clone()].into_iter().chain(train.clone()).chain(validation.clone()).collect();
     let before: Vec<Vec<u8>> = inputs.iter().map(|p| std::fs::read(p).expect("read input")).collect();
     let options = TuneOptions {
         pipeline: pipeline.clone(),
@@ -127,7 +129,13 @@ fn tune_never_writes_over_an_input_and_its_chosen_train_error_is_a_fresh_bench_o
     // cache the tune filled) on the train split.
     let fresh = run(gpu, &bench(&tuned.written, train, Vec::new(), &cache)).unwrap_or_else(|e| panic!("{e}"));
     let reported = chosen.train.expect("the chosen point was measured");
-    assert_eq!(fresh.points[0].ao.rmse.to_bits(), reported.rmse.to_bits(), "{} vs {}", fresh.points[0].ao.rmse, reported.rmse);
+    assert_eq!(
+        fresh.points[0].ao.rmse.to_bits(),
+        reported.rmse.to_bits(),
+        "{} vs {}",
+        fresh.points[0].ao.rmse,
+        reported.rmse
+    );
     assert_eq!(fresh.points[0].ao.pixels, reported.pixels);
     let file = tuned.path[0].train.expect("the file was measured");
     assert!(reported.rmse < file.rmse, "the chosen point beats the file on train: {} vs {}", reported.rmse, file.rmse);
@@ -176,8 +184,11 @@ fn a_bench_over_a_split_set_reports_both_splits_with_the_headline_from_validatio
 fn tune_and_bench_refuse_bad_sets_and_pipelines_without_writing() {
     let dir = tempfile::tempdir().expect("temp dir");
     let set = dir.path().join("set.ron");
-    std::fs::write(&set, format!("(\n    train: [\"{}\"],\n    validation: [\"missing.ron\"],\n)\n", scene("default.ron").display()))
-        .expect("write set");
+    std::fs::write(
+        &set,
+        format!("(\n    train: [\"{}\"],\n    validation: [\"missing.ron\"],\n)\n", scene("default.ron").display()),
+    )
+    .expect("write set");
     let set = set.to_string_lossy().into_owned();
     let pipeline = outside_pipeline(dir.path());
     let pipeline = pipeline.to_string_lossy().into_owned();
@@ -199,7 +210,9 @@ fn tune_and_bench_refuse_bad_sets_and_pipelines_without_writing() {
         assert!(stderr.contains(expected), "{args:?}: expected `{expected}` in\n{stderr}");
         assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
     }
-    let names: Vec<String> =
-        std::fs::read_dir(dir.path()).expect("list").map(|e| e.expect("entry").file_name().to_string_lossy().into_owned()).collect();
+    let names: Vec<String> = std::fs::read_dir(dir.path())
+        .expect("list")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
     assert!(!names.iter().any(|n| n.contains("tuned")), "{names:?}");
 }

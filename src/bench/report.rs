@@ -264,7 +264,9 @@ pub fn markdown_table(points: &[BenchPoint]) -> String {
         "| Configuration | Settings | GPU ms (spread) | AO passes ms (spread) | CPU ms | Passes (ms) | {ao} |{train} \
          occluded RMSE | skill | AO bias | raw AO RMSE | fitted RMSE (a / b) | FLIP mean / p99 | Pareto | Paper |",
     );
-    out.push_str(if split { "|---|---|--:|--:|--:|---|--:|--:|--:|--:|--:|--:|--:|--:|:-:|:-:|\n" } else {
+    out.push_str(if split {
+        "|---|---|--:|--:|--:|---|--:|--:|--:|--:|--:|--:|--:|--:|:-:|:-:|\n"
+    } else {
         "|---|---|--:|--:|--:|---|--:|--:|--:|--:|--:|--:|--:|:-:|:-:|\n"
     });
     let mut fallback_sources: Vec<&str> = Vec::new();
@@ -548,8 +550,10 @@ pub fn bench_markdown(result: &BenchResult, options: &BenchOptions, adapter: &st
     );
     if !options.validation.is_empty() {
         let stems = |paths: &[std::path::PathBuf]| {
-            let names: Vec<String> =
-                paths.iter().map(|p| p.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned())).collect();
+            let names: Vec<String> = paths
+                .iter()
+                .map(|p| p.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned()))
+                .collect();
             names.join(", ")
         };
         text.push_str(&format!(

@@ -5,8 +5,8 @@
 use std::path::{Path, PathBuf};
 
 use crate::live::session::LiveSession;
-pub use crate::spec::edit::{edit_text, same_at_precision};
 use crate::spec::UniformSpec;
+pub use crate::spec::edit::{edit_text, same_at_precision};
 
 /// Why the edited copy was not saved.
 #[derive(Debug, thiserror::Error)]

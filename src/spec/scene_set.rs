@@ -117,15 +117,13 @@ pub fn load_scene_set(path: &Path) -> Result<SceneSet, Report> {
 mod tests {
     use super::*;
 
-    const SCENE: &str =
-        "(camera: (eye: (0.0, 1.0, 3.0), target: (0.0, 0.0, 0.0), fov_y_degrees: 50.0), objects: [(mesh: Sphere(radius: 1.0))])";
+    const SCENE: &str = "(camera: (eye: (0.0, 1.0, 3.0), target: (0.0, 0.0, 0.0), fov_y_degrees: 50.0), objects: [(mesh: Sphere(radius: 1.0))])";
 
     fn project() -> tempfile::TempDir {
         let dir = tempfile::tempdir().expect("temp dir");
         std::fs::create_dir_all(dir.path().join("scenes/sets")).expect("dirs");
         for name in ["a", "b", "c"] {
-            std::fs::write(dir.path().join(format!("scenes/{name}.ron")), SCENE)
-                .expect("scene");
+            std::fs::write(dir.path().join(format!("scenes/{name}.ron")), SCENE).expect("scene");
         }
         dir
     }

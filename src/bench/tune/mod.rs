@@ -230,8 +230,8 @@ fn evaluation(
         Evaluation { number, settings, train, ao_ms, failure, best_so_far: false, within_budget: true };
     let outcome = evaluation.outcome();
     evaluation.within_budget = search::within_budget(&outcome, budget);
-    evaluation.best_so_far = !outcome.error.is_nan()
-        && best.is_none_or(|best| compare(&outcome, &best, budget) == std::cmp::Ordering::Less);
+    evaluation.best_so_far =
+        !outcome.error.is_nan() && best.is_none_or(|best| compare(&outcome, &best, budget) == std::cmp::Ordering::Less);
     evaluation
 }
 
@@ -296,18 +296,15 @@ fn tuned_text(base: &Pipeline, tuned: &Pipeline, settings: &[(String, String)]) 
     let doc = &base.loaded.doc;
     let text = base.loaded.sources.text(doc.file);
     let spec = &tuned.loaded.doc.value;
-    let values: Vec<(String, UniformSpec)> = settings
-        .iter()
-        .filter_map(|(name, _)| spec.uniforms.get(name).map(|u| (name.clone(), u.clone())))
-        .collect();
+    let values: Vec<(String, UniformSpec)> =
+        settings.iter().filter_map(|(name, _)| spec.uniforms.get(name).map(|u| (name.clone(), u.clone()))).collect();
     let failed = |reason: String| Error::Usage(format!("cannot edit {}: {reason}", doc.path.display()));
     let edited = crate::spec::edit::edit_text(&text, &doc.path, &spec.passes, &values).map_err(failed)?;
     let scales: Vec<(String, f32)> = settings
         .iter()
         .filter_map(|(name, value)| Some((name.strip_suffix(".scale")?.to_owned(), value.parse().ok()?)))
         .collect();
-    let edited =
-        crate::spec::edit::edit_relative_sizes(&edited, &doc.path, &scales).map_err(|e| failed(e.reason))?;
+    let edited = crate::spec::edit::edit_relative_sizes(&edited, &doc.path, &scales).map_err(|e| failed(e.reason))?;
     let reread: Document<PipelineSpec> =
         crate::spec::parse_document(0, &doc.path, &edited).map_err(|e| failed(e.to_string()))?;
     if reread.value != *spec {

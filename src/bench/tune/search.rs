@@ -165,12 +165,7 @@ pub fn search(
 }
 
 /// One level of one dimension against one level of another, for every pair: the first that beats `current`.
-fn trade<F: FnMut(&[usize]) -> Outcome>(
-    walk: &mut Walk<F>,
-    x: &[usize],
-    current: &Outcome,
-    levels: &[usize],
-) -> Trade {
+fn trade<F: FnMut(&[usize]) -> Outcome>(walk: &mut Walk<F>, x: &[usize], current: &Outcome, levels: &[usize]) -> Trade {
     for i in 0..x.len() {
         for j in (i + 1)..x.len() {
             for (a, b) in [(i, j), (j, i)] {

@@ -6,10 +6,10 @@
 //! bench counts as the AO's cost (`BenchPoint::ao_passes`). Nothing else is touched: lighting and outline uniforms,
 //! which the AO error cannot see, stay as written.
 
-use crate::{Error, Pipeline};
 use crate::bench::sweep;
 use crate::graph::{FieldSource, Plan};
 use crate::spec::{PipelineSpec, SizeSpec, UniformSpec};
+use crate::{Error, Pipeline};
 
 /// The most levels one dimension may have (a wider integer range is left out, with a note).
 const MAX_LEVELS: u64 = 1 << 20;
@@ -84,7 +84,9 @@ impl Dim {
     pub fn describe(&self) -> String {
         let (last, file) = (self.value(self.levels - 1), &self.file_value);
         match &self.knob {
-            Knob::Uniform { .. } => format!("{} {}..{last} ({} levels; file {file})", self.name(), self.value(0), self.levels),
+            Knob::Uniform { .. } => {
+                format!("{} {}..{last} ({} levels; file {file})", self.name(), self.value(0), self.levels)
+            }
             Knob::Repeat { .. } => format!("{} 0..{last} (0 disables the pass; file {file})", self.name()),
             Knob::Scale { .. } => format!("{} {}..1 in eighths (file {file})", self.name(), self.value(0)),
         }
@@ -143,9 +145,10 @@ fn uniform_dim(name: &str, uniform: &UniformSpec, notes: &mut Vec<String>) -> Op
     let (value, min, max, step, decimals) = match *uniform {
         UniformSpec::F32 { value, min: Some(min), max: Some(max), step } if min < max => {
             let (min, max) = (f64::from(min), f64::from(max));
-            let step = step.map(f64::from).filter(|s| *s > 0.0).unwrap_or_else(|| {
-                10f64.powf(((max - min) / 100.0).log10().floor())
-            });
+            let step = step
+                .map(f64::from)
+                .filter(|s| *s > 0.0)
+                .unwrap_or_else(|| 10f64.powf(((max - min) / 100.0).log10().floor()));
             let decimals = decimals_of(step).max(decimals_of(min));
             (f64::from(value), min, max, step, decimals)
         }
