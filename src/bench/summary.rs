@@ -6,8 +6,8 @@
 use std::fmt::Write as _;
 
 use super::report::{
-    BenchPoint, Cost, MIN_ROUNDS_TO_RANK, best_at_error, comparable, md_cell, pareto_front, ratio, sig, signed,
-    time_cell, unplottable, worst_scene,
+    BenchPoint, Cost, MIN_ROUNDS_TO_RANK, Split, best_at_error, comparable, has_split, headline_scenes, md_cell,
+    pareto_front, ratio, sig, signed, time_cell, unplottable, worst_scene,
 };
 
 /// A few markdown sentences, all on the unfitted error (what a user gets): the "no AO" baseline; the paper's
@@ -24,6 +24,9 @@ pub fn summary(points: &[BenchPoint]) -> String {
     if let Err(mixed) = comparable(points) {
         let _ = write!(out, "No speed comparison: {mixed}.");
         return finish(out);
+    }
+    if has_split(points) {
+        split_sentence(&mut out, points);
     }
     if let Some(none) = points.iter().find(|p| p.is_no_ao) {
         let _ = write!(
@@ -86,8 +89,9 @@ pub fn summary(points: &[BenchPoint]) -> String {
     if let Some((scene, worst)) = worst_scene(p) {
         let _ = write!(
             out,
-            " Over the {} scenes of the set its worst is **{}** (RMSE {}, skill {}).",
-            p.per_scene.len(),
+            " Over the {} {} its worst is **{}** (RMSE {}, skill {}).",
+            headline_scenes(p).len(),
+            if p.train.is_some() { "validation scenes" } else { "scenes of the set" },
             md_cell(scene),
             sig(worst.rmse, 3),
             sig(worst.skill, 3)
@@ -108,6 +112,33 @@ pub fn summary(points: &[BenchPoint]) -> String {
         level_bullets(&mut out, points, paper, Cost::AoPasses);
     }
     out
+}
+
+/// With a validation split: which scenes the figures below are on, and where the train split's are.
+fn split_sentence(out: &mut String, points: &[BenchPoint]) {
+    let names = |split: Split| {
+        let mut names: Vec<&str> = Vec::new();
+        for p in points {
+            for s in p.per_scene.iter().filter(|s| s.split == split) {
+                if !names.contains(&s.scene.as_str()) {
+                    names.push(&s.scene);
+                }
+            }
+        }
+        names.iter().map(|n| md_cell(n)).collect::<Vec<_>>()
+    };
+    let (validation, train) = (names(Split::Validation), names(Split::Train));
+    let _ = write!(
+        out,
+        "Every figure below is the **validation** split's ({} scene{}: {}), which no setting was chosen on; the train \
+         split's ({} scene{}: {}) stands beside it in the table. ",
+        validation.len(),
+        if validation.len() == 1 { "" } else { "s" },
+        validation.join(", "),
+        train.len(),
+        if train.len() == 1 { "" } else { "s" },
+        train.join(", "),
+    );
 }
 
 /// The three bullets (the paper's error, half of it, twice it) ranked by `cost`.
@@ -179,7 +210,8 @@ fn level_sentence(points: &[BenchPoint], paper: usize, level: f64, what: &str, c
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::bench::report::tests::{paper, point, sweep};
+    use crate::bench::report::tests::{error, paper, point, sweep};
+    use crate::bench::report::{SceneError, markdown_table, scene_table};
 
     #[test]
     fn summary_names_cheaper_configurations() {
@@ -251,5 +283,29 @@ mod tests {
         apart.rounds = MIN_ROUNDS_TO_RANK - 1;
         let text = summary(&[paper("paper", 2.0, 0.10), apart]);
         assert!(text.contains("fewer than 3 timing rounds") && !text.contains("× cheaper"), "{text}");
+    }
+
+    #[test]
+    fn with_a_validation_split_the_sentences_and_the_worst_scene_are_the_validation_splits() {
+        let mut p = paper("paper", 2.0, 0.10);
+        let scene = |name: &str, split, rmse| SceneError { scene: name.to_owned(), split, error: error(rmse) };
+        // The train split's worst scene (bunny, 0.30) is worse than anything in validation: it must not be named.
+        p.per_scene = vec![
+            scene("default", Split::Train, 0.05),
+            scene("bunny", Split::Train, 0.30),
+            scene("beetle", Split::Validation, 0.08),
+            scene("spot", Split::Validation, 0.12),
+        ];
+        p.train = Some(error(0.2));
+        let text = summary(std::slice::from_ref(&p));
+        assert!(text.contains("the **validation** split's (2 scenes: beetle, spot)"), "{text}");
+        assert!(text.contains("the train split's (2 scenes: default, bunny)"), "{text}");
+        assert!(text.contains("Over the 2 validation scenes its worst is **spot**"), "{text}");
+        let table = markdown_table(std::slice::from_ref(&p));
+        assert!(table.contains("| validation AO RMSE | train AO RMSE |"), "{table}");
+        assert!(table.contains("| 0.100 | 0.200 |"), "validation then train: {table}");
+        let scenes = scene_table(&[p]);
+        assert!(scenes.contains("| default (train) | bunny (train) | beetle (validation) | spot (validation) |"));
+        assert!(scenes.contains("| spot (0.770) |"), "{scenes}");
     }
 }
