@@ -30,6 +30,12 @@ struct Object {
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(1) var<uniform> obj: Object;
 
+struct Params {
+    ao_facet_normal: u32, // 1: the triangle's normal (the reference's hemisphere), 0: the interpolated normal
+}
+
+@group(0) @binding(2) var<uniform> u: Params;
+
 struct VsOut {
     @builtin(position) clip: vec4<f32>,
     @location(0) view_pos: vec3<f32>,
@@ -57,9 +63,10 @@ fn fs_main(in: VsOut) -> GBuffer {
     // Derivatives taken unconditionally (uniform control flow).
     let face = safe_normalize(cross(dpdy(in.view_pos), dpdx(in.view_pos)), vec3<f32>(0.0, 0.0, 1.0));
     let z = -in.view_pos.z;
+    let interpolated = safe_normalize(in.view_normal, face);
     var out: GBuffer;
-    out.view_depth = vec4<f32>(z, oct_encode(face), 1.0);
-    out.normals = vec4<f32>(safe_normalize(in.view_normal, face), 1.0);
+    out.view_depth = vec4<f32>(z, oct_encode(select(interpolated, face, u.ao_facet_normal != 0u)), 1.0);
+    out.normals = vec4<f32>(interpolated, 1.0);
     out.albedo = obj.base_color;
     return out;
 }
