@@ -61,7 +61,13 @@ struct GBuffer {
 @fragment
 fn fs_main(in: VsOut) -> GBuffer {
     // Derivatives taken unconditionally (uniform control flow).
-    let face = safe_normalize(cross(dpdy(in.view_pos), dpdx(in.view_pos)), vec3<f32>(0.0, 0.0, 1.0));
+    // Each derivative is made unit length before the cross product, so its length is the sine of the angle between
+    // them at any scene scale (safe_normalize's guard is absolute: at 1e-3 units the raw product is ~1e-10).
+    let dx = dpdx(in.view_pos);
+    let dy = dpdy(in.view_pos);
+    let unit_dx = dx * inverseSqrt(max(dot(dx, dx), 1e-37));
+    let unit_dy = dy * inverseSqrt(max(dot(dy, dy), 1e-37));
+    let face = safe_normalize(cross(unit_dy, unit_dx), vec3<f32>(0.0, 0.0, 1.0));
     let z = -in.view_pos.z;
     let interpolated = safe_normalize(in.view_normal, face);
     var out: GBuffer;
