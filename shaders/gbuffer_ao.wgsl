@@ -8,11 +8,12 @@
 // quad on the triangle's edge), so it lies in the triangle's plane whatever the mesh's vertex normals, and
 // cross(dpdy, dpdx) faces the camera whatever the winding (framebuffer y grows downwards): the hemisphere the
 // ray-traced reference integrates over (src/reference/: the geometric normal turned to face the ray), where lighting
-// and outlines keep the interpolated normal.
+// and outlines keep the interpolated normal. `ao_facet_normal` 0 packs the interpolated normal instead (to measure
+// what the choice does: docs/speed-vs-error.md).
 // Outputs, in `writes` order: @location(0) `view_depth` as above; @location(1) `normals` (Rgba16Float) = the
 // interpolated view-space unit normal, w = 1 on geometry (0 on the background); @location(2) `albedo` (Rgba8Unorm)
-// = `base_color`. Inputs: vertex `position`, `normal`; built-ins `proj`, `model_view`, `normal_view`, `base_color`.
-// No tunable constants.
+// = `base_color`. Inputs: vertex `position`, `normal`; built-ins `proj`, `model_view`, `normal_view`, `base_color`;
+// the uniform `ao_facet_normal`. No tunable constants.
 
 #include "common.wgsl"
 #include "octahedral.wgsl"

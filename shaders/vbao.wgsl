@@ -1,6 +1,6 @@
 // vbao.wgsl: ambient occlusion from a visibility bitmask per slice (after Therrien, Levesque & Gilet 2023, "Screen
-// Space Indirect Lighting with Visibility Bitmask"), as a compute pass. It integrates the ray-traced reference's quantity
-// (src/reference/, docs/speed-vs-error.md):
+// Space Indirect Lighting with Visibility Bitmask"), as a compute pass. It integrates the ray-traced reference's
+// quantity (src/reference/, docs/speed-vs-error.md):
 //
 //     AO(p) = (1/pi) * integral over the hemisphere around n of V_R(p, w) * dot(n, w) dw,
 //
@@ -20,31 +20,48 @@
 // `vbao_sectors` bits per slice, each an equal share of the slice's cosine weight: the bit of an angle theta is
 // floor(N * u) with u = (C(theta) - C(edge0)) / (C(edge1) - C(edge0)), so bits are narrow in angle near the normal
 // and wide near the tangent plane and towards v, and a slice's visibility is exactly its open weight times the
-// fraction of bits left clear. A depth sample S is a surface seen from the camera, and the solid behind it is taken
-// to be `vbao_thickness` long along the camera ray through S: the segment [S, S + thickness * normalize(S)]. That
-// segment is clipped to the ball of radius R around p (only occluders within R count, as in the reference; a segment
-// whose front is beyond R but whose back reaches into the ball counts for its part inside) and to the slice's
-// hemisphere (n_p . x >= 0), projected onto the slice plane, and the bits between its two ends' angles are set
-// (ends rounded to the nearest sector boundary, so the union of abutting segments is exact up to its outer ends).
-// Thickness infinite gives back GTAO's height field up to the sector rounding; thickness 0 sees nothing.
+// fraction of bits left clear (the paper's sectors are uniform in angle and count alike: not the cosine-weighted
+// integral the reference takes). A depth sample S is a surface seen from the camera; the solid behind it is the
+// segment [S, S + t * normalize(S)] along the camera ray through S, t its thickness. That segment is clipped to the
+// ball of radius R around p (only occluders within R count, as in the reference; a segment whose front is beyond R
+// but whose back reaches into the ball counts for its part inside) and to the slice's hemisphere (n_p . x >= 0), and
+// the bits between the angles of its two ends in the slice plane (their coordinates along v and e) are set, ends
+// rounded to the nearest sector boundary, so the union of abutting segments is exact up to its outer ends.
 //
-// vbao_thickness is in view units (world units: the view is rigid), as the radius is, because how far a solid
-// extends behind what the camera sees is a property of the objects, not of their distance from the camera: a
-// thickness relative to depth would make a table leg thicker as the camera backs off. It scales with the scene as
-// the radius does (assets/hard-cases.ron lists both as lengths).
+// The thickness t is measured, not assumed, where it can be: `back_depth` holds the view depth of the nearest back
+// face under each pixel (backface_depth.wgsl, a scene pass with `cull: Front`), and for a closed mesh that is where
+// the camera ray through S leaves the object, so t = (back - z) |S| / z, exactly the object's extent along that ray
+// (a table top 0.06 thick is 0.06 thick, a box standing on the floor reaches down to the floor). Where no back face
+// lies behind S (an open surface: the floor, a single-sided wall, an open shell's rim) t = `vbao_thickness`: a sheet
+// is thin. vbao_thickness is in view units (world units: the view is rigid), as the radius is, because how far a
+// sheet extends behind what the camera sees is a property of the object, not of its distance from the camera (a
+// thickness relative to depth would thicken a table leg as the camera backs off); it scales with the scene as the
+// radius does (assets/hard-cases.ron lists both as lengths).
+//
+// Thin solids sampled sparsely would leave gaps between their samples' segments (a 0.02 plate seen by 16 samples is
+// 16 slivers), so consecutive samples of one march that lie on one surface are linked: when the chord between their
+// front points lies within vbao_link_slope (a sine) of both their facet tangent planes, the bits of the hull of
+// their two intervals are set, the solid between them. A depth step onto another object (the floor, then a leg)
+// rises steeply out of both planes and is not bridged: that is what keeps the gap under a table open.
 //
 // As in gtao.wgsl: samples on each side at ((j + jitter) / steps)^vbao_step_power of the projected radius, read at
-// the centre of the G-buffer texel they fall in and projected onto the slice plane; the pixel's own texel (and
-// anything within 1e-4 |p| in the slice plane) is skipped; a sample whose front does not rise above p's tangent
-// plane by vbao_min_elevation (a sine; the 16-bit normals' guard, see gtao_toon.ron) is skipped (for a front-facing
-// normal its whole segment lies deeper still); off-screen ends a side's march, background samples are open; a 4x4
-// Bayer pattern turns the slices and interleaved gradient noise jitters the steps, for a 4x4 denoise to average.
-// The normal's angle gamma is clamped to [-pi/2, pi/2] (a normal facing away from the camera is taken as
-// perpendicular to v: the reference's geometric normal always faces the ray, and pipelines/vbao_toon.ron feeds this
-// shader the facet normal). AO = the sum of the visible slice weights over the sum of the open ones (exactly 1 on
-// an open surface at any slice count). The target may be smaller than the G-buffer (each target pixel reads the
-// G-buffer texel under its centre, `map_texel`).
+// the centre of the G-buffer texel they fall in; the pixel's own texel (and anything within 1e-4 |p|) is skipped; a
+// sample whose front does not rise above p's tangent plane by vbao_min_elevation (a sine; the guard of gtao_toon.ron)
+// is skipped (for a front-facing normal its whole segment lies deeper still); off-screen ends a side's march,
+// background samples are open; a 4x4 Bayer pattern turns the slices and interleaved gradient noise jitters the
+// steps, for a 4x4 denoise to average. The normal is the facet normal packed into `view_depth` by gbuffer_ao.wgsl
+// (the reference's hemisphere: see docs/speed-vs-error.md), its angle gamma clamped to [-pi/2, pi/2] (a normal facing
+// away from the camera, possible only for an interpolated normal, is taken as perpendicular to v). AO = the sum of
+// the visible slice weights over the sum of the open ones (exactly 1 on an open surface at any slice count).
 //
+// A compute pass (one invocation per AO texel, 8x8 workgroups, dispatched per pixel of the AO target; on lavapipe it
+// measured faster than the same body as a fragment pass), storing through `ao` (R32Float: R16Float is not a
+// WebGPU storage format). The target may be smaller than the G-buffer: each texel reads the G-buffer texel under its
+// centre (`map_texel`) and marches in full-resolution texels. Inputs: `view_depth` (Rgba32Float: linear view depth,
+// octahedral facet normal, 1; all 0 on the background), `back_depth` (R32Float, 0 = no back face). Output: AO (1 =
+// open) in every channel. Numbers that matter are the vbao_* uniforms (pipelines/vbao_half.ron has the measurements
+// behind their defaults); the epsilons here are numerical guards.
+
 #include "common.wgsl"
 #include "octahedral.wgsl"
 
