@@ -291,6 +291,8 @@ snapshot_tests!(
     ssao_toon_improved,
     textured_toon,
     toon_ao,
+    vbao_half,
+    vbao_toon,
 );
 
 #[test]
