@@ -60,7 +60,8 @@ fn the_bitmask_ao_reads_exactly_one_on_open_planes() {
           objects: [(mesh: Plane(size: (10000.0, 10000.0)))])",
     )
     .expect("write scene");
-    let scenes = [tilted, root().join("assets/scenes/hard/grazing_80.ron"), root().join("assets/scenes/hard/grazing_85.ron")];
+    let scenes =
+        [tilted, root().join("assets/scenes/hard/grazing_80.ron"), root().join("assets/scenes/hard/grazing_85.ron")];
     for (pipeline, raw) in [("pipelines/vbao_toon.ron", "ao@vbao"), ("pipelines/vbao_half.ron", "ao_half@vbao")] {
         for scene in &scenes {
             let (ao, depth, _) = render(pipeline, &[], Some(scene), (160, 90), raw);
@@ -76,18 +77,21 @@ fn the_bitmask_ao_reads_exactly_one_on_open_planes() {
 /// Decodes the octahedral normal of `view_depth`'s y and z (`shaders/octahedral.wgsl`).
 fn oct_decode(e: [f32; 2]) -> Vec3 {
     let z = 1.0 - e[0].abs() - e[1].abs();
-    let (x, y) = if z >= 0.0 {
-        (e[0], e[1])
-    } else {
-        ((1.0 - e[1].abs()) * e[0].signum(), (1.0 - e[0].abs()) * e[1].signum())
-    };
+    let (x, y) =
+        if z >= 0.0 { (e[0], e[1]) } else { ((1.0 - e[1].abs()) * e[0].signum(), (1.0 - e[0].abs()) * e[1].signum()) };
     Vec3::new(x, y, z).normalize()
 }
 
 /// The view-space normal, facing the camera, of the nearest triangle under pixel `(x, y)`, by brute force.
 fn traced_normal(tris: &[[Vec3; 3]], inv_proj: Mat4, size: (u32, u32), x: u32, y: u32) -> Option<Vec3> {
     let ndc = |z: f32| {
-        let v = inv_proj * Vec4::new((x as f32 + 0.5) / size.0 as f32 * 2.0 - 1.0, 1.0 - (y as f32 + 0.5) / size.1 as f32 * 2.0, z, 1.0);
+        let v = inv_proj
+            * Vec4::new(
+                (x as f32 + 0.5) / size.0 as f32 * 2.0 - 1.0,
+                1.0 - (y as f32 + 0.5) / size.1 as f32 * 2.0,
+                z,
+                1.0,
+            );
         v.truncate() / v.w
     };
     let (a, b) = (ndc(1.0), ndc(0.5));
@@ -131,12 +135,11 @@ fn the_ao_normal_is_the_facet_normal_of_the_triangle_under_the_pixel() {
     .expect("write scene");
     let size = (96, 54);
     let angle_errors = |facet: &str| {
-        let (_, depth, scene) = render("pipelines/vbao_toon.ron", &[("ao_facet_normal", facet)], Some(&scene), size, "ao");
+        let (_, depth, scene) =
+            render("pipelines/vbao_toon.ron", &[("ao_facet_normal", facet)], Some(&scene), size, "ao");
         let camera = reference_camera(&scene.camera, size, Cull::Back);
-        let tris: Vec<[Vec3; 3]> = scene_triangles(&scene)
-            .iter()
-            .map(|t| t.map(|p| camera.view.transform_point3(p)))
-            .collect();
+        let tris: Vec<[Vec3; 3]> =
+            scene_triangles(&scene).iter().map(|t| t.map(|p| camera.view.transform_point3(p))).collect();
         let inv_proj = camera.proj.inverse();
         let mut errors = Vec::new();
         for y in 0..size.1 {
@@ -198,7 +201,8 @@ fn thin_plates_above_a_floor_occlude_only_what_is_behind_them() {
                     (mesh: Plane(size: (0.9, 0.8)), transform: (translation: (0.7, 0.25, 0.2)))])",
     )
     .expect("write scene");
-    let result = bench(&["pipelines/vbao_toon.ron", "pipelines/gtao_toon.ron"], &["vbao_toon:vbao_thickness=4"], &scene);
+    let result =
+        bench(&["pipelines/vbao_toon.ron", "pipelines/gtao_toon.ron"], &["vbao_toon:vbao_thickness=4"], &scene);
     let rmse = |label: &str| {
         let point = result.points.iter().find(|p| p.label == label).unwrap_or_else(|| panic!("no point {label}"));
         (point.ao.rmse, point.ao.skill)
