@@ -173,12 +173,14 @@ fn bench(pipelines: &[&str], sweeps: &[&str], scene: &Path) -> pipewright::bench
         frames: 1,
         rounds: 1,
         scenes: vec![scene.to_path_buf()],
+        validation: Vec::new(),
         ao: "ao".into(),
         raw_ao: None,
         spp: 64,
         radius: 0.5,
         seed: 0,
         progress: false,
+        reference_cache: None,
     };
     run(support::gpu(), &options).unwrap_or_else(|e| panic!("{e}"))
 }
