@@ -25,6 +25,8 @@ pub mod mesh;
 pub mod output;
 #[cfg(feature = "reference")]
 pub mod reference;
+pub mod readout;
+pub mod request;
 pub mod scaffold;
 pub mod scene;
 pub mod shader;

@@ -74,20 +74,34 @@ enum Command {
         /// The directory to create (refused if it exists).
         name: PathBuf,
     },
-    /// Render a pipeline headless and save its output (or any texture) as PNG.
+    /// Render a pipeline headless and save its output, any texture, level or storage buffer: PNG (8-bit, mapped to
+    /// a printed range; 16-bit with --png16), EXR or NPY (every value as stored); buffers as NPY, JSON or CSV.
     Render {
         /// The pipeline file.
         pipeline: PathBuf,
-        /// Where to write the PNG.
-        #[arg(short, long)]
-        output: PathBuf,
+        /// Where to write: `.png`, `.exr` or `.npy` (a buffer: `.npy`, `.json`, `.csv`).
+        #[arg(short, long, required_unless_present = "out_dir", conflicts_with = "out_dir")]
+        output: Option<PathBuf>,
         /// Output size, WIDTHxHEIGHT in pixels.
         #[arg(long, default_value = "1280x720", value_parser = parse_size)]
         size: (u32, u32),
         /// Save this texture instead of the output; `NAME@PASS` takes it as it is right after pass PASS, `NAME#LEVEL`
-        /// one mip level of it.
+        /// one mip level of it. Repeatable with --out-dir (all from one frame).
         #[arg(long)]
-        texture: Option<String>,
+        texture: Vec<String>,
+        /// Save this storage buffer (`.npy`: N, or N×C for vectors; `.json`; `.csv`). Repeatable with --out-dir.
+        #[arg(long)]
+        buffer: Vec<String>,
+        /// Write every --texture and --buffer into this directory, one file each (NAME, NAME-level2,
+        /// NAME-after-PASS; buffers as .npy), from one frame.
+        #[arg(long)]
+        out_dir: Option<PathBuf>,
+        /// The texture file type with --out-dir.
+        #[arg(long, value_enum, default_value_t = FileFormatArg::Exr, requires = "out_dir")]
+        format: FileFormatArg,
+        /// Write `.png` files with 16 bits per channel (the unorm formats only: every step kept, no mapping).
+        #[arg(long)]
+        png16: bool,
         /// Override a uniform: NAME=VALUE (repeatable).
         #[arg(long = "set", value_name = "NAME=VALUE")]
         sets: Vec<String>,
@@ -152,12 +166,13 @@ enum Command {
         out: Option<PathBuf>,
     },
     /// Ray-trace ground-truth ambient occlusion of a scene file on the CPU, for exactly the pixels and camera the
-    /// GPU's scene passes see at that size. Writes the float file (AO, view depth, coverage, standard error; see
-    /// docs/speed-vs-error.md) and a PNG preview beside it.
+    /// GPU's scene passes see at that size. Writes AO, view depth, coverage and standard error (see
+    /// docs/speed-vs-error.md) as a float file, EXR or NPY, and a PNG preview beside it.
     Reference {
         /// The scene file.
         scene: PathBuf,
-        /// Where to write the float file (must end in `.bin`); the preview goes to the same path with `.png`.
+        /// Where to write: `.bin` (the PWF32 float file), `.exr` (channels ao, coverage, depth, std_error) or `.npy`
+        /// (H×W×4 float32 in the order ao, depth, coverage, std_error); the preview goes to the same path with `.png`.
         #[arg(short, long)]
         output: PathBuf,
         /// Image size, WIDTHxHEIGHT.
@@ -233,6 +248,10 @@ enum Command {
         /// The AO texture read from each pipeline (its final version).
         #[arg(long, default_value = "ao")]
         ao: String,
+        /// Also write each pipeline's error map, unscaled, as DIR/STEM-error.exr (channels ao, reference, error =
+        /// ao − reference, std_error).
+        #[arg(long, value_name = "DIR")]
+        error_maps: Option<PathBuf>,
         /// Frames rendered before the AO is read: a pipeline that accumulates over frames shows its AO after this many.
         #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=100000))]
         frames: u32,
@@ -250,6 +269,14 @@ enum Command {
         #[arg(long, default_value = "1280x720", value_parser = parse_size)]
         size: (u32, u32),
     },
+}
+
+/// `render --format`.
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum FileFormatArg {
+    Exr,
+    Npy,
+    Png,
 }
 
 /// How the ground truth is traced (`reference` and `bench`).
@@ -330,11 +357,36 @@ fn main() -> ExitCode {
         }
         Some(Command::New { name }) => pipewright::scaffold::new_project(&name)
             .map(|pipeline| outln!("wrote {}; run it with `pipewright run {}`", name.display(), pipeline.display())),
-        Some(Command::Render { pipeline, output, size, texture, sets, scene, frames, timings, time, fps }) => {
+        Some(Command::Render {
+            pipeline,
+            output,
+            size,
+            texture,
+            buffer,
+            out_dir,
+            format,
+            png16,
+            sets,
+            scene,
+            frames,
+            timings,
+            time,
+            fps,
+        }) => {
             let clock = (time, fps.map_or(0.0, |fps| 1.0 / fps));
-            let job =
-                RenderJob { texture: texture.as_deref(), sets: &sets, scene: scene.as_deref(), frames, timings, clock };
-            render(&pipeline, &output, size, &job)
+            let format = match format {
+                FileFormatArg::Exr => output::TextureFile::Exr,
+                FileFormatArg::Npy => output::TextureFile::Npy,
+                FileFormatArg::Png => output::TextureFile::Png,
+            };
+            let target = match (output, out_dir) {
+                (_, Some(dir)) => pipewright::readout::Target::Dir { dir, format },
+                (Some(file), None) => pipewright::readout::Target::File(file),
+                (None, None) => unreachable!("clap requires -o or --out-dir"),
+            };
+            let saves = pipewright::readout::Job { textures: texture, buffers: buffer, target, png16 };
+            let job = RenderJob { sets: &sets, scene: scene.as_deref(), frames, timings, clock };
+            render(&pipeline, &saves, size, &job)
         }
         Some(Command::Check { pipelines, json, size }) => return check(&pipelines, json, size),
         Some(Command::Plan { pipeline, size }) => plan(&pipeline, size),
@@ -390,7 +442,7 @@ fn main() -> ExitCode {
         Some(Command::Profile { pipelines, size, frames, out }) => profile(pipelines, size, frames, out.as_deref()),
         Some(Command::Montage { output, pipelines, size, columns }) => montage(&output, &pipelines, size, columns),
         Some(Command::HardCases(args)) => return hard_cases(&args),
-        Some(Command::AoFigure { output, pipelines, scene, size, ao, frames, reference }) => {
+        Some(Command::AoFigure { output, pipelines, scene, size, ao, error_maps, frames, reference }) => {
             let options = pipewright::bench::figure::FigureOptions {
                 pipelines,
                 scene,
@@ -400,7 +452,7 @@ fn main() -> ExitCode {
                 params: reference.params(),
                 progress: true,
             };
-            ao_figure(&output, &options)
+            ao_figure(&output, &options, error_maps.as_deref())
         }
     };
     match result {
@@ -446,14 +498,19 @@ fn run_default() -> Result<(), Error> {
         false => pipeline.with_extension("png"),
     };
     outln!("no command given and no display: rendering {} headless (see `pipewright --help`)", pipeline.display());
-    let job = RenderJob { texture: None, sets: &[], scene: None, frames: 1, timings: true, clock: (0.0, 0.0) };
-    render(&pipeline, &out, (1280, 720), &job)
+    let job = RenderJob { sets: &[], scene: None, frames: 1, timings: true, clock: (0.0, 0.0) };
+    let saves = pipewright::readout::Job {
+        textures: Vec::new(),
+        buffers: Vec::new(),
+        target: pipewright::readout::Target::File(out),
+        png16: false,
+    };
+    render(&pipeline, &saves, (1280, 720), &job)
 }
 
 /// What `render` does besides the pipeline, the output file and the size.
 #[derive(Clone, Copy)]
 struct RenderJob<'a> {
-    texture: Option<&'a str>,
     sets: &'a [String],
     scene: Option<&'a Path>,
     frames: u32,
@@ -474,39 +531,28 @@ fn load_with_sets(path: &Path, sets: &[String], scene: Option<&Path>) -> Result<
     Ok(pipeline)
 }
 
-fn render(path: &Path, out: &Path, size: (u32, u32), job: &RenderJob) -> Result<(), Error> {
-    let RenderJob { texture, sets, scene, frames, timings, clock } = *job;
+fn render(path: &Path, saves: &pipewright::readout::Job, size: (u32, u32), job: &RenderJob) -> Result<(), Error> {
+    let RenderJob { sets, scene, frames, timings, clock } = *job;
     let started = Instant::now();
-    check_output(out, pipewright::fsio::write::PNG, &[])?;
+    pipewright::readout::check_target(saves)?;
     let pipeline = load_with_sets(path, sets, scene)?;
-    check_output(out, pipewright::fsio::write::PNG, &pipeline.loaded.sources.paths())?;
+    let line = pipewright::request::CommandLine::new(&std::env::args().collect::<Vec<_>>());
+    let outputs = pipewright::readout::Outputs::plan(&pipeline, saves, &line)?;
     let gpu = Gpu::new()?;
     eprintln!("adapter: {}", gpu.describe());
     let mut options = CompileOptions::new(size.0, size.1);
     options.limits = pipewright::device_limits(&gpu);
-    if let Some(texture) = texture {
-        options = options.showing(texture);
-    }
-    let compiled = pipeline.compile(&options)?;
+    let compiled = pipeline.compile(&outputs.options(options))?;
+    outputs.check(&compiled.plan, &line)?;
     let mut renderer = Renderer::new(&gpu, &pipeline, compiled.plan)?;
     print_mesh_warnings(&renderer.scene_warnings);
+    let captures = outputs.add_captures(&gpu, &mut renderer)?;
     (renderer.executor.time, renderer.frame_seconds) = clock;
     let frame_timings = renderer.render(&gpu, frames, timings)?;
-    let data = renderer.read_output(&gpu)?;
-    let mapping = output::auto_mapping(&data);
-    output::save_png(&data, mapping, out)?;
-    let plan = renderer.executor.plan();
-    let shown = &plan.textures[plan.output.0.0];
-    outln!(
-        "wrote {} ({}, {:?} {}×{}, {}) in {:.0} ms",
-        out.display(),
-        shown.name,
-        shown.format,
-        data.width,
-        data.height,
-        mapping,
-        started.elapsed().as_secs_f64() * 1e3
-    );
+    for line in outputs.save(&gpu, &renderer, &captures)? {
+        outln!("{line}");
+    }
+    outln!("rendered in {:.0} ms", started.elapsed().as_secs_f64() * 1e3);
     if let Some(t) = frame_timings {
         let over =
             if frames > 1 { format!("median of {} frames after the first", frames - 1) } else { "one frame".into() };
@@ -595,9 +641,9 @@ fn write_file(path: &Path, bytes: &[u8]) -> Result<(), Error> {
     Ok(pipewright::fsio::write_atomic(path, bytes)?)
 }
 
-/// Writes a reference's float file and its PNG preview (AO as grey; sky is 1, white).
+/// Writes a reference's file (`.bin`, `.exr`, `.npy`) and its PNG preview (AO as grey; sky is 1, white).
 fn save_reference(image: &pipewright::reference::ReferenceImage, path: &Path) -> Result<PathBuf, Error> {
-    image.to_float_buffer().save(path)?;
+    image.save(path)?;
     let preview = path.with_extension("png");
     let data = pipewright::gpu::TextureData {
         width: image.width,
@@ -622,7 +668,7 @@ fn reference(
         return Err(Error::Usage(format!("--size {}x{}: each side must be at most {max}", size.0, size.1)));
     }
     let preview_path = out.with_extension("png");
-    check_output(out, pipewright::fsio::write::FLOAT_FILE, &[scene_path.to_path_buf()])?;
+    check_output(out, pipewright::fsio::write::REFERENCE_FILE, &[scene_path.to_path_buf()])?;
     check_output(&preview_path, pipewright::fsio::write::PNG, &[scene_path.to_path_buf()])?;
     let sources = pipewright::diag::Sources::new();
     let source = pipewright::spec::load_scene_file(&sources, scene_path, None)?;
@@ -631,7 +677,7 @@ fn reference(
     print_mesh_warnings(&scene.warnings);
     let mut inputs = sources.paths();
     inputs.extend(scene.mesh_files.iter().cloned());
-    check_output(out, pipewright::fsio::write::FLOAT_FILE, &inputs)?;
+    check_output(out, pipewright::fsio::write::REFERENCE_FILE, &inputs)?;
     check_output(&preview_path, pipewright::fsio::write::PNG, &inputs)?;
     let traced = pipewright::reference::reference_scene(&scene);
     let camera = pipewright::reference::reference_camera(&scene.camera, size, cull);
@@ -679,7 +725,11 @@ fn bench(options: &pipewright::bench::run::BenchOptions, out: &Path) -> Result<(
     Ok(())
 }
 
-fn ao_figure(out: &Path, options: &pipewright::bench::figure::FigureOptions) -> Result<(), Error> {
+fn ao_figure(
+    out: &Path,
+    options: &pipewright::bench::figure::FigureOptions,
+    error_maps: Option<&Path>,
+) -> Result<(), Error> {
     let mut inputs = options.pipelines.clone();
     inputs.push(options.scene.clone());
     check_output(out, pipewright::fsio::write::PNG, &inputs)?;
@@ -688,6 +738,11 @@ fn ao_figure(out: &Path, options: &pipewright::bench::figure::FigureOptions) -> 
     let figure = pipewright::bench::figure::ao_figure(&gpu, options)?;
     let montage = figure.montage()?;
     montage.save(out)?;
+    if let Some(dir) = error_maps {
+        for path in figure.save_error_maps(dir)? {
+            outln!("wrote {}", path.display());
+        }
+    }
     for line in figure.summary() {
         outln!("{line}");
     }

@@ -3,6 +3,10 @@
 //!
 //! May use: `spec` (the format a texture was stored in).
 
+mod bytes;
+
+pub use bytes::TexelBytes;
+
 use crate::spec::Format;
 
 /// A texture as plain data (what the GPU layer reads back, what `output` and `reference` take): RGBA f32 per
@@ -17,6 +21,35 @@ pub struct TextureData {
     pub format: Format,
     /// `width × height` texels.
     pub texels: Vec<[f32; 4]>,
+}
+
+/// A storage buffer as read back ([`crate::gpu::Executor::read_buffer`]): its words as stored, and what its file
+/// declares them to be.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct BufferData {
+    /// Its name in the pipeline file.
+    pub name: String,
+    /// The element type the file declares.
+    pub element: crate::spec::Element,
+    /// `length × element bytes / 4` little-endian 32-bit words.
+    pub words: Vec<u32>,
+}
+
+impl BufferData {
+    /// Values per element: 1 for the scalars, 2 for `Vec2`, 4 for `Vec4`.
+    pub fn components(&self) -> usize {
+        (self.element.bytes() / 4) as usize
+    }
+
+    /// Elements held.
+    pub fn len(&self) -> usize {
+        self.words.len() / self.components().max(1)
+    }
+
+    /// Whether it holds no element.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
 }
 
 impl TextureData {

@@ -135,6 +135,15 @@ impl AoFigure {
         Ok(montage)
     }
 
+    /// Writes each column's error map, unscaled, as `dir/LABEL-error.exr` ([`super::error_map`]); returns the paths.
+    pub fn save_error_maps(&self, dir: &std::path::Path) -> Result<Vec<PathBuf>, Error> {
+        let mut paths = Vec::with_capacity(self.columns.len());
+        for column in &self.columns {
+            paths.push(super::error_map::save_error_map(dir, &column.label, &column.ao, &self.reference)?);
+        }
+        Ok(paths)
+    }
+
     /// One line per column: label, unfitted RMSE, occluded RMSE, bias and skill; then the reference's mean standard
     /// error.
     pub fn summary(&self) -> Vec<String> {

@@ -5,6 +5,7 @@
 //! May use: everything below the front ends (`graph`, `gpu`, `scene`, `output`, `reference`).
 
 pub mod cpu_time;
+pub mod error_map;
 pub mod figure;
 pub mod metrics;
 pub mod pareto;

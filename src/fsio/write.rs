@@ -55,8 +55,10 @@ pub struct OutputKind {
 
 /// A PNG image (`render`, `montage`, previews, screenshots).
 pub const PNG: OutputKind = OutputKind { what: "the PNG image", extensions: &[".png"] };
-/// A `PWF32` float file (`reference`).
+/// A `PWF32` float file (float snapshots).
 pub const FLOAT_FILE: OutputKind = OutputKind { what: "the float file", extensions: &[".bin"] };
+/// A reference image (`reference -o`): the `PWF32` float file, or EXR and NPY with the same four channels.
+pub const REFERENCE_FILE: OutputKind = OutputKind { what: "the reference file", extensions: &[".bin", ".exr", ".npy"] };
 /// A markdown report (`profile --out`, `hard-cases --out`).
 pub const MARKDOWN: OutputKind = OutputKind { what: "the markdown report", extensions: &[".md"] };
 

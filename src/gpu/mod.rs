@@ -16,8 +16,8 @@ pub mod viewer_blit;
 pub mod workaround;
 
 pub use context::{DeviceCounters, Gpu, GpuError, INSTALL_HINT};
-pub use executor::{Executor, FrameStats, MAX_FRAMES_IN_FLIGHT, MeshBuffers, ResourceReport};
-pub use readback::TextureData;
+pub use executor::{CaptureId, Executor, FrameStats, MAX_FRAMES_IN_FLIGHT, MeshBuffers, ResourceReport};
+pub use readback::{TexelBytes, TextureData};
 #[cfg(feature = "live")]
 pub use surface::{PanelDraw, Shown, WindowSurface};
 pub use timings::{FrameTimings, PassTiming, RING_SLOTS, TimingMode, TimingSource, TimingStats, median};

@@ -1,69 +1,105 @@
-//! Copying a GPU texture back to the CPU as f32 RGBA, whatever its format.
-
-use half::f16;
+//! Copying a GPU texture back to the CPU: its bytes as stored ([`TexelBytes`]), or decoded to f32 RGBA whatever its
+//! format ([`TexelBytes::decode`]).
 
 use super::context::{Gpu, GpuError};
-use crate::graph::format::TexelKind;
 use crate::spec::Format;
-pub use crate::texture_data::TextureData;
+pub use crate::texture_data::{TexelBytes, TextureData};
 
-/// Reads mip level `level` (of `size`) of `texture` (of `format`) back. Blocks until the GPU is done.
+/// Reads mip level `level` (of `size`) of `texture` (of `format`) back as f32 RGBA. Blocks until the GPU is done.
 pub fn read_texture(
     gpu: &Gpu,
     texture: &wgpu::Texture,
     format: Format,
-    (level, size): (u32, (u32, u32)),
+    level: (u32, (u32, u32)),
     label: &str,
 ) -> Result<TextureData, GpuError> {
-    if format == Format::Depth24Plus {
-        return Err(GpuError::Readback {
-            texture: label.into(),
-            reason: "Depth24Plus cannot be copied to the CPU; use Depth32Float".into(),
-        });
-    }
-    let bytes_per_texel = format.bytes_per_texel();
-    let unpadded = size.0 * bytes_per_texel;
-    let padded = unpadded.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-    let buffer_label = format!("{label} readback");
-    let buffer = gpu.scoped(&buffer_label, |d| {
-        d.create_buffer(&wgpu::BufferDescriptor {
-            label: Some(&buffer_label),
-            size: u64::from(padded) * u64::from(size.1),
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        })
-    })?;
+    Ok(read_texture_bytes(gpu, texture, format, level, label)?.decode())
+}
+
+/// Reads mip level `level` (of `size`) of `texture` (of `format`) back as the bytes it stores, so nothing is lost
+/// (u32 above 2^24, f16 bit patterns). Blocks until the GPU is done.
+pub fn read_texture_bytes(
+    gpu: &Gpu,
+    texture: &wgpu::Texture,
+    format: Format,
+    level: (u32, (u32, u32)),
+    label: &str,
+) -> Result<TexelBytes, GpuError> {
+    let staging = Staging::new(gpu, format, level, label)?;
     let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
-    let aspect = if format.is_depth() { wgpu::TextureAspect::DepthOnly } else { wgpu::TextureAspect::All };
-    encoder.copy_texture_to_buffer(
-        wgpu::TexelCopyTextureInfo { texture, mip_level: level, origin: wgpu::Origin3d::ZERO, aspect },
-        wgpu::TexelCopyBufferInfo {
-            buffer: &buffer,
-            layout: wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(padded),
-                rows_per_image: Some(size.1),
-            },
-        },
-        wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
-    );
+    staging.record_copy(&mut encoder, texture);
     gpu.queue.submit([encoder.finish()]);
-    map_for_reading(gpu, &buffer, label)?;
-    let mapped = buffer
-        .slice(..)
-        .get_mapped_range()
-        .map_err(|e| GpuError::Readback { texture: label.into(), reason: e.to_string() })?;
-    let mut texels = Vec::with_capacity(size.0 as usize * size.1 as usize);
-    for row in 0..size.1 {
-        let start = (row * padded) as usize;
-        let line = &mapped[start..start + unpadded as usize];
-        for texel in line.chunks_exact(bytes_per_texel as usize) {
-            texels.push(decode(format, texel));
+    staging.read(gpu, label)
+}
+
+/// A buffer one mip level of a texture is copied into (rows padded to wgpu's alignment), to be mapped later: the
+/// readback above, and the mid-frame copies of `Executor::add_capture`.
+pub(crate) struct Staging {
+    buffer: wgpu::Buffer,
+    format: Format,
+    level: u32,
+    size: (u32, u32),
+    padded: u32,
+}
+
+impl Staging {
+    /// A buffer for level `level` (of `size`) of a texture of `format`; Depth24Plus has no bytes to copy.
+    pub(crate) fn new(gpu: &Gpu, format: Format, (level, size): (u32, (u32, u32)), label: &str) -> Result<Self, GpuError> {
+        if format == Format::Depth24Plus {
+            return Err(GpuError::Readback {
+                texture: label.into(),
+                reason: "Depth24Plus cannot be copied to the CPU; use Depth32Float".into(),
+            });
         }
+        let unpadded = size.0 * format.bytes_per_texel();
+        let padded = unpadded.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let buffer_label = format!("{label} readback");
+        let buffer = gpu.scoped(&buffer_label, |d| {
+            d.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(&buffer_label),
+                size: u64::from(padded) * u64::from(size.1),
+                usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+                mapped_at_creation: false,
+            })
+        })?;
+        Ok(Self { buffer, format, level, size, padded })
     }
-    drop(mapped);
-    buffer.unmap();
-    Ok(TextureData { width: size.0, height: size.1, format, texels })
+
+    /// Records the copy of the level out of `texture` (of the format and size this was made for).
+    pub(crate) fn record_copy(&self, encoder: &mut wgpu::CommandEncoder, texture: &wgpu::Texture) {
+        let aspect = if self.format.is_depth() { wgpu::TextureAspect::DepthOnly } else { wgpu::TextureAspect::All };
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo { texture, mip_level: self.level, origin: wgpu::Origin3d::ZERO, aspect },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &self.buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(self.padded),
+                    rows_per_image: Some(self.size.1),
+                },
+            },
+            wgpu::Extent3d { width: self.size.0, height: self.size.1, depth_or_array_layers: 1 },
+        );
+    }
+
+    /// Waits for the submitted copy and returns the texels, padding removed.
+    pub(crate) fn read(&self, gpu: &Gpu, label: &str) -> Result<TexelBytes, GpuError> {
+        map_for_reading(gpu, &self.buffer, label)?;
+        let mapped = self
+            .buffer
+            .slice(..)
+            .get_mapped_range()
+            .map_err(|e| GpuError::Readback { texture: label.into(), reason: e.to_string() })?;
+        let unpadded = (self.size.0 * self.format.bytes_per_texel()) as usize;
+        let mut bytes = Vec::with_capacity(unpadded * self.size.1 as usize);
+        for row in 0..self.size.1 as usize {
+            let start = row * self.padded as usize;
+            bytes.extend_from_slice(&mapped[start..start + unpadded]);
+        }
+        drop(mapped);
+        self.buffer.unmap();
+        Ok(TexelBytes { width: self.size.0, height: self.size.1, format: self.format, bytes })
+    }
 }
 
 /// Copies `source` (a buffer with `COPY_SRC`) back to the CPU. Blocks until the GPU is done.
@@ -99,87 +135,5 @@ fn map_for_reading(gpu: &Gpu, buffer: &wgpu::Buffer, label: &str) -> Result<(), 
         Ok(Ok(())) => Ok(()),
         Ok(Err(e)) => Err(error(e.to_string())),
         Err(_) => Err(error("map callback dropped".into())),
-    }
-}
-
-fn decode(format: Format, bytes: &[u8]) -> [f32; 4] {
-    let channels = format.channels() as usize;
-    let mut out = [0.0, 0.0, 0.0, 1.0];
-    match format.texel_kind() {
-        TexelKind::Unorm if format == Format::Rgb10a2Unorm => {
-            let v = u32::from_le_bytes([bytes[0], bytes[1], bytes[2], bytes[3]]);
-            out = [
-                (v & 0x3ff) as f32 / 1023.0,
-                ((v >> 10) & 0x3ff) as f32 / 1023.0,
-                ((v >> 20) & 0x3ff) as f32 / 1023.0,
-                (v >> 30) as f32 / 3.0,
-            ];
-        }
-        TexelKind::Unorm => {
-            for c in 0..channels {
-                out[c] = f32::from(bytes[c]) / 255.0;
-            }
-            if format == Format::Bgra8Unorm {
-                out.swap(0, 2);
-            }
-        }
-        TexelKind::F16 => {
-            for c in 0..channels {
-                out[c] = f16::from_le_bytes([bytes[2 * c], bytes[2 * c + 1]]).to_f32();
-            }
-        }
-        TexelKind::F32 => {
-            for c in 0..channels {
-                let b = &bytes[4 * c..4 * c + 4];
-                out[c] = f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
-            }
-        }
-        TexelKind::U32 => {
-            for c in 0..channels {
-                let b = &bytes[4 * c..4 * c + 4];
-                out[c] = u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f32;
-            }
-        }
-        TexelKind::Depth => {
-            out[0] = if format == Format::Depth16Unorm {
-                f32::from(u16::from_le_bytes([bytes[0], bytes[1]])) / 65535.0
-            } else {
-                f32::from_le_bytes([bytes[0], bytes[1], bytes[2], bytes[3]])
-            };
-        }
-        TexelKind::PackedFloat => {
-            let v = u32::from_le_bytes([bytes[0], bytes[1], bytes[2], bytes[3]]);
-            if format == Format::Rgb9e5Ufloat {
-                let exponent = (v >> 27) as i32 - 15 - 9;
-                let scale = 2f32.powi(exponent);
-                out = [
-                    (v & 0x1ff) as f32 * scale,
-                    ((v >> 9) & 0x1ff) as f32 * scale,
-                    ((v >> 18) & 0x1ff) as f32 * scale,
-                    1.0,
-                ];
-            } else {
-                out = [small_float(v & 0x7ff, 6), small_float((v >> 11) & 0x7ff, 6), small_float(v >> 22, 5), 1.0];
-            }
-        }
-    }
-    out
-}
-
-/// An unsigned float with 5 exponent bits and `mantissa_bits` mantissa bits (the 11/10-bit floats of Rg11b10Ufloat).
-fn small_float(bits: u32, mantissa_bits: u32) -> f32 {
-    let mantissa = bits & ((1 << mantissa_bits) - 1);
-    let exponent = bits >> mantissa_bits;
-    let m = mantissa as f32 / (1u32 << mantissa_bits) as f32;
-    match exponent {
-        0 => m * 2f32.powi(-14),
-        31 => {
-            if mantissa == 0 {
-                f32::INFINITY
-            } else {
-                f32::NAN
-            }
-        }
-        e => (1.0 + m) * 2f32.powi(e as i32 - 15),
     }
 }

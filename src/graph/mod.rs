@@ -10,6 +10,7 @@ pub mod alias;
 mod assemble;
 pub mod builtins;
 pub mod cache;
+pub mod capture;
 mod check;
 pub mod compile;
 mod cull;
@@ -18,6 +19,7 @@ pub mod format;
 pub mod limits;
 mod pingpong;
 pub mod plan;
+mod plan_display;
 mod resolve;
 mod schedule;
 #[cfg(test)]
@@ -25,6 +27,7 @@ mod tests;
 
 pub use builtins::{Attribute, Builtin};
 pub use cache::ShaderCache;
+pub use capture::{CaptureError, CapturePoint};
 pub use compile::{CompileOptions, Compiled, compile, compile_with_cache, default_samplers, uniform_type};
 pub use error::{GraphError, ReadError, Warning};
 pub use limits::{DeviceLimits, LimitsSource};

@@ -512,6 +512,13 @@ impl Running {
                     Err(e) => format!("not saved: {e}"),
                 })
             }
+            Action::SaveShown(file) => {
+                let shown = (self.panel.shown.as_deref(), self.panel.level);
+                self.panel.message = Some(match super::save::save_shown(&self.session, &self.gpu, shown, file) {
+                    Ok((path, note)) => format!("wrote {} ({note})", path.display()),
+                    Err(e) => format!("not saved: {e}"),
+                })
+            }
         }
     }
 }

@@ -18,6 +18,8 @@ pub enum Action {
     ResetUniform(String),
     /// Write the panel's pass order and uniform values to a new file beside the pipeline file.
     SaveBeside,
+    /// Write the shown texture (and level) as EXR or NPY beside the pipeline file, under the first free name.
+    SaveShown(crate::output::TextureFile),
 }
 
 /// Panel state that lives across frames.
@@ -70,7 +72,9 @@ pub fn ui(root: &mut egui::Ui, width: f32, session: &LiveSession, state: &mut Pa
             ui.separator();
             uniforms(ui, session, &mut actions);
             ui.separator();
-            viewer(ui, session, state);
+            if let Some(file) = viewer(ui, session, state) {
+                actions.push(Action::SaveShown(file));
+            }
             ui.separator();
             ui.heading("Timing");
             ui.label(format!("frame {:.1} ms", state.frame_ms));
@@ -201,7 +205,8 @@ fn vector<const N: usize>(ui: &mut egui::Ui, value: &mut [f32; N]) -> bool {
     changed
 }
 
-fn viewer(ui: &mut egui::Ui, session: &LiveSession, state: &mut PanelState) {
+/// The texture viewer's controls; a file type when a save button was pressed.
+fn viewer(ui: &mut egui::Ui, session: &LiveSession, state: &mut PanelState) -> Option<crate::output::TextureFile> {
     ui.heading("View");
     let plan = session.plan();
     let output_name = plan.textures[plan.output.0.0].name.clone();
@@ -241,4 +246,14 @@ fn viewer(ui: &mut egui::Ui, session: &LiveSession, state: &mut PanelState) {
         state.level = state.level.min(levels - 1);
         ui.add(egui::Slider::new(&mut state.level, 0..=levels - 1).text("mip level"));
     }
+    let mut saved = None;
+    ui.horizontal(|ui| {
+        ui.label("save shown");
+        for (label, file) in [("EXR", crate::output::TextureFile::Exr), ("NPY", crate::output::TextureFile::Npy)] {
+            if ui.button(label).clicked() {
+                saved = Some(file);
+            }
+        }
+    });
+    saved
 }

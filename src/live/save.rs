@@ -39,6 +39,41 @@ pub fn save_beside(session: &LiveSession) -> Result<PathBuf, SaveError> {
     Ok(crate::fsio::write_new(dir, candidates, edited.as_bytes())?)
 }
 
+/// Writes the texture the viewer shows (`shown`, `None`: the output) at mip level `level`, as the last frame left it,
+/// beside the pipeline file as `STEM.TEXTURE[-levelL].exr` (or `.npy`), under the first free name (`-2`, `-3`, ...
+/// before the extension), never over a file. Returns the path and what it holds.
+pub fn save_shown(
+    session: &LiveSession,
+    gpu: &crate::gpu::Gpu,
+    (shown, level): (Option<&str>, u32),
+    file: crate::output::TextureFile,
+) -> Result<(PathBuf, String), SaveError> {
+    let executor = session.executor();
+    let plan = executor.plan();
+    let (name, physical) = match shown.and_then(|name| plan.texture_by_name(name)) {
+        Some(id) => {
+            let physical = plan.readable(id).map_err(|e| SaveError::Edit { reason: e.to_string() })?;
+            (plan.textures[id.0].name.clone(), physical)
+        }
+        None => (plan.textures[plan.output.0.0].name.clone(), plan.output.1),
+    };
+    let level = level.min(plan.physical[physical.0].mip_levels.saturating_sub(1));
+    let texels = executor
+        .read_physical_bytes(gpu, physical, level)
+        .map_err(|e| SaveError::Edit { reason: format!("cannot read `{name}` back: {e}") })?;
+    let (bytes, note) =
+        crate::output::encode_texture(&texels, file).map_err(|e| SaveError::Edit { reason: e.to_string() })?;
+    let original = &session.pipeline().loaded.doc.path;
+    let stem = original.file_stem().map_or_else(|| "pipeline".into(), |s| s.to_string_lossy().into_owned());
+    let dir = original.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let level_part = if level > 0 { format!("-level{level}") } else { String::new() };
+    let base = format!("{stem}.{name}{level_part}");
+    let extension = file.extension();
+    let candidates = std::iter::once(dir.join(format!("{base}.{extension}")))
+        .chain((2..=10_000).map(|n| dir.join(format!("{base}-{n}.{extension}"))));
+    Ok((crate::fsio::write_new(dir, candidates, &bytes)?, note))
+}
+
 /// The original `text` with its passes in the order of `passes` (matched by name) and its uniform values replaced
 /// by `values` where they differ.
 pub fn edit_text(

@@ -1,9 +1,16 @@
-//! Turning read-back textures into viewable 8-bit images: colour as is, depth and float data mapped to a stated
-//! range.
+//! Writing read-back data: viewable 8-bit images (colour as is, depth and float data mapped to a stated range), and
+//! the files that keep every value: EXR, NPY, 16-bit PNG for textures, NPY, JSON and CSV for buffers
+//! ([`save_texture`], [`save_buffer`]), the `PWF32` float file.
 
+pub mod array;
+pub mod exr;
 mod float_buffer;
 pub mod montage;
+pub mod npy;
+pub mod png16;
 mod rgb8;
+mod save;
+pub mod table;
 #[cfg(test)]
 mod tests;
 
@@ -11,6 +18,10 @@ use std::path::{Path, PathBuf};
 
 pub use float_buffer::FloatBuffer;
 pub use rgb8::Rgb8;
+pub use save::{
+    BUFFER_FILE, BufferFile, TEXTURE_FILE, TextureFile, buffer_file, check_texture, encode_texture, save_array, save_buffer,
+    save_texture, texture_file,
+};
 
 use crate::texture_data::TextureData;
 
@@ -103,13 +114,20 @@ pub fn save_png(data: &TextureData, mapping: Mapping, path: &Path) -> Result<(),
 /// Encodes RGBA8 `pixels` (`width` × `height`) as PNG and writes them to `path` atomically; `path` must end in
 /// `.png` and must not be a directory or device.
 pub fn write_png(path: &Path, pixels: &[u8], width: u32, height: u32) -> Result<(), OutputError> {
-    use image::ImageEncoder;
     crate::fsio::check_output(path, crate::fsio::write::PNG, &[])?;
+    let bytes = png_bytes(pixels, width, height)
+        .map_err(|reason| OutputError::Image { action: "encode", path: path.to_path_buf(), reason })?;
+    Ok(crate::fsio::write_atomic(path, &bytes)?)
+}
+
+/// RGBA8 `pixels` (`width` × `height`) encoded as a PNG file, or the encoder's message.
+pub fn png_bytes(pixels: &[u8], width: u32, height: u32) -> Result<Vec<u8>, String> {
+    use image::ImageEncoder;
     let mut bytes = Vec::new();
     image::codecs::png::PngEncoder::new(&mut bytes)
         .write_image(pixels, width, height, image::ExtendedColorType::Rgba8)
-        .map_err(|e| OutputError::Image { action: "encode", path: path.to_path_buf(), reason: e.to_string() })?;
-    Ok(crate::fsio::write_atomic(path, &bytes)?)
+        .map_err(|e| e.to_string())?;
+    Ok(bytes)
 }
 
 /// Why an image or float file could not be read or written.
@@ -140,6 +158,15 @@ pub enum OutputError {
         path: PathBuf,
         /// The OS error.
         source: std::io::Error,
+    },
+    /// The data cannot go into the file type asked for (a 16-bit PNG of a float format, a depth format that has no
+    /// bytes to read).
+    #[error("cannot write {}: {reason}", path.display())]
+    Unsupported {
+        /// The file.
+        path: PathBuf,
+        /// What cannot be saved there, and what to do instead.
+        reason: array::Unsavable,
     },
     /// The bytes are not a float buffer.
     #[error("{}: {reason}", path.display())]

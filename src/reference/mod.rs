@@ -97,6 +97,9 @@ pub struct ReferenceImage {
     pub std_error: Vec<f32>,
 }
 
+/// The reference's channels, in file order.
+pub const REFERENCE_CHANNELS: [&str; 4] = ["ao", "depth", "coverage", "std_error"];
+
 impl ReferenceImage {
     /// Index of pixel `(x, y)` in the buffers (`y * width + x`); also the `pixel_index` that seeds its samples.
     pub fn index(&self, x: u32, y: u32) -> usize {
@@ -109,6 +112,30 @@ impl ReferenceImage {
             .flat_map(|i| [self.ao[i], self.view_depth[i], f32::from(u8::from(self.coverage[i])), self.std_error[i]])
             .collect();
         FloatBuffer { width: self.width, height: self.height, channels: 4, values }
+    }
+
+    /// The four channels as a float32 array of shape H × W × 4, named `ao`, `depth`, `coverage` (1 or 0) and
+    /// `std_error`, in that order: what `reference -o X.exr|X.npy` writes (EXR sorts channels by name; NPY keeps this
+    /// order on its last axis).
+    pub fn to_array(&self) -> crate::output::array::Array {
+        crate::output::array::Array {
+            shape: vec![self.height as usize, self.width as usize, 4],
+            channels: REFERENCE_CHANNELS.to_vec(),
+            samples: crate::output::array::Samples::F32(self.to_float_buffer().values),
+            source: "the reference".into(),
+        }
+    }
+
+    /// Writes the reference to `path`: `.bin` as the `PWF32` float file, `.exr` and `.npy` through
+    /// [`ReferenceImage::to_array`]. Returns what it wrote.
+    pub fn save(&self, path: &std::path::Path) -> Result<String, crate::output::OutputError> {
+        crate::fsio::check_output(path, crate::fsio::write::REFERENCE_FILE, &[])?;
+        let is_bin = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("bin"));
+        if is_bin {
+            self.to_float_buffer().save(path)?;
+            return Ok("PWF32 float file: ao, depth, coverage, std_error".into());
+        }
+        crate::output::save_array(&self.to_array(), path)
     }
 
     /// Reads back what [`ReferenceImage::to_float_buffer`] wrote.

@@ -81,4 +81,11 @@ impl Executor {
         let bytes = super::super::readback::read_buffer(gpu, source, &planned.name)?;
         Ok(bytes.chunks_exact(4).map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]])).collect())
     }
+
+    /// [`Executor::read_buffer`] with the name and element type the file declares (what `output::save_buffer` takes).
+    pub fn read_buffer_data(&self, gpu: &Gpu, buffer: BufferId) -> Result<crate::texture_data::BufferData, GpuError> {
+        let words = self.read_buffer(gpu, buffer)?;
+        let planned = &self.plan.buffers[buffer.0];
+        Ok(crate::texture_data::BufferData { name: planned.name.clone(), element: planned.spec.element, words })
+    }
 }

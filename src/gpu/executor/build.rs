@@ -75,6 +75,7 @@ impl Executor {
             camera: scene.as_ref().map_or_else(default_camera, |s| s.camera),
             resources: resource_report(&plan, &passes, &meshes),
             labels: pass_labels(&plan),
+            captures: Vec::new(),
             plan,
             textures,
             views,

@@ -55,6 +55,7 @@ impl Executor {
                 GpuPipeline::Render(pipeline) => self.record_render_pass(&mut encoder, p, pipeline, slot),
                 GpuPipeline::Compute(pipeline) => self.record_compute_pass(&mut encoder, p, pipeline, slot),
             }
+            self.record_captures(&mut encoder, p);
             if cpu_fallback {
                 // Without timestamps, time each pass by submitting it alone and waiting.
                 let finished = std::mem::replace(

@@ -5,6 +5,7 @@
 mod albedo;
 mod buffers;
 mod build;
+mod capture;
 mod compute;
 mod frame;
 mod meshes;
@@ -16,10 +17,11 @@ use std::collections::VecDeque;
 
 use self::build::upload_texels;
 use self::meshes::GpuMesh;
+pub use self::capture::CaptureId;
 pub use self::meshes::MeshBuffers;
 use self::pass::GpuPass;
 use super::context::{Gpu, GpuError};
-use super::readback::{TextureData, read_texture};
+use super::readback::{TexelBytes, TextureData, read_texture_bytes};
 use super::timings::{FrameTimings, TimestampRing};
 use crate::graph::{PhysicalId, Plan, TextureId, level_size};
 use crate::scene::{Camera, Scene};
@@ -110,6 +112,8 @@ pub struct Executor {
     init_pending: std::sync::atomic::AtomicBool,
     /// Render-pass labels, per pass and iteration, made once so a frame formats nothing.
     labels: Vec<Vec<String>>,
+    /// Mid-frame copies ([`Executor::add_capture`]).
+    captures: Vec<capture::Capture>,
 }
 
 /// The camera of a plan without a scene.
@@ -246,6 +250,22 @@ impl Executor {
 
     /// Reads mip level `level` of a GPU texture back.
     pub fn read_physical(&self, gpu: &Gpu, physical: PhysicalId, level: u32) -> Result<TextureData, GpuError> {
+        Ok(self.read_physical_bytes(gpu, physical, level)?.decode())
+    }
+
+    /// [`Executor::read_level`] as the bytes the texture stores (nothing lost: u32 above 2^24, f16 bit patterns).
+    pub fn read_level_bytes(&self, gpu: &Gpu, texture: TextureId, level: u32) -> Result<TexelBytes, GpuError> {
+        let physical = self.plan.readable(texture).map_err(|e| GpuError::Unsupported(e.to_string()))?;
+        self.read_physical_bytes(gpu, physical, level)
+    }
+
+    /// [`Executor::read_output`] as the bytes the texture stores.
+    pub fn read_output_bytes(&self, gpu: &Gpu) -> Result<TexelBytes, GpuError> {
+        self.read_physical_bytes(gpu, self.plan.output.1, self.plan.output_level)
+    }
+
+    /// Reads mip level `level` of a GPU texture back as the bytes it stores.
+    pub fn read_physical_bytes(&self, gpu: &Gpu, physical: PhysicalId, level: u32) -> Result<TexelBytes, GpuError> {
         self.write_initial_content(gpu)?;
         let p = &self.plan.physical[physical.0];
         if level >= p.mip_levels.max(1) {
@@ -254,6 +274,6 @@ impl Executor {
                 p.label, p.mip_levels
             )));
         }
-        read_texture(gpu, &self.textures[physical.0], p.format, (level, level_size(p.size, level)), &p.label)
+        read_texture_bytes(gpu, &self.textures[physical.0], p.format, (level, level_size(p.size, level)), &p.label)
     }
 }
