@@ -269,6 +269,12 @@ const UNSUPPORTED: &[Unsupported] = &[
         to: "",
         shader: "struct K { gain: f32 }\nvar<push_constant> k: K;\n@fragment\nfn main() -> @location(0) vec4<f32> { return vec4<f32>(k.gain); }\n",
     },
+    Unsupported {
+        what: "Half floats in shaders",
+        from: "",
+        to: "",
+        shader: "enable f16;\n@fragment\nfn main() -> @location(0) vec4<f32> { let h: f16 = 1.0h; return vec4<f32>(f32(h)); }\n",
+    },
 ];
 
 /// The rows of the "Not supported (yet)" table: first cell, and the message quoted in the last cell.
