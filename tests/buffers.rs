@@ -147,6 +147,9 @@ fn culling_follows_buffers_and_the_plan_lists_them() {
         printed.contains("hist") && printed.contains("zeroed every frame"),
         "the plan lists the buffer:\n{printed}"
     );
+    // Each pass's line names the buffers it writes and reads, after its textures.
+    assert!(printed.contains("reads [values] writes [hist (buffer)]"), "`count` writes the buffer:\n{printed}");
+    assert!(printed.contains("reads [hist (buffer)] writes [drawn]"), "`draw` reads it:\n{printed}");
     // Drawing something else: nothing needs the histogram, so `count` is culled and the buffer not allocated.
     let plan = pipeline.compile(&CompileOptions::new(23, 11).showing("values")).expect("compile").plan;
     let names: Vec<&str> = plan.passes.iter().map(|p| p.name.as_str()).collect();

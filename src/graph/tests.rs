@@ -254,3 +254,44 @@ fn an_unused_texture_is_not_readable() {
     let spare = plan.texture_by_name("spare").expect("spare");
     assert_eq!(plan.readable(spare), Err(ReadError::NotAllocated { texture: "spare".into() }));
 }
+
+#[test]
+fn the_printed_plan_numbers_lifetimes_as_the_pass_list_does() {
+    // p2 disabled and p3 made to read `a`: the pass list says 1, 3, 4 (the file's numbers), and `a`, used by p1 and
+    // p3, lives over "passes 1..=3", not over positions 1..=2 among the surviving passes.
+    let ron = CHAIN
+        .replace(r#"Fullscreen(name: "p2", shader: "step.wgsl", reads: ["a"], writes: ["b"], bind: {"src": "a"})"#,
+            r#"Fullscreen(name: "p2", shader: "step.wgsl", reads: ["a"], writes: ["b"], bind: {"src": "a"}, enabled: false)"#)
+        .replace(r#"reads: ["b"], writes: ["c"], bind: {"src": "b"}"#, r#"reads: ["a"], writes: ["c"], bind: {"src": "a"}"#);
+    let printed = plan(&ron, &CompileOptions::new(8, 8)).to_string();
+    assert!(printed.contains("   3. p3"), "{printed}");
+    let line = printed.lines().find(|l| l.trim_start().starts_with("a ") && l.contains("passes")).expect("a's lifetime");
+    assert!(line.contains("passes 1..=3"), "numbered as the pass list: {line}\n{printed}");
+}
+
+#[test]
+fn a_capture_point_is_the_version_its_pass_leaves() {
+    // `a` ping-pongs: p1 writes it, p2 reads and rewrites it; after p1 it is in its first GPU texture, after p2 in
+    // the second. A disabled pass and an unknown one are refused with why.
+    let ron = r#"(
+    textures: { "a": (format: Rgba8Unorm) },
+    passes: [
+        Fullscreen(name: "p1", shader: "gen.wgsl", writes: ["a"]),
+        Fullscreen(name: "p2", shader: "step.wgsl", reads: ["a"], writes: ["a"], bind: {"src": "a"}),
+        Fullscreen(name: "off", shader: "step.wgsl", reads: ["a"], writes: ["a"], bind: {"src": "a"}, enabled: false),
+    ],
+    output: "a",
+)"#;
+    let plan = plan(ron, &CompileOptions::new(8, 8));
+    let a = plan.texture_by_name("a").expect("a");
+    let versions = &plan.textures[a.0].physical;
+    assert_eq!(versions.len(), 2, "ping-pong");
+    let after_p1 = plan.capture_point(a, "p1", 0).expect("p1 runs");
+    let after_p2 = plan.capture_point(a, "p2", 0).expect("p2 runs");
+    assert_eq!((after_p1.after, after_p2.after), (0, 1));
+    assert_ne!(after_p1.physical, after_p2.physical, "p2 wrote the other GPU texture");
+    assert_eq!(Some(after_p2.physical), plan.textures[a.0].last, "after the last writer: the final version");
+    assert_eq!(plan.capture_point(a, "off", 0), Err(CaptureError::Culled { pass: "off".into(), reason: "disabled".into() }));
+    assert_eq!(plan.capture_point(a, "nope", 0), Err(CaptureError::NoPass { pass: "nope".into() }));
+    assert!(matches!(plan.capture_point(a, "p1", 1), Err(CaptureError::NoLevel { levels: 1, level: 1, .. })));
+}

@@ -89,7 +89,7 @@ mod tests {
             .from_buffered(std::io::Cursor::new(bytes))
             .expect("reads back");
         let channels = &image.layer_data.channel_data.list;
-        let named = |name: &str| channels.iter().find(|c| c.name == name.into()).expect("channel present");
+        let named = |name: &str| channels.iter().find(|c| c.name == *name).expect("channel present");
         let FlatSamples::F16(red) = &named("R").sample_data else { panic!("R is not f16") };
         let FlatSamples::F16(green) = &named("G").sample_data else { panic!("G is not f16") };
         // Pixel-interleaved in, planar out: R = samples 0 and 2, G = 1 and 3.
