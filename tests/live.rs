@@ -565,3 +565,35 @@ fn the_shown_texture_is_retained_by_the_sessions_plans() {
     session.show(gpu, None).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(session.generation(), generation, "the output is always intact: no re-plan");
 }
+
+/// The viewer's "save shown" (issue 23): the shown texture and level as EXR or NPY beside the pipeline file, under
+/// the first free name, never over a file, every value as the GPU stored it.
+#[test]
+fn the_viewer_saves_the_shown_texture_beside_the_file_under_a_free_name() {
+    use pipewright::output::TextureFile;
+    let gpu = support::gpu();
+    let dir = project_copy();
+    let pipelines = dir.path().join("pipelines");
+    let mut session = open(dir.path());
+    session.show(gpu, Some("ao".into())).unwrap_or_else(|e| panic!("{e}"));
+    render(&mut session);
+    let save = |shown: Option<&str>, file| pipewright::live::save::save_shown(&session, gpu, (shown, 0), file);
+    let (first, _) = save(Some("ao"), TextureFile::Exr).unwrap_or_else(|e| panic!("{e}"));
+    let (second, _) = save(Some("ao"), TextureFile::Exr).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(first, pipelines.join("ssao_toon.ao.exr"));
+    assert_eq!(second, pipelines.join("ssao_toon.ao-2.exr"), "the next free name, not over the first");
+    let (npy, note) = save(Some("ao"), TextureFile::Npy).unwrap_or_else(|e| panic!("{e}"));
+    assert!(note.contains("float16"), "{note}");
+    // ao is R16Float, one channel: the NPY's data section is exactly the texture's bytes.
+    let plan = session.plan();
+    let stored = session.executor().read_level_bytes(gpu, plan.texture_by_name("ao").expect("ao"), 0).expect("read");
+    let bytes = std::fs::read(&npy).expect("read the NPY");
+    let header = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+    assert_eq!(&bytes[10 + header..], stored.bytes.as_slice(), "bit for bit");
+    // The output, with a file already where its first name would go: that file is kept.
+    let precious = pipelines.join("ssao_toon.final.exr");
+    std::fs::write(&precious, "precious").expect("write");
+    let (output, _) = save(None, TextureFile::Exr).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(output, pipelines.join("ssao_toon.final-2.exr"));
+    assert_eq!(std::fs::read(&precious).expect("read"), b"precious");
+}
