@@ -229,6 +229,10 @@ enum Command {
         /// Directory for the report, CSV, plot and reference images.
         #[arg(long, default_value = "target/bench")]
         out: PathBuf,
+        /// Also write each point's error map per scene, unscaled, as OUT/error-maps/LABEL-SCENE-error.exr (channels
+        /// ao, reference, error = ao − reference, std_error).
+        #[arg(long)]
+        error_maps: bool,
     },
     /// Draw each pipeline's AO beside the ray-traced reference (top row) with its error map |ao − reference| under it
     /// (bottom row; 0 black, 0.5 and above white; the reference's own standard error under it on the same scale),
@@ -406,6 +410,7 @@ fn main() -> ExitCode {
             baseline,
             reference,
             out,
+            error_maps,
         }) => {
             let uncrossed = |text: &String| {
                 pipewright::bench::sweep::parse_sweep(text)
@@ -433,6 +438,7 @@ fn main() -> ExitCode {
                         radius: reference.radius,
                         seed: reference.seed,
                         progress: true,
+                        error_maps,
                     };
                     bench(&options, &out)
                 }
@@ -711,6 +717,15 @@ fn bench(options: &pipewright::bench::run::BenchOptions, out: &Path) -> Result<(
     let result = pipewright::bench::run::run(&gpu, options)?;
     for (name, image) in &result.references {
         save_reference(image, &out.join(format!("reference-{name}.bin")))?;
+    }
+    for judged in &result.error_maps {
+        if let Some((_, reference)) = result.references.iter().find(|(name, _)| *name == judged.reference) {
+            let label = format!("{}-{}", judged.label, judged.reference);
+            pipewright::bench::error_map::save_error_map(&out.join("error-maps"), &label, &judged.ao, reference)?;
+        }
+    }
+    if !result.error_maps.is_empty() {
+        outln!("wrote {} error maps into {}", result.error_maps.len(), out.join("error-maps").display());
     }
     let csv = out.join("bench.csv");
     let plot = out.join("bench.svg");

@@ -461,3 +461,40 @@ fn a_sixteen_bit_png_keeps_every_step_of_a_unorm_texture() {
     let expected: Vec<u16> = read.texels.iter().flatten().map(|v| (v * 255.0).round() as u16 * 257).collect();
     assert_eq!(stored, expected);
 }
+
+/// `reference -o X.bin|X.exr|X.npy`: the same four channels in each, bit for bit, named in the EXR.
+#[test]
+fn the_reference_writes_the_same_values_as_bin_exr_and_npy() {
+    use exr::prelude::FlatSamples;
+    let dir = tempfile::tempdir().expect("temp dir");
+    let scene = support::root().join("assets/scenes/default.ron").to_string_lossy().into_owned();
+    let mut values = Vec::new();
+    for extension in ["bin", "exr", "npy"] {
+        let out = dir.path().join(format!("ref.{extension}")).to_string_lossy().into_owned();
+        let output = pipewright_cli(&["reference", &scene, "-o", &out, "--size", "16x9", "--spp", "4"]);
+        assert!(output.status.success(), "{extension}: {}", String::from_utf8_lossy(&output.stderr));
+        let path = Path::new(&out);
+        let bits: Vec<u32> = match extension {
+            "bin" => support::FloatBuffer::load(path).expect("a PWF32 file").values.iter().map(|v| v.to_bits()).collect(),
+            "npy" => {
+                let npy = read_npy(path);
+                assert_eq!((npy.descr.as_str(), npy.shape.clone()), ("<f4", vec![9, 16, 4]));
+                (0..9 * 16 * 4).map(|i| npy.word(i)).collect()
+            }
+            _ => {
+                let channels = read_exr(path);
+                let plane = |name: &str| match &channels.iter().find(|(n, _)| n == name).expect(name).1 {
+                    FlatSamples::F32(v) => v.clone(),
+                    _ => panic!("{name} is not f32"),
+                };
+                let planes = ["ao", "depth", "coverage", "std_error"].map(plane);
+                (0..9 * 16).flat_map(|i| planes.iter().map(move |p| p[i].to_bits()).collect::<Vec<_>>()).collect()
+            }
+        };
+        values.push(bits);
+    }
+    assert_eq!(values[0].len(), 9 * 16 * 4);
+    assert!(values[0].iter().any(|b| f32::from_bits(*b) > 0.0 && f32::from_bits(*b) < 1.0), "some AO is partial");
+    assert_eq!(values[1], values[0], "EXR = PWF32");
+    assert_eq!(values[2], values[0], "NPY = PWF32");
+}

@@ -35,6 +35,7 @@ fn bench_options(pipelines: &[&str], size: (u32, u32), spp: u32) -> BenchOptions
         radius: 0.5,
         seed: 0,
         progress: false,
+        error_maps: false,
     }
 }
 
@@ -664,4 +665,44 @@ fn the_prefiltered_gtao_reads_exactly_one_on_an_open_tilted_plane() {
     let (_, _, plain) = gtao_prefiltered(&[("gtao_mip_levels", "1")], None, size);
     let changed = prefiltered.texels.iter().zip(&plain.texels).filter(|(a, b)| (a[0] - b[0]).abs() > 1e-3).count();
     assert!(changed > 100, "the prefilter changes the default scene's AO on only {changed} pixels");
+}
+
+/// `bench --error-maps` (issue 23): each point keeps the AO it was judged with, and its error map is that AO against
+/// the reference: the RMSE recomputed from the kept AO is the point's, and the saved EXR's `error` channel is
+/// `ao − reference` on geometry pixels, 0 on sky.
+#[test]
+fn a_bench_keeps_the_judged_ao_for_its_error_maps() {
+    use exr::prelude::*;
+    let gpu = support::gpu();
+    let options = BenchOptions { error_maps: true, ..bench_options(&["pipelines/ssao_toon.ron"], (64, 36), 8) };
+    let result = run(gpu, &options).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(result.error_maps.len(), 1, "one point (the no-AO row has no map), one scene");
+    let judged = &result.error_maps[0];
+    let (_, reference) = result.references.iter().find(|(name, _)| *name == judged.reference).expect("its reference");
+    let error = pipewright::bench::metrics::ao_error(&judged.ao, reference).expect("judged");
+    assert_eq!(error.rmse, result.points[0].ao.rmse, "the kept AO is the one the point was judged with");
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = pipewright::bench::error_map::save_error_map(dir.path(), &judged.label, &judged.ao, reference)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let image = read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .first_valid_layer()
+        .all_attributes()
+        .from_file(&path)
+        .expect("an EXR");
+    let channel = |name: &str| match &image.layer_data.channel_data.list.iter().find(|c| c.name == *name).expect(name).sample_data {
+        FlatSamples::F32(v) => v.clone(),
+        _ => panic!("{name} is not f32"),
+    };
+    let errors = channel("error");
+    let mut covered = 0;
+    for i in 0..judged.ao.len() {
+        let expected = if reference.coverage[i] { judged.ao[i] - reference.ao[i] } else { 0.0 };
+        assert_eq!(errors[i].to_bits(), expected.to_bits(), "pixel {i}");
+        covered += usize::from(reference.coverage[i]);
+    }
+    assert!(covered > 0 && errors.iter().any(|e| *e != 0.0), "some geometry and some error");
+    assert_eq!(channel("reference"), reference.ao);
 }

@@ -48,6 +48,19 @@ pub struct BenchOptions {
     pub seed: u64,
     /// Show progress bars while tracing.
     pub progress: bool,
+    /// Keep each point's judged AO on each scene, for its error map (`bench --error-maps`; off: nothing is kept).
+    pub error_maps: bool,
+}
+
+/// One point's AO as judged on one scene, kept for its error map ([`BenchOptions::error_maps`]).
+#[derive(Clone, Debug)]
+pub struct JudgedAo {
+    /// The point's label.
+    pub label: String,
+    /// The reference it was judged against (a name of [`BenchResult::references`]).
+    pub reference: String,
+    /// The AO as judged (at the reference's size), one value a pixel.
+    pub ao: Vec<f32>,
 }
 
 /// A finished bench.
@@ -58,6 +71,8 @@ pub struct BenchResult {
     pub references: Vec<(String, ReferenceImage)>,
     /// Things worth saying that did not stop the bench (an AO texture of another size, ...).
     pub notes: Vec<String>,
+    /// Each point's AO per scene, when [`BenchOptions::error_maps`] asked for them.
+    pub error_maps: Vec<JudgedAo>,
 }
 
 /// A traced reference is reused for every point with the same scene file (by stem) and size.
@@ -72,6 +87,8 @@ fn scaled(size: (u32, u32), scale: f32) -> (u32, u32) {
 struct Prepared {
     renderer: Renderer,
     point: BenchPoint,
+    /// The AO judged per scene (only with `error_maps`).
+    judged_ao: Vec<JudgedAo>,
 }
 
 /// Runs every point of `options` on `gpu`.
@@ -110,8 +127,9 @@ pub fn run(gpu: &Gpu, options: &BenchOptions) -> Result<BenchResult, Error> {
         prepared.push(pool_scenes(judged));
     }
     time_rounds(gpu, &mut prepared, options)?;
-    let mut result =
-        BenchResult { points: prepared.into_iter().map(|p| p.point).collect(), references: Vec::new(), notes };
+    let error_maps = prepared.iter_mut().flat_map(|p| std::mem::take(&mut p.judged_ao)).collect();
+    let points = prepared.into_iter().map(|p| p.point).collect();
+    let mut result = BenchResult { points, references: Vec::new(), notes, error_maps };
     result.points.extend(no_ao_rows(&used, &references)?);
     let mut traced: Vec<_> = references.into_iter().collect();
     traced.sort_by(|a, b| a.0.cmp(&b.0));
@@ -126,8 +144,10 @@ fn pool_scenes(judged: Vec<Prepared>) -> Prepared {
     let errors: Vec<AoError> = per_scene.iter().map(|(_, e)| *e).collect();
     let raw: Option<Vec<AoError>> = judged.iter().map(|j| j.point.raw_ao).collect();
     let flips: Option<Vec<(f64, f64)>> = judged.iter().map(|j| j.point.flip_mean.zip(j.point.flip_p99)).collect();
+    let judged_ao: Vec<JudgedAo> = judged.iter().flat_map(|j| j.judged_ao.clone()).collect();
     let mut judged = judged.into_iter();
     let Some(mut first) = judged.next() else { unreachable!("every point is judged on at least one scene") };
+    first.judged_ao = judged_ao;
     first.point.ao = AoError::pooled(&errors);
     first.point.per_scene = per_scene;
     first.point.raw_ao = raw.map(|r| AoError::pooled(&r));
@@ -296,6 +316,10 @@ fn prepare(
     let ao = read_ao(gpu, pipeline, &renderer, &options.ao, (size, point.frames))?;
     let ao = at_output_size(ao, size, &stem, &options.ao, notes);
     let error = judge(&ao, reference, &label, &options.ao, notes)?;
+    let judged_ao = match options.error_maps {
+        true => vec![JudgedAo { label: label.clone(), reference: reference_name(&key), ao: ao.channel(0) }],
+        false => Vec::new(),
+    };
     let raw_ao = match &options.raw_ao {
         Some(name) if has_pass_of(pipeline, name) => {
             let raw = read_ao(gpu, pipeline, &renderer, name, (size, point.frames))?;
@@ -348,7 +372,7 @@ fn prepare(
         flip_mean: flip.map(|f| f64::from(f.mean)),
         flip_p99: flip.map(|f| f64::from(f.p99)),
     };
-    Ok((Prepared { renderer, point }, key))
+    Ok((Prepared { renderer, point, judged_ao }, key))
 }
 
 /// Whether `NAME@PASS` names a pass of `pipeline` (a plain `NAME` always applies): a raw-AO probe such as
