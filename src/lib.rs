@@ -23,9 +23,9 @@ pub mod live;
 
 pub mod mesh;
 pub mod output;
+pub mod readout;
 #[cfg(feature = "reference")]
 pub mod reference;
-pub mod readout;
 pub mod request;
 pub mod scaffold;
 pub mod scene;

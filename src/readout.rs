@@ -103,7 +103,10 @@ impl Outputs {
                     items.push((Item::Buffer { name: name.clone() }, path.clone()));
                 } else {
                     shown = requests.first().map(|r| r.text.clone());
-                    items.push((Item::Shown { file: crate::output::texture_file(path, job.png16, &inputs)? }, path.clone()));
+                    items.push((
+                        Item::Shown { file: crate::output::texture_file(path, job.png16, &inputs)? },
+                        path.clone(),
+                    ));
                 }
             }
             Target::Dir { dir, format } => {
@@ -156,7 +159,10 @@ impl Outputs {
                     let texture = &plan.textures[id.0];
                     let at = ("--texture", request.text.as_str());
                     if request.level >= texture.mip_levels.max(1) {
-                        let message = format!("`{}` has {} mip level(s); level {} was asked for", texture.name, texture.mip_levels, request.level);
+                        let message = format!(
+                            "`{}` has {} mip level(s); level {} was asked for",
+                            texture.name, texture.mip_levels, request.level
+                        );
                         let help = format!("levels are 0..={}", texture.mip_levels.max(1) - 1);
                         return Err(line.error(at, message, "no such level", Some(help)).into());
                     }
@@ -166,17 +172,22 @@ impl Outputs {
                     };
                     if let Some(problem) = problem {
                         let help = match request.pass {
-                            Some(_) => "save it in a run of its own: `--texture NAME@PASS -o FILE` plans the frame up to that pass",
+                            Some(_) => {
+                                "save it in a run of its own: `--texture NAME@PASS -o FILE` plans the frame up to that pass"
+                            }
                             None => "only a texture some pass that runs writes or reads has GPU memory to read",
                         };
-                        return Err(line.error(at, problem, "cannot be taken from this frame", Some(help.into())).into());
+                        return Err(line
+                            .error(at, problem, "cannot be taken from this frame", Some(help.into()))
+                            .into());
                     }
                     crate::output::check_texture(texture.format, *file).map_err(unsupported)?;
                 }
                 Item::Buffer { name, .. } => {
                     let buffer = plan.buffers.iter().find(|b| &b.name == name).filter(|b| b.used);
                     if buffer.is_none() {
-                        let message = format!("buffer `{name}` is bound by no pass that runs, so it is never allocated");
+                        let message =
+                            format!("buffer `{name}` is bound by no pass that runs, so it is never allocated");
                         let help = "a pass culled because the output does not depend on it does not run".to_owned();
                         return Err(line.error(("--buffer", name), message, "not in this frame", Some(help)).into());
                     }
@@ -229,7 +240,10 @@ impl Outputs {
                     continue;
                 }
             };
-            let png16 = matches!(item, Item::Shown { file: TextureFile::Png16 } | Item::Texture { file: TextureFile::Png16, .. });
+            let png16 = matches!(
+                item,
+                Item::Shown { file: TextureFile::Png16 } | Item::Texture { file: TextureFile::Png16, .. }
+            );
             let note = crate::output::save_texture(&texels, path, png16)?;
             let (format, w, h) = (texels.format, texels.width, texels.height);
             lines.push(format!("wrote {} ({what}, {format:?} {w}×{h}, {note})", path.display()));

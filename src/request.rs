@@ -37,7 +37,13 @@ impl TextureRequest {
             Some((n, Ok(level))) => (n, Some(level)),
             _ => (name, None),
         };
-        Self { text: text.to_owned(), name: name.to_owned(), level: level.unwrap_or(0), level_given: level.is_some(), pass }
+        Self {
+            text: text.to_owned(),
+            name: name.to_owned(),
+            level: level.unwrap_or(0),
+            level_given: level.is_some(),
+            pass,
+        }
     }
 
     /// The file name `render --out-dir` gives it, with `extension`.
@@ -115,7 +121,10 @@ pub fn textures(spec: &PipelineSpec, values: &[String], line: &CommandLine) -> R
         if let Some(buffer) = spec.buffers.get(&request.name).filter(|_| !spec.textures.contains_key(&request.name)) {
             return Err(line.error(
                 at,
-                format!("`{}` is a storage buffer ({:?} × {}), not a texture", request.name, buffer.element, buffer.length),
+                format!(
+                    "`{}` is a storage buffer ({:?} × {}), not a texture",
+                    request.name, buffer.element, buffer.length
+                ),
                 "a buffer",
                 Some(format!("save it with `--buffer {} -o {}.npy` (or .json, .csv)", request.name, request.name)),
             ));
@@ -126,7 +135,12 @@ pub fn textures(spec: &PipelineSpec, values: &[String], line: &CommandLine) -> R
                 Some(name) => format!("did you mean `{name}`? the textures are: {}", listing(spec.textures.keys())),
                 None => format!("the textures are: {}", listing(spec.textures.keys())),
             };
-            return Err(line.error(at, format!("the pipeline has no texture `{}`", request.name), "unknown texture", Some(help)));
+            return Err(line.error(
+                at,
+                format!("the pipeline has no texture `{}`", request.name),
+                "unknown texture",
+                Some(help),
+            ));
         }
         if let Some(pass) = &request.pass
             && !spec.passes.iter().any(|p| &p.common.name == pass)
@@ -162,7 +176,12 @@ pub fn buffers(spec: &PipelineSpec, values: &[String], line: &CommandLine) -> Re
             Some(name) => format!("did you mean `{name}`? the buffers are: {}", listing(spec.buffers.keys())),
             None => format!("the buffers are: {}", listing(spec.buffers.keys())),
         };
-        return Err(line.error(at, format!("the pipeline has no storage buffer `{value}`"), "unknown buffer", Some(help)));
+        return Err(line.error(
+            at,
+            format!("the pipeline has no storage buffer `{value}`"),
+            "unknown buffer",
+            Some(help),
+        ));
     }
     Ok(values.to_vec())
 }
@@ -177,13 +196,18 @@ mod tests {
         assert_eq!((r.name.as_str(), r.level, r.level_given, r.pass.as_deref()), ("pyramid", 3, true, Some("reduce")));
         assert_eq!(r.file_name("exr"), "pyramid-level3-after-reduce.exr");
         let plain = TextureRequest::parse("a#b");
-        assert_eq!((plain.name.as_str(), plain.level_given), ("a#b", false), "`#` without a number is part of the name");
+        assert_eq!(
+            (plain.name.as_str(), plain.level_given),
+            ("a#b", false),
+            "`#` without a number is part of the name"
+        );
         assert_eq!(TextureRequest::parse("ao").file_name("npy"), "ao.npy");
     }
 
     #[test]
     fn errors_point_at_the_argument() {
-        let args: Vec<String> = ["pipewright", "render", "p.ron", "--texture", "hist", "--buffer=img"].map(String::from).to_vec();
+        let args: Vec<String> =
+            ["pipewright", "render", "p.ron", "--texture", "hist", "--buffer=img"].map(String::from).to_vec();
         let line = CommandLine::new(&args);
         // "pipewright render p.ron --texture " is 34 bytes.
         assert_eq!(line.span("--texture", "hist").range, 34..38);

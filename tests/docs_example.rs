@@ -55,7 +55,12 @@ fn fenced_blocks() -> Vec<Block> {
         for (index, line) in text.lines().enumerate() {
             match (&mut open, line.strip_prefix("```")) {
                 (None, Some(lang)) => {
-                    open = Some(Block { file: name.clone(), line: index + 1, lang: lang.trim().into(), text: String::new() })
+                    open = Some(Block {
+                        file: name.clone(),
+                        line: index + 1,
+                        lang: lang.trim().into(),
+                        text: String::new(),
+                    })
                 }
                 (Some(_), Some(_)) => blocks.extend(open.take()),
                 (Some(block), None) => {
@@ -162,7 +167,8 @@ fn every_pipeline_and_shader_example_in_the_readme_and_docs_is_checked() {
     assert!(failures.is_empty(), "examples that fail:\n{}", failures.join("\n\n"));
     // Not vacuous: the README's short example and the format's complete example are whole pipelines; the format
     // document has fragments, a scene and a GLSL shader.
-    let readme = blocks.iter().filter(|b| b.file == "README.md" && b.lang == "ron" && ron_kind(&b.text) == RonBlock::Pipeline);
+    let readme =
+        blocks.iter().filter(|b| b.file == "README.md" && b.lang == "ron" && ron_kind(&b.text) == RonBlock::Pipeline);
     assert_eq!(readme.count(), 1, "the README's short example is a whole pipeline");
     for (kind, at_least) in [("pipeline", 2), ("fragment", 2), ("scene", 1), ("glsl", 1)] {
         assert!(counts.get(kind).copied().unwrap_or(0) >= at_least, "{kind}: {counts:?}");
@@ -202,7 +208,12 @@ struct Unsupported {
 }
 
 const UNSUPPORTED: &[Unsupported] = &[
-    Unsupported { what: "Multisampling (MSAA)", from: "(format: Rgba8Unorm)", to: "(format: Rgba8Unorm, samples: 4)", shader: FILL },
+    Unsupported {
+        what: "Multisampling (MSAA)",
+        from: "(format: Rgba8Unorm)",
+        to: "(format: Rgba8Unorm, samples: 4)",
+        shader: FILL,
+    },
     Unsupported {
         what: "Cube maps, 3D textures, texture arrays",
         from: "(format: Rgba8Unorm)",

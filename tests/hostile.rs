@@ -278,7 +278,10 @@ fn reference_writes_only_its_own_extension_and_never_an_input() {
     let scene = project.arg("scene.ron");
     let before = std::fs::read(&scene).expect("read");
     fails_with(&["reference", &scene, "-o", &scene], "the reference file must end in .bin or .exr or .npy");
-    fails_with(&["reference", &scene, "-o", &project.arg("out.png")], "the reference file must end in .bin or .exr or .npy");
+    fails_with(
+        &["reference", &scene, "-o", &project.arg("out.png")],
+        "the reference file must end in .bin or .exr or .npy",
+    );
     // A `.bin` whose preview would replace the scene's own `.png`-named input.
     let triangle = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
     project.write("shot.png", triangle);
@@ -296,7 +299,10 @@ fn bad_outputs_fail_before_rendering_and_truncate_nothing() {
     let project = Project::new();
     let pipeline = project.arg("pipeline.ron");
     let existing = project.write("existing.jpg", "precious");
-    fails_with(&["render", &pipeline, "-o", &existing.to_string_lossy()], "the texture file must end in .png or .exr or .npy");
+    fails_with(
+        &["render", &pipeline, "-o", &existing.to_string_lossy()],
+        "the texture file must end in .png or .exr or .npy",
+    );
     assert_eq!(std::fs::read(&existing).expect("read"), b"precious");
     std::fs::create_dir(project.path("dir.png")).expect("mkdir");
     fails_with(&["render", &pipeline, "-o", &project.arg("dir.png")], "it is a directory");

@@ -10,8 +10,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use half::f16;
-use pipewright::graph::{BufferId, CompileOptions};
 use pipewright::gpu::{TexelBytes, TextureData};
+use pipewright::graph::{BufferId, CompileOptions};
 use pipewright::{Renderer, load};
 
 const SIZE: (u32, u32) = (37, 21);
@@ -137,7 +137,9 @@ fn library_reads(pipeline_path: &Path) -> Reads {
     let executor = &renderer.executor;
     let plan = executor.plan();
     let mut textures = Vec::new();
-    for (request, name, level) in [("wide", "wide", 0), ("half", "half", 0), ("counts", "counts", 0), ("pyramid#2", "pyramid", 2)] {
+    for (request, name, level) in
+        [("wide", "wide", 0), ("half", "half", 0), ("counts", "counts", 0), ("pyramid#2", "pyramid", 2)]
+    {
         let id = plan.texture_by_name(name).expect("texture");
         let decoded = executor.read_level(gpu, id, level).expect("read");
         let bytes = executor.read_level_bytes(gpu, id, level).expect("read bytes");
@@ -147,7 +149,11 @@ fn library_reads(pipeline_path: &Path) -> Reads {
     let shown = pipeline.compile(&CompileOptions::new(SIZE.0, SIZE.1).showing("wide@make")).expect("compile");
     let mut probe = Renderer::new(gpu, &pipeline, shown.plan).expect("renderer");
     probe.render(gpu, 1, false).expect("render");
-    textures.push(("wide@make", probe.read_output(gpu).expect("read"), probe.executor.read_output_bytes(gpu).expect("bytes")));
+    textures.push((
+        "wide@make",
+        probe.read_output(gpu).expect("read"),
+        probe.executor.read_output_bytes(gpu).expect("bytes"),
+    ));
     let mut buffers = Vec::new();
     for name in ["sums", "ids"] {
         let id = BufferId(plan.buffers.iter().position(|b| b.name == name).expect("buffer"));
@@ -267,7 +273,9 @@ fn check_exr_texture(path: &Path, read: &TextureData, bytes: &TexelBytes) {
             let value = texel[c];
             match samples {
                 FlatSamples::F32(v) => assert_eq!(v[i].to_bits(), value.to_bits(), "{} {name} {i}", path.display()),
-                FlatSamples::F16(v) => assert_eq!(v[i].to_f32().to_bits(), value.to_bits(), "{} {name} {i}", path.display()),
+                FlatSamples::F16(v) => {
+                    assert_eq!(v[i].to_f32().to_bits(), value.to_bits(), "{} {name} {i}", path.display())
+                }
                 FlatSamples::U32(v) => {
                     assert_eq!(v[i], raw[i * count + c], "{} {name} {i}: the stored word", path.display());
                     assert_eq!((v[i] as f32).to_bits(), value.to_bits(), "{} {name} {i}", path.display());
@@ -311,10 +319,21 @@ fn check_the_reads_are_demanding(reads: &Reads) {
     assert_ne!(find("wide@make").1.texels, find("wide").1.texels, "`brighten` changes `wide` after `make`");
     for (name, decoded, bytes) in &reads.textures {
         assert_eq!(bytes.decode().texels.len(), decoded.texels.len(), "{name}");
-        let same = bytes.decode().texels.iter().flatten().zip(decoded.texels.iter().flatten()).all(|(a, b)| a.to_bits() == b.to_bits());
+        let same = bytes
+            .decode()
+            .texels
+            .iter()
+            .flatten()
+            .zip(decoded.texels.iter().flatten())
+            .all(|(a, b)| a.to_bits() == b.to_bits());
         assert!(same, "{name}: the bytes decode to what `read` gives");
     }
-    assert!(reads.buffers.iter().any(|(_, b)| b.element == pipewright::spec::Element::I32 && b.words.iter().any(|w| (*w as i32) < 0)));
+    assert!(
+        reads
+            .buffers
+            .iter()
+            .any(|(_, b)| b.element == pipewright::spec::Element::I32 && b.words.iter().any(|w| (*w as i32) < 0))
+    );
 }
 
 #[test]
@@ -339,7 +358,8 @@ fn the_library_saves_textures_levels_and_buffers_bit_for_bit() {
         // JSON: shortest round-trip numbers; every float parses back to the same bits.
         let json = out.join(format!("{name}.json"));
         pipewright::output::save_buffer(buffer, &json).unwrap_or_else(|e| panic!("{e}"));
-        let parsed: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).expect("read")).expect("JSON");
+        let parsed: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&json).expect("read")).expect("JSON");
         let flat: Vec<&serde_json::Value> = match parsed["values"].as_array().expect("values") {
             values if buffer.components() > 1 => values.iter().flat_map(|v| v.as_array().expect("vector")).collect(),
             values => values.iter().collect(),
@@ -421,7 +441,10 @@ fn every_refusal_says_what_to_do_and_where() {
     assert!(!buffer_as_texture.contains("pipeline.ron:"), "not in the file: {buffer_as_texture}");
 
     let texture_as_buffer = refused(&project, &["--buffer", "wide", "-o", &npy]);
-    assert!(texture_as_buffer.contains("`wide` is a texture (Rgba32Float), not a storage buffer"), "{texture_as_buffer}");
+    assert!(
+        texture_as_buffer.contains("`wide` is a texture (Rgba32Float), not a storage buffer"),
+        "{texture_as_buffer}"
+    );
     assert!(texture_as_buffer.contains("--texture wide -o wide.exr"), "{texture_as_buffer}");
 
     let extension = refused(&project, &["-o", &tiff]);
@@ -475,7 +498,9 @@ fn the_reference_writes_the_same_values_as_bin_exr_and_npy() {
         assert!(output.status.success(), "{extension}: {}", String::from_utf8_lossy(&output.stderr));
         let path = Path::new(&out);
         let bits: Vec<u32> = match extension {
-            "bin" => support::FloatBuffer::load(path).expect("a PWF32 file").values.iter().map(|v| v.to_bits()).collect(),
+            "bin" => {
+                support::FloatBuffer::load(path).expect("a PWF32 file").values.iter().map(|v| v.to_bits()).collect()
+            }
             "npy" => {
                 let npy = read_npy(path);
                 assert_eq!((npy.descr.as_str(), npy.shape.clone()), ("<f4", vec![9, 16, 4]));

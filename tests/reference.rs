@@ -692,17 +692,26 @@ fn a_bench_keeps_the_judged_ao_for_its_error_maps() {
         .all_attributes()
         .from_file(&path)
         .expect("an EXR");
-    let channel = |name: &str| match &image.layer_data.channel_data.list.iter().find(|c| c.name == *name).expect(name).sample_data {
+    let channel = |name: &str| match &image
+        .layer_data
+        .channel_data
+        .list
+        .iter()
+        .find(|c| c.name == *name)
+        .expect(name)
+        .sample_data
+    {
         FlatSamples::F32(v) => v.clone(),
         _ => panic!("{name} is not f32"),
     };
     let errors = channel("error");
     let mut covered = 0;
-    for i in 0..judged.ao.len() {
-        let expected = if reference.coverage[i] { judged.ao[i] - reference.ao[i] } else { 0.0 };
-        assert_eq!(errors[i].to_bits(), expected.to_bits(), "pixel {i}");
+    for (i, (ao, error)) in judged.ao.iter().zip(&errors).enumerate() {
+        let expected = if reference.coverage[i] { ao - reference.ao[i] } else { 0.0 };
+        assert_eq!(error.to_bits(), expected.to_bits(), "pixel {i}");
         covered += usize::from(reference.coverage[i]);
     }
+    assert_eq!(errors.len(), judged.ao.len());
     assert!(covered > 0 && errors.iter().any(|e| *e != 0.0), "some geometry and some error");
     assert_eq!(channel("reference"), reference.ao);
 }

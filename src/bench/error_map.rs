@@ -30,7 +30,12 @@ pub fn error_map_array(ao: &[f32], reference: &ReferenceImage, label: &str) -> A
 
 /// Writes the error map of `ao` to `dir/NAME-error.exr` (`NAME` the label with anything but letters, digits, `-`,
 /// `_` and `.` replaced by `_`) and returns the path.
-pub fn save_error_map(dir: &Path, label: &str, ao: &[f32], reference: &ReferenceImage) -> Result<PathBuf, crate::Error> {
+pub fn save_error_map(
+    dir: &Path,
+    label: &str,
+    ao: &[f32],
+    reference: &ReferenceImage,
+) -> Result<PathBuf, crate::Error> {
     let name: String =
         label.chars().map(|c| if c.is_ascii_alphanumeric() || "-_.".contains(c) { c } else { '_' }).collect();
     let path = dir.join(format!("{name}-error.exr"));

@@ -44,7 +44,12 @@ pub(crate) struct Staging {
 
 impl Staging {
     /// A buffer for level `level` (of `size`) of a texture of `format`; Depth24Plus has no bytes to copy.
-    pub(crate) fn new(gpu: &Gpu, format: Format, (level, size): (u32, (u32, u32)), label: &str) -> Result<Self, GpuError> {
+    pub(crate) fn new(
+        gpu: &Gpu,
+        format: Format,
+        (level, size): (u32, (u32, u32)),
+        label: &str,
+    ) -> Result<Self, GpuError> {
         if format == Format::Depth24Plus {
             return Err(GpuError::Readback {
                 texture: label.into(),

@@ -119,7 +119,8 @@ impl fmt::Display for Plan {
         for (index, physical) in self.physical.iter().enumerate() {
             // Numbered as the pass list numbers them (the file's order), not by position among surviving passes.
             let number = |position: usize| self.passes.get(position).map_or(position, |p| p.index) + 1;
-            let span = lifetimes[index].map_or("unused".to_owned(), |(a, b)| format!("passes {}..={}", number(a), number(b)));
+            let span =
+                lifetimes[index].map_or("unused".to_owned(), |(a, b)| format!("passes {}..={}", number(a), number(b)));
             writeln!(f, "  {:<18} {:<16} allocation {}", physical.label, span, self.allocation[index])?;
         }
         writeln!(f, "GPU texture memory:")?;

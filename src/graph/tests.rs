@@ -265,7 +265,8 @@ fn the_printed_plan_numbers_lifetimes_as_the_pass_list_does() {
         .replace(r#"reads: ["b"], writes: ["c"], bind: {"src": "b"}"#, r#"reads: ["a"], writes: ["c"], bind: {"src": "a"}"#);
     let printed = plan(&ron, &CompileOptions::new(8, 8)).to_string();
     assert!(printed.contains("   3. p3"), "{printed}");
-    let line = printed.lines().find(|l| l.trim_start().starts_with("a ") && l.contains("passes")).expect("a's lifetime");
+    let line =
+        printed.lines().find(|l| l.trim_start().starts_with("a ") && l.contains("passes")).expect("a's lifetime");
     assert!(line.contains("passes 1..=3"), "numbered as the pass list: {line}\n{printed}");
 }
 
@@ -291,7 +292,10 @@ fn a_capture_point_is_the_version_its_pass_leaves() {
     assert_eq!((after_p1.after, after_p2.after), (0, 1));
     assert_ne!(after_p1.physical, after_p2.physical, "p2 wrote the other GPU texture");
     assert_eq!(Some(after_p2.physical), plan.textures[a.0].last, "after the last writer: the final version");
-    assert_eq!(plan.capture_point(a, "off", 0), Err(CaptureError::Culled { pass: "off".into(), reason: "disabled".into() }));
+    assert_eq!(
+        plan.capture_point(a, "off", 0),
+        Err(CaptureError::Culled { pass: "off".into(), reason: "disabled".into() })
+    );
     assert_eq!(plan.capture_point(a, "nope", 0), Err(CaptureError::NoPass { pass: "nope".into() }));
     assert!(matches!(plan.capture_point(a, "p1", 1), Err(CaptureError::NoLevel { levels: 1, level: 1, .. })));
 }

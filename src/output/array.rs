@@ -131,7 +131,8 @@ impl Array {
             1 => (vec![buffer.len()], Vec::new()),
             n => (vec![buffer.len(), n], ["x", "y", "z", "w"][..n].to_vec()),
         };
-        let array = Self { shape, channels, samples, source: format!("buffer `{}` of {:?}", buffer.name, buffer.element) };
+        let array =
+            Self { shape, channels, samples, source: format!("buffer `{}` of {:?}", buffer.name, buffer.element) };
         array.checked(buffer.len() * components)
     }
 
@@ -140,7 +141,12 @@ impl Array {
         let product: usize = self.shape.iter().product();
         if self.samples.len() != expected || product != expected {
             return Err(Unsavable {
-                what: format!("{} holds {} samples, its shape {:?} says {product}", self.source, self.samples.len(), self.shape),
+                what: format!(
+                    "{} holds {} samples, its shape {:?} says {product}",
+                    self.source,
+                    self.samples.len(),
+                    self.shape
+                ),
                 hint: "the read-back was cut short".into(),
             });
         }

@@ -47,7 +47,10 @@ pub fn to_bytes(array: &Array) -> std::result::Result<Vec<u8>, Unsavable> {
             Samples::I32(v) => {
                 if let Some(big) = v.iter().find(|x| i64::from(**x).abs() > F32_EXACT_INTEGERS) {
                     return Err(Unsavable {
-                        what: format!("{} holds {big}, which an EXR float cannot hold exactly (EXR has no signed integer type)", array.source),
+                        what: format!(
+                            "{} holds {big}, which an EXR float cannot hold exactly (EXR has no signed integer type)",
+                            array.source
+                        ),
                         hint: "save it as .npy (int32)".into(),
                     });
                 }
@@ -56,7 +59,8 @@ pub fn to_bytes(array: &Array) -> std::result::Result<Vec<u8>, Unsavable> {
         };
         channels.push(AnyChannel::new(*name, samples));
     }
-    let layer = Layer::new((width, height), LayerAttributes::default(), Encoding::FAST_LOSSLESS, AnyChannels::sort(channels));
+    let layer =
+        Layer::new((width, height), LayerAttributes::default(), Encoding::FAST_LOSSLESS, AnyChannels::sort(channels));
     let mut bytes = std::io::Cursor::new(Vec::new());
     Image::from_layer(layer).write().to_buffered(&mut bytes).map_err(|e| Unsavable {
         what: format!("the EXR encoder refused {}: {e}", array.source),
@@ -99,7 +103,12 @@ mod tests {
 
     #[test]
     fn signed_integers_beyond_f32_precision_are_refused() {
-        let array = Array { shape: vec![1, 1, 1], channels: vec!["R"], samples: Samples::I32(vec![16_777_217]), source: "b".into() };
+        let array = Array {
+            shape: vec![1, 1, 1],
+            channels: vec!["R"],
+            samples: Samples::I32(vec![16_777_217]),
+            source: "b".into(),
+        };
         let error = to_bytes(&array).expect_err("2^24 + 1 is not an f32");
         assert!(error.to_string().contains(".npy"), "{error}");
         let fits = Array { samples: Samples::I32(vec![-16_777_216]), ..array };

@@ -19,8 +19,8 @@ use std::path::{Path, PathBuf};
 pub use float_buffer::FloatBuffer;
 pub use rgb8::Rgb8;
 pub use save::{
-    BUFFER_FILE, BufferFile, TEXTURE_FILE, TextureFile, buffer_file, check_texture, encode_texture, save_array, save_buffer,
-    save_texture, texture_file,
+    BUFFER_FILE, BufferFile, TEXTURE_FILE, TextureFile, buffer_file, check_texture, encode_texture, save_array,
+    save_buffer, save_texture, texture_file,
 };
 
 use crate::texture_data::TextureData;
@@ -115,8 +115,11 @@ pub fn save_png(data: &TextureData, mapping: Mapping, path: &Path) -> Result<(),
 /// `.png` and must not be a directory or device.
 pub fn write_png(path: &Path, pixels: &[u8], width: u32, height: u32) -> Result<(), OutputError> {
     crate::fsio::check_output(path, crate::fsio::write::PNG, &[])?;
-    let bytes = png_bytes(pixels, width, height)
-        .map_err(|reason| OutputError::Image { action: "encode", path: path.to_path_buf(), reason })?;
+    let bytes = png_bytes(pixels, width, height).map_err(|reason| OutputError::Image {
+        action: "encode",
+        path: path.to_path_buf(),
+        reason,
+    })?;
     Ok(crate::fsio::write_atomic(path, &bytes)?)
 }
 

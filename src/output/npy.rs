@@ -52,8 +52,12 @@ mod tests {
 
     #[test]
     fn the_header_is_numpys_and_the_samples_follow_it() {
-        let array =
-            Array { shape: vec![1, 2, 1], channels: vec!["R"], samples: Samples::U32(vec![1, 0xdead_beef]), source: String::new() };
+        let array = Array {
+            shape: vec![1, 2, 1],
+            channels: vec!["R"],
+            samples: Samples::U32(vec![1, 0xdead_beef]),
+            source: String::new(),
+        };
         let bytes = to_bytes(&array);
         assert_eq!(&bytes[..8], b"\x93NUMPY\x01\x00");
         let length = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
@@ -66,7 +70,8 @@ mod tests {
 
     #[test]
     fn a_one_axis_shape_is_a_one_element_tuple() {
-        let array = Array { shape: vec![3], channels: vec![], samples: Samples::I32(vec![-1, 0, 1]), source: String::new() };
+        let array =
+            Array { shape: vec![3], channels: vec![], samples: Samples::I32(vec![-1, 0, 1]), source: String::new() };
         let bytes = to_bytes(&array);
         let text = String::from_utf8_lossy(&bytes[10..]);
         assert!(text.contains("'descr': '<i4'") && text.contains("'shape': (3,)"), "{text}");

@@ -17,7 +17,9 @@ pub fn check(format: Format) -> Result<(), Unsavable> {
         return Ok(());
     }
     Err(Unsavable {
-        what: format!("--png16 writes the unorm formats (Rgba8Unorm, Rgb10a2Unorm, Depth16Unorm...); {format:?} is not one"),
+        what: format!(
+            "--png16 writes the unorm formats (Rgba8Unorm, Rgb10a2Unorm, Depth16Unorm...); {format:?} is not one"
+        ),
         hint: "save float and integer textures as .exr or .npy".into(),
     })
 }

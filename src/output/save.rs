@@ -108,8 +108,9 @@ pub fn encode_texture(texels: &TexelBytes, file: TextureFile) -> Result<(Vec<u8>
         TextureFile::Png => {
             let data = texels.decode();
             let mapping = auto_mapping(&data);
-            let bytes = super::png_bytes(&to_rgba8(&data, mapping), data.width, data.height)
-                .map_err(|reason| Unsavable { what: format!("the PNG encoder refused: {reason}"), hint: "save it as .npy".into() })?;
+            let bytes = super::png_bytes(&to_rgba8(&data, mapping), data.width, data.height).map_err(|reason| {
+                Unsavable { what: format!("the PNG encoder refused: {reason}"), hint: "save it as .npy".into() }
+            })?;
             Ok((bytes, format!("8-bit PNG, {mapping}")))
         }
         TextureFile::Png16 => Ok((super::png16::to_bytes(texels)?, "16-bit PNG, every step".into())),
@@ -138,7 +139,12 @@ pub fn save_array(array: &Array, path: &Path) -> Result<String, OutputError> {
         "npy" => (super::npy::to_bytes(array), npy_note(array)),
         _ => {
             let expected = vec![".exr", ".npy"];
-            return Err(crate::fsio::WriteError::Extension { path: path.to_path_buf(), what: "the array file", expected }.into());
+            return Err(crate::fsio::WriteError::Extension {
+                path: path.to_path_buf(),
+                what: "the array file",
+                expected,
+            }
+            .into());
         }
     };
     crate::fsio::write_atomic(path, &bytes)?;
@@ -158,8 +164,12 @@ pub fn save_buffer(buffer: &BufferData, path: &Path) -> Result<String, OutputErr
             let array = Array::from_buffer(buffer).map_err(unsupported)?;
             (super::npy::to_bytes(&array), npy_note(&array))
         }
-        BufferFile::Json => (super::table::json(buffer).into_bytes(), format!("JSON, {} × {:?}", buffer.len(), buffer.element)),
-        BufferFile::Csv => (super::table::csv(buffer).into_bytes(), format!("CSV, {} × {:?}", buffer.len(), buffer.element)),
+        BufferFile::Json => {
+            (super::table::json(buffer).into_bytes(), format!("JSON, {} × {:?}", buffer.len(), buffer.element))
+        }
+        BufferFile::Csv => {
+            (super::table::csv(buffer).into_bytes(), format!("CSV, {} × {:?}", buffer.len(), buffer.element))
+        }
     };
     crate::fsio::write_atomic(path, &bytes)?;
     Ok(note)

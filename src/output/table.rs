@@ -83,7 +83,8 @@ mod tests {
         let ints = buffer(Element::I32, vec![5, (-3i32) as u32]);
         assert_eq!(csv(&ints), "index,value\n0,5\n1,-3\n");
         // 0.1f32 prints as 0.1 (shortest round trip), not 0.10000000149011612.
-        let vectors = buffer(Element::Vec2, vec![0.1f32.to_bits(), f32::NAN.to_bits(), 1.0f32.to_bits(), 2.5f32.to_bits()]);
+        let vectors =
+            buffer(Element::Vec2, vec![0.1f32.to_bits(), f32::NAN.to_bits(), 1.0f32.to_bits(), 2.5f32.to_bits()]);
         assert_eq!(csv(&vectors), "index,x,y\n0,0.1,NaN\n1,1,2.5\n");
     }
 

@@ -51,7 +51,10 @@ impl TextureData {
 
 /// Whether `format` stores one byte per channel, unsigned normalised.
 fn is_unorm8(format: Format) -> bool {
-    matches!(format, Format::R8Unorm | Format::Rg8Unorm | Format::Rgba8Unorm | Format::Rgba8UnormSrgb | Format::Bgra8Unorm)
+    matches!(
+        format,
+        Format::R8Unorm | Format::Rg8Unorm | Format::Rgba8Unorm | Format::Rgba8UnormSrgb | Format::Bgra8Unorm
+    )
 }
 
 fn word(bytes: &[u8], at: usize) -> u32 {
@@ -86,13 +89,13 @@ fn decode(format: Format, bytes: &[u8]) -> [f32; 4] {
             }
         }
         R32Float | Rg32Float | Rgba32Float => {
-            for c in 0..channels {
-                out[c] = f32::from_bits(word(bytes, 4 * c));
+            for (c, value) in out.iter_mut().enumerate().take(channels) {
+                *value = f32::from_bits(word(bytes, 4 * c));
             }
         }
         R32Uint | Rgba32Uint => {
-            for c in 0..channels {
-                out[c] = word(bytes, 4 * c) as f32;
+            for (c, value) in out.iter_mut().enumerate().take(channels) {
+                *value = word(bytes, 4 * c) as f32;
             }
         }
         Depth16Unorm => out[0] = f32::from(u16::from_le_bytes([bytes[0], bytes[1]])) / 65535.0,
@@ -100,7 +103,12 @@ fn decode(format: Format, bytes: &[u8]) -> [f32; 4] {
         Rgb9e5Ufloat => {
             let v = word(bytes, 0);
             let scale = 2f32.powi((v >> 27) as i32 - 15 - 9);
-            out = [(v & 0x1ff) as f32 * scale, ((v >> 9) & 0x1ff) as f32 * scale, ((v >> 18) & 0x1ff) as f32 * scale, 1.0];
+            out = [
+                (v & 0x1ff) as f32 * scale,
+                ((v >> 9) & 0x1ff) as f32 * scale,
+                ((v >> 18) & 0x1ff) as f32 * scale,
+                1.0,
+            ];
         }
         Rg11b10Ufloat => {
             let v = word(bytes, 0);
@@ -217,12 +225,14 @@ mod tests {
         // Rg11b10: 1.0 is exponent 15, mantissa 0 → 15 << 6 = 0x3C0 in each 11-bit field; 0.5 in the 10-bit field is
         // 14 << 5 = 0x1C0.
         let word: u32 = 0x3C0 | 0x3C0 << 11 | 0x1C0 << 22;
-        let stored = TexelBytes { width: 1, height: 1, format: Format::Rg11b10Ufloat, bytes: word.to_le_bytes().to_vec() };
+        let stored =
+            TexelBytes { width: 1, height: 1, format: Format::Rg11b10Ufloat, bytes: word.to_le_bytes().to_vec() };
         assert_eq!(stored.decode().texels, [[1.0, 1.0, 0.5, 1.0]]);
         assert_eq!(stored.decode().encode(), stored);
         // Rgb9e5: 1.0, 0.5, 0 with exponent 16 (scale 2^−8): mantissas 256, 128, 0.
         let word: u32 = 256 | 128 << 9 | 16 << 27;
-        let stored = TexelBytes { width: 1, height: 1, format: Format::Rgb9e5Ufloat, bytes: word.to_le_bytes().to_vec() };
+        let stored =
+            TexelBytes { width: 1, height: 1, format: Format::Rgb9e5Ufloat, bytes: word.to_le_bytes().to_vec() };
         assert_eq!(stored.decode().texels, [[1.0, 0.5, 0.0, 1.0]]);
         assert_eq!(stored.decode().encode(), stored);
     }

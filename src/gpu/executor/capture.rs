@@ -39,8 +39,7 @@ impl Executor {
 
     /// The bytes `capture` copied in the last frame rendered. Blocks until the GPU is done.
     pub fn read_capture(&self, gpu: &Gpu, capture: CaptureId) -> Result<TexelBytes, GpuError> {
-        let capture =
-            self.captures.get(capture.0).ok_or_else(|| GpuError::Unsupported("no such capture".into()))?;
+        let capture = self.captures.get(capture.0).ok_or_else(|| GpuError::Unsupported("no such capture".into()))?;
         if self.stats.frames == 0 {
             return Err(GpuError::Unsupported(format!("`{}`: render a frame before reading it", capture.label)));
         }

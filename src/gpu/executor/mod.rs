@@ -16,8 +16,8 @@ mod views;
 use std::collections::VecDeque;
 
 use self::build::upload_texels;
-use self::meshes::GpuMesh;
 pub use self::capture::CaptureId;
+use self::meshes::GpuMesh;
 pub use self::meshes::MeshBuffers;
 use self::pass::GpuPass;
 use super::context::{Gpu, GpuError};
