@@ -24,8 +24,10 @@ pub mod live;
 pub mod mesh;
 pub mod output;
 pub mod process;
+pub mod readout;
 #[cfg(feature = "reference")]
 pub mod reference;
+pub mod request;
 pub mod scaffold;
 pub mod scene;
 pub mod shader;

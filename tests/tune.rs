@@ -68,6 +68,7 @@ fn bench(pipeline: &Path, scenes: Vec<PathBuf>, validation: Vec<PathBuf>, cache:
         seed: 0,
         progress: false,
         reference_cache: Some(cache.to_path_buf()),
+        error_maps: false,
     }
 }
 

@@ -181,6 +181,7 @@ fn bench(pipelines: &[&str], sweeps: &[&str], scene: &Path) -> pipewright::bench
         seed: 0,
         progress: false,
         reference_cache: None,
+        error_maps: false,
     };
     run(support::gpu(), &options).unwrap_or_else(|e| panic!("{e}"))
 }

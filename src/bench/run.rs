@@ -56,6 +56,19 @@ pub struct BenchOptions {
     pub progress: bool,
     /// The folder where traced references are kept across runs ([`super::references`]); `None`: this run only.
     pub reference_cache: Option<PathBuf>,
+    /// Keep each point's judged AO on each scene, for its error map (`bench --error-maps`; off: nothing is kept).
+    pub error_maps: bool,
+}
+
+/// One point's AO as judged on one scene, kept for its error map ([`BenchOptions::error_maps`]).
+#[derive(Clone, Debug)]
+pub struct JudgedAo {
+    /// The point's label.
+    pub label: String,
+    /// The reference it was judged against (a name of [`BenchResult::references`]).
+    pub reference: String,
+    /// The AO as judged (at the reference's size), one value a pixel.
+    pub ao: Vec<f32>,
 }
 
 /// A finished bench.
@@ -66,6 +79,8 @@ pub struct BenchResult {
     pub references: Vec<(String, ReferenceImage)>,
     /// Things worth saying that did not stop the bench (an AO texture of another size, ...).
     pub notes: Vec<String>,
+    /// Each point's AO per scene, when [`BenchOptions::error_maps`] asked for them.
+    pub error_maps: Vec<JudgedAo>,
 }
 
 fn scaled(size: (u32, u32), scale: f32) -> (u32, u32) {
@@ -77,6 +92,8 @@ fn scaled(size: (u32, u32), scale: f32) -> (u32, u32) {
 struct Prepared {
     renderer: Renderer,
     point: BenchPoint,
+    /// The AO judged per scene (only with `error_maps`).
+    judged_ao: Vec<JudgedAo>,
 }
 
 /// Runs every point of `options` on `gpu` (references in memory, and in `options.reference_cache`).
@@ -137,6 +154,7 @@ pub fn run_configured(
         let mut pipeline = pipeline.clone();
         let mut renderer = None;
         let mut judged = Vec::new();
+        let mut judged_ao = Vec::new();
         for (scene, split) in &scenes {
             if let Some(scene) = scene {
                 pipeline.replace_scene(scene)?;
@@ -148,11 +166,13 @@ pub fn run_configured(
             // The first scene's renderer is the one timed.
             renderer.get_or_insert(ready.renderer);
             judged.push(ready.point);
+            judged_ao.extend(ready.judged_ao);
         }
         let Some(renderer) = renderer else { unreachable!("every point is judged on at least one scene") };
-        prepared.push(Prepared { renderer, point: pool_scenes(judged) });
+        prepared.push(Prepared { renderer, point: pool_scenes(judged), judged_ao });
     }
     time_rounds(gpu, &mut prepared, options)?;
+    let error_maps = prepared.iter_mut().flat_map(|p| std::mem::take(&mut p.judged_ao)).collect();
     let mut points: Vec<BenchPoint> = prepared.into_iter().map(|p| p.point).collect();
     points.extend(no_ao_rows(&used, references)?);
     let mut traced: Vec<(String, ReferenceImage)> = Vec::new();
@@ -164,7 +184,7 @@ pub fn run_configured(
         }
     }
     traced.sort_by(|a, b| a.0.cmp(&b.0));
-    Ok(BenchResult { points, references: traced, notes })
+    Ok(BenchResult { points, references: traced, notes, error_maps })
 }
 
 /// Times every prepared point in `options.rounds` interleaved rounds and fills in its time, spread and CPU time.
@@ -284,6 +304,10 @@ fn prepare(
     let ao = read_ao(gpu, pipeline, &renderer, &options.ao, (size, point.frames))?;
     let ao = at_output_size(ao, size, &stem, &options.ao, notes);
     let error = judge(&ao, reference, &label, &options.ao, notes)?;
+    let judged_ao = match options.error_maps {
+        true => vec![JudgedAo { label: label.clone(), reference: key.label(), ao: ao.channel(0) }],
+        false => Vec::new(),
+    };
     let raw_ao = match &options.raw_ao {
         Some(name) if has_pass_of(pipeline, name) => {
             let raw = read_ao(gpu, pipeline, &renderer, name, (size, point.frames))?;
@@ -338,7 +362,7 @@ fn prepare(
         flip_mean: flip.map(|f| f64::from(f.mean)),
         flip_p99: flip.map(|f| f64::from(f.p99)),
     };
-    Ok((Prepared { renderer, point }, key))
+    Ok((Prepared { renderer, point, judged_ao }, key))
 }
 
 fn params_of(options: &BenchOptions) -> AoParams {

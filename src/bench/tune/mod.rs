@@ -253,6 +253,7 @@ fn bench_options(options: &TuneOptions, scenes: &[PathBuf], progress: bool) -> B
         seed: options.seed,
         progress,
         reference_cache: options.reference_cache.clone(),
+        error_maps: false,
     }
 }
 
