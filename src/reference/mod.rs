@@ -18,8 +18,10 @@
 //! pixel from `(seed, pixel index)`, so images are deterministic whatever the thread count.
 
 mod from_scene;
+mod occlusion;
 mod sampling;
 mod scene;
+mod watertight;
 
 #[cfg(test)]
 mod tests;
@@ -33,6 +35,7 @@ use rayon::prelude::*;
 pub use from_scene::{reference_camera, reference_scene, scene_triangles};
 pub use scene::ReferenceScene;
 
+use occlusion::RayBatch;
 use sampling::{estimate_ao, offset_origin};
 
 /// A camera as the rasteriser sees it.
@@ -223,9 +226,10 @@ pub fn trace_ao(scene: &ReferenceScene, camera: &ReferenceCamera, params: &AoPar
             bar.set_style(style);
         }
         pixels.par_chunks_mut(width as usize).enumerate().for_each(|(y, row)| {
+            let mut batch = RayBatch::default();
             for (x, pixel) in row.iter_mut().enumerate() {
                 let index = y as u64 * u64::from(width) + x as u64;
-                *pixel = trace_pixel(scene, camera, &raygen, params, x as u32, y as u32, index);
+                *pixel = trace_pixel(scene, camera, &raygen, params, (x as u32, y as u32, index), &mut batch);
             }
             bar.inc(1);
         });
@@ -246,9 +250,8 @@ fn trace_pixel(
     camera: &ReferenceCamera,
     raygen: &RayGen,
     params: &AoParams,
-    x: u32,
-    y: u32,
-    index: u64,
+    (x, y, index): (u32, u32, u64),
+    batch: &mut RayBatch,
 ) -> Pixel {
     let ndc_x = (x as f32 + 0.5) / camera.width as f32 * 2.0 - 1.0;
     let ndc_y = 1.0 - (y as f32 + 0.5) / camera.height as f32 * 2.0;
@@ -261,7 +264,7 @@ fn trace_pixel(
     }
     let magnitude = hit.point.abs().max_element().max(hit.tri.extent);
     let start = offset_origin(hit.point, n, magnitude);
-    let (ao, std_error) = estimate_ao(scene, start, n, params, index, Some(hit.tri.id));
+    let (ao, std_error) = estimate_ao(scene, start, n, params, index, Some(hit.tri.id), batch);
     Pixel { ao, depth: hit.t, covered: true, std_error }
 }
 
@@ -283,5 +286,5 @@ pub fn ao_at_point(
         return (f32::NAN, f32::NAN);
     }
     let start = offset_origin(point, n, point.abs().max_element());
-    estimate_ao(scene, start, n, params, pixel_index, None)
+    estimate_ao(scene, start, n, params, pixel_index, None, &mut RayBatch::default())
 }

@@ -3,8 +3,11 @@
 
 use std::f32::consts::FRAC_PI_4;
 
-use glam::{Vec2, Vec3};
+#[cfg(test)]
+use glam::Vec2;
+use glam::{Vec3, Vec4};
 
+use super::occlusion::{RayBatch, Tiling};
 use super::{AoParams, scene::ReferenceScene};
 
 /// Unit roundoff of f32 (2^-24): the relative error of one rounded operation.
@@ -57,7 +60,7 @@ impl PixelRng {
     }
 
     /// Uniform in [0, 1) with 24 bits.
-    fn next_f32(&mut self) -> f32 {
+    pub(super) fn next_f32(&mut self) -> f32 {
         (self.next_u64() >> 40) as f32 * UNIT_ROUNDOFF
     }
 }
@@ -65,7 +68,7 @@ impl PixelRng {
 /// Splits `n` strata into `cols × rows = n` equal cells, as square as the divisors of `n` allow (a prime `n` gives
 /// `1 × n` strips). Equal cells keep the allocation proportional, so the stratified estimator's variance never
 /// exceeds the independent-sampling one.
-fn strata_grid(n: u32) -> (u32, u32) {
+pub(super) fn strata_grid(n: u32) -> (u32, u32) {
     let mut cols = (n as f64).sqrt() as u32;
     while cols > 1 && !n.is_multiple_of(cols) {
         cols -= 1;
@@ -74,6 +77,7 @@ fn strata_grid(n: u32) -> (u32, u32) {
     (cols, n / cols)
 }
 
+#[cfg(test)]
 /// Shirley–Chiu concentric map of the unit square onto the unit disk (area-preserving, low distortion).
 fn concentric_disk(u: Vec2) -> Vec2 {
     let o = u * 2.0 - Vec2::ONE;
@@ -89,8 +93,75 @@ fn concentric_disk(u: Vec2) -> Vec2 {
     Vec2::new(r * c, r * s)
 }
 
+/// The direction of stratum `(cx, cy)` of a `cols × rows` grid around the unit normal `frame[2]` (with its tangent
+/// and bitangent), jittered by the next two numbers of `rng`: the stratum's point of the unit square, mapped to the
+/// disk (Shirley–Chiu) and lifted to the hemisphere. Malley's method: a uniform disk point lifted to the hemisphere
+/// is cosine-distributed, so the estimator of (1/π)∫V cosθ dω is the plain mean of the visibilities. The tracer
+/// uses [`directions4`], which must give these bits; this is its reference.
+#[cfg(test)]
+pub(super) fn direction(rng: &mut PixelRng, (cx, cy): (u32, u32), (cols, rows): (u32, u32), frame: [Vec3; 3]) -> Vec3 {
+    let [tangent, bitangent, n] = frame;
+    let u = Vec2::new(
+        ((cx as f32 + rng.next_f32()) / cols as f32).min(ONE_MINUS),
+        ((cy as f32 + rng.next_f32()) / rows as f32).min(ONE_MINUS),
+    );
+    let d = concentric_disk(u);
+    let up = (1.0 - d.length_squared()).max(0.0).sqrt();
+    (tangent * d.x + bitangent * d.y + n * up).normalize_or(n)
+}
+
+/// [`direction`] for strata `(cx + i, cy)`, `i < lanes` (at most 4), four lanes at a time: the same operations in
+/// the same order on the same values, lane by lane (the sine and cosine stay one call per lane), so the same bits.
+/// Returns x, y and z per lane; lanes from `lanes` on are meaningless and take no random numbers.
+pub(super) fn directions4(
+    rng: &mut PixelRng,
+    (cx, cy): (u32, u32),
+    lanes: u32,
+    (cols, rows): (u32, u32),
+    frame: [Vec3; 3],
+) -> [Vec4; 3] {
+    let (mut jitter_u, mut jitter_v) = ([0.0f32; 4], [0.0f32; 4]);
+    for lane in 0..lanes.min(4) as usize {
+        jitter_u[lane] = rng.next_f32();
+        jitter_v[lane] = rng.next_f32();
+    }
+    let column = Vec4::new(cx as f32, (cx + 1) as f32, (cx + 2) as f32, (cx + 3) as f32);
+    let one_minus = Vec4::splat(ONE_MINUS);
+    let u = ((column + Vec4::from(jitter_u)) / Vec4::splat(cols as f32)).min(one_minus);
+    let v = ((Vec4::splat(cy as f32) + Vec4::from(jitter_v)) / Vec4::splat(rows as f32)).min(one_minus);
+    // concentric_disk, lane by lane.
+    let (ox, oy) = (u * 2.0 - Vec4::ONE, v * 2.0 - Vec4::ONE);
+    let centre = ox.cmpeq(Vec4::ZERO) & oy.cmpeq(Vec4::ZERO);
+    let wide = ox.abs().cmpgt(oy.abs());
+    let r = Vec4::select(wide, ox, oy);
+    let ratio = Vec4::select(wide, oy, ox) / r;
+    let quarter = Vec4::splat(FRAC_PI_4);
+    let theta = Vec4::select(wide, quarter * ratio, Vec4::splat(2.0 * FRAC_PI_4) - quarter * ratio);
+    let (mut sin, mut cos) = ([0.0f32; 4], [0.0f32; 4]);
+    for lane in 0..lanes.min(4) as usize {
+        (sin[lane], cos[lane]) = theta[lane].sin_cos();
+    }
+    let dx = Vec4::select(centre, Vec4::ZERO, r * Vec4::from(cos));
+    let dy = Vec4::select(centre, Vec4::ZERO, r * Vec4::from(sin));
+    let up = (Vec4::ONE - (dx * dx + dy * dy)).max(Vec4::ZERO).sqrt();
+    let [tangent, bitangent, n] = frame;
+    let axis = |t: f32, b: f32, n: f32| Vec4::splat(t) * dx + Vec4::splat(b) * dy + Vec4::splat(n) * up;
+    let (x, y, z) = (axis(tangent.x, bitangent.x, n.x), axis(tangent.y, bitangent.y, n.y), axis(tangent.z, bitangent.z, n.z));
+    // normalize_or(n), lane by lane.
+    let rcp = Vec4::ONE / (x * x + y * y + z * z).sqrt();
+    let ok = rcp.is_finite_mask() & rcp.cmpgt(Vec4::ZERO);
+    [
+        Vec4::select(ok, x * rcp, Vec4::splat(n.x)),
+        Vec4::select(ok, y * rcp, Vec4::splat(n.y)),
+        Vec4::select(ok, z * rcp, Vec4::splat(n.z)),
+    ]
+}
+
 /// Monte-Carlo AO at `origin` (already offset off the surface) over the hemisphere of the unit normal `n`:
-/// `(mean visibility, standard error)`. `skip` is the triangle the point lies on, if known.
+/// `(mean visibility, standard error)`: one [`direction`] per stratum, in row-major stratum order from the pixel's
+/// stream. `skip` is the triangle the point lies on, if known. The rays are traced one row of packets at a time in
+/// `batch` (see `occlusion`): the directions, their order in the random stream and so the estimate are those of
+/// tracing them one by one.
 pub(super) fn estimate_ao(
     scene: &ReferenceScene,
     origin: Vec3,
@@ -98,6 +169,7 @@ pub(super) fn estimate_ao(
     params: &AoParams,
     pixel_index: u64,
     skip: Option<u32>,
+    batch: &mut RayBatch,
 ) -> (f32, f32) {
     // NaN and non-positive radii see nothing: the integral is over an empty ball.
     if params.radius.is_nan() || params.radius <= 0.0 {
@@ -107,22 +179,22 @@ pub(super) fn estimate_ao(
     let (cols, rows) = strata_grid(count);
     let (tangent, bitangent) = n.any_orthonormal_pair();
     let mut rng = PixelRng::new(params.seed, pixel_index);
-    let mut visible = 0u32;
-    for i in 0..count {
-        let (cx, cy) = (i % cols, i / cols);
-        let u = Vec2::new(
-            ((cx as f32 + rng.next_f32()) / cols as f32).min(ONE_MINUS),
-            ((cy as f32 + rng.next_f32()) / rows as f32).min(ONE_MINUS),
-        );
-        // Malley's method: a uniform disk point lifted to the hemisphere is cosine-distributed, so the
-        // estimator of (1/π)∫V cosθ dω is the plain mean of the visibilities.
-        let d = concentric_disk(u);
-        let up = (1.0 - d.length_squared()).max(0.0).sqrt();
-        let dir = (tangent * d.x + bitangent * d.y + n * up).normalize_or(n);
-        if !scene.occluded(origin, dir, params.radius, skip) {
-            visible += 1;
+    let tiling = Tiling::new(cols);
+    let frame = [tangent, bitangent, n];
+    let mut occluded = 0u32;
+    for band in (0..rows).step_by(tiling.band_rows() as usize) {
+        batch.reset(origin, tiling.packets());
+        for cy in band..(band + tiling.band_rows()).min(rows) {
+            for cx in (0..cols).step_by(4) {
+                let lanes = (cols - cx).min(4);
+                let dirs = directions4(&mut rng, (cx, cy), lanes, (cols, rows), frame);
+                let slots = [0, 1, 2, 3].map(|lane| tiling.slot(cx + lane, cy - band));
+                batch.set4(&slots[..lanes as usize], dirs);
+            }
         }
+        occluded += scene.count_occluded(batch, params.radius, skip);
     }
+    let visible = count - occluded;
     let p = f64::from(visible) / f64::from(count);
     // Binomial standard error with the unbiased sample variance (n - 1); an upper bound for stratified sampling.
     // With one sample nothing can be estimated, so report the worst case, 0.5.

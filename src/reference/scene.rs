@@ -1,4 +1,4 @@
-//! The traced scene: triangles in BVH order plus an obvhs BVH2, and a watertight ray/triangle test.
+//! The traced scene: triangles in BVH order plus an obvhs BVH2; primary rays through obvhs' closest-hit traversal.
 
 use std::time::Duration;
 
@@ -9,6 +9,8 @@ use obvhs::{
     ray::{Ray, RayHit},
     triangle::Triangle,
 };
+
+use super::watertight::{Shear, relative};
 
 /// One traced triangle, stored in BVH leaf order so traversal needs no index indirection.
 #[derive(Clone, Copy, Debug)]
@@ -135,112 +137,48 @@ impl ReferenceScene {
         cull: impl Fn(&Tri) -> bool,
     ) -> Option<Hit> {
         let bvh = self.bvh.as_ref()?;
-        let ray = WatertightRay::new(origin, dir)?;
+        if !origin.is_finite() {
+            return None;
+        }
+        let shear = Shear::new(dir)?;
+        let org = Vec3A::from(origin);
         // obvhs only accepts t < ray.tmax; nudge it so a hit exactly at tmax (the far plane) counts.
-        let obvhs_ray = Ray::new(ray.org, Vec3A::from(dir), tmin, tmax.next_up());
+        let obvhs_ray = Ray::new(org, Vec3A::from(dir), tmin, tmax.next_up());
         let mut hit = RayHit::none();
         let found = bvh.ray_traverse(obvhs_ray, &mut hit, |r, slot| {
             let tri = &self.tris[slot];
             if cull(tri) {
                 return f32::INFINITY;
             }
-            ray.intersect(tri, r.tmin, tmax).map_or(f32::INFINITY, |(t, _)| t)
+            shear.intersect(&relative(tri, org), r.tmin, tmax).map_or(f32::INFINITY, |(t, _)| t)
         });
         if !found {
             return None;
         }
         let tri = *self.tris.get(hit.primitive_id as usize)?;
-        let (t, [b0, b1, b2]) = ray.intersect(&tri, tmin, tmax)?;
+        let (t, [b0, b1, b2]) = shear.intersect(&relative(&tri, org), tmin, tmax)?;
         // Interpolating the vertices keeps the point's error relative to the triangle, not to the camera distance.
         let point = Vec3::from(tri.v0 * b0 + tri.v1 * b1 + tri.v2 * b2);
         Some(Hit { t, point, tri })
     }
 
-    /// True when `origin + t * dir` hits a triangle (either side) with `0 < t < tmax`, ignoring triangle `skip`.
-    /// Stops at the first hit found.
+    /// True when `origin + t * dir` hits a triangle (either side) with `0 < t < tmax`, ignoring triangle `skip`:
+    /// one ray through obvhs' own traversal, stopping at the first hit. The tracer uses the packet traversal of
+    /// `occlusion`, which must agree with this ray for ray (its tests check that).
+    #[cfg(test)]
     pub(super) fn occluded(&self, origin: Vec3, dir: Vec3, tmax: f32, skip: Option<u32>) -> bool {
         let Some(bvh) = self.bvh.as_ref() else { return false };
-        let Some(ray) = WatertightRay::new(origin, dir) else { return false };
-        let obvhs_ray = Ray::new(ray.org, Vec3A::from(dir), 0.0, tmax);
+        let Some(shear) = Shear::new(dir).filter(|_| origin.is_finite()) else { return false };
+        let org = Vec3A::from(origin);
+        let obvhs_ray = Ray::new(org, Vec3A::from(dir), 0.0, tmax);
         !bvh.ray_traverse_miss(obvhs_ray, |r, slot| {
             let tri = &self.tris[slot];
-            if Some(tri.id) == skip {
-                return f32::INFINITY;
-            }
-            match ray.intersect(tri, 0.0, r.tmax) {
-                Some((t, _)) if t > 0.0 && t < r.tmax => t,
-                _ => f32::INFINITY,
-            }
+            if Some(tri.id) == skip || !shear.blocks(&relative(tri, org), r.tmax) { f32::INFINITY } else { 0.0 }
         })
     }
-}
 
-/// Per-ray precomputation of the watertight test (Woop, Benthin, Wald: "Watertight Ray/Triangle Intersection",
-/// JCGT 2013). Watertight matters here: a pixel centre on a quad's diagonal must hit one of its two triangles.
-struct WatertightRay {
-    org: Vec3A,
-    kx: usize,
-    ky: usize,
-    kz: usize,
-    sx: f32,
-    sy: f32,
-    sz: f32,
-}
-
-impl WatertightRay {
-    fn new(origin: Vec3, dir: Vec3) -> Option<Self> {
-        if !origin.is_finite() || !dir.is_finite() || dir == Vec3::ZERO {
-            return None;
-        }
-        let a = dir.abs();
-        let kz = if a.x >= a.y && a.x >= a.z {
-            0
-        } else if a.y >= a.z {
-            1
-        } else {
-            2
-        };
-        let mut kx = (kz + 1) % 3;
-        let mut ky = (kx + 1) % 3;
-        // Keep the winding of the sheared space independent of the major axis' sign.
-        if dir[kz] < 0.0 {
-            std::mem::swap(&mut kx, &mut ky);
-        }
-        Some(Self { org: origin.into(), kx, ky, kz, sx: dir[kx] / dir[kz], sy: dir[ky] / dir[kz], sz: 1.0 / dir[kz] })
-    }
-
-    /// `(t, barycentrics of v0, v1, v2)` for a hit with `tmin <= t <= tmax`, either face.
-    #[inline]
-    fn intersect(&self, tri: &Tri, tmin: f32, tmax: f32) -> Option<(f32, [f32; 3])> {
-        let (a, b, c) =
-            ((tri.v0 - self.org).to_array(), (tri.v1 - self.org).to_array(), (tri.v2 - self.org).to_array());
-        let (kx, ky, kz) = (self.kx, self.ky, self.kz);
-        let (ax, ay) = (a[kx] - self.sx * a[kz], a[ky] - self.sy * a[kz]);
-        let (bx, by) = (b[kx] - self.sx * b[kz], b[ky] - self.sy * b[kz]);
-        let (cx, cy) = (c[kx] - self.sx * c[kz], c[ky] - self.sy * c[kz]);
-        let mut u = cx * by - cy * bx;
-        let mut v = ax * cy - ay * cx;
-        let mut w = bx * ay - by * ax;
-        if u == 0.0 || v == 0.0 || w == 0.0 {
-            // On an edge in f32: redo the 2D cross products in f64 so shared edges resolve consistently.
-            let f = |p: f32, q: f32, r: f32, s: f32| (f64::from(p) * f64::from(q) - f64::from(r) * f64::from(s)) as f32;
-            u = f(cx, by, cy, bx);
-            v = f(ax, cy, ay, cx);
-            w = f(bx, ay, by, ax);
-        }
-        if (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0) {
-            return None;
-        }
-        let det = u + v + w;
-        if det == 0.0 {
-            return None;
-        }
-        let t_scaled = (u * a[kz] + v * b[kz] + w * c[kz]) * self.sz;
-        let t = t_scaled / det;
-        if !(t >= tmin && t <= tmax) {
-            return None;
-        }
-        let inv = 1.0 / det;
-        Some((t, [u * inv, v * inv, w * inv]))
+    /// The BVH (`None` when no triangle was kept) and the triangles in its leaf order, for the packet traversal.
+    pub(super) fn parts(&self) -> Option<(&Bvh2, &[Tri])> {
+        Some((self.bvh.as_ref()?, &self.tris))
     }
 }

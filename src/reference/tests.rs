@@ -9,6 +9,8 @@ use glam::{Mat4, Quat, Vec3};
 
 use super::*;
 
+mod packets;
+
 /// Allowed deviation in standard errors.
 const SIGMAS: f64 = 4.0;
 
