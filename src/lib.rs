@@ -69,6 +69,10 @@ pub enum Error {
     /// An image or float file could not be read, encoded or written.
     #[error(transparent)]
     Output(#[from] output::OutputError),
+    /// The reference tracer refused a scene (more triangles than its memory bound allows).
+    #[cfg(feature = "reference")]
+    #[error(transparent)]
+    Reference(#[from] reference::ReferenceError),
     /// The window system refused (live mode): no display, no window, the event loop, the file watcher.
     #[error("{what}: {reason}")]
     Window {

@@ -168,6 +168,10 @@ enum Command {
         /// Back-face culling of primary rays, as the scene pass does it: back or none.
         #[arg(long, default_value = "back", value_parser = parse_cull)]
         cull: pipewright::spec::Cull,
+        /// Also print the tracing throughput: rays traced, the process CPU time and wall time the tracing took, and
+        /// million rays per CPU-second (CPU time is what to compare on a shared machine).
+        #[arg(long)]
+        stats: bool,
     },
     /// Measure speed against error: per-pass GPU time and the AO error to a ray-traced reference for every point of
     /// the sweeps (crossed), and each final image against the same pipeline fed ground-truth AO. Writes a markdown
@@ -338,8 +342,8 @@ fn main() -> ExitCode {
         }
         Some(Command::Check { pipelines, json, size }) => return check(&pipelines, json, size),
         Some(Command::Plan { pipeline, size }) => plan(&pipeline, size),
-        Some(Command::Reference { scene, output, size, ao, cull }) => {
-            reference(&scene, &output, size, ao.params(), cull)
+        Some(Command::Reference { scene, output, size, ao, cull, stats }) => {
+            reference(&scene, &output, size, (ao.params(), stats), cull)
         }
         Some(Command::Bench {
             pipelines,
@@ -613,7 +617,7 @@ fn reference(
     scene_path: &Path,
     out: &Path,
     size: (u32, u32),
-    params: pipewright::reference::AoParams,
+    (params, stats): (pipewright::reference::AoParams, bool),
     cull: pipewright::spec::Cull,
 ) -> Result<(), Error> {
     let started = Instant::now();
@@ -633,7 +637,7 @@ fn reference(
     inputs.extend(scene.mesh_files.iter().cloned());
     check_output(out, pipewright::fsio::write::FLOAT_FILE, &inputs)?;
     check_output(&preview_path, pipewright::fsio::write::PNG, &inputs)?;
-    let traced = pipewright::reference::reference_scene(&scene);
+    let traced = pipewright::reference::reference_scene(&scene)?;
     let camera = pipewright::reference::reference_camera(&scene.camera, size, cull);
     eprintln!(
         "tracing {} triangles at {}×{}, {} spp, radius {}, seed {}",
@@ -644,7 +648,11 @@ fn reference(
         params.radius,
         params.seed
     );
+    let (cpu, wall) = (pipewright::bench::cpu_time::process_cpu_time(), Instant::now());
     let image = pipewright::reference::trace_ao(&traced, &camera, &params, true);
+    if stats {
+        print_trace_stats(&image, &params, cpu, wall);
+    }
     let preview = save_reference(&image, out)?;
     let covered = image.coverage.iter().filter(|c| **c).count().max(1);
     let mean_error: f64 = image.std_error.iter().map(|e| f64::from(*e)).sum::<f64>() / covered as f64;
@@ -655,6 +663,25 @@ fn reference(
         started.elapsed().as_secs_f64()
     );
     Ok(())
+}
+
+/// `reference --stats`: rays, CPU and wall time of the tracing alone (not the scene or BVH build), Mrays per
+/// CPU-second.
+fn print_trace_stats(
+    image: &pipewright::reference::ReferenceImage,
+    params: &pipewright::reference::AoParams,
+    cpu_start: Option<std::time::Duration>,
+    wall_start: Instant,
+) {
+    let wall = wall_start.elapsed().as_secs_f64();
+    let rays = image.rays_traced(params);
+    let cpu = cpu_start.zip(pipewright::bench::cpu_time::process_cpu_time()).map(|(a, b)| (b - a).as_secs_f64());
+    let rate = cpu.filter(|c| *c > 0.0).map_or("n/a".to_string(), |c| format!("{:.2}", rays as f64 / c / 1e6));
+    let cpu = cpu.map_or("n/a".to_string(), |c| format!("{c:.3}"));
+    outln!(
+        "stats: {rays} rays, {cpu} CPU-s, {wall:.3} s wall, {} threads: {rate} Mrays per CPU-second",
+        rayon::current_num_threads()
+    );
 }
 
 fn bench(options: &pipewright::bench::run::BenchOptions, out: &Path) -> Result<(), Error> {

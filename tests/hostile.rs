@@ -291,6 +291,38 @@ fn reference_writes_only_its_own_extension_and_never_an_input() {
     assert!(String::from_utf8_lossy(&result.stderr).contains("the radius must be positive"));
 }
 
+/// Past `MAX_REFERENCE_TRIANGLES` (6,000,000) the tracer refuses before building anything (at up to 320 bytes a
+/// triangle its scene would need 2.1 GiB here), naming the count, the limit, the bytes a triangle and the largest
+/// object; nothing is written. Seven objects share one plane mesh, so the scene itself stays small.
+#[test]
+fn reference_refuses_a_scene_past_its_triangle_limit() {
+    let project = Project::new();
+    let tile = |i: usize| {
+        format!(
+            "(name: Some(\"tile{i}\"), mesh: Plane(size: (1.0, 1.0), subdivisions: 710), transform: (translation: ({i}.0, 0.0, 0.0)))"
+        )
+    };
+    let objects: Vec<String> = (0..7).map(tile).collect();
+    let text = format!(
+        "(\n    camera: (eye: (0.0, 1.0, 3.0), target: (0.0, 0.0, 0.0)),\n    objects: [{}],\n)\n",
+        objects.join(", ")
+    );
+    project.write("tiles.ron", &text);
+    let out = project.arg("tiles.bin");
+    let stderr = fails_with(&["reference", &project.arg("tiles.ron"), "-o", &out], "the reference tracer takes");
+    let (per_tile, limit) = (2 * 710 * 710, pipewright::reference::MAX_REFERENCE_TRIANGLES);
+    assert!(7 * per_tile > limit && 5 * per_tile < limit);
+    for part in [
+        format!("the scene has {} triangles, more than the {limit}", 7 * per_tile),
+        format!("up to {} bytes a triangle", pipewright::reference::REFERENCE_BYTES_PER_TRIANGLE),
+        "2.1 GiB here".into(),
+        format!("`tile0`, has {per_tile}"),
+    ] {
+        assert!(stderr.contains(&part), "expected `{part}` in\n{stderr}");
+    }
+    assert!(!project.path("tiles.bin").exists() && !project.path("tiles.png").exists());
+}
+
 #[test]
 fn bad_outputs_fail_before_rendering_and_truncate_nothing() {
     let project = Project::new();

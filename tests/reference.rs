@@ -52,7 +52,7 @@ fn the_reference_sees_the_gpu_pixels_and_depths() {
     let scene = renderer.executor.scene().expect("scene");
     let camera = reference_camera(&scene.camera, size, Cull::Back);
     let params = AoParams { samples_per_pixel: 1, radius: 0.5, seed: 0 };
-    let traced = trace_ao(&reference_scene(scene), &camera, &params, false);
+    let traced = trace_ao(&reference_scene(scene).expect("scene within the tracer's limit"), &camera, &params, false);
 
     let mut disagree = 0;
     let mut worst = 0.0f32;
@@ -337,8 +337,12 @@ fn the_ao_figure_shows_each_error_on_the_stated_scale() {
     let plan = pipeline.compile(&CompileOptions::new(w, h)).unwrap_or_else(|e| panic!("{e}")).plan;
     let renderer = pipewright::Renderer::new(gpu, &pipeline, plan).unwrap_or_else(|e| panic!("{e}"));
     let scene = renderer.executor.scene().expect("scene");
-    let reference =
-        trace_ao(&reference_scene(scene), &reference_camera(&scene.camera, (w, h), Cull::Back), &params, false);
+    let reference = trace_ao(
+        &reference_scene(scene).expect("scene within the tracer's limit"),
+        &reference_camera(&scene.camera, (w, h), Cull::Back),
+        &params,
+        false,
+    );
     assert!(reference == figure.reference, "the figure's reference differs from one traced on its own");
 
     let byte = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
@@ -395,8 +399,12 @@ fn the_half_resolution_ao_is_upsampled_along_the_full_resolution_depth() {
     let renderer = pipewright::Renderer::new(gpu, &pipeline, plan).unwrap_or_else(|e| panic!("{e}"));
     let scene = renderer.executor.scene().expect("scene");
     let params = AoParams { samples_per_pixel: 64, radius: 0.5, seed: 0 };
-    let reference =
-        trace_ao(&reference_scene(scene), &reference_camera(&scene.camera, (w, h), Cull::Back), &params, false);
+    let reference = trace_ao(
+        &reference_scene(scene).expect("scene within the tracer's limit"),
+        &reference_camera(&scene.camera, (w, h), Cull::Back),
+        &params,
+        false,
+    );
 
     // Silhouette pixels: a 4-neighbour on the sky or more than 5 % nearer or farther (the reference's own depth).
     let depth = |x: u32, y: u32| reference.view_depth[(y * w + x) as usize];
@@ -502,8 +510,12 @@ fn the_temporal_ao_is_the_running_mean_of_rotated_frames() {
         }
         let scene = renderer.executor.scene().expect("scene");
         let params = AoParams { samples_per_pixel: 64, radius: 0.5, seed: 0 };
-        let reference =
-            trace_ao(&reference_scene(scene), &reference_camera(&scene.camera, (w, h), Cull::Back), &params, false);
+        let reference = trace_ao(
+            &reference_scene(scene).expect("scene within the tracer's limit"),
+            &reference_camera(&scene.camera, (w, h), Cull::Back),
+            &params,
+            false,
+        );
         (out, reference)
     };
     let (still, _) = frames("0", 2);

@@ -101,7 +101,7 @@ pub fn ao_figure(gpu: &Gpu, options: &FigureOptions) -> Result<AoFigure, Error> 
                     .scene()
                     .ok_or_else(|| Error::Usage(format!("{label}: the pipeline draws no scene, so there is no AO")))?;
                 let camera = reference_camera(&scene.camera, options.size, cull);
-                &*reference.insert(trace_ao(&reference_scene(scene), &camera, &options.params, options.progress))
+                &*reference.insert(trace_ao(&reference_scene(scene)?, &camera, &options.params, options.progress))
             }
         };
         let ao: Vec<f32> = data.texels.iter().map(|t| t[0]).collect();

@@ -288,7 +288,7 @@ fn prepare(
             );
             let camera = reference_camera(&scene.camera, size, cull);
             let params = AoParams { samples_per_pixel: options.spp, radius: options.radius, seed: options.seed };
-            slot.insert(trace_ao(&reference_scene(scene), &camera, &params, options.progress))
+            slot.insert(trace_ao(&reference_scene(scene)?, &camera, &params, options.progress))
         }
     };
     let reference: &ReferenceImage = reference;

@@ -32,7 +32,10 @@ use crate::output::FloatBuffer;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
-pub use from_scene::{reference_camera, reference_scene, scene_triangles};
+pub use from_scene::{
+    MAX_REFERENCE_TRIANGLES, REFERENCE_BYTES_PER_TRIANGLE, ReferenceError, check_reference_size, reference_camera,
+    reference_scene, scene_triangles,
+};
 pub use scene::ReferenceScene;
 
 use occlusion::RayBatch;
@@ -131,6 +134,17 @@ impl ReferenceImage {
             coverage: channel(2).iter().map(|c| *c > 0.5).collect(),
             std_error: channel(3),
         })
+    }
+
+    /// Rays [`trace_ao`] traced for this image with `params`: one primary ray per pixel and, on each covered pixel,
+    /// `samples_per_pixel` occlusion rays (at least 1; none when the radius is zero, negative or NaN).
+    pub fn rays_traced(&self, params: &AoParams) -> u64 {
+        let primary = u64::from(self.width) * u64::from(self.height);
+        if params.radius.is_nan() || params.radius <= 0.0 {
+            return primary;
+        }
+        let covered = self.coverage.iter().filter(|c| **c).count() as u64;
+        primary + covered * u64::from(params.samples_per_pixel.max(1))
     }
 
     /// The AO as read-back-like data (grey in rgb), for previews and for feeding a pipeline's AO texture.

@@ -126,8 +126,8 @@ impl RayBatch {
         let sz = pick(reciprocal[0], reciprocal[1], reciprocal[2]);
         // safe_inverse: ±1/ε for components no larger than ε, 1/x otherwise.
         let (epsilon, huge) = (Vec4::splat(f32::EPSILON), Vec4::splat(1.0 / f32::EPSILON));
-        let inverse = [(x, ax), (y, ay), (z, az)]
-            .map(|(d, a)| Vec4::select(a.cmple(epsilon), huge.copysign(d), Vec4::ONE / d));
+        let inverse =
+            [(x, ax), (y, ay), (z, az)].map(|(d, a)| Vec4::select(a.cmple(epsilon), huge.copysign(d), Vec4::ONE / d));
         let (usable, major_x, major_y, negative) =
             (usable.bitmask(), major_x.bitmask(), major_y.bitmask(), negative.bitmask());
         for (lane, &slot) in slots.iter().enumerate().take(WIDTH) {

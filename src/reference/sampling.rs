@@ -146,7 +146,8 @@ pub(super) fn directions4(
     let up = (Vec4::ONE - (dx * dx + dy * dy)).max(Vec4::ZERO).sqrt();
     let [tangent, bitangent, n] = frame;
     let axis = |t: f32, b: f32, n: f32| Vec4::splat(t) * dx + Vec4::splat(b) * dy + Vec4::splat(n) * up;
-    let (x, y, z) = (axis(tangent.x, bitangent.x, n.x), axis(tangent.y, bitangent.y, n.y), axis(tangent.z, bitangent.z, n.z));
+    let (x, y, z) =
+        (axis(tangent.x, bitangent.x, n.x), axis(tangent.y, bitangent.y, n.y), axis(tangent.z, bitangent.z, n.z));
     // normalize_or(n), lane by lane.
     let rcp = Vec4::ONE / (x * x + y * y + z * z).sqrt();
     let ok = rcp.is_finite_mask() & rcp.cmpgt(Vec4::ZERO);

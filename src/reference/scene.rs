@@ -66,6 +66,41 @@ fn duplicate_key(v: [Vec3A; 3]) -> [u32; 9] {
     key
 }
 
+/// The triangles worth tracing, in input order (finite, non-zero area, the first of each exact duplicate), and how
+/// many duplicates were merged. Only the vertices are kept: [`Tri::new`] derives the rest after the BVH build, so
+/// the build's peak holds 48 bytes a triangle of ours, not the 80 of a [`Tri`] and the duplicate set's.
+fn keep_unique(triangles: Vec<[Vec3; 3]>) -> (Vec<Triangle>, usize) {
+    let mut kept = Vec::with_capacity(triangles.len());
+    let mut seen = std::collections::HashSet::with_capacity(triangles.len());
+    let mut duplicates = 0;
+    for [a, b, c] in triangles {
+        let (v0, v1, v2) = (Vec3A::from(a), Vec3A::from(b), Vec3A::from(c));
+        if !(v0.is_finite() && v1.is_finite() && v2.is_finite()) || unit_normal(v0, v1, v2) == Vec3A::ZERO {
+            continue;
+        }
+        if !seen.insert(duplicate_key([v0, v1, v2])) {
+            duplicates += 1;
+            continue;
+        }
+        kept.push(Triangle { v0, v1, v2 });
+    }
+    (kept, duplicates)
+}
+
+/// `(v1 - v0) × (v2 - v0)` normalised; zero for a zero-area (or overflowing) triangle.
+fn unit_normal(v0: Vec3A, v1: Vec3A, v2: Vec3A) -> Vec3A {
+    (v1 - v0).cross(v2 - v0).normalize_or_zero()
+}
+
+impl Tri {
+    /// Kept triangle `id` with its normal and extent.
+    fn new(t: &Triangle, id: u32) -> Self {
+        let (v0, v1, v2) = (t.v0, t.v1, t.v2);
+        let extent = (v1 - v0).abs().max((v2 - v0).abs()).max((v2 - v1).abs()).max_element();
+        Self { v0, v1, v2, normal: unit_normal(v0, v1, v2), extent, id }
+    }
+}
+
 impl std::fmt::Debug for ReferenceScene {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("ReferenceScene")
@@ -78,35 +113,26 @@ impl std::fmt::Debug for ReferenceScene {
 
 impl ReferenceScene {
     /// Builds the BVH over `triangles` (world space, any units; counter-clockwise front faces). Single-threaded;
-    /// about a second per million triangles.
+    /// about a second per million triangles. Memory: at most [`super::REFERENCE_BYTES_PER_TRIANGLE`] bytes per input
+    /// triangle at the peak, the input included (the BVH build's); `tests/reference_memory.rs` checks it.
     pub fn new(triangles: Vec<[Vec3; 3]>) -> Self {
         let input = triangles.len();
-        let mut kept = Vec::with_capacity(input);
-        let mut seen = std::collections::HashSet::with_capacity(input);
-        let mut duplicates = 0;
-        for [a, b, c] in triangles {
-            let (v0, v1, v2) = (Vec3A::from(a), Vec3A::from(b), Vec3A::from(c));
-            let normal = (v1 - v0).cross(v2 - v0).normalize_or_zero();
-            if !(v0.is_finite() && v1.is_finite() && v2.is_finite()) || normal == Vec3A::ZERO {
-                continue;
-            }
-            if !seen.insert(duplicate_key([v0, v1, v2])) {
-                duplicates += 1;
-                continue;
-            }
-            let extent = (v1 - v0).abs().max((v2 - v0).abs()).max((v2 - v1).abs()).max_element();
-            let id = u32::try_from(kept.len()).unwrap_or(u32::MAX);
-            kept.push(Tri { v0, v1, v2, normal, extent, id });
-        }
+        let (kept, duplicates) = keep_unique(triangles);
         let count = kept.len();
         if kept.is_empty() {
             return Self { bvh: None, tris: Vec::new(), kept: 0, dropped: input, duplicates: 0 };
         }
-        let prims: Vec<Triangle> = kept.iter().map(|t| Triangle { v0: t.v0, v1: t.v1, v2: t.v2 }).collect();
-        let bvh = build_bvh2_from_tris(&prims, BvhBuildParams::medium_build(), &mut Duration::default());
+        let bvh = build_bvh2_from_tris(&kept, BvhBuildParams::medium_build(), &mut Duration::default());
         // Reorder into leaf order; an index the BVH does not know (never expected) maps to the first triangle
         // rather than panicking, which at worst duplicates a primitive.
-        let tris = bvh.primitive_indices.iter().map(|&i| kept.get(i as usize).copied().unwrap_or(kept[0])).collect();
+        let tris = bvh
+            .primitive_indices
+            .iter()
+            .map(|&i| match kept.get(i as usize) {
+                Some(t) => Tri::new(t, i),
+                None => Tri::new(&kept[0], 0),
+            })
+            .collect();
         Self { bvh: Some(bvh), tris, kept: count, dropped: input - count - duplicates, duplicates }
     }
 

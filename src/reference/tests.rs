@@ -146,6 +146,9 @@ fn open_plane_is_exactly_unoccluded() {
     assert!(image.coverage.iter().all(|&c| c));
     assert!(image.ao.iter().all(|&a| a == 1.0), "min AO {:?}", image.ao.iter().copied().reduce(f32::min));
     assert!(image.std_error.iter().all(|&e| e == 0.0));
+    // One primary ray per pixel, 16 occlusion rays per covered pixel (what `reference --stats` counts).
+    assert_eq!(image.rays_traced(&params), 32 * 32 * 17);
+    assert_eq!(image.rays_traced(&AoParams { radius: 0.0, ..params }), 32 * 32);
     for (i, p) in [Vec3::ZERO, Vec3::new(3.0, 0.0, -7.5), Vec3::new(-499.0, 0.0, 499.0)].into_iter().enumerate() {
         assert_eq!(ao_at_point(&scene, p, Vec3::Y, &params, i as u64), (1.0, 0.0), "point {p}");
     }

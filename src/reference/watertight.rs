@@ -15,7 +15,11 @@ pub(super) type Relative = [[f32; 4]; 3];
 /// `tri`'s vertices relative to `origin`.
 #[inline]
 pub(super) fn relative(tri: &Tri, origin: Vec3A) -> Relative {
-    [(tri.v0 - origin).extend(0.0).to_array(), (tri.v1 - origin).extend(0.0).to_array(), (tri.v2 - origin).extend(0.0).to_array()]
+    [
+        (tri.v0 - origin).extend(0.0).to_array(),
+        (tri.v1 - origin).extend(0.0).to_array(),
+        (tri.v2 - origin).extend(0.0).to_array(),
+    ]
 }
 
 /// The per-direction precomputation of the watertight test.

@@ -92,7 +92,8 @@ fn packets_agree_with_one_ray_queries() {
 
 #[test]
 fn four_lane_sampling_gives_the_one_at_a_time_bits() {
-    let normals = [Vec3::Y, Vec3::NEG_Z, Vec3::new(0.3, -0.5, 0.81).normalize(), Vec3::new(-1e-7, 1.0, 1e-6).normalize()];
+    let normals =
+        [Vec3::Y, Vec3::NEG_Z, Vec3::new(0.3, -0.5, 0.81).normalize(), Vec3::new(-1e-7, 1.0, 1e-6).normalize()];
     for count in [1, 2, 3, 7, 10, 64, 1000] {
         let (cols, rows) = strata_grid(count);
         for (k, n) in normals.into_iter().enumerate() {
@@ -107,7 +108,12 @@ fn four_lane_sampling_gives_the_one_at_a_time_bits() {
                         let expected = direction(&mut one, (cx + lane, cy), (cols, rows), frame);
                         let got = Vec3::new(x[lane as usize], y[lane as usize], z[lane as usize]);
                         let bits = |v: Vec3| v.to_array().map(f32::to_bits);
-                        assert_eq!(bits(got), bits(expected), "{count} strata, normal {n}, stratum ({}, {cy})", cx + lane);
+                        assert_eq!(
+                            bits(got),
+                            bits(expected),
+                            "{count} strata, normal {n}, stratum ({}, {cy})",
+                            cx + lane
+                        );
                     }
                 }
             }
