@@ -73,7 +73,7 @@ impl References {
     pub fn get_or_trace(
         &mut self,
         key: &ReferenceKey,
-        trace: impl FnOnce() -> ReferenceImage,
+        trace: impl FnOnce() -> Result<ReferenceImage, Error>,
     ) -> Result<(&ReferenceImage, Origin), Error> {
         if self.images.contains_key(key) {
             self.counts.2 += 1;
@@ -83,7 +83,7 @@ impl References {
         let (image, origin) = match path.as_deref().and_then(|p| read_cached(p, key.size)) {
             Some(image) => (image, Origin::Cached),
             None => {
-                let image = trace();
+                let image = trace()?;
                 if let Some(path) = &path {
                     fsio::write_atomic(path, &image.to_float_buffer().to_bytes())?;
                 }
@@ -215,7 +215,7 @@ mod tests {
         let traced = std::cell::Cell::new(0);
         let trace = || {
             traced.set(traced.get() + 1);
-            image.clone()
+            Ok(image.clone())
         };
         let mut first = References::new(Some(dir.path().to_path_buf()));
         assert_eq!(first.get_or_trace(&key, trace).expect("traced").1, Origin::Traced);

@@ -297,7 +297,7 @@ fn prepare(
             );
         }
         let camera = reference_camera(&scene.camera, size, cull);
-        trace_ao(&reference_scene(scene), &camera, &params_of(options), options.progress)
+        Ok(trace_ao(&reference_scene(scene)?, &camera, &params_of(options), options.progress))
     })?;
     let reference: &ReferenceImage = reference;
 

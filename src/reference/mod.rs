@@ -18,8 +18,10 @@
 //! pixel from `(seed, pixel index)`, so images are deterministic whatever the thread count.
 
 mod from_scene;
+mod occlusion;
 mod sampling;
 mod scene;
+mod watertight;
 
 #[cfg(test)]
 mod tests;
@@ -30,9 +32,13 @@ use crate::output::FloatBuffer;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
-pub use from_scene::{reference_camera, reference_scene, scene_triangles};
+pub use from_scene::{
+    MAX_REFERENCE_TRIANGLES, REFERENCE_BYTES_PER_TRIANGLE, ReferenceError, check_reference_size, reference_camera,
+    reference_scene, scene_triangles,
+};
 pub use scene::ReferenceScene;
 
+use occlusion::RayBatch;
 use sampling::{estimate_ao, offset_origin};
 
 /// A camera as the rasteriser sees it.
@@ -157,6 +163,17 @@ impl ReferenceImage {
         })
     }
 
+    /// Rays [`trace_ao`] traced for this image with `params`: one primary ray per pixel and, on each covered pixel,
+    /// `samples_per_pixel` occlusion rays (at least 1; none when the radius is zero, negative or NaN).
+    pub fn rays_traced(&self, params: &AoParams) -> u64 {
+        let primary = u64::from(self.width) * u64::from(self.height);
+        if params.radius.is_nan() || params.radius <= 0.0 {
+            return primary;
+        }
+        let covered = self.coverage.iter().filter(|c| **c).count() as u64;
+        primary + covered * u64::from(params.samples_per_pixel.max(1))
+    }
+
     /// The AO as read-back-like data (grey in rgb), for previews and for feeding a pipeline's AO texture.
     pub fn ao_texels(&self) -> Vec<[f32; 4]> {
         self.ao.iter().map(|a| [*a, *a, *a, 1.0]).collect()
@@ -250,9 +267,10 @@ pub fn trace_ao(scene: &ReferenceScene, camera: &ReferenceCamera, params: &AoPar
             bar.set_style(style);
         }
         pixels.par_chunks_mut(width as usize).enumerate().for_each(|(y, row)| {
+            let mut batch = RayBatch::default();
             for (x, pixel) in row.iter_mut().enumerate() {
                 let index = y as u64 * u64::from(width) + x as u64;
-                *pixel = trace_pixel(scene, camera, &raygen, params, x as u32, y as u32, index);
+                *pixel = trace_pixel(scene, camera, &raygen, params, (x as u32, y as u32, index), &mut batch);
             }
             bar.inc(1);
         });
@@ -273,9 +291,8 @@ fn trace_pixel(
     camera: &ReferenceCamera,
     raygen: &RayGen,
     params: &AoParams,
-    x: u32,
-    y: u32,
-    index: u64,
+    (x, y, index): (u32, u32, u64),
+    batch: &mut RayBatch,
 ) -> Pixel {
     let ndc_x = (x as f32 + 0.5) / camera.width as f32 * 2.0 - 1.0;
     let ndc_y = 1.0 - (y as f32 + 0.5) / camera.height as f32 * 2.0;
@@ -288,7 +305,7 @@ fn trace_pixel(
     }
     let magnitude = hit.point.abs().max_element().max(hit.tri.extent);
     let start = offset_origin(hit.point, n, magnitude);
-    let (ao, std_error) = estimate_ao(scene, start, n, params, index, Some(hit.tri.id));
+    let (ao, std_error) = estimate_ao(scene, start, n, params, index, Some(hit.tri.id), batch);
     Pixel { ao, depth: hit.t, covered: true, std_error }
 }
 
@@ -310,5 +327,5 @@ pub fn ao_at_point(
         return (f32::NAN, f32::NAN);
     }
     let start = offset_origin(point, n, point.abs().max_element());
-    estimate_ao(scene, start, n, params, pixel_index, None)
+    estimate_ao(scene, start, n, params, pixel_index, None, &mut RayBatch::default())
 }
