@@ -95,5 +95,5 @@ fn the_tracer_scene_stays_within_its_stated_bytes_per_triangle() {
     assert!(scene.triangle_count() > 0 && scene.duplicate_triangle_count() > 0, "{scene:?}");
     assert!(peak <= count * REFERENCE_BYTES_PER_TRIANGLE, "{per_triangle:.0} bytes a triangle");
     // The limit is what the bound is for: at most 2 GiB at the largest scene taken.
-    assert!(MAX_REFERENCE_TRIANGLES * REFERENCE_BYTES_PER_TRIANGLE <= 2 << 30);
+    const { assert!(MAX_REFERENCE_TRIANGLES * REFERENCE_BYTES_PER_TRIANGLE <= 2 << 30) };
 }
