@@ -951,9 +951,16 @@ pub(super) mod tests {
         // Row a has no toon pass; row b has only toon and no scale setting nor FLIP.
         assert!(lines[1].ends_with(",4,0.5,0.3,0.7,"), "{}", lines[1]);
         assert!(lines[2].ends_with(",4,,,,0.25"), "{}", lines[2]);
-        // gpu 2 (1.9–2.1), AO passes 1 (0.9–1.1) in `ssao`, over 5 rounds, cpu 8; rmse 0.05, occluded 0.15, skill 1 − 0.0025/0.0625 = 0.96, bias, the
-        // no-AO pair, no raw AO, fitted 0.025 with its map, the pixel counts, no FLIP.
-        assert!(lines[2].contains(",false,true,2,1.9,2.1,1,0.9,1.1,ssao,5,8,timestamps,0.05,"), "{}", lines[2]);
+        // gpu 2 (1.9–2.1), AO passes 1 (0.9–1.1) in `ssao`, over 5 rounds, cpu 8, the timing conditions (binding,
+        // driver, profile); rmse 0.05, occluded 0.15, skill 1 − 0.0025/0.0625 = 0.96, bias, the no-AO pair, no raw
+        // AO, fitted 0.025 with its map, the pixel counts, no FLIP.
+        assert!(
+            lines[2].contains(
+                ",false,true,2,1.9,2.1,1,0.9,1.1,ssao,5,8,timestamps,uniform,llvmpipe Mesa 25.0.7,release,0.05,"
+            ),
+            "{}",
+            lines[2]
+        );
         assert!(lines[2].contains(",0.96,-0.01,0.25,0.5,,0.025,1.02,-0.003,1000,140,,,"), "{}", lines[2]);
 
         let dir = tempfile::tempdir().expect("temp dir");
