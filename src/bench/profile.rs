@@ -353,7 +353,7 @@ fn memory_table(out: &mut String, rows: &[ProfileRow]) {
         out,
         "\n### Memory over a long run\n\nEach file alone: {MEMORY_WARM_UP} frames, then {} more, untimed (as \
          `render --frames N` runs them). Resident memory is the process's (every file before it was built in the same \
-         process, so compare growth, not levels); the driver counters are wgpu-hal's objects and bytes, which must \
+         process, so compare growth, not levels); the driver counters are the driver layer's objects and bytes, which must \
          not change. \"Flat\": no counter changed and resident memory grew at most {} MiB.\n",
         first.frames,
         FLAT_RSS_GROWTH >> 20
