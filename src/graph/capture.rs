@@ -78,7 +78,7 @@ impl Plan {
             };
             for iteration in 0..planned.repeat {
                 let written = planned.iteration(iteration).writes.iter().copied().chain(depth);
-                if let Some(last) = written.filter(|p| self.physical[p.0].logical == texture).next_back() {
+                if let Some(last) = written.rfind(|p| self.physical[p.0].logical == texture) {
                     physical = last;
                 }
             }
