@@ -77,7 +77,7 @@ impl Plan {
                 _ => None,
             };
             for iteration in 0..planned.repeat {
-                let written = planned.iteration(iteration).writes.iter().copied().chain(depth);
+                let mut written = planned.iteration(iteration).writes.iter().copied().chain(depth);
                 if let Some(last) = written.rfind(|p| self.physical[p.0].logical == texture) {
                     physical = last;
                 }
