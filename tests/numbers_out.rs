@@ -204,30 +204,6 @@ impl Npy {
     }
 }
 
-/// The channels of an EXR file by name, as the `exr` crate reads them.
-fn read_exr(path: &Path) -> Vec<(String, exr::prelude::FlatSamples)> {
-    use exr::prelude::*;
-    let image = read()
-        .no_deep_data()
-        .largest_resolution_level()
-        .all_channels()
-        .first_valid_layer()
-        .all_attributes()
-        .from_file(path)
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let size = image.layer_data.size;
-    image
-        .layer_data
-        .channel_data
-        .list
-        .into_iter()
-        .map(|c| {
-            assert_eq!(c.sample_data.len(), size.0 * size.1, "{}: a full channel", path.display());
-            (c.name.to_string(), c.sample_data)
-        })
-        .collect()
-}
-
 /// The texel words of `bytes` (formats of 4-byte channels).
 fn words(bytes: &TexelBytes) -> Vec<u32> {
     bytes.bytes.chunks_exact(4).map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]])).collect()
@@ -259,7 +235,7 @@ fn check_npy_texture(path: &Path, read: &TextureData, bytes: &TexelBytes) {
 /// the format's precision, every value's bits.
 fn check_exr_texture(path: &Path, read: &TextureData, bytes: &TexelBytes) {
     use exr::prelude::FlatSamples;
-    let channels = read_exr(path);
+    let channels = support::read_exr(path);
     let count = read.format.channels() as usize;
     let mut names: Vec<&str> = channels.iter().map(|(n, _)| n.as_str()).collect();
     names.sort();
@@ -507,7 +483,7 @@ fn the_reference_writes_the_same_values_as_bin_exr_and_npy() {
                 (0..9 * 16 * 4).map(|i| npy.word(i)).collect()
             }
             _ => {
-                let channels = read_exr(path);
+                let channels = support::read_exr(path);
                 let plane = |name: &str| match &channels.iter().find(|(n, _)| n == name).expect(name).1 {
                     FlatSamples::F32(v) => v.clone(),
                     _ => panic!("{name} is not f32"),

@@ -686,7 +686,7 @@ fn the_prefiltered_gtao_reads_exactly_one_on_an_open_tilted_plane() {
 /// `ao − reference` on geometry pixels, 0 on sky.
 #[test]
 fn a_bench_keeps_the_judged_ao_for_its_error_maps() {
-    use exr::prelude::*;
+    use exr::prelude::FlatSamples;
     let gpu = support::gpu();
     let options = BenchOptions { error_maps: true, ..bench_options(&["pipelines/ssao_toon.ron"], (64, 36), 8) };
     let result = run(gpu, &options).unwrap_or_else(|e| panic!("{e}"));
@@ -698,23 +698,8 @@ fn a_bench_keeps_the_judged_ao_for_its_error_maps() {
     let dir = tempfile::tempdir().expect("temp dir");
     let path = pipewright::bench::error_map::save_error_map(dir.path(), &judged.label, &judged.ao, reference)
         .unwrap_or_else(|e| panic!("{e}"));
-    let image = read()
-        .no_deep_data()
-        .largest_resolution_level()
-        .all_channels()
-        .first_valid_layer()
-        .all_attributes()
-        .from_file(&path)
-        .expect("an EXR");
-    let channel = |name: &str| match &image
-        .layer_data
-        .channel_data
-        .list
-        .iter()
-        .find(|c| c.name == *name)
-        .expect(name)
-        .sample_data
-    {
+    let image = support::read_exr(&path);
+    let channel = |name: &str| match &image.iter().find(|(n, _)| n == name).expect(name).1 {
         FlatSamples::F32(v) => v.clone(),
         _ => panic!("{name} is not f32"),
     };

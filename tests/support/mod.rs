@@ -396,3 +396,27 @@ impl Project {
         self.dir.path().join("pipeline.ron")
     }
 }
+
+/// The channels of an EXR file by name, as the `exr` crate reads them.
+pub fn read_exr(path: &Path) -> Vec<(String, exr::prelude::FlatSamples)> {
+    use exr::prelude::*;
+    let image = read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .first_valid_layer()
+        .all_attributes()
+        .from_file(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let size = image.layer_data.size;
+    image
+        .layer_data
+        .channel_data
+        .list
+        .into_iter()
+        .map(|c| {
+            assert_eq!(c.sample_data.len(), size.0 * size.1, "{}: a full channel", path.display());
+            (c.name.to_string(), c.sample_data)
+        })
+        .collect()
+}
