@@ -232,45 +232,84 @@ fn linked(a: vec3<f32>, na: vec3<f32>, b: vec3<f32>, nb: vec3<f32>) -> bool {
 // to the one before it (`linked`) occludes the hull of both intervals: the solid between two samples of one surface.
 // The pixel's own texel (and anything within 1e-4 |p|) and samples that do not rise above p's tangent plane by
 // vbao_min_elevation (a sine) occlude nothing.
-fn march_bits(frag: vec2<f32>, step: vec2<f32>, p: vec3<f32>, n: vec3<f32>, s: Slice, jitter: f32, sectors: u32) -> u32 {
+// One march state: the last sample's interval and, when it hit, its position and normal (for linking).
+struct March {
+    prev: vec2<f32>,
+    prev_front: vec3<f32>,
+    prev_n: vec3<f32>,
+    live: bool,
+}
+
+// The sample at offset `t` of the march from `frag` along `step`; ORs its sectors into `mask`.
+fn march_step(
+    m: ptr<function, March>,
+    mask: ptr<function, u32>,
+    frag: vec2<f32>,
+    step: vec2<f32>,
+    t: f32,
+    p: vec3<f32>,
+    n: vec3<f32>,
+    s: Slice,
+    sectors: u32,
+) {
     let size = textureDimensions(view_depth);
+    let q = frag + step * t;
+    if any(q < vec2<f32>(0.0)) || any(q >= vec2<f32>(size)) {
+        (*m).live = false;
+        return;
+    }
+    let qt = vec2<i32>(floor(q));
+    let g = textureLoad(view_depth, qt, 0);
+    let front = texel_ray(qt) * g.x;
+    let df = front - p;
+    let dist2 = dot(df, df);
+    var here = vec2<f32>(1.0, 0.0);
+    if g.x > 0.0 && dist2 > 1e-8 * dot(p, p) && dot(df, n) > u.vbao_min_elevation * sqrt(dist2) {
+        here = sample_interval(front, df, textureLoad(back_depth, qt, 0).x, p, s);
+    }
+    if here.x < here.y {
+        let ns = oct_decode(g.yz);
+        var span = here;
+        if (*m).prev.x < (*m).prev.y && linked((*m).prev_front, (*m).prev_n, front, ns) {
+            span = vec2<f32>(min(here.x, (*m).prev.x), max(here.y, (*m).prev.y));
+        }
+        *mask |= sector_bits(span.x, span.y, sectors);
+        (*m).prev_front = front;
+        (*m).prev_n = ns;
+    }
+    (*m).prev = here;
+}
+
+// Both halves of a slice in one loop: the step offsets (and their pow) are shared, and a side that leaves the
+// screen stops while the other goes on.
+fn march_both(
+    frag: vec2<f32>,
+    step: vec2<f32>,
+    p: vec3<f32>,
+    n: vec3<f32>,
+    s: Slice,
+    jitter: f32,
+    sectors: u32,
+) -> u32 {
     let steps = clamp(u.vbao_steps, 1u, 64u);
-    let near2 = 1e-8 * dot(p, p);
     var mask = 0u;
-    var prev = vec2<f32>(1.0, 0.0);
-    var prev_front = vec3<f32>(0.0);
-    var prev_n = vec3<f32>(0.0);
+    var a = March(vec2<f32>(1.0, 0.0), vec3<f32>(0.0), vec3<f32>(0.0), true);
+    var b = a;
     for (var j = 0u; j < steps; j++) {
-        let t = pow((f32(j) + jitter) / f32(steps), max(u.vbao_step_power, 1.0));
-        let q = frag + step * t;
-        if any(q < vec2<f32>(0.0)) || any(q >= vec2<f32>(size)) {
+        if !a.live && !b.live {
             break;
         }
-        let qt = vec2<i32>(floor(q));
-        let g = textureLoad(view_depth, qt, 0);
-        let front = texel_ray(qt) * g.x;
-        let df = front - p;
-        let dist2 = dot(df, df);
-        var here = vec2<f32>(1.0, 0.0);
-        if g.x > 0.0 && dist2 > near2 && dot(df, n) > u.vbao_min_elevation * sqrt(dist2) {
-            here = sample_interval(front, df, textureLoad(back_depth, qt, 0).x, p, s);
+        let t = pow((f32(j) + jitter) / f32(steps), max(u.vbao_step_power, 1.0));
+        if a.live {
+            march_step(&a, &mask, frag, step, t, p, n, s, sectors);
         }
-        if here.x < here.y {
-            let ns = oct_decode(g.yz);
-            var span = here;
-            if prev.x < prev.y && linked(prev_front, prev_n, front, ns) {
-                span = vec2<f32>(min(here.x, prev.x), max(here.y, prev.y));
-            }
-            mask |= sector_bits(span.x, span.y, sectors);
-            prev_front = front;
-            prev_n = ns;
+        if b.live {
+            march_step(&b, &mask, frag, -step, t, p, n, s, sectors);
         }
-        prev = here;
     }
     return mask;
 }
 
-// One slice (direction `d` in view space, `screen` on screen): (visible weight, open weight).
 fn slice_visibility(frag: vec2<f32>, screen: vec2<f32>, d: vec3<f32>, p: vec3<f32>, n: vec3<f32>, jitter: f32, sectors: u32) -> vec2<f32> {
     let v = safe_normalize(-p, vec3<f32>(0.0, 0.0, 1.0));
     let d_orth = d - v * dot(d, v);
@@ -293,7 +332,7 @@ fn slice_visibility(frag: vec2<f32>, screen: vec2<f32>, d: vec3<f32>, p: vec3<f3
         return vec2<f32>(0.0);
     }
     s.inv_open = 1.0 / open;
-    let mask = march_bits(frag, screen, p, n, s, jitter, sectors) | march_bits(frag, -screen, p, n, s, jitter, sectors);
+    let mask = march_both(frag, screen, p, n, s, jitter, sectors);
     let visible = 1.0 - f32(countOneBits(mask)) / f32(sectors);
     return n_len * open * vec2<f32>(visible, 1.0);
 }

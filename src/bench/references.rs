@@ -120,6 +120,13 @@ pub fn key_of(
     hash.write(TRACER_VERSION.as_bytes());
     hash.write(format!("{:?}", source.spec).as_bytes());
     for file in &scene.mesh_files {
+        // A material library the OBJ names but that is not there: the loader warned and went on without it, so the
+        // key records its absence (the key changes when it appears).
+        if !file.exists() {
+            hash.write(b"absent");
+            hash.write(file.to_string_lossy().as_bytes());
+            continue;
+        }
         let bytes = fsio::read_bytes(file, fsio::FileKind::Obj).map_err(|source| {
             Error::Usage(format!("cannot read {} to key its reference: {}", file.display(), source.reason()))
         })?;
@@ -198,6 +205,22 @@ mod tests {
         for (what, other) in others {
             assert_ne!(other, base, "{what} does not change the key");
         }
+    }
+
+    #[test]
+    fn a_missing_material_library_is_keyed_as_absent_and_its_arrival_changes_the_key() {
+        // The loader warns about an `mtllib` that is not there and goes on; keying the reference must too (the
+        // Beetle's OBJ names `VWBugMesh002.mtl`, which is not shipped).
+        let dir = tempfile::tempdir().expect("temp dir");
+        let params = AoParams { samples_per_pixel: 16, radius: 0.5, seed: 0 };
+        let obj = format!("mtllib absent.mtl\n{TRIANGLE}");
+        let key = || {
+            let (source, scene) = scene_in(dir.path(), 3.0, &obj);
+            key_of(&source, &scene, "s", (32, 18), &params, Cull::Back).unwrap_or_else(|e| panic!("{e}"))
+        };
+        let absent = key().content;
+        std::fs::write(dir.path().join("absent.mtl"), "newmtl m\nKd 1 0 0\n").expect("write mtl");
+        assert_ne!(key().content, absent, "the library's arrival does not change the key");
     }
 
     #[test]
