@@ -96,8 +96,16 @@ impl<F: FnMut(&[usize]) -> Outcome> Walk<F> {
         Some(outcome)
     }
 
+    /// The result, its best the best point evaluated: usually `x`, but a limit reached between accepting a point
+    /// and moving to it leaves `x` behind (converged or not, nothing evaluated may beat the chosen point).
     fn finish(self, x: &[usize], converged: bool) -> SearchResult {
-        let best = self.steps.iter().position(|s| s.x == x).unwrap_or(0);
+        let at_x = self.steps.iter().position(|s| s.x == x).unwrap_or(0);
+        let best = (0..self.steps.len()).fold(at_x, |best, i| {
+            match compare(&self.steps[i].outcome, &self.steps[best].outcome, self.budget) {
+                Ordering::Less => i,
+                _ => best,
+            }
+        });
         SearchResult { steps: self.steps, best, converged }
     }
 }
@@ -194,6 +202,19 @@ mod tests {
 
     fn quadratic(target: (f64, f64)) -> impl Fn(&[usize]) -> f64 {
         move |x| (x[0] as f64 - target.0).powi(2) + (x[1] as f64 - target.1).powi(2)
+    }
+
+    #[test]
+    fn a_limit_reached_right_after_an_accepted_step_still_chooses_that_step() {
+        // From (0, 0) towards (9, 0): the first pass probes x up (accepted) and then x down is skipped (level 0),
+        // so stop counts where the accepted point was the last evaluated; whatever the limit, nothing evaluated
+        // may beat the chosen point.
+        let bowl = quadratic((9.0, 0.0));
+        for limit in 1..12 {
+            let result = search(&[16, 4], &[0, 0], None, limit, |x| Outcome { error: bowl(x), cost: 1.0 });
+            let chosen = result.steps[result.best].outcome.error;
+            assert!(result.steps.iter().all(|s| s.outcome.error >= chosen), "limit {limit}: {:?}", result.steps);
+        }
     }
 
     #[test]
