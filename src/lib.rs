@@ -72,6 +72,17 @@ pub enum Error {
     /// An output is not allowed where it was asked for, or could not be written ([`fsio::check_output`]).
     #[error(transparent)]
     Write(#[from] fsio::WriteError),
+    /// `bench.csv` could not be made or written.
+    #[cfg(feature = "bench")]
+    #[error(transparent)]
+    BenchCsv(#[from] bench::report::CsvError),
+    /// The hard-case suite could not run (not a failed check).
+    #[cfg(feature = "hard-cases")]
+    #[error(transparent)]
+    HardCase(#[from] hard_cases::HardCaseError),
+    /// A montage could not be laid out, drawn or written.
+    #[error(transparent)]
+    Montage(#[from] output::montage::MontageError),
     /// An image or float file could not be read, encoded or written.
     #[error(transparent)]
     Output(#[from] output::OutputError),

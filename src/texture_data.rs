@@ -5,23 +5,7 @@
 
 mod bytes;
 
-pub use bytes::TexelBytes;
-
-use crate::spec::Format;
-
-/// A texture as plain data (what the GPU layer reads back, what `output` and `reference` take): RGBA f32 per
-/// texel, row-major, top row first. Missing channels read as 0 (alpha as 1).
-#[derive(Clone, Debug, PartialEq)]
-pub struct TextureData {
-    /// Width in pixels.
-    pub width: u32,
-    /// Height in pixels.
-    pub height: u32,
-    /// The format it was stored in.
-    pub format: Format,
-    /// `width × height` texels.
-    pub texels: Vec<[f32; 4]>,
-}
+pub use bytes::{TexelBytes, TextureData};
 
 /// A storage buffer as read back ([`crate::gpu::Executor::read_buffer`]): its words as stored, and what its file
 /// declares them to be.

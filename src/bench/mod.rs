@@ -9,6 +9,7 @@ pub mod error_map;
 pub mod figure;
 pub mod metrics;
 pub mod pareto;
+pub mod point;
 mod pool;
 pub mod profile;
 pub mod references;

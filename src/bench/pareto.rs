@@ -1,10 +1,14 @@
-//! Pareto fronts and budget picks over (cost, error) pairs, both to be minimised. Pure arithmetic, no I/O: the report
-//! ([`super::report`]) applies it to GPU time and AO error.
+//! Pareto fronts and budget picks over (cost, error) pairs, both to be minimised, and the ranking of bench points by
+//! them (GPU time against the unfitted AO error: [`pareto_front`], [`best_at_error`], [`unplottable`], points in time
+//! order). No I/O: the report and the summary read the ranking from here.
 //!
 //! A pair with a non-finite cost or error (NaN, ±inf) is never on the front and never picked: a failed measurement
 //! must not look like the best one.
 
 use std::cmp::Ordering;
+
+use super::point::{BenchPoint, Cost};
+use crate::gpu::conditions::{MixedConditions, same_conditions};
 
 /// Whether `(cost, error)` can take part: both finite.
 pub fn is_finite_pair((cost, error): (f64, f64)) -> bool {
@@ -51,6 +55,55 @@ fn by_cost_then_error(pairs: &[(f64, f64)], a: usize, b: usize) -> Ordering {
     let key = |i: usize| (pairs[i].0 + 0.0, pairs[i].1 + 0.0);
     let ((cost_a, error_a), (cost_b, error_b)) = (key(a), key(b));
     cost_a.total_cmp(&cost_b).then(error_a.total_cmp(&error_b)).then(a.cmp(&b))
+}
+
+/// `Ok` when every timed point was timed under the same conditions; else the first pair that differs.
+pub fn comparable(points: &[BenchPoint]) -> Result<(), MixedConditions> {
+    same_conditions(points.iter().map(|p| (p.label.as_str(), p.conditions.as_ref())))
+}
+
+/// Indices of the points no other point dominates in (lower `gpu_ms`, lower unfitted AO RMSE), sorted by time.
+///
+/// Of several points at one time only the lowest error stays, of several at one error only the cheapest; exact
+/// duplicates all stay. Points with a non-finite time or error are never on the front.
+pub fn pareto_front(points: &[BenchPoint]) -> Vec<usize> {
+    front(&pairs(points))
+}
+
+/// The point cheapest in `cost` with an unfitted AO RMSE `<= max_error` (ties on time: lower error, then earlier
+/// point); `None` when no finite point qualifies.
+pub fn best_at_error(points: &[BenchPoint], max_error: f64, cost: Cost) -> Option<usize> {
+    let pairs: Vec<(f64, f64)> = points.iter().map(|p| (p.cost(cost).0, p.ao.rmse)).collect();
+    cheapest_within(&pairs, max_error)
+}
+
+/// Indices of the measured points the plot leaves out: non-finite time or error (the "no AO" row is drawn as a
+/// line, not a point, and is not counted). Lets the caller warn on the console too.
+pub fn unplottable(points: &[BenchPoint]) -> Vec<usize> {
+    (0..points.len()).filter(|&i| !points[i].is_no_ao && !is_finite_pair(pair(&points[i]))).collect()
+}
+
+/// What the front and the picks rank by: GPU time and the unfitted AO RMSE (the error a user gets).
+fn pair(point: &BenchPoint) -> (f64, f64) {
+    (point.gpu_ms, point.ao.rmse)
+}
+
+fn pairs(points: &[BenchPoint]) -> Vec<(f64, f64)> {
+    points.iter().map(pair).collect()
+}
+
+/// Indices sorted by time; non-finite times last, then by label so the order is stable across runs.
+pub(super) fn by_time(points: &[BenchPoint]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..points.len()).collect();
+    order.sort_by(|&a, &b| {
+        let (pa, pb) = (&points[a], &points[b]);
+        (!pa.gpu_ms.is_finite())
+            .cmp(&!pb.gpu_ms.is_finite())
+            .then(pa.gpu_ms.total_cmp(&pb.gpu_ms))
+            .then(pa.label.cmp(&pb.label))
+            .then(a.cmp(&b))
+    });
+    order
 }
 
 #[cfg(test)]

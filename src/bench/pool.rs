@@ -3,8 +3,8 @@
 //! judged against the same references.
 
 use super::metrics::{AoError, ao_error};
+use super::point::{BenchPoint, NO_AO, SceneError, Split};
 use super::references::{ReferenceKey, References};
-use super::report::{BenchPoint, NO_AO, SceneError, Split};
 use crate::Error;
 
 /// One point from its judgements on every scene of the set (`judged`, train split first, its first scene the one

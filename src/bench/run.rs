@@ -8,9 +8,9 @@
 use std::path::{Path, PathBuf};
 
 use super::metrics::{AoError, ao_error, flip_rgb8};
+use super::point::{BenchPoint, SceneError, Split};
 use super::pool::{no_ao_rows, pool_scenes};
 use super::references::{ReferenceKey, References, key_of};
-use super::report::{BenchPoint, SceneError, Split};
 use super::sweep::{self, Point, Sweep};
 use crate::gpu::{FrameTimings, Gpu, TextureData, TimingSource, median};
 use crate::graph::{CompileOptions, Plan};

@@ -5,10 +5,9 @@
 
 use std::fmt::Write as _;
 
-use super::report::{
-    BenchPoint, Cost, MIN_ROUNDS_TO_RANK, Split, best_at_error, comparable, has_split, headline_scenes, md_cell,
-    pareto_front, ratio, sig, signed, time_cell, unplottable, worst_scene,
-};
+use super::pareto::{best_at_error, comparable, pareto_front, unplottable};
+use super::point::{BenchPoint, Cost, MIN_ROUNDS_TO_RANK, Split, headline_scenes, worst_scene};
+use super::report::table::{has_split, md_cell, ratio, sig, signed, time_cell};
 
 /// A few markdown sentences, all on the unfitted error (what a user gets): the "no AO" baseline; the paper's
 /// configuration's time with its spread, error, occluded error and skill; for the paper's error, half of it and twice

@@ -3,7 +3,8 @@
 //! retains for reading back are never shared: their content must outlive the frame (or be there before its first
 //! pass). [`Plan::readable`] refuses a read of any other texture that a later one overwrote.
 
-use super::plan::{PhysicalId, Plan, PlannedPassKind};
+use super::error::ReadError;
+use super::plan::{PhysicalId, Plan, PlannedPassKind, TextureId};
 
 /// First and last pass (positions in `Plan::passes`) that touch a GPU texture; `None` when no pass does.
 pub fn lifetimes(plan: &Plan) -> Vec<Option<(usize, usize)>> {
@@ -74,4 +75,25 @@ pub fn overwritten_by(plan: &Plan, physical: PhysicalId) -> Option<PhysicalId> {
         .filter(|q| *q != physical.0 && plan.allocation.get(*q) == Some(allocation))
         .find(|q| spans[*q].is_some_and(|(first, _)| first > last_use))
         .map(PhysicalId)
+}
+
+impl Plan {
+    /// The GPU texture holding `texture`'s final content after a frame, for reading it back. An error when the plan
+    /// does not allocate it, or when its memory was shared with a texture that a later pass wrote (its content is
+    /// gone): retain it ([`crate::graph::CompileOptions::retained`]) to read it.
+    pub fn readable(&self, texture: TextureId) -> Result<PhysicalId, ReadError> {
+        let Some(logical) = self.textures.get(texture.0) else {
+            return Err(ReadError::NotAllocated { texture: format!("#{}", texture.0) });
+        };
+        let Some(last) = logical.last else {
+            return Err(ReadError::NotAllocated { texture: logical.name.clone() });
+        };
+        match overwritten_by(self, last) {
+            Some(by) => Err(ReadError::Overwritten {
+                texture: logical.name.clone(),
+                by: self.textures[self.physical[by.0].logical.0].name.clone(),
+            }),
+            None => Ok(last),
+        }
+    }
 }

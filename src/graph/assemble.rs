@@ -5,7 +5,7 @@
 use std::collections::BTreeSet;
 
 use super::builtins::Attribute;
-use super::compile::{Compiler, MAX_PLAN_BYTES};
+use super::compiler::{Compiler, MAX_PLAN_BYTES};
 use super::error::{GraphError, Warning};
 use super::pingpong::PingPong;
 use super::plan::{

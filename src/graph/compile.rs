@@ -1,99 +1,18 @@
-//! From a loaded pipeline file and its shaders' reflection to a [`Plan`]: resolve names into typed handles, check
-//! every pass against its shader, cull what the output never reads, plan ping-pong.
-
-use std::path::PathBuf;
-use std::sync::Arc;
+//! From a loaded pipeline file and its shaders' reflection to a [`Plan`]: the stages in a line, each a function of
+//! the last one's value — `resolve` (names → handles: `Resolved`), `limits` (the device limits the textures and
+//! passes must fit), `check` (every pass against its shader: `Checked`), `cull` (what the output needs: `Kept`),
+//! `schedule` (order and ping-pong: `Scheduled`), `assemble` (the `Plan`). The shared state is `compiler`.
 
 use super::cache::ShaderCache;
+use super::compiler::Compiler;
+pub use super::compiler::{
+    CompileOptions, MAX_PLAN_BYTES, MAX_REPEAT, MAX_TEXTURE_SIDE, default_samplers, uniform_type,
+};
 use super::error::{GraphError, Warning};
-use super::plan::*;
-use crate::diag::{self, Report, Span};
-use crate::shader::{self, Shader, ValueType};
-use crate::spec::{AddressMode, Filter, LoadedPipeline, SamplerSpec, SpecPath, UniformSpec};
-
-/// Largest texture side the compiler accepts, in pixels (the WebGPU default limit for 2D textures is 8192; desktop
-/// adapters, lavapipe included, allow 16384). The executor also checks the device's own limit.
-pub const MAX_TEXTURE_SIDE: u32 = 16384;
-/// Most iterations a pass may repeat.
-pub const MAX_REPEAT: u32 = 1024;
-/// Most GPU texture memory a plan may need, in bytes (4 GiB).
-pub const MAX_PLAN_BYTES: u64 = 4 << 30;
-
-/// Names of the samplers every pipeline has, with their settings.
-pub fn default_samplers() -> Vec<(String, SamplerSpec)> {
-    [
-        ("linear_clamp", Filter::Linear, AddressMode::ClampToEdge),
-        ("nearest_clamp", Filter::Nearest, AddressMode::ClampToEdge),
-        ("linear_repeat", Filter::Linear, AddressMode::Repeat),
-        ("nearest_repeat", Filter::Nearest, AddressMode::Repeat),
-    ]
-    .into_iter()
-    .map(|(name, filter, address)| (name.to_owned(), SamplerSpec { filter, address }))
-    .collect()
-}
-
-/// What to compile for.
-#[derive(Clone, Debug)]
-pub struct CompileOptions {
-    /// Output size in pixels.
-    pub output_size: (u32, u32),
-    /// Show this texture instead of the file's `output` (e.g. `--texture normals`).
-    pub output: Option<String>,
-    /// Stop after this pass: the texture is taken as it is right after it (e.g. raw AO before the blur).
-    pub stop_after: Option<String>,
-    /// The mip level of the shown texture that is read back (0 unless asked, `--texture NAME#LEVEL`).
-    pub output_level: u32,
-    /// Let GPU textures with disjoint lifetimes share memory (transient aliasing). On by default.
-    pub reuse: bool,
-    /// Textures the caller reads back after the frame besides the output (bench `--ao`, the live viewer's choice).
-    /// Their memory is never shared, so what their last writer left is still there to read; reading any other
-    /// texture whose memory was reused is an error ([`Plan::readable`]), not another texture's data.
-    pub retained: Vec<String>,
-    /// The device limits to check against (default: WebGPU's; see `graph::limits`).
-    pub limits: super::limits::DeviceLimits,
-}
-
-impl CompileOptions {
-    /// Compile at `width`×`height` for the file's own output.
-    pub fn new(width: u32, height: u32) -> Self {
-        Self {
-            output_size: (width, height),
-            output: None,
-            stop_after: None,
-            output_level: 0,
-            reuse: true,
-            retained: Vec::new(),
-            limits: Default::default(),
-        }
-    }
-
-    /// Also retain `textures` (names of the file's textures) for reading back after the frame; see
-    /// [`CompileOptions::retained`].
-    pub fn retaining<S: Into<String>>(mut self, textures: impl IntoIterator<Item = S>) -> Self {
-        self.retained.extend(textures.into_iter().map(Into::into));
-        self
-    }
-
-    /// Show texture `NAME`, or `NAME@PASS` — the texture as it is right after pass `PASS` (e.g. `ao@ssao`, the
-    /// raw AO before the blur), instead of the file's output; `NAME#LEVEL` (also `NAME#LEVEL@PASS`) reads mip level
-    /// `LEVEL` of it. A `#` not followed by a number stays part of the name (and is then an unknown texture).
-    pub fn showing(mut self, texture: &str) -> Self {
-        let (name, after) = match texture.split_once('@') {
-            Some((name, pass)) => (name, Some(pass.to_owned())),
-            None => (texture, None),
-        };
-        let name = match name.rsplit_once('#').map(|(n, level)| (n, level.parse::<u32>())) {
-            Some((n, Ok(level))) => {
-                self.output_level = level;
-                n
-            }
-            _ => name,
-        };
-        self.output = Some(name.to_owned());
-        self.stop_after = after;
-        self
-    }
-}
+use super::plan::Plan;
+use super::{check, cull, limits, resolve, schedule};
+use crate::diag::Report;
+use crate::spec::LoadedPipeline;
 
 /// A successful compile.
 #[derive(Clone, Debug)]
@@ -117,7 +36,7 @@ pub fn compile_with_cache(
 ) -> Result<Compiled, Report> {
     cache.begin_compile();
     let mut compiler = Compiler { pipeline, options, errors: Vec::new(), warnings: Vec::new() };
-    let plan = compiler.run(cache);
+    let plan = run(&mut compiler, cache);
     let report = |compiler: Compiler| {
         let mut diagnostics: Vec<_> = compiler.errors.iter().map(GraphError::to_diagnostic).collect();
         diagnostics.extend(compiler.warnings.iter().map(Warning::to_diagnostic));
@@ -129,83 +48,19 @@ pub fn compile_with_cache(
     }
 }
 
-/// The compiler's state: the file, the options, and what went wrong so far. Each stage is an `impl` of its own
-/// file: `resolve` (names → handles), `check` (every pass against its shader), `cull`, `schedule` (order and
-/// ping-pong, with `pingpong`), `assemble` (the plan, its warnings and limits).
-pub(super) struct Compiler<'a> {
-    pub(super) pipeline: &'a LoadedPipeline,
-    pub(super) options: &'a CompileOptions,
-    pub(super) errors: Vec<GraphError>,
-    pub(super) warnings: Vec<Warning>,
-}
-
-impl Compiler<'_> {
-    /// The stages in order; `None` when one of them failed (the errors say why).
-    pub(super) fn run(&mut self, cache: &mut ShaderCache) -> Option<Plan> {
-        let resolved = self.resolve()?;
-        // Every enabled pass is checked, whether or not it survives culling: `check` must see all.
-        let checked = self.check_passes(&resolved.tables, cache);
-        if !self.errors.is_empty() {
-            return None;
-        }
-        let keep = super::cull::needed(&checked, &resolved);
-        let scheduled = self.schedule(&resolved, &checked, &keep);
-        if !self.errors.is_empty() {
-            return None;
-        }
-        self.assemble(resolved, scheduled)
+/// The stages in order; `None` when one of them failed (the errors say why).
+pub(super) fn run(compiler: &mut Compiler, cache: &mut ShaderCache) -> Option<Plan> {
+    let resolved: resolve::Resolved = compiler.resolve()?;
+    limits::check(compiler, &resolved.tables.textures);
+    // Every enabled pass is checked, whether or not it survives culling: `check` must see all.
+    let checked: Vec<Option<check::Checked>> = compiler.check_passes(&resolved.tables, cache);
+    if !compiler.errors.is_empty() {
+        return None;
     }
-
-    /// The byte range of a value of the pipeline file.
-    pub(super) fn span(&self, path: &SpecPath) -> Span {
-        self.pipeline.doc.span(path)
+    let kept: cull::Kept = cull::needed(&checked, &resolved);
+    let scheduled: schedule::Scheduled = compiler.schedule(&resolved, &checked, &kept);
+    if !compiler.errors.is_empty() {
+        return None;
     }
-
-    /// Records a [`GraphError::Invalid`].
-    pub(super) fn invalid(
-        &mut self,
-        at: Span,
-        message: impl Into<String>,
-        label: impl Into<String>,
-        help: Option<String>,
-    ) {
-        self.errors.push(GraphError::Invalid { message: message.into(), at, label: label.into(), help });
-    }
-
-    /// Records a [`GraphError::Unknown`]: `name` (a `what`) is none of `candidates`, with the closest one as the
-    /// suggestion and `context` pointing at the other side of the file boundary.
-    pub(super) fn unknown<'c>(
-        &mut self,
-        what: &'static str,
-        name: &str,
-        at: Span,
-        candidates: impl IntoIterator<Item = &'c str>,
-        context: Option<(Span, String)>,
-    ) {
-        let suggestion = diag::did_you_mean(name, candidates).map(str::to_owned);
-        self.errors.push(GraphError::Unknown { what, name: name.to_owned(), at, suggestion, context });
-    }
-}
-
-/// The shader at `path` through `cache` (expanded against this compile's sources, parsed once per text).
-pub(super) fn cached_shader(
-    cache: &mut ShaderCache,
-    pipeline: &LoadedPipeline,
-    path: PathBuf,
-    at: Span,
-    stages: shader::PassStages,
-) -> Result<Arc<Shader>, shader::ShaderError> {
-    cache.load(&pipeline.sources, &path, Some(at), stages)
-}
-
-/// The WGSL type a uniform of the file binds to.
-pub fn uniform_type(spec: &UniformSpec) -> ValueType {
-    match spec {
-        UniformSpec::F32 { .. } => ValueType::F32,
-        UniformSpec::I32 { .. } => ValueType::I32,
-        UniformSpec::U32 { .. } | UniformSpec::Bool { .. } => ValueType::U32,
-        UniformSpec::Vec2 { .. } => ValueType::Vec2F,
-        UniformSpec::Vec3 { .. } => ValueType::Vec3F,
-        UniformSpec::Vec4 { .. } | UniformSpec::Color { .. } => ValueType::Vec4F,
-    }
+    compiler.assemble(resolved, scheduled)
 }

@@ -9,8 +9,11 @@ use super::check::Checked;
 use super::plan::{BufferId, TextureId};
 use super::resolve::Resolved;
 
+/// For each pass of the file, whether it survives culling: the stage's value.
+pub(super) struct Kept(pub(super) Vec<bool>);
+
 /// For each pass of the file, whether it survives culling (passes after `stop_index` and unchecked ones never do).
-pub(super) fn needed(checked: &[Option<Checked>], resolved: &Resolved) -> Vec<bool> {
+pub(super) fn needed(checked: &[Option<Checked>], resolved: &Resolved) -> Kept {
     let textures = &resolved.tables.textures;
     let mut keep = vec![false; checked.len()];
     let mut carried: BTreeSet<TextureId> = BTreeSet::new();
@@ -43,7 +46,7 @@ pub(super) fn needed(checked: &[Option<Checked>], resolved: &Resolved) -> Vec<bo
             needed_buffers.into_iter().filter(|b| buffers[b.0].spec.persistent).collect();
         let grown_buffers: BTreeSet<BufferId> = carried_buffers.union(&next_buffers).copied().collect();
         if grown == carried && grown_buffers == carried_buffers {
-            return keep;
+            return Kept(keep);
         }
         carried = grown;
         carried_buffers = grown_buffers;

@@ -4,9 +4,16 @@
 
 pub use crate::limits::{DeviceLimits, LimitsSource};
 
+use super::compiler::Compiler;
 use super::error::GraphError;
 use super::plan::LogicalTexture;
 use crate::spec::{LoadedPipeline, PassKind, SpecPath};
+
+/// The limits stage, after `resolve`: records [`check_plan_limits`]'s errors for the resolved textures.
+pub(super) fn check(compiler: &mut Compiler, textures: &[LogicalTexture]) {
+    let errors = check_plan_limits(compiler.pipeline, &compiler.options.limits, textures);
+    compiler.errors.extend(errors);
+}
 
 /// Errors for textures larger than the device allows, and passes with more targets or reads than it allows.
 pub fn check_plan_limits(
@@ -21,7 +28,7 @@ pub fn check_plan_limits(
     for texture in textures {
         let (width, height) = texture.size;
         // Sides past the compiler's absolute maximum already have their own error.
-        if (width > max || height > max) && width.max(height) <= super::compile::MAX_TEXTURE_SIDE {
+        if (width > max || height > max) && width.max(height) <= super::compiler::MAX_TEXTURE_SIDE {
             errors.push(GraphError::Invalid {
                 message: format!(
                     "texture `{}` would be {width}×{height} pixels, above {max} pixels per side ({})",

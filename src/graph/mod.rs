@@ -1,8 +1,8 @@
 //! The graph compiler: spec + shader reflection → [`Plan`] (order, culling, ping-pong, memory). Plain data; no GPU.
 //!
 //! The stages, in order: `resolve` (names → typed handles), `check` (every pass against its shader, one checker
-//! per concern), `cull`, `schedule` with `pingpong`, `assemble` (the plan, aliasing, limits); `compile` holds the
-//! options and the entry points that run them.
+//! per concern), `cull`, `schedule` with `pingpong`, `assemble` (the plan, aliasing, limits); `compiler` holds the
+//! shared state, constants and options under every stage, and `compile` the entry points that run them in a line.
 //!
 //! May use: `diag`, `spec`, `shader`.
 
@@ -13,6 +13,7 @@ pub mod cache;
 pub mod capture;
 mod check;
 pub mod compile;
+mod compiler;
 mod cull;
 pub mod error;
 pub mod format;
@@ -28,7 +29,8 @@ mod tests;
 pub use builtins::{Attribute, Builtin};
 pub use cache::ShaderCache;
 pub use capture::{CaptureError, CapturePoint};
-pub use compile::{CompileOptions, Compiled, compile, compile_with_cache, default_samplers, uniform_type};
+pub use compile::{Compiled, compile, compile_with_cache};
+pub use compiler::{CompileOptions, default_samplers, uniform_type};
 pub use error::{GraphError, ReadError, Warning};
 pub use limits::{DeviceLimits, LimitsSource};
 pub use plan::*;

@@ -5,7 +5,6 @@ use std::fmt;
 use std::sync::Arc;
 
 use crate::graph::builtins::{Attribute, Builtin};
-use crate::graph::error::ReadError;
 use crate::shader::{Shader, Slot, StorageAccess, TextureKind};
 use crate::spec::{Blend, Cull, Format, SamplerSpec, TextureInit, UniformSpec};
 
@@ -395,25 +394,6 @@ impl Plan {
     /// The logical texture of this name.
     pub fn texture_by_name(&self, name: &str) -> Option<TextureId> {
         self.textures.iter().position(|t| t.name == name).map(TextureId)
-    }
-
-    /// The GPU texture holding `texture`'s final content after a frame, for reading it back. An error when the plan
-    /// does not allocate it, or when its memory was shared with a texture that a later pass wrote (its content is
-    /// gone): retain it ([`crate::graph::CompileOptions::retained`]) to read it.
-    pub fn readable(&self, texture: TextureId) -> Result<PhysicalId, ReadError> {
-        let Some(logical) = self.textures.get(texture.0) else {
-            return Err(ReadError::NotAllocated { texture: format!("#{}", texture.0) });
-        };
-        let Some(last) = logical.last else {
-            return Err(ReadError::NotAllocated { texture: logical.name.clone() });
-        };
-        match super::alias::overwritten_by(self, last) {
-            Some(by) => Err(ReadError::Overwritten {
-                texture: logical.name.clone(),
-                by: self.textures[self.physical[by.0].logical.0].name.clone(),
-            }),
-            None => Ok(last),
-        }
     }
 
     /// GPU memory of the allocations, in bytes (after transient aliasing).

@@ -6,7 +6,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 
 use super::builtins::Builtin;
-use super::compile::{Compiler, MAX_TEXTURE_SIDE, default_samplers};
+use super::compiler::{Compiler, MAX_TEXTURE_SIDE, default_samplers};
 use super::error::GraphError;
 use super::plan::{BufferId, LogicalTexture, PlannedBuffer, PlannedUniform, TextureId, full_mip_levels};
 use crate::spec::overrides::show_number;
@@ -103,7 +103,6 @@ impl Compiler<'_> {
                 last: None,
             });
         }
-        self.errors.extend(super::limits::check_plan_limits(self.pipeline, &self.options.limits, &textures));
         textures
     }
 

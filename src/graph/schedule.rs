@@ -5,7 +5,8 @@
 use std::collections::BTreeSet;
 
 use super::check::Checked;
-use super::compile::Compiler;
+use super::compiler::Compiler;
+use super::cull::Kept;
 use super::error::GraphError;
 use super::pingpong::PingPong;
 use super::plan::{
@@ -31,7 +32,8 @@ pub(super) struct Scheduled {
 
 impl Compiler<'_> {
     /// Orders and plans the passes; read-before-write problems are recorded as errors.
-    pub(super) fn schedule(&mut self, resolved: &Resolved, checked: &[Option<Checked>], keep: &[bool]) -> Scheduled {
+    pub(super) fn schedule(&mut self, resolved: &Resolved, checked: &[Option<Checked>], kept: &Kept) -> Scheduled {
+        let keep = &kept.0;
         let tables = &resolved.tables;
         let written_by_kept: BTreeSet<TextureId> = checked
             .iter()

@@ -4,7 +4,7 @@
 
 use std::collections::BTreeSet;
 
-use super::compile::Compiler;
+use super::compiler::Compiler;
 use super::*;
 use crate::spec::{Filter, LoadedPipeline};
 
@@ -38,7 +38,7 @@ fn plan(ron: &str, options: &CompileOptions) -> Plan {
 fn errors(ron: &str, extra: &[(&str, &str)], options: &CompileOptions) -> Vec<GraphError> {
     let (_dir, loaded) = load(ron, extra);
     let mut compiler = Compiler { pipeline: &loaded, options, errors: Vec::new(), warnings: Vec::new() };
-    let plan = compiler.run(&mut ShaderCache::default());
+    let plan = super::compile::run(&mut compiler, &mut ShaderCache::default());
     assert!(plan.is_none() && !compiler.errors.is_empty(), "expected errors, the pipeline compiled");
     compiler.errors
 }

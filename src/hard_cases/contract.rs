@@ -6,7 +6,8 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use super::{Check, HardCaseError};
+use super::checks::Check;
+use super::error::HardCaseError;
 
 /// The contract file, relative to the project root.
 pub const CONTRACT_FILE: &str = "assets/hard-cases.ron";

@@ -214,17 +214,21 @@ pub fn scale_length_uniforms(
 }
 
 /// Replaces [`MODELS_PREFIX`] in the scene's mesh paths with `models`; an error names what is missing.
-pub fn resolve_models(spec: &mut SceneSpec, scene: &str, models: Option<&Path>) -> Result<(), super::HardCaseError> {
+pub fn resolve_models(
+    spec: &mut SceneSpec,
+    scene: &str,
+    models: Option<&Path>,
+) -> Result<(), super::error::HardCaseError> {
     for object in &mut spec.objects {
         if let MeshSpec::Obj { path, .. } = &mut object.mesh
             && let Some(rest) = path.strip_prefix(MODELS_PREFIX)
         {
             let Some(dir) = models else {
-                return Err(super::HardCaseError::ModelsUnset { scene: scene.to_owned() });
+                return Err(super::error::HardCaseError::ModelsUnset { scene: scene.to_owned() });
             };
             let full = dir.join(rest);
             if !full.is_file() {
-                return Err(super::HardCaseError::ModelMissing { scene: scene.to_owned(), path: full });
+                return Err(super::error::HardCaseError::ModelMissing { scene: scene.to_owned(), path: full });
             }
             *path = full.to_string_lossy().into_owned();
         }

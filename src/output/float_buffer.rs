@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use super::OutputError;
+use super::error::OutputError;
 use crate::texture_data::TextureData;
 
 /// A read-back texture stored losslessly: magic `PWF32\0\0\0` (8 bytes), then width, height and channel count as

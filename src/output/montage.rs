@@ -1,8 +1,51 @@
 //! Montages: rendered panels side by side on one canvas, in rows of `columns`, with a white gutter between them
 //! (`pipewright montage`).
 
-use crate::Error;
+use super::OutputError;
 use crate::texture_data::TextureData;
+
+/// Why a montage cannot be laid out, drawn or written.
+#[derive(Debug, thiserror::Error)]
+pub enum MontageError {
+    /// More panels than a canvas can index.
+    #[error("too many panels")]
+    TooManyPanels {
+        /// How many were asked for.
+        panels: usize,
+    },
+    /// A side of the canvas would not fit in 32 bits.
+    #[error("montage of {panels} panels of {}×{} is too large", panel.0, panel.1)]
+    TooLarge {
+        /// How many panels.
+        panels: u32,
+        /// One panel's size.
+        panel: (u32, u32),
+    },
+    /// The canvas would hold more than [`MAX_MONTAGE_BYTES`].
+    #[error(
+        "montage would be {width}×{height} pixels, more than the {MAX_MONTAGE_BYTES} bytes allowed; pass a smaller \
+         --size"
+    )]
+    OverBudget {
+        /// Canvas width, pixels.
+        width: u32,
+        /// Canvas height, pixels.
+        height: u32,
+    },
+    /// A panel's texels do not fill its stated size.
+    #[error("panel {} is {width}×{height} but holds a different number of texels", index + 1)]
+    PanelSize {
+        /// The panel, 0-based.
+        index: usize,
+        /// Its stated width.
+        width: u32,
+        /// Its stated height.
+        height: u32,
+    },
+    /// The PNG could not be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+}
 
 /// Pixels of white between panels.
 pub const GUTTER: u32 = 2;
@@ -25,21 +68,18 @@ pub struct Layout {
 
 impl Layout {
     /// The canvas for `panels` panels of `panel` size in `columns` columns (at least one, at most `panels`), or a
-    /// usage error when it would not fit in memory ([`MAX_MONTAGE_BYTES`]).
-    pub fn new(panels: usize, panel: (u32, u32), columns: u32) -> Result<Self, Error> {
-        let panels = u32::try_from(panels).map_err(|_| Error::Usage("too many panels".into()))?;
+    /// [`MontageError`] when it would not fit in memory ([`MAX_MONTAGE_BYTES`]).
+    pub fn new(panels: usize, panel: (u32, u32), columns: u32) -> Result<Self, MontageError> {
+        let panels = u32::try_from(panels).map_err(|_| MontageError::TooManyPanels { panels })?;
         let columns = columns.clamp(1, panels.max(1));
         let rows = panels.div_ceil(columns);
         let side = |count: u32, size: u32| {
             count.checked_mul(size).and_then(|n| n.checked_add(count.saturating_sub(1).checked_mul(GUTTER)?))
         };
-        let too_big = || Error::Usage(format!("montage of {panels} panels of {}×{} is too large", panel.0, panel.1));
+        let too_big = || MontageError::TooLarge { panels, panel };
         let (width, height) = (side(columns, panel.0).ok_or_else(too_big)?, side(rows, panel.1).ok_or_else(too_big)?);
         if u64::from(width) * u64::from(height) * 4 > MAX_MONTAGE_BYTES {
-            return Err(Error::Usage(format!(
-                "montage would be {width}×{height} pixels, more than the {MAX_MONTAGE_BYTES} bytes allowed; pass a \
-                 smaller --size"
-            )));
+            return Err(MontageError::OverBudget { width, height });
         }
         Ok(Self { width, height, columns, panel })
     }
@@ -64,21 +104,20 @@ impl Montage {
     }
 
     /// Draws `data` (mapped to display colours as `render` does, [`super::auto_mapping`]) as panel `index`.
-    pub fn place(&mut self, index: usize, data: &TextureData) -> Result<(), Error> {
+    pub fn place(&mut self, index: usize, data: &TextureData) -> Result<(), MontageError> {
         self.place_mapped(index, data, super::auto_mapping(data))
     }
 
     /// Draws `data` under a stated `mapping` as panel `index`.
-    pub fn place_mapped(&mut self, index: usize, data: &TextureData, mapping: super::Mapping) -> Result<(), Error> {
+    pub fn place_mapped(
+        &mut self,
+        index: usize,
+        data: &TextureData,
+        mapping: super::Mapping,
+    ) -> Result<(), MontageError> {
         let pixels = super::to_rgba8(data, mapping);
-        let panel = image::RgbaImage::from_raw(data.width, data.height, pixels).ok_or_else(|| {
-            Error::Usage(format!(
-                "panel {} is {}×{} but holds a different number of texels",
-                index + 1,
-                data.width,
-                data.height
-            ))
-        })?;
+        let panel = image::RgbaImage::from_raw(data.width, data.height, pixels)
+            .ok_or_else(|| MontageError::PanelSize { index, width: data.width, height: data.height })?;
         let (row, column) = self.layout.cell(index);
         let (x, y) = (column * (self.layout.panel.0 + GUTTER), row * (self.layout.panel.1 + GUTTER));
         image::imageops::overlay(&mut self.canvas, &panel, i64::from(x), i64::from(y));
@@ -96,7 +135,7 @@ impl Montage {
     }
 
     /// Writes the canvas as a PNG, atomically.
-    pub fn save(&self, path: &std::path::Path) -> Result<(), Error> {
+    pub fn save(&self, path: &std::path::Path) -> Result<(), MontageError> {
         Ok(super::write_png(path, self.canvas.as_raw(), self.layout.width, self.layout.height)?)
     }
 }
@@ -114,7 +153,7 @@ mod tests {
     }
 
     #[test]
-    fn a_canvas_too_large_is_a_usage_error() {
+    fn a_canvas_too_large_is_an_error() {
         let error = Layout::new(4, (60000, 60000), 2).expect_err("too large").to_string();
         assert!(error.contains("more than the") || error.contains("too large"), "{error}");
     }

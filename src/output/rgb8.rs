@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use super::OutputError;
+use super::error::OutputError;
 use crate::texture_data::TextureData;
 
 /// An RGB8 image (what FLIP compares).

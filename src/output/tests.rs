@@ -3,6 +3,7 @@
 
 use super::*;
 use crate::spec::Format;
+use crate::texture_data::TextureData;
 
 fn data(format: Format, width: u32, height: u32, texels: Vec<[f32; 4]>) -> TextureData {
     assert_eq!(texels.len(), (width * height) as usize);

@@ -17,7 +17,8 @@
 use glam::{Vec3, Vec3A, Vec4};
 use obvhs::bvh2::{Bvh2, node::Bvh2Node};
 
-use super::scene::{ReferenceScene, Tri};
+use super::scene::ReferenceScene;
+use super::watertight::Tri;
 use super::watertight::{Shear, relative};
 
 /// Rays per packet (one bit each in a `u64` mask).

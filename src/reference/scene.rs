@@ -10,21 +10,7 @@ use obvhs::{
     triangle::Triangle,
 };
 
-use super::watertight::{Shear, relative};
-
-/// One traced triangle, stored in BVH leaf order so traversal needs no index indirection.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct Tri {
-    pub v0: Vec3A,
-    pub v1: Vec3A,
-    pub v2: Vec3A,
-    /// Unit geometric normal, `(v1 - v0) × (v2 - v0)` normalised (the counter-clockwise front side).
-    pub normal: Vec3A,
-    /// Largest edge extent (max-norm): the self-intersection offset grows with it (see `trace_pixel`).
-    pub extent: f32,
-    /// Index among the kept triangles, so an occlusion ray can skip the triangle it leaves.
-    pub id: u32,
-}
+use super::watertight::{Shear, Tri, relative};
 
 /// A closest hit: distance parameter along the ray and the hit triangle.
 #[derive(Clone, Copy, Debug)]

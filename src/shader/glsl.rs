@@ -6,7 +6,8 @@ use std::ops::Range;
 
 use naga::ShaderStage;
 
-use super::{ExpandedSource, ShaderError};
+use super::error::ShaderError;
+use super::source::ExpandedSource;
 use crate::diag::Span;
 
 /// Parses `source` as GLSL of `stage`.

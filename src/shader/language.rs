@@ -5,7 +5,7 @@ use std::path::Path;
 
 use naga::ShaderStage;
 
-use super::ShaderError;
+use super::error::ShaderError;
 use crate::diag::Span;
 
 /// The stages a pass kind runs from its shader (what decides a `.glsl` file's stage).

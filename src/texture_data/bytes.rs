@@ -4,8 +4,21 @@
 
 use half::f16;
 
-use super::TextureData;
 use crate::spec::Format;
+
+/// A texture as plain data (what the GPU layer reads back, what `output` and `reference` take): RGBA f32 per
+/// texel, row-major, top row first. Missing channels read as 0 (alpha as 1).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TextureData {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// The format it was stored in.
+    pub format: Format,
+    /// `width × height` texels.
+    pub texels: Vec<[f32; 4]>,
+}
 
 /// One mip level of a texture as stored: `width × height` texels of `format`, row-major, top row first, each
 /// `format.bytes_per_texel()` little-endian bytes, no row padding.

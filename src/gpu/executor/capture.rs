@@ -2,21 +2,10 @@
 //! its own as the frame runs, so one frame gives several intermediates (`render --out-dir` with `NAME@PASS`). Each
 //! frame overwrites the copy; it is read after the last.
 
-use super::super::context::{Gpu, GpuError};
-use super::super::readback::{Staging, TexelBytes};
-use super::Executor;
+use super::objects::{Capture, CaptureId, Executor};
+use crate::gpu::context::{Gpu, GpuError};
+use crate::gpu::readback::{Staging, TexelBytes};
 use crate::graph::CapturePoint;
-
-/// One planned copy and the buffer it lands in.
-pub(super) struct Capture {
-    point: CapturePoint,
-    staging: Staging,
-    label: String,
-}
-
-/// A capture of this executor ([`Executor::add_capture`]).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct CaptureId(usize);
 
 impl Executor {
     /// Copies `point`'s texture level out after its pass in every following frame; read it with

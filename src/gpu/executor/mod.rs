@@ -1,132 +1,23 @@
-//! Runs a [`Plan`] on a device: allocates its textures, builds pipelines and bind groups once (`build`, `pass`,
-//! `compute` for compute passes, `meshes`), writes uniform buffers only when their bytes change and records one frame into one submit (`frame`),
-//! times passes through the timestamp ring without waiting (`timing`), reads textures back (here).
+//! Runs a [`Plan`] on a device. `objects` holds the executor's GPU objects; `build/` makes them once per plan
+//! (textures, samplers, meshes, storage buffers, then each pass by kind: `raster`, `compute`); `record/` records a
+//! frame with them, one submit, again by pass kind; `timing` is its side of the timestamp ring, `capture` the
+//! mid-frame copies; reading textures and buffers back is here.
 
-mod albedo;
-mod buffers;
 mod build;
 mod capture;
-mod compute;
-mod frame;
 mod meshes;
-mod pass;
+mod objects;
+mod record;
 mod timing;
 mod views;
 
-use std::collections::VecDeque;
-
-use self::build::upload_texels;
-pub use self::capture::CaptureId;
-use self::meshes::GpuMesh;
 pub use self::meshes::MeshBuffers;
-use self::pass::GpuPass;
+pub use self::objects::{CaptureId, Executor, FULLSCREEN_VS, FrameStats, MAX_FRAMES_IN_FLIGHT, ResourceReport};
 use super::context::{Gpu, GpuError};
 use super::readback::{TexelBytes, TextureData, read_texture_bytes};
-use super::timings::{FrameTimings, TimestampRing};
-use crate::graph::{PhysicalId, Plan, TextureId, level_size};
+use crate::graph::{BufferId, PhysicalId, Plan, TextureId, level_size};
 use crate::scene::{Camera, Scene};
 use crate::spec::UniformSpec;
-
-/// The vertex stage of every fullscreen pass (entry `fullscreen_vs`): one triangle covering the target; `uv` is
-/// (0,0) top-left. The live texture viewer draws with it too.
-pub const FULLSCREEN_VS: &str = r#"
-struct FullscreenOut {
-    @builtin(position) position: vec4<f32>,
-    @location(0) uv: vec2<f32>,
-}
-@vertex
-fn fullscreen_vs(@builtin(vertex_index) index: u32) -> FullscreenOut {
-    let uv = vec2<f32>(f32((index << 1u) & 2u), f32(index & 2u));
-    var out: FullscreenOut;
-    out.position = vec4<f32>(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, 0.0, 1.0);
-    out.uv = uv;
-    return out;
-}
-"#;
-
-/// Frames the CPU may submit before the GPU has finished the oldest: frame N+1 is recorded while frame N runs, and
-/// the device never queues more (each queued frame holds its command buffer and the driver's per-submission state).
-pub const MAX_FRAMES_IN_FLIGHT: usize = 2;
-
-/// What an executor holds on the device, from its own records (bytes as requested; the driver may pad).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct ResourceReport {
-    /// wgpu textures (one per allocation: aliased GPU textures share one).
-    pub textures: usize,
-    /// Their bytes.
-    pub texture_bytes: u64,
-    /// Vertex buffers (one per mesh and attribute the scene shaders read).
-    pub vertex_buffers: usize,
-    /// Their bytes.
-    pub vertex_bytes: u64,
-    /// Index buffers (one per mesh).
-    pub index_buffers: usize,
-    /// Their bytes.
-    pub index_bytes: u64,
-    /// Uniform buffers (one per uniform block of each pass).
-    pub uniform_buffers: usize,
-    /// Their bytes.
-    pub uniform_bytes: u64,
-    /// Render and compute pipelines (one per surviving pass).
-    pub pipelines: usize,
-    /// Bind groups (per pass, group and ping-pong parity).
-    pub bind_groups: usize,
-}
-
-/// Work the executor did since it was built, for steady-state checks.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct FrameStats {
-    /// Frames rendered.
-    pub frames: u64,
-    /// `write_buffer` calls for uniform blocks.
-    pub uniform_writes: u64,
-    /// Bytes those calls wrote.
-    pub uniform_bytes_written: u64,
-}
-
-/// A plan made real on one device.
-pub struct Executor {
-    plan: Plan,
-    textures: Vec<wgpu::Texture>,
-    views: views::TextureViews,
-    /// Storage buffers by [`crate::graph::BufferId`] (`None`: bound by no surviving pass).
-    buffers: Vec<Option<wgpu::Buffer>>,
-    passes: Vec<GpuPass>,
-    meshes: Vec<GpuMesh>,
-    scene: Option<Scene>,
-    uniform_values: Vec<UniformSpec>,
-    timer: Option<TimestampRing>,
-    /// Submissions of the frames the GPU may still be running, oldest first (at most [`MAX_FRAMES_IN_FLIGHT`]).
-    in_flight: VecDeque<wgpu::SubmissionIndex>,
-    /// Figures collected while waiting for a later frame, handed out by [`Executor::poll_timings`].
-    collected: Vec<FrameTimings>,
-    frame: u32,
-    /// Seconds, for the `time` built-in.
-    pub time: f32,
-    /// The `mouse` built-in (see [`Executor::set_mouse`]).
-    mouse: [f32; 4],
-    camera: Camera,
-    resources: ResourceReport,
-    stats: FrameStats,
-    /// Whether the initial content is still to be written (see [`Executor::write_initial_content`]).
-    init_pending: std::sync::atomic::AtomicBool,
-    /// Render-pass labels, per pass and iteration, made once so a frame formats nothing.
-    labels: Vec<Vec<String>>,
-    /// Mid-frame copies ([`Executor::add_capture`]).
-    captures: Vec<capture::Capture>,
-}
-
-/// The camera of a plan without a scene.
-fn default_camera() -> Camera {
-    Camera {
-        eye: glam::Vec3::new(0.0, 0.0, 5.0),
-        target: glam::Vec3::ZERO,
-        up: glam::Vec3::Y,
-        fov_y: 0.8,
-        near: 0.1,
-        far: 100.0,
-    }
-}
 
 impl Executor {
     /// What this executor holds on the device.
@@ -158,16 +49,23 @@ impl Executor {
         }
         for physical in &logical.physical {
             let level = (0, logical.size);
-            upload_texels(gpu, &self.plan.physical[physical.0], &self.textures[physical.0], level, texels, false)?;
+            build::upload_texels(
+                gpu,
+                &self.plan.physical[physical.0],
+                &self.textures[physical.0],
+                level,
+                texels,
+                false,
+            )?;
         }
         Ok(())
     }
 
     /// Writes every texture's initial content (`init:`) if no frame, upload or read has yet; the executor is built
     /// without touching the queue (see `build.rs`).
-    pub(super) fn write_initial_content(&self, gpu: &Gpu) -> Result<(), GpuError> {
+    pub(in crate::gpu::executor) fn write_initial_content(&self, gpu: &Gpu) -> Result<(), GpuError> {
         if self.init_pending.swap(false, std::sync::atomic::Ordering::AcqRel) {
-            self::build::upload_init_content(gpu, &self.plan, &self.textures)?;
+            build::upload_init_content(gpu, &self.plan, &self.textures)?;
         }
         Ok(())
     }
@@ -275,5 +173,23 @@ impl Executor {
             )));
         }
         read_texture_bytes(gpu, &self.textures[physical.0], p.format, (level, level_size(p.size, level)), &p.label)
+    }
+
+    /// Reads a storage buffer back as 32-bit little-endian words (`length × element bytes / 4` of them), as the last
+    /// frame left it. Blocks until the GPU is done.
+    pub fn read_buffer(&self, gpu: &Gpu, buffer: BufferId) -> Result<Vec<u32>, GpuError> {
+        let planned = self.plan.buffers.get(buffer.0).ok_or_else(|| GpuError::Unsupported("no such buffer".into()))?;
+        let Some(Some(source)) = self.buffers.get(buffer.0) else {
+            return Err(GpuError::Unsupported(format!("buffer `{}` is bound by no surviving pass", planned.name)));
+        };
+        let bytes = super::readback::read_buffer(gpu, source, &planned.name)?;
+        Ok(bytes.chunks_exact(4).map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]])).collect())
+    }
+
+    /// [`Executor::read_buffer`] with the name and element type the file declares (what `output::save_buffer` takes).
+    pub fn read_buffer_data(&self, gpu: &Gpu, buffer: BufferId) -> Result<crate::texture_data::BufferData, GpuError> {
+        let words = self.read_buffer(gpu, buffer)?;
+        let planned = &self.plan.buffers[buffer.0];
+        Ok(crate::texture_data::BufferData { name: planned.name.clone(), element: planned.spec.element, words })
     }
 }

@@ -3,7 +3,7 @@
 
 use super::super::context::{Gpu, GpuError};
 use super::super::timings::{FrameTimings, PassTiming, TimestampRing, TimingMode, TimingSource, TimingStats};
-use super::Executor;
+use super::objects::Executor;
 
 impl Executor {
     /// Figures of frames the GPU has finished since the last call: the newest is returned and older ones are dropped

@@ -3,8 +3,8 @@
 //! passes only: a raster pass's storage is read-only); the element type and a fixed array length must be the file's.
 //! A buffer the pass lists but the shader never declares is an error too: it would be bound to nothing.
 
-use super::PassAt;
-use crate::graph::compile::Compiler;
+use super::pass::PassAt;
+use crate::graph::compiler::Compiler;
 use crate::graph::error::GraphError;
 use crate::graph::plan::{BufferBindingPlan, BufferId};
 use crate::graph::resolve::Tables;

@@ -4,8 +4,9 @@
 
 use naga::ShaderStage;
 
-use super::{PassAt, PassMip};
-use crate::graph::compile::Compiler;
+use super::mips::PassMip;
+use super::pass::PassAt;
+use crate::graph::compiler::Compiler;
 use crate::graph::error::GraphError;
 use crate::graph::plan::level_size;
 use crate::graph::resolve::Tables;

@@ -4,8 +4,8 @@
 //! reads a texture it writes must be `Down` or `Up` (another mode would bind the level it writes). A scene pass draws
 //! into level 0 only.
 
-use super::PassAt;
-use crate::graph::compile::Compiler;
+use super::pass::PassAt;
+use crate::graph::compiler::Compiler;
 use crate::graph::plan::TextureId;
 use crate::graph::resolve::Tables;
 use crate::spec::Mip;

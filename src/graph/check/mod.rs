@@ -12,6 +12,7 @@ mod buffers;
 mod compute;
 mod mips;
 mod outputs;
+mod pass;
 mod samplers;
 mod state;
 mod storage;
@@ -24,15 +25,15 @@ use std::sync::Arc;
 
 use naga::ShaderStage;
 
+use self::pass::PassAt;
 use super::builtins::Attribute;
 use super::cache::ShaderCache;
-use super::compile::{Compiler, MAX_REPEAT, cached_shader};
+use super::compiler::{Compiler, MAX_REPEAT, cached_shader};
 use super::error::GraphError;
 use super::plan::{BufferBindingPlan, BufferId, SamplerBindingPlan, TextureId, UniformBlockPlan, UniformId};
 use super::resolve::Tables;
-use crate::diag::Span;
 use crate::shader::{self, EntryPoint, Shader};
-use crate::spec::{PassKind, PassSpec, SpecPath};
+use crate::spec::{PassSpec, SpecPath};
 pub(super) use mips::PassMip;
 
 /// A pass after name resolution and shader checks, before culling: typed handles only.
@@ -102,44 +103,6 @@ impl Checked {
                 || self.storage.iter().any(|(b, s)| s == t && b.access == shader::StorageAccess::Read)
         };
         self.writes.iter().copied().filter(move |t| !per_level && read_only(t))
-    }
-}
-
-/// The pass being checked: its place in the file and its shader's.
-pub(super) struct PassAt<'p> {
-    /// The pass as written.
-    pub(super) spec: &'p PassSpec,
-    /// `passes[index]`.
-    pub(super) base: SpecPath,
-    /// Its `shader` field.
-    pub(super) shader_at: Span,
-    /// Errors recorded before this pass (some checks only run when this pass has none yet).
-    pub(super) errors_before: usize,
-}
-
-impl PassAt<'_> {
-    /// The pass's name.
-    pub(super) fn name(&self) -> &str {
-        &self.spec.common.name
-    }
-
-    /// Whether it draws the scene.
-    pub(super) fn is_scene(&self) -> bool {
-        matches!(self.spec.kind, PassKind::Scene { .. })
-    }
-
-    /// Whether it is a compute pass.
-    pub(super) fn is_compute(&self) -> bool {
-        matches!(self.spec.kind, PassKind::Compute { .. })
-    }
-
-    /// The stages it runs from its shader (a `.glsl` file's stage).
-    pub(super) fn stages(&self) -> shader::PassStages {
-        match self.spec.kind {
-            PassKind::Scene { .. } => shader::PassStages::VertexFragment,
-            PassKind::Fullscreen => shader::PassStages::Fragment,
-            PassKind::Compute { .. } => shader::PassStages::Compute,
-        }
     }
 }
 

@@ -1,8 +1,8 @@
 //! Fragment outputs: `@location(i)` writes `writes[i]`, one output per target, and each output's type suits its
 //! target's format (float outputs for float and normalised formats, unsigned outputs for unsigned formats).
 
-use super::PassAt;
-use crate::graph::compile::Compiler;
+use super::pass::PassAt;
+use crate::graph::compiler::Compiler;
 use crate::graph::error::GraphError;
 use crate::graph::plan::TextureId;
 use crate::graph::resolve::Tables;

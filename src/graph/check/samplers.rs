@@ -3,8 +3,8 @@
 //! friends; naga's sampling pairs) is an error naming the texture's format in the file and the texture and sampler
 //! in the shader: the device would refuse the pipeline with a vaguer message and no file.
 
-use super::PassAt;
-use crate::graph::compile::Compiler;
+use super::pass::PassAt;
+use crate::graph::compiler::Compiler;
 use crate::graph::error::GraphError;
 use crate::graph::plan::{SamplerBindingPlan, SamplerId, TextureId};
 use crate::graph::resolve::Tables;

@@ -4,8 +4,8 @@
 //! load and write), unless it runs once per mip level and samples another level; a Scene pass clears to its own
 //! `clear` colour, not `load: Clear(..)`; every key of `targets` is one of the pass's colour targets.
 
-use super::PassAt;
-use crate::graph::compile::Compiler;
+use super::pass::PassAt;
+use crate::graph::compiler::Compiler;
 use crate::graph::error::GraphError;
 use crate::graph::plan::TextureId;
 use crate::graph::resolve::Tables;

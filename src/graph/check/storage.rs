@@ -5,8 +5,8 @@
 //! place, so it is not also in `reads`. Every texture a compute pass writes has a storage global that writes it; only
 //! compute passes bind storage textures.
 
-use super::PassAt;
-use crate::graph::compile::Compiler;
+use super::pass::PassAt;
+use crate::graph::compiler::Compiler;
 use crate::graph::error::GraphError;
 use crate::graph::plan::TextureId;
 use crate::graph::resolve::Tables;

@@ -4,8 +4,8 @@
 
 use std::collections::BTreeSet;
 
-use super::PassAt;
-use crate::graph::compile::Compiler;
+use super::pass::PassAt;
+use crate::graph::compiler::Compiler;
 use crate::graph::plan::TextureId;
 use crate::graph::resolve::Tables;
 use crate::spec::PassKind;

@@ -2,8 +2,8 @@
 //! renames it to), which the pass must list in `reads` and whose format the declared sample type must be able to
 //! read. Listed textures the shader never declares are a warning; `bind` entries must name a shader global.
 
-use super::PassAt;
-use crate::graph::compile::Compiler;
+use super::pass::PassAt;
+use crate::graph::compiler::Compiler;
 use crate::graph::error::{GraphError, Warning};
 use crate::graph::plan::TextureId;
 use crate::graph::resolve::Tables;

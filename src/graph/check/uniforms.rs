@@ -2,9 +2,9 @@
 //! own value (`set`, which must name a non-built-in member), or the pipeline uniform of the same name, with the same
 //! type; the offsets are naga's.
 
-use super::PassAt;
+use super::pass::PassAt;
 use crate::graph::builtins::Builtin;
-use crate::graph::compile::{Compiler, uniform_type};
+use crate::graph::compiler::{Compiler, uniform_type};
 use crate::graph::error::GraphError;
 use crate::graph::plan::{FieldSource, UniformBlockPlan, UniformField, UniformId};
 use crate::graph::resolve::Tables;

@@ -1,9 +1,9 @@
 //! Vertex inputs of a scene pass: each `@location` input of the vertex stage is an attribute the runner provides
 //! (position, normal, uv), by name, with its type.
 
-use super::PassAt;
+use super::pass::PassAt;
 use crate::graph::builtins::Attribute;
-use crate::graph::compile::Compiler;
+use crate::graph::compiler::Compiler;
 use crate::graph::error::GraphError;
 use crate::shader::{EntryPoint, Shader};
 

@@ -8,7 +8,7 @@ use std::collections::HashMap;
 
 use wgpu::util::DeviceExt;
 
-use super::super::context::{Gpu, GpuError};
+use crate::gpu::context::{Gpu, GpuError};
 use crate::scene::Scene;
 
 /// One view per object of `scene`, in object order: its albedo texture, or the shared white one (one white view

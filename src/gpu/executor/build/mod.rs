@@ -1,16 +1,26 @@
 //! [`Executor::new`]: checks the plan against the device, then builds what it needs, one function per kind of object
 //! (textures and views, samplers, meshes, shader modules, passes in `pass.rs`, the timing ring), each object inside
-//! an error scope and labelled.
+//! an error scope and labelled. A pass is built in `pass` (layouts, uniform blocks, bind groups) with its pipeline by
+//! kind (`raster`, `compute`); storage buffers in `buffers`, the objects' albedo textures in `albedo`.
+
+mod albedo;
+mod buffers;
+mod compute;
+mod pass;
+mod raster;
 
 use std::collections::{BTreeSet, HashMap, VecDeque};
 
-use super::super::context::{Gpu, GpuError};
-use super::super::formats::{encode_texels, init_texels, wgpu_format};
-use super::super::timings::TimestampRing;
+use self::pass::{ShaderModules, build_pass};
 use super::meshes::{GpuMesh, MeshBuffers, upload_meshes};
-use super::pass::{BlockBinding, GpuPass, ShaderModules, Shared, build_pass};
+use super::objects::{
+    BlockBinding, Executor, FULLSCREEN_VS, FrameStats, GpuPass, MAX_FRAMES_IN_FLIGHT, ResourceReport, Shared,
+    default_camera,
+};
 use super::views::TextureViews;
-use super::{Executor, FULLSCREEN_VS, FrameStats, MAX_FRAMES_IN_FLIGHT, ResourceReport, default_camera};
+use crate::gpu::context::{Gpu, GpuError};
+use crate::gpu::formats::{encode_texels, init_texels, wgpu_format};
+use crate::gpu::timings::TimestampRing;
 use crate::graph::{PhysicalTexture, Plan, level_size};
 use crate::scene::Scene;
 use crate::spec::{AddressMode, Filter, TextureInit};
@@ -38,7 +48,7 @@ impl Executor {
         }
         let (textures, views) = create_textures(gpu, &plan)?;
         let samplers = create_samplers(gpu, &plan)?;
-        let buffers = super::buffers::create_buffers(gpu, &plan)?;
+        let buffers = buffers::create_buffers(gpu, &plan)?;
         let meshes = match (&scene, meshes) {
             (Some(scene), Some(given)) if plan.draws_scene && given.fits(scene, &plan.attributes) => given.meshes,
             (Some(scene), _) if plan.draws_scene => upload_meshes(gpu, scene, &plan.attributes)?,
@@ -46,7 +56,7 @@ impl Executor {
         };
         let fullscreen_vs = gpu.builtin_shader("fullscreen_vs", FULLSCREEN_VS)?;
         let object_albedo = match &scene {
-            Some(scene) if plan.reads_albedo() => super::albedo::object_albedo_views(gpu, scene)?,
+            Some(scene) if plan.reads_albedo() => albedo::object_albedo_views(gpu, scene)?,
             _ => Vec::new(),
         };
         let shared = Shared {

@@ -1,105 +1,19 @@
 //! Building one pass on the device: its uniform buffers, bind group layouts, pipeline and bind groups (one set per
 //! ping-pong parity). Every object is made inside an error scope and labelled with the pass's name.
 //!
-//! A pass kind decides its pipeline ([`GpuPipeline`]) and how a frame records it (`frame.rs`); layouts, uniform
-//! blocks and bind groups are shared by every kind; a compute pass's pipeline, storage bindings and recording are
-//! in `compute.rs`.
+//! A pass kind decides its pipeline ([`GpuPipeline`]: `raster.rs` for scene and fullscreen passes, `compute.rs`
+//! for compute passes, with their storage bindings) and how a frame records it (`record/`); layouts, uniform blocks
+//! and bind groups are shared by every kind and built here.
 
 use std::collections::{BTreeMap, HashMap};
 use std::num::NonZeroU64;
 
-use super::super::context::{Gpu, GpuError};
-use super::super::formats::wgpu_format;
-use super::super::pipeline_cache::{CachedKind, CachedPipeline};
-use crate::graph::{Attribute, Builtin, FieldSource, Plan, PlannedPass, PlannedPassKind};
+use super::super::objects::{GpuBindGroup, GpuBlock, GpuPass, GpuPipeline, Shared};
+use super::raster::{PipelineDescription, render_pipeline};
+use crate::gpu::context::{Gpu, GpuError};
+use crate::gpu::pipeline_cache::{CachedKind, CachedPipeline};
+use crate::graph::{Builtin, FieldSource, PlannedPass, PlannedPassKind};
 use crate::shader::TextureKind;
-use crate::spec::{Blend, Cull};
-
-/// How uniform blocks are bound on this device (see `gpu::workaround`).
-#[derive(Clone, Copy, Debug)]
-pub(super) struct BlockBinding {
-    /// Dynamic-offset alignment of a block copy.
-    pub align: u64,
-    /// Uniform, or read-only storage on lavapipe before Mesa 23.1.
-    pub ty: wgpu::BufferBindingType,
-    /// The buffer usage that goes with it.
-    pub usage: wgpu::BufferUsages,
-}
-
-impl BlockBinding {
-    /// The binding this device needs.
-    pub fn for_device(gpu: &Gpu) -> Self {
-        let limits = gpu.device.limits();
-        if gpu.storage_uniforms {
-            let align = limits.min_uniform_buffer_offset_alignment.max(limits.min_storage_buffer_offset_alignment);
-            Self {
-                align: u64::from(align),
-                ty: wgpu::BufferBindingType::Storage { read_only: true },
-                usage: wgpu::BufferUsages::STORAGE,
-            }
-        } else {
-            Self {
-                align: u64::from(limits.min_uniform_buffer_offset_alignment),
-                ty: wgpu::BufferBindingType::Uniform,
-                usage: wgpu::BufferUsages::UNIFORM,
-            }
-        }
-    }
-}
-
-/// One uniform block's buffer: one copy per object and/or iteration, `stride` bytes apart.
-pub(super) struct GpuBlock {
-    pub plan_index: usize,
-    pub buffer: wgpu::Buffer,
-    pub stride: u64,
-    pub per_object: bool,
-    pub per_iteration: bool,
-    pub last_written: Vec<u8>,
-    /// This frame's bytes, kept so the steady state allocates nothing.
-    pub scratch: Vec<u8>,
-}
-
-/// The pipeline of a pass, by kind.
-pub(super) enum GpuPipeline {
-    /// A render pipeline (scene and fullscreen passes).
-    Render(wgpu::RenderPipeline),
-    /// A compute pipeline (compute passes; `compute.rs`).
-    Compute(wgpu::ComputePipeline),
-}
-
-/// One bind group of a pass: its group index, the group, and the blocks whose dynamic offsets it takes, in order.
-pub(super) struct GpuBindGroup {
-    pub group: u32,
-    pub bind_group: wgpu::BindGroup,
-    pub blocks: Vec<usize>,
-    /// One group per scene object when this group holds the per-object albedo texture (`albedo.rs`); empty
-    /// otherwise.
-    pub per_object: Vec<wgpu::BindGroup>,
-}
-
-/// A pass made real.
-pub(super) struct GpuPass {
-    pub pipeline: GpuPipeline,
-    pub blocks: Vec<GpuBlock>,
-    /// One set of bind groups per iteration target set (ping-pong parity).
-    pub bind_groups: Vec<Vec<GpuBindGroup>>,
-    /// Vertex buffer slot order (scene passes).
-    pub attributes: Vec<Attribute>,
-}
-
-/// What every pass of a plan shares while it is built.
-pub(super) struct Shared<'a> {
-    pub gpu: &'a Gpu,
-    pub plan: &'a Plan,
-    pub views: &'a super::views::TextureViews,
-    pub samplers: &'a [wgpu::Sampler],
-    pub buffers: &'a [Option<wgpu::Buffer>],
-    pub fullscreen_vs: &'a wgpu::ShaderModule,
-    pub binding: BlockBinding,
-    pub object_count: u64,
-    /// Each scene object's albedo texture view, in object order (empty without a scene).
-    pub object_albedo: &'a [wgpu::TextureView],
-}
 
 /// Builds `pass`. Its pipeline comes from the device's cache when the same description was built before (see
 /// `gpu::pipeline_cache`); otherwise `modules` gives the shader module and the pipeline is compiled and kept.
@@ -320,159 +234,6 @@ fn bind_group_layouts(
     Ok(layouts)
 }
 
-/// The name of the shader's first entry point of `stage` (the compiler checked there is one).
-pub(super) fn entry_name(pass: &PlannedPass, stage: naga::ShaderStage) -> String {
-    pass.shader.interface.entry(stage).first().map(|e| e.name.clone()).unwrap_or_default()
-}
-
-/// What a pass's pipeline is made of besides its shader and layouts (the cache key's tail).
-#[derive(Debug)]
-enum PipelineDescription {
-    /// Scene and fullscreen passes.
-    Render(RenderDescription),
-    /// Compute passes: the shader's one `@compute` entry point and the layouts say everything.
-    Compute,
-}
-
-impl PipelineDescription {
-    fn of(shared: &Shared, pass: &PlannedPass) -> Self {
-        match pass.kind {
-            PlannedPassKind::Compute { .. } => Self::Compute,
-            PlannedPassKind::Scene { .. } | PlannedPassKind::Fullscreen => {
-                Self::Render(RenderDescription::of(shared, pass))
-            }
-        }
-    }
-}
-
-/// What a scene or fullscreen pass's render pipeline is made of, as owned values.
-#[derive(Debug)]
-struct RenderDescription {
-    color_targets: Vec<Option<wgpu::ColorTargetState>>,
-    /// Vertex-buffer slot order and each slot's attribute (scene passes).
-    vertex_attributes: Vec<(Attribute, [wgpu::VertexAttribute; 1])>,
-    /// The pass's own vertex entry point, or `None` for the built-in fullscreen triangle.
-    vertex_entry: Option<String>,
-    fragment_entry: String,
-    primitive: wgpu::PrimitiveState,
-    depth_stencil: Option<wgpu::DepthStencilState>,
-}
-
-impl RenderDescription {
-    fn of(shared: &Shared, pass: &PlannedPass) -> Self {
-        let color_targets = pass
-            .writes
-            .iter()
-            .zip(&pass.blends)
-            .map(|(t, blend)| {
-                Some(wgpu::ColorTargetState {
-                    format: wgpu_format(shared.plan.textures[t.0].format),
-                    blend: match blend {
-                        Blend::Replace => None,
-                        Blend::Additive => Some(wgpu::BlendState::ADDITIVE),
-                        Blend::Alpha => Some(wgpu::BlendState::ALPHA_BLENDING),
-                        Blend::Premultiplied => Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING),
-                    },
-                    write_mask: wgpu::ColorWrites::ALL,
-                })
-            })
-            .collect();
-        let fragment_entry = entry_name(pass, naga::ShaderStage::Fragment);
-        match &pass.kind {
-            PlannedPassKind::Scene { attributes, depth, cull, .. } => {
-                let vertex_attributes = attributes
-                    .iter()
-                    .map(|(location, attribute)| {
-                        let format = if *attribute == Attribute::Uv {
-                            wgpu::VertexFormat::Float32x2
-                        } else {
-                            wgpu::VertexFormat::Float32x3
-                        };
-                        (*attribute, [wgpu::VertexAttribute { format, offset: 0, shader_location: *location }])
-                    })
-                    .collect();
-                let cull_mode = match cull {
-                    Cull::Back => Some(wgpu::Face::Back),
-                    Cull::Front => Some(wgpu::Face::Front),
-                    Cull::None => None,
-                };
-                let depth_stencil = depth.map(|p| wgpu::DepthStencilState {
-                    format: wgpu_format(shared.plan.physical[p.0].format),
-                    depth_write_enabled: Some(true),
-                    // Reversed-Z: nearer is larger.
-                    depth_compare: Some(wgpu::CompareFunction::Greater),
-                    stencil: wgpu::StencilState::default(),
-                    bias: wgpu::DepthBiasState::default(),
-                });
-                Self {
-                    color_targets,
-                    vertex_attributes,
-                    vertex_entry: Some(entry_name(pass, naga::ShaderStage::Vertex)),
-                    fragment_entry,
-                    primitive: wgpu::PrimitiveState { cull_mode, ..Default::default() },
-                    depth_stencil,
-                }
-            }
-            PlannedPassKind::Fullscreen | PlannedPassKind::Compute { .. } => Self {
-                color_targets,
-                vertex_attributes: Vec::new(),
-                vertex_entry: None,
-                fragment_entry,
-                primitive: wgpu::PrimitiveState::default(),
-                depth_stencil: None,
-            },
-        }
-    }
-}
-
-/// Compiles the render pipeline `description` describes.
-fn render_pipeline(
-    shared: &Shared,
-    pass: &PlannedPass,
-    description: &RenderDescription,
-    module: &wgpu::ShaderModule,
-    layout: &wgpu::PipelineLayout,
-) -> Result<wgpu::RenderPipeline, GpuError> {
-    let vertex_layouts: Vec<Option<wgpu::VertexBufferLayout>> = description
-        .vertex_attributes
-        .iter()
-        .map(|(attribute, attrs)| {
-            Some(wgpu::VertexBufferLayout {
-                array_stride: if *attribute == Attribute::Uv { 8 } else { 12 },
-                step_mode: wgpu::VertexStepMode::Vertex,
-                attributes: attrs,
-            })
-        })
-        .collect();
-    let (vertex_module, vertex_entry) = match &description.vertex_entry {
-        Some(entry) => (module, entry.as_str()),
-        None => (shared.fullscreen_vs, "fullscreen_vs"),
-    };
-    shared.gpu.scoped(&format!("render pipeline of pass `{}`", pass.name), |d| {
-        d.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some(&pass.name),
-            layout: Some(layout),
-            vertex: wgpu::VertexState {
-                module: vertex_module,
-                entry_point: Some(vertex_entry),
-                compilation_options: Default::default(),
-                buffers: &vertex_layouts,
-            },
-            primitive: description.primitive,
-            depth_stencil: description.depth_stencil.clone(),
-            multisample: wgpu::MultisampleState::default(),
-            fragment: Some(wgpu::FragmentState {
-                module,
-                entry_point: Some(&description.fragment_entry),
-                compilation_options: Default::default(),
-                targets: &description.color_targets,
-            }),
-            multiview_mask: None,
-            cache: None,
-        })
-    })
-}
-
 /// One set of bind groups per iteration target set: the textures each iteration reads, the samplers, the blocks.
 fn bind_groups(
     shared: &Shared,
@@ -587,7 +348,7 @@ impl ShaderModules {
         let label = pass.shader.path.display().to_string();
         let mut naga_module = pass.shader.module.clone();
         if gpu.storage_uniforms {
-            super::super::workaround::uniforms_to_storage(&mut naga_module);
+            crate::gpu::workaround::uniforms_to_storage(&mut naga_module);
         }
         let module = gpu.scoped(&format!("shader module `{label}`"), |d| {
             d.create_shader_module(wgpu::ShaderModuleDescriptor {

@@ -4,9 +4,8 @@
 
 use std::num::NonZeroU64;
 
-use super::super::context::{Gpu, GpuError};
-use super::Executor;
-use crate::graph::{BufferBindingPlan, BufferId, Plan};
+use crate::gpu::context::{Gpu, GpuError};
+use crate::graph::{BufferBindingPlan, Plan};
 
 /// Makes the plan's used storage buffers (zeroed, as wgpu creates them).
 pub(super) fn create_buffers(gpu: &Gpu, plan: &Plan) -> Result<Vec<Option<wgpu::Buffer>>, GpuError> {
@@ -57,35 +56,4 @@ pub(super) fn group_entry<'a>(
             size: NonZeroU64::new(buffer.size()),
         }),
     })
-}
-
-impl Executor {
-    /// Zeroes every non-persistent storage buffer, first thing in a frame.
-    pub(super) fn clear_buffers(&self, encoder: &mut wgpu::CommandEncoder) {
-        for (buffer, planned) in self.buffers.iter().zip(&self.plan.buffers) {
-            if let Some(buffer) = buffer
-                && !planned.spec.persistent
-            {
-                encoder.clear_buffer(buffer, 0, None);
-            }
-        }
-    }
-
-    /// Reads a storage buffer back as 32-bit little-endian words (`length × element bytes / 4` of them), as the last
-    /// frame left it. Blocks until the GPU is done.
-    pub fn read_buffer(&self, gpu: &Gpu, buffer: BufferId) -> Result<Vec<u32>, GpuError> {
-        let planned = self.plan.buffers.get(buffer.0).ok_or_else(|| GpuError::Unsupported("no such buffer".into()))?;
-        let Some(Some(source)) = self.buffers.get(buffer.0) else {
-            return Err(GpuError::Unsupported(format!("buffer `{}` is bound by no surviving pass", planned.name)));
-        };
-        let bytes = super::super::readback::read_buffer(gpu, source, &planned.name)?;
-        Ok(bytes.chunks_exact(4).map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]])).collect())
-    }
-
-    /// [`Executor::read_buffer`] with the name and element type the file declares (what `output::save_buffer` takes).
-    pub fn read_buffer_data(&self, gpu: &Gpu, buffer: BufferId) -> Result<crate::texture_data::BufferData, GpuError> {
-        let words = self.read_buffer(gpu, buffer)?;
-        let planned = &self.plan.buffers[buffer.0];
-        Ok(crate::texture_data::BufferData { name: planned.name.clone(), element: planned.spec.element, words })
-    }
 }
