@@ -16,6 +16,7 @@ const FRONT_END_CRATES: &[&str] = &[
     "obvhs",
     "rayon",
     "nv-flip",
+    "csv",
     "notify",
     "notify-debouncer-full",
     "clap",
@@ -199,7 +200,12 @@ mod module_graph {
                 }
                 let path: String =
                     code[at..].chars().take_while(|c| c.is_alphanumeric() || *c == '_' || *c == ':').collect();
-                found.push((false, path.trim_end_matches(':').to_owned()));
+                let path = path.trim_end_matches(':');
+                // `super::{a, b}` is a `use` group, read above; a path must name something below its prefix.
+                if path.split("::").all(|s| matches!(s, "crate" | "super" | "self")) {
+                    continue;
+                }
+                found.push((false, path.to_owned()));
             }
         }
         found
