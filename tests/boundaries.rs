@@ -430,3 +430,55 @@ fn the_cycle_check_sees_a_back_import() {
     let cycles = module_graph::Graph::new(&files(true)).cycles();
     assert_eq!(cycles.len(), 1, "the back-import b::more -> a::x (through a's re-export) is not seen: {cycles:?}");
 }
+
+/// ARCHITECTURE.md's "may use" column for every top-level module of `src/` (`crate` is `lib.rs`: `Error`,
+/// `Pipeline`, `load`, `Renderer`). Only the crate's own modules are listed; crates are checked above.
+const MAY_USE: &[(&str, &[&str])] = &[
+    ("crate", &["diag", "gpu", "graph", "mesh", "texture_data"]),
+    ("diag", &[]),
+    ("fsio", &["diag"]),
+    ("limits", &[]),
+    ("process", &[]),
+    ("mesh", &["fsio"]),
+    ("spec", &["diag", "fsio", "mesh"]),
+    ("shader", &["diag", "spec"]),
+    ("graph", &["diag", "limits", "shader", "spec"]),
+    ("scene", &["diag", "fsio", "limits", "mesh", "spec"]),
+    ("texture_data", &["spec"]),
+    ("gpu", &["graph", "limits", "mesh", "scene", "shader", "spec", "texture_data"]),
+    ("output", &["fsio", "spec", "texture_data"]),
+    ("request", &["diag", "spec"]),
+    ("readout", &["crate", "gpu", "graph", "output", "request"]),
+    ("check", &["crate", "diag", "graph", "limits", "mesh"]),
+    ("scaffold", &["crate"]),
+    ("reference", &["fsio", "output", "scene", "spec"]),
+    ("bench", &["crate", "fsio", "gpu", "graph", "output", "process", "reference", "scene", "spec", "texture_data"]),
+    ("hard_cases", &["bench", "crate", "fsio", "gpu", "graph", "output", "scene", "spec", "texture_data"]),
+    ("live", &["crate", "diag", "fsio", "gpu", "graph", "output", "process", "scene", "spec"]),
+];
+
+#[test]
+fn every_module_uses_only_what_architecture_md_allows() {
+    let graph = module_graph::Graph::new(&sources());
+    let top = |m: &Vec<String>| m.first().cloned().unwrap_or_else(|| "crate".to_owned());
+    let mut used: std::collections::BTreeMap<String, std::collections::BTreeSet<String>> = Default::default();
+    for (from, targets) in &graph.edges {
+        used.entry(top(from)).or_default();
+        for to in targets.iter().filter(|to| top(to) != top(from)) {
+            used.entry(top(from)).or_default().insert(top(to));
+        }
+    }
+    // Not vacuous: the modules are there, and so are arrows the table allows.
+    assert!(used.get("gpu").is_some_and(|u| u.contains("graph")), "no gpu -> graph arrow found: {used:?}");
+    let mut wrong = Vec::new();
+    for (module, uses) in &used {
+        let Some((_, allowed)) = MAY_USE.iter().find(|(m, _)| m == module) else {
+            wrong.push(format!("{module} has no row in MAY_USE (and ARCHITECTURE.md)"));
+            continue;
+        };
+        for to in uses.iter().filter(|to| !allowed.contains(&to.as_str())) {
+            wrong.push(format!("{module} uses {to}, which its row does not allow"));
+        }
+    }
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+}
