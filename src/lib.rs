@@ -4,7 +4,25 @@
 //! [`spec`] (RON → typed values with spans) → [`shader`] (naga parse, validate, reflect) → [`graph`] (checked
 //! [`graph::Plan`], no GPU) → [`gpu`] (the GPU executor) → front ends (CLI, tests).
 //!
-//! The library entry points are [`load`], [`Pipeline::compile`] and [`Renderer`].
+//! The library entry points are [`load`], [`Pipeline::compile`] and [`Renderer`]. Embedding it headless (the whole
+//! of `examples/headless.rs`):
+//!
+//! ```no_run
+//! use pipewright::{CompileOptions, Error, Gpu, Renderer, output};
+//!
+//! fn main() -> Result<(), Error> {
+//!     let gpu = Gpu::new()?;
+//!     let pipeline = pipewright::load("pipelines/ssao_toon.ron".as_ref())?;
+//!     let plan = pipeline.compile(&CompileOptions::new(320, 180).retaining(["ao"]))?.plan;
+//!     let mut renderer = Renderer::new(&gpu, &pipeline, plan)?;
+//!     renderer.render(&gpu, 1, false)?;
+//!     let ao = renderer.read_texture(&gpu, "ao")?;
+//!     output::save_png(&ao, output::auto_mapping(&ao), "target/headless-ao.png".as_ref())?;
+//!     Ok(())
+//! }
+//! ```
+//!
+//! `examples/sweep.rs` renders one file at several values of a uniform.
 
 #![warn(missing_docs)]
 
@@ -37,8 +55,11 @@ pub mod texture_data;
 use std::path::Path;
 
 pub use diag::Report;
-use gpu::{Executor, FrameTimings, Gpu, GpuError, TextureData};
-use graph::{CompileOptions, Compiled, Plan, ShaderCache};
+pub use gpu::Gpu;
+use gpu::{Executor, FrameStats, FrameTimings, GpuError};
+pub use graph::CompileOptions;
+use graph::{Compiled, Plan, ShaderCache};
+pub use texture_data::{BufferData, TextureData};
 use mesh::AttributeNeeds;
 
 /// Any failure of the library: a user-file problem (rendered with file, line and column) or a GPU one.
@@ -90,6 +111,14 @@ pub enum Error {
     #[cfg(feature = "reference")]
     #[error(transparent)]
     Reference(#[from] reference::ReferenceError),
+    /// A texture or buffer asked for by name is not in the compiled plan.
+    #[error("no {what} `{name}` in the plan")]
+    NotInPlan {
+        /// `texture` or `buffer`.
+        what: &'static str,
+        /// The name asked for.
+        name: String,
+    },
     /// The window system refused (live mode): no display, no window, the event loop, the file watcher.
     #[error("{what}: {reason}")]
     Window {
@@ -221,6 +250,31 @@ impl Renderer {
     /// Reads the output back.
     pub fn read_output(&self, gpu: &Gpu) -> Result<TextureData, Error> {
         Ok(self.executor.read_output(gpu)?)
+    }
+
+    /// Reads back the final version of the file's texture `name` (render a frame first). A texture whose memory a
+    /// later one reused is an error: retain it when compiling ([`CompileOptions::retaining`]).
+    pub fn read_texture(&self, gpu: &Gpu, name: &str) -> Result<TextureData, Error> {
+        let id = self.executor.plan().texture_by_name(name);
+        let id = id.ok_or_else(|| Error::NotInPlan { what: "texture", name: name.to_owned() })?;
+        Ok(self.executor.read(gpu, id)?)
+    }
+
+    /// Reads back the file's storage buffer `name` as the last frame left it, with its element type.
+    pub fn read_buffer(&self, gpu: &Gpu, name: &str) -> Result<BufferData, Error> {
+        let position = self.executor.plan().buffers.iter().position(|b| b.name == name);
+        let id = position.ok_or_else(|| Error::NotInPlan { what: "buffer", name: name.to_owned() })?;
+        Ok(self.executor.read_buffer_data(gpu, graph::BufferId(id))?)
+    }
+
+    /// The scene the plan draws, if it draws one.
+    pub fn scene(&self) -> Option<&scene::Scene> {
+        self.executor.scene()
+    }
+
+    /// Frames rendered and uniform writes since the renderer was built.
+    pub fn stats(&self) -> FrameStats {
+        self.executor.stats()
     }
 }
 
