@@ -62,7 +62,7 @@ impl Executor {
     }
 
     /// Writes every texture's initial content (`init:`) if no frame, upload or read has yet; the executor is built
-    /// without touching the queue (see `build.rs`).
+    /// without touching the queue (see `build/mod.rs`).
     pub(in crate::gpu::executor) fn write_initial_content(&self, gpu: &Gpu) -> Result<(), GpuError> {
         if self.init_pending.swap(false, std::sync::atomic::Ordering::AcqRel) {
             build::upload_init_content(gpu, &self.plan, &self.textures)?;
