@@ -59,8 +59,8 @@ pub use gpu::Gpu;
 use gpu::{Executor, FrameStats, FrameTimings, GpuError};
 pub use graph::CompileOptions;
 use graph::{Compiled, Plan, ShaderCache};
-pub use texture_data::{BufferData, TextureData};
 use mesh::AttributeNeeds;
+pub use texture_data::{BufferData, TextureData};
 
 /// Any failure of the library: a user-file problem (rendered with file, line and column) or a GPU one.
 #[derive(Debug, thiserror::Error)]

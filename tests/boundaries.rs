@@ -293,12 +293,13 @@ mod module_graph {
             for n in (0..=path.len()).rev() {
                 let module = path[..n].to_vec();
                 if self.modules.contains_key(&module) {
-                    if let Some(target) = path.get(n).and_then(|name| self.reexports.get(&module)?.get(name)) {
-                        if depth < 16 && target.as_slice() != path {
-                            let mut through = target.clone();
-                            through.extend(path[n + 1..].iter().cloned());
-                            return self.resolve(&through, depth + 1);
-                        }
+                    if let Some(target) = path.get(n).and_then(|name| self.reexports.get(&module)?.get(name))
+                        && depth < 16
+                        && target.as_slice() != path
+                    {
+                        let mut through = target.clone();
+                        through.extend(path[n + 1..].iter().cloned());
+                        return self.resolve(&through, depth + 1);
                     }
                     return module;
                 }

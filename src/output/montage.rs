@@ -116,8 +116,11 @@ impl Montage {
         mapping: super::Mapping,
     ) -> Result<(), MontageError> {
         let pixels = super::to_rgba8(data, mapping);
-        let panel = image::RgbaImage::from_raw(data.width, data.height, pixels)
-            .ok_or_else(|| MontageError::PanelSize { index, width: data.width, height: data.height })?;
+        let panel = image::RgbaImage::from_raw(data.width, data.height, pixels).ok_or(MontageError::PanelSize {
+            index,
+            width: data.width,
+            height: data.height,
+        })?;
         let (row, column) = self.layout.cell(index);
         let (x, y) = (column * (self.layout.panel.0 + GUTTER), row * (self.layout.panel.1 + GUTTER));
         image::imageops::overlay(&mut self.canvas, &panel, i64::from(x), i64::from(y));
