@@ -23,6 +23,7 @@ pub mod live;
 
 pub mod mesh;
 pub mod output;
+pub mod probe;
 pub mod process;
 pub mod readout;
 #[cfg(feature = "reference")]

@@ -86,8 +86,12 @@ enum Command {
         /// The pipeline file.
         pipeline: PathBuf,
         /// Where to write: `.png`, `.exr` or `.npy` (a buffer: `.npy`, `.json`, `.csv`).
-        #[arg(short, long, required_unless_present = "out_dir", conflicts_with = "out_dir")]
+        #[arg(short, long, required_unless_present_any = ["out_dir", "probe"], conflicts_with = "out_dir")]
         output: Option<PathBuf>,
+        /// Print the pixel history of output pixel X,Y instead of writing a file: every texture's value after every
+        /// pass that writes it, from one frame.
+        #[arg(long, value_name = "X,Y", value_parser = pipewright::probe::parse_pixel, conflicts_with_all = ["output", "out_dir"])]
+        probe: Option<(u32, u32)>,
         /// Output size, WIDTHxHEIGHT in pixels.
         #[arg(long, default_value = "1280x720", value_parser = parse_size)]
         size: (u32, u32),
@@ -393,6 +397,9 @@ fn main() -> ExitCode {
         }
         Some(Command::New { name }) => pipewright::scaffold::new_project(&name)
             .map(|pipeline| outln!("wrote {}; run it with `pipewright run {}`", name.display(), pipeline.display())),
+        Some(Command::Render { pipeline, size, sets, scene, time, probe: Some(at), .. }) => {
+            probe_pixel(&pipeline, (&sets, scene.as_deref()), size, at, time)
+        }
         Some(Command::Render {
             pipeline,
             output,
@@ -408,6 +415,7 @@ fn main() -> ExitCode {
             timings,
             time,
             fps,
+            probe: None,
         }) => {
             let clock = (time, fps.map_or(0.0, |fps| 1.0 / fps));
             let format = match format {
@@ -569,6 +577,15 @@ struct RenderJob<'a> {
     timings: bool,
     /// `time` of the first frame and seconds per further frame.
     clock: (f32, f32),
+}
+
+/// `render --probe X,Y`: the pixel history table (see [`pipewright::probe`]).
+fn probe_pixel(path: &Path, (sets, scene): (&[String], Option<&Path>), size: (u32, u32), at: (u32, u32), time: f32) -> Result<(), Error> {
+    let pipeline = load_with_sets(path, sets, scene)?;
+    let gpu = Gpu::new()?;
+    let history = pipewright::probe::pixel_history(&gpu, &pipeline, size, at, |executor| executor.time = time)?;
+    outln!("{}", history.table());
+    Ok(())
 }
 
 fn load_with_sets(path: &Path, sets: &[String], scene: Option<&Path>) -> Result<Pipeline, Error> {

@@ -305,3 +305,59 @@ fn a_hundred_reloads_good_and_bad_leave_gpu_objects_and_memory_where_they_were()
     assert_eq!(after, counters, "the driver layer holds exactly what it held after warm-up");
     assert!(rss_after - rss <= RELOAD_RSS_BOUND_MIB, "RSS grew {:.1} MiB over 100 reloads", rss_after - rss);
 }
+
+/// Saves of new shader text before the memory is measured (caches and driver pools fill; the pipeline cache holds
+/// at most 64 pipelines, so it is full after this many saves).
+const NEW_TEXT_WARM_UP: usize = 80;
+/// New shader texts measured after the warm-up (issue 28: at least 300).
+const NEW_TEXTS: usize = 300;
+/// Most RSS may grow per new shader text once warm, KiB.
+const NEW_TEXT_KIB_BOUND: f64 = 24.0;
+
+/// Issue 28 item 3: every save of a shader with text never seen before (what a person editing does) parses,
+/// validates and compiles a new pipeline. Memory must not grow with the number of texts: the caches keyed by text
+/// are bounded, and nothing else keeps an old text's shader alive. Each save is reloaded and drawn, as in the
+/// window; RSS is sampled after the warm-up and at the end.
+#[test]
+fn three_hundred_new_shader_texts_keep_memory_flat() {
+    let gpu = support::gpu();
+    let dir = project_copy();
+    let t = dir.path();
+    let mut session = LiveSession::open(gpu, &t.join("pipelines/soak.ron"), (96, 54)).unwrap_or_else(|e| panic!("{e}"));
+    let shader = t.join("shaders/toon_lighting.wgsl");
+    let original = std::fs::read_to_string(&shader).expect("read");
+    assert!(original.contains(LIGHTING_RETURN), "the lighting shader's return line is where the test edits");
+    let save = |n: usize, session: &mut LiveSession| {
+        // A new constant every time: a new text, a new module and a new pipeline for the lighting pass.
+        let scale = format!("{:.6}", 1.0 - n as f64 * 1e-6);
+        let text = original.replace(LIGHTING_RETURN, &LIGHTING_RETURN.replace("u.light_color", &format!("u.light_color * {scale}")));
+        std::fs::write(&shader, text).expect("write");
+        let ok = session.reload(gpu, std::slice::from_ref(&shader), Instant::now()).ok;
+        assert!(ok, "save {n}: {:?}", session.error);
+        session.run_frame(gpu, pipewright::gpu::TimingMode::Off).unwrap_or_else(|e| panic!("{e}"));
+    };
+    for n in 0..NEW_TEXT_WARM_UP {
+        save(n, &mut session);
+    }
+    gpu.wait_idle();
+    let start = rss_mib();
+    let mut samples = Vec::new();
+    for n in NEW_TEXT_WARM_UP..NEW_TEXT_WARM_UP + NEW_TEXTS {
+        save(n, &mut session);
+        if (n + 1 - NEW_TEXT_WARM_UP) % 50 == 0 {
+            gpu.wait_idle();
+            samples.push(format!("{:.1}", rss_mib()));
+        }
+    }
+    gpu.wait_idle();
+    let end = rss_mib();
+    let per_save_kib = (end - start) * 1024.0 / NEW_TEXTS as f64;
+    println!(
+        "{NEW_TEXTS} new shader texts after {NEW_TEXT_WARM_UP}: RSS {start:.1} → {end:.1} MiB ({per_save_kib:+.1} KiB \
+         per save); every 50: {samples:?}"
+    );
+    assert!(
+        per_save_kib <= NEW_TEXT_KIB_BOUND,
+        "RSS grew {per_save_kib:.1} KiB per new shader text (bound {NEW_TEXT_KIB_BOUND}): {samples:?}"
+    );
+}

@@ -11,8 +11,9 @@ use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop, EventLoopProxy};
 use winit::window::{Window, WindowId};
 
+use super::clock::Clock;
 use super::orbit::Orbit;
-use super::panel::{self, Action, PanelState};
+use super::panel::{Action, PanelState};
 use super::pointer::{self as pointer_map, Pointer};
 use super::reload::{FileState, ReloadDone};
 use super::script::{self, Step};
@@ -20,8 +21,12 @@ use super::session::LiveSession;
 use super::starter::{Run, Starter};
 use super::watch::Watcher;
 use crate::Error;
-use crate::gpu::{Gpu, PanelDraw, Shown, TimingMode, ViewMapping, WindowSurface};
+use crate::gpu::{Gpu, WindowSurface};
+use crate::scene::Camera;
+use crate::spec::UniformSpec;
 
+mod frame;
+mod input;
 mod scripted;
 
 /// Width of the side panel, logical pixels.
@@ -115,6 +120,38 @@ struct Running {
     pending_frames: u32,
     /// A reload finished; the next presented frame measures write → first frame: (write, noticed, built, rebuild).
     measure_from: Option<(Instant, Instant, Instant, Duration)>,
+    /// The `time` and `frame` built-ins (wall clock, pause, step, reset).
+    clock: Clock,
+    /// What the last pipeline run read (see [`Running::pipeline_due`]).
+    last_inputs: Option<Inputs>,
+    /// The clock as the last pipeline run saw it.
+    drawn: Option<Drawn>,
+    /// Runs of the running executor: (generation, its first `frame`, how many), for `expect-frame headless`.
+    runs_here: (u64, u32, u32),
+    /// Whether this redraw ran the pipeline.
+    ran_this_frame: bool,
+    /// Pointer events a script made, for egui.
+    scripted_events: Vec<egui::Event>,
+    /// `mark-clock`, `mark-runs`, `mark-cpu`.
+    marks: scripted::Marks,
+    /// Shift is held (Shift + click inspects a pixel).
+    shift: bool,
+}
+
+/// What a pipeline run reads from the window, the clock aside: a redraw with the same inputs runs nothing.
+#[derive(Clone, Debug, PartialEq)]
+struct Inputs {
+    camera: Camera,
+    mouse: [f32; 4],
+    uniforms: Vec<UniformSpec>,
+}
+
+/// The clock as one pipeline run saw it.
+#[derive(Clone, Copy, Debug)]
+struct Drawn {
+    at: Instant,
+    time: f32,
+    frame: u32,
 }
 
 impl ApplicationHandler<UserEvent> for App {
@@ -162,19 +199,11 @@ impl ApplicationHandler<UserEvent> for App {
                 }
             },
             WindowEvent::CursorMoved { position, .. } => {
-                running.cursor = Some((position.x as f32, position.y as f32));
-                if response.consumed {
-                    return;
-                }
-                let mut camera = running.session.executor().camera();
-                if running.orbit.moved((position.x as f32, position.y as f32), &mut camera) {
-                    running.session.executor_mut().set_camera(camera);
-                }
-                if let Some(at) = running.view_pixel() {
-                    running.pointer.moved(at);
-                }
+                running.cursor_moved((position.x as f32, position.y as f32), response.consumed)
             }
+            WindowEvent::KeyboardInput { event, .. } if !response.consumed => running.key(&event),
             WindowEvent::CursorLeft { .. } => running.cursor = None,
+            WindowEvent::ModifiersChanged(modifiers) => running.shift = modifiers.state().shift_key(),
             // Releases always reach the orbit, so a drag that ends over the panel does not stick.
             WindowEvent::MouseInput { state: ElementState::Released, button, .. } => {
                 running.orbit.button(button, false);
@@ -183,6 +212,14 @@ impl ApplicationHandler<UserEvent> for App {
                 }
             }
             _ if response.consumed || running.over_panel() => {}
+            // Shift + click: the pixel inspector, not the camera.
+            WindowEvent::MouseInput { state: ElementState::Pressed, button: MouseButton::Left, .. }
+                if running.shift && running.view_pixel().is_some() =>
+            {
+                if let Some((x, y)) = running.view_pixel() {
+                    running.apply(Action::Inspect(x as u32, y as u32));
+                }
+            }
             WindowEvent::MouseInput { state, button, .. } => {
                 running.orbit.button(button, state == ElementState::Pressed);
                 if button == MouseButton::Left
@@ -273,6 +310,14 @@ impl Running {
         );
         let orbit = Orbit::default();
         Ok(Self {
+            clock: Clock::new(Instant::now()),
+            last_inputs: None,
+            drawn: None,
+            runs_here: (0, 0, 0),
+            ran_this_frame: false,
+            scripted_events: Vec::new(),
+            marks: scripted::Marks::default(),
+            shift: false,
             window,
             surface,
             gpu,
@@ -383,7 +428,24 @@ impl Running {
         }
         let scripted = !self.script.is_empty() || self.pending_frames > 0;
         let shown_changed = self.panel.shown.as_deref() != self.session.shown();
-        scripted || options.frames.is_some() || self.session.animated() || self.egui_repaint || shown_changed
+        let clock = self.session.animated() && self.clock.wants_frame();
+        scripted || options.frames.is_some() || clock || self.egui_repaint || shown_changed || self.pipeline_due()
+    }
+
+    /// The pointer moved to `at` (physical pixels): the orbit while a button drags, the `mouse` built-in over the
+    /// view. Nothing else: a hover changes no input of the pipeline.
+    fn cursor_moved(&mut self, at: (f32, f32), consumed_by_panel: bool) {
+        self.cursor = Some(at);
+        if consumed_by_panel {
+            return;
+        }
+        let mut camera = self.session.executor().camera();
+        if self.orbit.moved(at, &mut camera) {
+            self.session.executor_mut().set_camera(camera);
+        }
+        if let Some(at) = self.view_pixel() {
+            self.pointer.moved(at);
+        }
     }
 
     /// Re-plans with the texture the panel shows retained when the running plan does not keep it intact (the
@@ -417,110 +479,6 @@ impl Running {
         });
     }
 
-    fn frame(&mut self, options: &LiveOptions) -> Result<Continue, Error> {
-        if let Continue::No = self.run_script(options)? {
-            return Ok(Continue::No);
-        }
-        // A script waiting for a reload leaves the window idle, as it is while a person saves in an editor (the
-        // window redraws on a change only): the finished reload wakes it.
-        if self.yields_to_rebuild() || self.waiting.is_some() {
-            return Ok(Continue::Yes);
-        }
-        let started = Instant::now();
-        self.sync_shown();
-        // Timestamps go into the executor's ring; figures of an earlier frame show up once the GPU finished it.
-        let executor = self.session.executor_mut();
-        // The running executor may be new since the last frame (a reload): it gets the pointer here.
-        executor.set_mouse(self.pointer.value());
-        let rendered = executor.render_frame(&self.gpu, TimingMode::Async);
-        let timings = match rendered.and_then(|_| executor.poll_timings(&self.gpu)) {
-            Ok(t) => t,
-            Err(error) => {
-                self.panel.message = Some(format!("frame failed: {error}"));
-                None
-            }
-        };
-        self.session.executor_mut().time += 1.0 / 60.0;
-        self.rendered = Some(self.session.generation());
-
-        // The panel.
-        let input = self.egui_state.take_egui_input(&self.window);
-        let session = &self.session;
-        let panel = &mut self.panel;
-        let mut actions = Vec::new();
-        let output = self.egui_ctx.run_ui(input, |ui| actions = panel::ui(ui, PANEL_WIDTH, session, panel));
-        self.egui_state.handle_platform_output(&self.window, output.platform_output);
-        self.egui_repaint =
-            output.viewport_output.get(&egui::ViewportId::ROOT).is_some_and(|v| v.repaint_delay.is_zero());
-        for action in actions {
-            self.apply(action);
-        }
-
-        // Compose: the shown texture on the left, the panel on the right, into the offscreen frame; present it.
-        let plan = self.session.plan();
-        // Only what the plan keeps intact to the end of the frame (the shown texture is retained, see
-        // `sync_shown`); anything else shows the output.
-        let (physical, mapping) = match self.panel.shown.as_ref().and_then(|name| plan.texture_by_name(name)) {
-            Some(id) => match plan.readable(id) {
-                Ok(p) => (p, self.panel.mapping),
-                Err(_) => (plan.output.1, ViewMapping::default()),
-            },
-            None => (plan.output.1, ViewMapping { channel: None, ..ViewMapping::default() }),
-        };
-        let width = self.surface.size().0 as f32 - PANEL_WIDTH;
-        let level = self.panel.level.min(plan.physical[physical.0].mip_levels.saturating_sub(1));
-        let shown = Shown { executor: self.session.executor(), physical, level, mapping, width };
-        let primitives = self.egui_ctx.tessellate(output.shapes, output.pixels_per_point);
-        let mut textures = output.textures_delta;
-        let panel = PanelDraw { primitives: &primitives, textures: &mut textures };
-        if let Err(error) = self.surface.draw(&self.gpu, &self.window, shown, panel) {
-            self.panel.message = Some(format!("cannot draw the window: {error}"));
-        }
-        self.frames += 1;
-        if let Some((written, noticed, built, rebuild)) = self.measure_from.take() {
-            let ms = |d: Duration| d.as_secs_f64() * 1e3;
-            println!(
-                "reload latency: {:.1} ms (file write → first frame with the new pipeline; write → seen {:.1}, \
-                 seen → built {:.1} of which rebuild {:.1}, built → frame done {:.1}, this frame {:.1}, \
-                 frames before {:.1})",
-                ms(written.elapsed()),
-                ms(noticed.saturating_duration_since(written)),
-                ms(built.saturating_duration_since(noticed)),
-                ms(rebuild),
-                ms(built.elapsed()),
-                ms(started.elapsed()),
-                self.panel.frame_ms,
-            );
-        }
-        self.panel.smooth(timings.as_ref(), started.elapsed().as_secs_f64() * 1e3);
-        Ok(Continue::Yes)
-    }
-
-    fn apply(&mut self, action: Action) {
-        match action {
-            // The reload running now builds from the edits it started with: edits wait for it.
-            action @ Action::Edit(_) if self.building() => self.deferred.push(action),
-            Action::Edit(edit) => self.with_job_held(|this| match this.session.edit(&this.gpu, &edit) {
-                Ok(()) => this.panel.message = None,
-                Err(reason) => this.panel.message = Some(format!("refused: {reason}")),
-            }),
-            Action::SetUniform(name, value) => self.session.set_uniform(&name, value),
-            Action::ResetUniform(name) => self.session.reset_uniform(&name),
-            Action::SaveBeside => {
-                self.panel.message = Some(match super::save::save_beside(&self.session) {
-                    Ok(path) => format!("wrote {}", path.display()),
-                    Err(e) => format!("not saved: {e}"),
-                })
-            }
-            Action::SaveShown(file) => {
-                let shown = (self.panel.shown.as_deref(), self.panel.level);
-                self.panel.message = Some(match super::save::save_shown(&self.session, &self.gpu, shown, file) {
-                    Ok((path, note)) => format!("wrote {} ({note})", path.display()),
-                    Err(e) => format!("not saved: {e}"),
-                })
-            }
-        }
-    }
 }
 
 fn mib(bytes: f64) -> f64 {

@@ -4,6 +4,8 @@
 //! May use: everything below it (`spec`, `graph`, `gpu`, `scene`), winit, egui, notify.
 
 pub mod app;
+pub mod clock;
+pub mod keys;
 pub mod orbit;
 pub mod overlay;
 pub mod panel;

@@ -209,7 +209,7 @@ impl ReloadJob {
         let reuse = self.scene.as_ref().filter(|reuse| {
             let unchanged = pipeline.loaded.scene.as_ref().is_some_and(|s| s.spec == reuse.spec);
             let meshes_changed =
-                reuse.scene.mesh_files.iter().any(|m| self.changed.iter().any(|c| super::session::same_file(c, m)));
+                reuse.scene.mesh_files.iter().any(|m| self.changed.iter().any(|c| super::watch::same_file(c, m)));
             unchanged && !meshes_changed
         });
         let result = build(gpu, &pipeline, self.output_size, self.shown.as_deref(), &mut self.cache, reuse);

@@ -20,6 +20,17 @@
 //! | `expect-frame unchanged` / `expect-frame changed` | compare the output with the last remembered one |
 //! | `mark-memory` | remember process RSS and the driver's texture and buffer memory |
 //! | `expect-memory RSS_MIB GPU_MIB` | fail if RSS grew more than RSS_MIB, or GPU memory more than GPU_MIB, since the mark |
+//! | `clock pause` / `clock resume` / `clock step` / `clock reset` | what the keys do to `time` and `frame` |
+//! | `mark-clock` | remember the wall clock and `time` of the last pipeline run |
+//! | `expect-clock wall` | fail unless `time` moved with the wall clock between the mark's run and the last (±20 ms) |
+//! | `expect-clock moved SECONDS` | fail unless `time` moved by SECONDS (±0.1 ms) between the mark's run and the last |
+//! | `expect-clock at SECONDS` | fail unless the last run's `time` is SECONDS (±0.1 ms) |
+//! | `sleep SECONDS` | block the window for SECONDS (0..=60), drawing nothing |
+//! | `pointer X Y` | move the pointer to window pixel X, Y (no button), as a motion event does |
+//! | `mark-runs` | remember how many times the pipeline ran |
+//! | `expect-runs N` | fail if the pipeline ran more than N times since `mark-runs` |
+//! | `expect-unedited` | fail if the panel holds any edit (a uniform value or a pass change) |
+//! | `mark-cpu` / `print-cpu` | remember / print the process's CPU time since, as a share of one core |
 //! | `quit` | close the window |
 
 use std::io::Write;
@@ -27,6 +38,7 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use crate::Error;
+use crate::live::clock::ClockAction;
 
 /// Longest `wait-reload`, seconds.
 pub const MAX_WAIT_SECONDS: f32 = 3600.0;
@@ -59,6 +71,17 @@ pub enum FrameCheck {
     Changed,
 }
 
+/// What `expect-clock` checks.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ClockCheck {
+    /// `time` moved as the wall clock did since the mark's run.
+    Wall,
+    /// `time` moved by this many seconds since the mark's run.
+    Moved(f64),
+    /// The last run's `time` is this.
+    At(f64),
+}
+
 /// One step.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Step {
@@ -84,6 +107,26 @@ pub enum Step {
     MarkMemory,
     /// Check memory growth since the mark, MiB of RSS and of GPU memory.
     ExpectMemory(f64, f64),
+    /// Act on the clock.
+    Clock(ClockAction),
+    /// Remember the clock of the last run.
+    MarkClock,
+    /// Check the clock of the last run.
+    ExpectClock(ClockCheck),
+    /// Block the window.
+    Sleep(Duration),
+    /// Move the pointer (window pixels).
+    Pointer(f32, f32),
+    /// Remember the run count.
+    MarkRuns,
+    /// At most this many runs since the mark.
+    ExpectRuns(u64),
+    /// No panel edit.
+    ExpectUnedited,
+    /// Remember the CPU time.
+    MarkCpu,
+    /// Print the CPU share since the mark.
+    PrintCpu,
     /// Close.
     Quit,
 }
@@ -203,6 +246,26 @@ fn parse_step(words: &[&str]) -> Result<Step, String> {
         ["expect-memory", rss, gpu] => {
             Ok(Step::ExpectMemory(number(rss, 0.0, 1e6, "MiB of RSS")?, number(gpu, 0.0, 1e6, "MiB of GPU memory")?))
         }
+        ["clock", what] => Ok(Step::Clock(match *what {
+            "pause" => ClockAction::Pause,
+            "resume" => ClockAction::Resume,
+            "step" => ClockAction::Step,
+            "reset" => ClockAction::Reset,
+            other => return Err(format!("`clock` takes `pause`, `resume`, `step` or `reset`, not `{other}`")),
+        })),
+        ["mark-clock"] => Ok(Step::MarkClock),
+        ["expect-clock", "wall"] => Ok(Step::ExpectClock(ClockCheck::Wall)),
+        ["expect-clock", "moved", s] => Ok(Step::ExpectClock(ClockCheck::Moved(number(s, -1e6, 1e6, "seconds")?))),
+        ["expect-clock", "at", s] => Ok(Step::ExpectClock(ClockCheck::At(number(s, 0.0, 1e6, "seconds")?))),
+        ["sleep", s] => Ok(Step::Sleep(Duration::from_secs_f64(number(s, 0.0, 60.0, "seconds")?))),
+        ["pointer", x, y] => {
+            Ok(Step::Pointer(number(x, -1e5, 1e5, "a window x")? as f32, number(y, -1e5, 1e5, "a window y")? as f32))
+        }
+        ["mark-runs"] => Ok(Step::MarkRuns),
+        ["expect-runs", n] => Ok(Step::ExpectRuns(number(n, 0.0, 1e12, "a run count")? as u64)),
+        ["expect-unedited"] => Ok(Step::ExpectUnedited),
+        ["mark-cpu"] => Ok(Step::MarkCpu),
+        ["print-cpu"] => Ok(Step::PrintCpu),
         ["quit"] => Ok(Step::Quit),
         [step, ..] if KNOWN.contains(step) => Err(format!("wrong arguments for `{step}`")),
         [step, ..] => Err(format!("unknown step `{step}`")),
@@ -225,6 +288,16 @@ const KNOWN: &[&str] = &[
     "expect-frame",
     "mark-memory",
     "expect-memory",
+    "clock",
+    "mark-clock",
+    "expect-clock",
+    "sleep",
+    "pointer",
+    "mark-runs",
+    "expect-runs",
+    "expect-unedited",
+    "mark-cpu",
+    "print-cpu",
     "quit",
 ];
 
@@ -275,6 +348,10 @@ mod tests {
             ("expect maybe", "`expect` takes `ok` or `error`"),
             ("copy a", "wrong arguments for `copy`"),
             ("teleport", "unknown step `teleport`"),
+            ("clock rewind", "`clock` takes `pause`"),
+            ("sleep 61", "seconds must be within"),
+            ("expect-runs -1", "a run count must be within"),
+            ("pointer 1", "wrong arguments for `pointer`"),
         ] {
             let error = parse(&format!("frames 1\n\n{text}\n")).expect_err(text).to_string();
             assert!(error.starts_with("script line 3: ") && error.contains(why), "{text}: {error}");

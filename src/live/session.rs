@@ -15,7 +15,7 @@ use std::time::{Duration, Instant};
 use super::overlay::Overlay;
 use super::reload::{self, Built, ReloadDone, ReloadJob, SceneReuse};
 use crate::diag::Sources;
-use crate::gpu::{Executor, Gpu};
+use crate::gpu::{Executor, FrameTimings, Gpu, GpuError, TimingMode};
 use crate::graph::{Builtin, FieldSource, Plan, ShaderCache};
 use crate::scene::Scene;
 use crate::spec::{CameraSpec, PipelineSpec, SpecPath, UniformSpec};
@@ -95,6 +95,9 @@ pub struct LiveSession {
     pub reloads: u64,
     /// Counts executors swapped in (reloads, edits, resizes): tells a frame of the running one from an older one.
     generation: u64,
+    /// Pipeline executions so far, all executors together ([`LiveSession::run_frame`]): a redraw that changes no
+    /// input of the pipeline runs none.
+    pub runs: u64,
 }
 
 impl LiveSession {
@@ -125,7 +128,21 @@ impl LiveSession {
             last_reload: None,
             reloads: 0,
             generation: 0,
+            runs: 0,
         })
+    }
+
+    /// Runs the pipeline once (counted in [`LiveSession::runs`]).
+    pub fn run_frame(&mut self, gpu: &Gpu, mode: TimingMode) -> Result<Option<FrameTimings>, GpuError> {
+        self.runs += 1;
+        self.executor.render_frame(gpu, mode)
+    }
+
+    /// Puts the camera back where the scene file has it (no scene: the executor's default).
+    pub fn reset_camera(&mut self) {
+        if let Some(scene) = &self.scene {
+            self.executor.set_camera(scene.camera);
+        }
     }
 
     /// The pipeline file.
@@ -196,7 +213,7 @@ impl LiveSession {
         let at = loaded.doc.tree.locate(&SpecPath::root().field("uniforms").key(name).field("value"));
         let written = text.get(at).unwrap_or("");
         match self.file.uniforms.get(name) {
-            Some(file) if super::save::same_at_precision(written, file, &value) => {
+            Some(file) if crate::spec::edit::same_at_precision(written, file, &value) => {
                 self.overlay.uniforms.remove(name);
             }
             _ => {
@@ -443,10 +460,4 @@ pub fn apply_edit(passes: &mut Vec<crate::spec::PassSpec>, edit: &PassEdit) -> R
         }
     }
     Ok(())
-}
-
-/// Whether two paths name the same file (canonically, when both exist).
-pub fn same_file(a: &Path, b: &Path) -> bool {
-    let canon = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
-    a == b || canon(a) == canon(b)
 }

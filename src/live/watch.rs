@@ -48,6 +48,12 @@ pub fn canonical(path: &Path) -> PathBuf {
     }
 }
 
+/// Whether two paths name the same file (canonically, when both exist).
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    let canon = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
+    a == b || canon(a) == canon(b)
+}
+
 /// Whether an event can change a file's content: reads and opens cannot; closing after a write can.
 fn changes_content(kind: &EventKind) -> bool {
     match kind {

@@ -100,7 +100,8 @@ pub struct Executor {
     in_flight: VecDeque<wgpu::SubmissionIndex>,
     /// Figures collected while waiting for a later frame, handed out by [`Executor::poll_timings`].
     collected: Vec<FrameTimings>,
-    frame: u32,
+    /// The `frame` built-in of the next frame (counts up by one per frame; live mode sets it from its clock).
+    pub frame: u32,
     /// Seconds, for the `time` built-in.
     pub time: f32,
     /// The `mouse` built-in (see [`Executor::set_mouse`]).

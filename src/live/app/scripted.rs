@@ -2,12 +2,24 @@
 //! reload, frame and memory checks, screenshots, run between frames against the window's own state.
 
 use std::path::Path;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
-use super::{Continue, LiveOptions, Running, mib, script_error};
+use super::{Continue, Drawn, LiveOptions, Running, mib, script_error};
 use crate::Error;
+use crate::gpu::TextureData;
 use crate::live::reload::file_state;
-use crate::live::script::{FrameCheck, Step};
+use crate::live::script::{ClockCheck, FrameCheck, Step};
+
+/// What `mark-clock`, `mark-runs` and `mark-cpu` remembered.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Marks {
+    clock: Option<Drawn>,
+    runs: Option<u64>,
+    cpu: Option<(Instant, Duration)>,
+}
+
+/// How far `expect-clock wall` lets `time` and the wall clock drift apart between two runs.
+const CLOCK_SLACK_SECONDS: f64 = 0.02;
 
 impl Running {
     /// Runs script steps that do not need a frame; returns whether to keep running.
@@ -129,16 +141,104 @@ impl Running {
                     ));
                 }
             }
+            other => self.window_step(other)?,
+        }
+        Ok(())
+    }
+
+    /// Steps about the clock, the pointer, the run count and the panel's edits.
+    fn window_step(&mut self, step: Step) -> Result<(), Error> {
+        let fail = |message: String| Err(script_error(message));
+        match step {
+            Step::Clock(what) => what.apply(&mut self.clock, Instant::now()),
+            Step::MarkClock => self.marks.clock = self.drawn,
+            Step::ExpectClock(check) => self.expect_clock(check)?,
+            Step::Sleep(pause) => std::thread::sleep(pause),
+            Step::Pointer(x, y) => {
+                self.cursor_moved((x, y), false);
+                self.scripted_events.push(egui::Event::PointerMoved(egui::pos2(x, y)));
+            }
+            Step::MarkRuns => self.marks.runs = Some(self.session.runs),
+            Step::ExpectRuns(most) => {
+                let Some(mark) = self.marks.runs else { return fail("expect-runs before mark-runs".into()) };
+                let runs = self.session.runs - mark;
+                println!("runs: the pipeline ran {runs} times since the mark ({} frames drawn in all)", self.frames);
+                if runs > most {
+                    return fail(format!("the pipeline ran {runs} times since the mark, at most {most} expected"));
+                }
+            }
+            Step::ExpectUnedited => {
+                let overlay = self.session.overlay();
+                if !overlay.uniforms.is_empty() || self.session.pipeline().loaded.doc.value.passes != self.session.file().passes {
+                    let names: Vec<&str> = overlay.uniforms.keys().map(String::as_str).collect();
+                    return fail(format!("the panel holds edits nobody made: uniforms {names:?}"));
+                }
+                println!("expect-unedited: yes");
+            }
+            Step::MarkCpu => {
+                self.marks.cpu = crate::process::process_cpu_time().map(|cpu| (Instant::now(), cpu));
+            }
+            Step::PrintCpu => {
+                let (Some((at, cpu0)), Some(cpu)) = (self.marks.cpu, crate::process::process_cpu_time()) else {
+                    return fail("print-cpu needs mark-cpu and a process CPU clock".into());
+                };
+                let wall = at.elapsed().as_secs_f64();
+                println!(
+                    "cpu: {:.1} % of one core over {wall:.1} s ({} frames drawn, {} pipeline runs in all)",
+                    100.0 * (cpu - cpu0).as_secs_f64() / wall.max(1e-9),
+                    self.frames,
+                    self.session.runs
+                );
+            }
             other => return fail(format!("step {other:?} cannot run here")),
         }
         Ok(())
+    }
+
+    fn expect_clock(&self, check: ClockCheck) -> Result<(), Error> {
+        let (Some(mark), Some(last)) = (self.marks.clock.or(self.drawn), self.drawn) else {
+            return Err(script_error("expect-clock needs a pipeline run (and mark-clock after one)".into()));
+        };
+        let moved = f64::from(last.time) - f64::from(mark.time);
+        let wall = last.at.saturating_duration_since(mark.at).as_secs_f64();
+        println!(
+            "clock: time {:.4} → {:.4} s (moved {moved:.4}), wall clock {wall:.4} s, frame {} → {}",
+            mark.time, last.time, mark.frame, last.frame
+        );
+        let (what, value, want, slack) = match check {
+            ClockCheck::Wall => ("moved", moved, wall, CLOCK_SLACK_SECONDS),
+            ClockCheck::Moved(seconds) => ("moved", moved, seconds, 1e-4),
+            ClockCheck::At(seconds) => ("is", f64::from(last.time), seconds, 1e-4),
+        };
+        if (value - want).abs() > slack {
+            return Err(script_error(format!("time {what} {value:.4} s, expected {want:.4} s (±{slack})")));
+        }
+        Ok(())
+    }
+
+    /// A headless render of the files on disk as the window ran them: at the last run's `time`, and with as many
+    /// frames as the running executor drew when the pipeline keeps textures across frames (with the clock paused
+    /// those runs saw one `time`, so the render is the same).
+    fn headless_like_live(&self) -> Result<TextureData, Error> {
+        let pipeline = crate::load(self.session.path())?;
+        let size = self.session.plan().output_size;
+        let plan = pipeline.compile(&crate::graph::CompileOptions::new(size.0, size.1))?.plan;
+        let keeps = !plan.frame_end_copies.is_empty() || plan.textures.iter().any(|t| t.persistent);
+        let mut renderer = crate::Renderer::new(&self.gpu, &pipeline, plan)?;
+        let (_, first, runs) = self.runs_here;
+        let drawn = self.drawn.map_or((0.0, 0), |d| (d.time, d.frame));
+        let frames = if keeps { runs.max(1) } else { 1 };
+        renderer.executor.time = drawn.0;
+        renderer.executor.frame = if keeps { first } else { drawn.1 };
+        renderer.render(&self.gpu, frames, false)?;
+        renderer.read_output(&self.gpu)
     }
 
     fn expect_frame(&mut self, check: FrameCheck) -> Result<(), Error> {
         let live = self.session.executor().read_output(&self.gpu)?.texels;
         let verdict = match check {
             FrameCheck::Headless => {
-                let fresh = crate::render_file(&self.gpu, self.session.path(), self.session.plan().output_size, &[])?;
+                let fresh = self.headless_like_live()?;
                 let differ = fresh.texels.iter().zip(&live).filter(|(a, b)| a != b).count();
                 if differ > 0 {
                     return Err(script_error(format!(

@@ -1,0 +1,207 @@
+//! One redraw of the live window: the pipeline runs only when one of its inputs changed (camera, uniforms, the
+//! pointer's `mouse`, the clock of a pipeline that reads it, a reload, an edit or a resize); otherwise the panel is
+//! composed over the output the last run left (a hover costs the panel, not the pipeline). Then the panel's actions.
+
+use std::time::{Duration, Instant};
+
+use super::{Continue, Drawn, Inputs, LiveOptions, PANEL_WIDTH, Running};
+use crate::Error;
+use crate::gpu::{FrameTimings, PanelDraw, Shown, TimingMode, ViewMapping};
+use crate::live::panel::{self, Action};
+
+impl Running {
+    /// What the pipeline reads from the window this frame, the clock aside.
+    pub(super) fn inputs(&self) -> Inputs {
+        let executor = self.session.executor();
+        Inputs { camera: executor.camera(), mouse: self.pointer.value(), uniforms: executor.uniform_values().to_vec() }
+    }
+
+    /// Whether the next redraw must run the pipeline.
+    pub(super) fn pipeline_due(&self) -> bool {
+        self.rendered != Some(self.session.generation())
+            || self.last_inputs.as_ref() != Some(&self.inputs())
+            || (self.session.animated() && self.clock.wants_frame())
+    }
+
+    /// Runs the pipeline when it is due, at the clock's time and frame; returns the timings that came back.
+    fn run_pipeline(&mut self, now: Instant) -> Option<FrameTimings> {
+        if !self.pipeline_due() {
+            return None;
+        }
+        let inputs = self.inputs();
+        let (time, frame) = (self.clock.seconds(now) as f32, self.clock.frame());
+        let executor = self.session.executor_mut();
+        // The running executor may be new since the last frame (a reload): it gets the pointer and clock here.
+        executor.set_mouse(self.pointer.value());
+        executor.time = time;
+        executor.frame = frame;
+        // Timestamps go into the executor's ring; figures of an earlier frame show up once the GPU finished it.
+        let rendered = self.session.run_frame(&self.gpu, TimingMode::Async);
+        let timings = match rendered.and_then(|_| self.session.executor_mut().poll_timings(&self.gpu)) {
+            Ok(t) => t,
+            Err(error) => {
+                self.panel.message = Some(format!("frame failed: {error}"));
+                None
+            }
+        };
+        if self.session.animated() {
+            self.clock.drawn();
+        }
+        let generation = self.session.generation();
+        self.runs_here = match self.runs_here {
+            (g, first, n) if g == generation => (g, first, n + 1),
+            _ => (generation, frame, 1),
+        };
+        self.drawn = Some(Drawn { at: now, time, frame });
+        self.rendered = Some(generation);
+        self.last_inputs = Some(inputs);
+        self.ran_this_frame = true;
+        timings
+    }
+
+    pub(super) fn frame(&mut self, options: &LiveOptions) -> Result<Continue, Error> {
+        if let Continue::No = self.run_script(options)? {
+            return Ok(Continue::No);
+        }
+        // A script waiting for a reload leaves the window idle, as it is while a person saves in an editor (the
+        // window redraws on a change only): the finished reload wakes it.
+        if self.yields_to_rebuild() || self.waiting.is_some() {
+            return Ok(Continue::Yes);
+        }
+        let started = Instant::now();
+        self.sync_shown();
+        self.ran_this_frame = false;
+        let timings = self.run_pipeline(started);
+
+        // The panel.
+        let mut input = self.egui_state.take_egui_input(&self.window);
+        input.events.append(&mut self.scripted_events);
+        let session = &self.session;
+        let panel = &mut self.panel;
+        let view = panel::View { session, clock: &self.clock, drawn: self.drawn.map(|d| (d.time, d.frame)) };
+        let mut actions = Vec::new();
+        let output = self.egui_ctx.run_ui(input, |ui| actions = panel::ui(ui, PANEL_WIDTH, &view, panel));
+        self.egui_state.handle_platform_output(&self.window, output.platform_output);
+        self.egui_repaint =
+            output.viewport_output.get(&egui::ViewportId::ROOT).is_some_and(|v| v.repaint_delay.is_zero());
+        for action in actions {
+            self.apply(action);
+        }
+
+        // Compose: the shown texture on the left, the panel on the right, into the offscreen frame; present it.
+        let plan = self.session.plan();
+        // Only what the plan keeps intact to the end of the frame (the shown texture is retained, see
+        // `sync_shown`); anything else shows the output.
+        let (physical, mapping) = match self.panel.shown.as_ref().and_then(|name| plan.texture_by_name(name)) {
+            Some(id) => match plan.readable(id) {
+                Ok(p) => (p, self.panel.mapping_for(plan.textures[id.0].format)),
+                Err(_) => (plan.output.1, ViewMapping::default()),
+            },
+            None => (plan.output.1, ViewMapping { channel: None, ..ViewMapping::default() }),
+        };
+        let width = self.surface.size().0 as f32 - PANEL_WIDTH;
+        let level = self.panel.level.min(plan.physical[physical.0].mip_levels.saturating_sub(1));
+        let shown = Shown { executor: self.session.executor(), physical, level, mapping, width };
+        let primitives = self.egui_ctx.tessellate(output.shapes, output.pixels_per_point);
+        let mut textures = output.textures_delta;
+        let panel = PanelDraw { primitives: &primitives, textures: &mut textures };
+        if let Err(error) = self.surface.draw(&self.gpu, &self.window, shown, panel) {
+            self.panel.message = Some(format!("cannot draw the window: {error}"));
+        }
+        self.frames += 1;
+        self.report_latency(started);
+        if self.ran_this_frame {
+            self.panel.smooth(timings.as_ref(), started.elapsed().as_secs_f64() * 1e3);
+        }
+        Ok(Continue::Yes)
+    }
+
+    /// After the first frame of a reload's pipeline: write → first frame, with its parts, on the terminal and in
+    /// the panel (the same figures).
+    fn report_latency(&mut self, started: Instant) {
+        if !self.ran_this_frame {
+            return;
+        }
+        let Some((written, noticed, built, rebuild)) = self.measure_from.take() else { return };
+        let ms = |d: Duration| d.as_secs_f64() * 1e3;
+        let latency = crate::live::panel::Latency {
+            total_ms: ms(written.elapsed()),
+            seen_ms: ms(noticed.saturating_duration_since(written)),
+            built_ms: ms(built.saturating_duration_since(noticed)),
+            rebuild_ms: ms(rebuild),
+            frame_ms: ms(built.elapsed()),
+        };
+        println!(
+            "reload latency: {:.1} ms (file write → first frame with the new pipeline; write → seen {:.1}, \
+             seen → built {:.1} of which rebuild {:.1}, built → frame done {:.1}, this frame {:.1}, \
+             frames before {:.1})",
+            latency.total_ms,
+            latency.seen_ms,
+            latency.built_ms,
+            latency.rebuild_ms,
+            latency.frame_ms,
+            ms(started.elapsed()),
+            self.panel.frame_ms,
+        );
+        self.panel.latency = Some(latency);
+    }
+
+    /// The pixel history of output pixel `at`: one frame of the running pipeline (the panel's edits, this camera,
+    /// clock and pointer) with every texture copied out after each pass that writes it.
+    fn inspect(&self, at: (u32, u32)) -> Result<String, crate::probe::ProbeError> {
+        let executor = self.session.executor();
+        let (camera, mouse) = (executor.camera(), self.pointer.value());
+        let (time, frame) = self.drawn.map_or((0.0, 0), |d| (d.time, d.frame));
+        let size = self.session.plan().output_size;
+        let history = crate::probe::pixel_history(&self.gpu, self.session.pipeline(), size, at, |e| {
+            e.set_camera(camera);
+            e.set_mouse(mouse);
+            e.time = time;
+            e.frame = frame;
+        })?;
+        Ok(history.table())
+    }
+
+    pub(super) fn apply(&mut self, action: Action) {
+        match action {
+            // The reload running now builds from the edits it started with: edits wait for it.
+            action @ Action::Edit(_) if self.building() => self.deferred.push(action),
+            Action::Edit(edit) => self.with_job_held(|this| match this.session.edit(&this.gpu, &edit) {
+                Ok(()) => this.panel.message = None,
+                Err(reason) => this.panel.message = Some(format!("refused: {reason}")),
+            }),
+            Action::SetUniform(name, value) => self.session.set_uniform(&name, value),
+            Action::ResetUniform(name) => self.session.reset_uniform(&name),
+            Action::SaveBeside => {
+                self.panel.message = Some(match crate::live::save::save_beside(&self.session) {
+                    Ok(path) => format!("wrote {}", path.display()),
+                    Err(e) => format!("not saved: {e}"),
+                })
+            }
+            Action::SaveShown(file) => {
+                let shown = (self.panel.shown.as_deref(), self.panel.level);
+                self.panel.message = Some(match crate::live::save::save_shown(&self.session, &self.gpu, shown, file)
+                {
+                    Ok((path, note)) => format!("wrote {} ({note})", path.display()),
+                    Err(e) => format!("not saved: {e}"),
+                })
+            }
+            Action::Clock(what) => what.apply(&mut self.clock, Instant::now()),
+            Action::ResetCamera => self.session.reset_camera(),
+            Action::Screenshot => {
+                self.panel.message = Some(match self.screenshot_beside() {
+                    Ok(path) => format!("wrote {}", path.display()),
+                    Err(e) => format!("no screenshot: {e}"),
+                })
+            }
+            Action::Inspect(x, y) => {
+                let table = self.inspect((x, y)).unwrap_or_else(|e| format!("cannot inspect: {e}"));
+                self.panel.inspected = Some(((x, y), table));
+            }
+            Action::Fullscreen => {
+                let full = self.window.fullscreen().is_some();
+                self.window.set_fullscreen((!full).then_some(winit::window::Fullscreen::Borderless(None)));
+            }
+        }
+    }
+}
