@@ -170,7 +170,9 @@ impl PixelHistory {
         for row in &self.rows {
             let channels = row.format.channels().max(1) as usize;
             let values: Vec<String> = row.value[..channels].iter().map(|v| channel_text(row.format, *v)).collect();
-            let _ = write!(out, "{:<14} {:<14} {:<14?} {:>4},{:<4} {}", row.pass, row.texture, row.format, row.texel.0, row.texel.1, values.join("  "));
+            let (pass, texture, format) = (&row.pass, &row.texture, format!("{:?}", row.format));
+            let (x, y) = row.texel;
+            let _ = write!(out, "{pass:<14} {texture:<14} {format:<14} {x:>4},{y:<4} {}", values.join("  "));
             if let Some(distance) = row.view_distance {
                 let _ = write!(out, "  (view distance {distance})");
             }

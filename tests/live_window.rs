@@ -28,14 +28,14 @@ fn run_script(dir: &Path, pipeline: &Path, size: &str, script: &str) -> String {
 
 /// Issue 28 item 1: a ranged F32 whose value is not a whole number of steps above its minimum (`hiz.ron`'s
 /// `show_fraction` 0.0625, step 0.005; `gtao_temporal.ron`'s `temporal_min_blend`) was put on the slider's grid on
-/// the first frame and marked edited. Every shipped pipeline (those that need the PIPEWRIGHT_MODELS meshes only
-/// when they are there) opens unedited, and its frames equal a headless render of the same file.
+/// the first frame and marked edited. Every shipped pipeline opens unedited, and its frames equal a headless render
+/// of the same file.
 #[test]
 #[ignore = "opens windows: needs a display (CI runs it under Xvfb with --include-ignored)"]
 fn every_shipped_pipeline_opens_unedited_and_draws_what_render_draws() {
-    let dir = project_copy();
-    let models = std::env::var_os("PIPEWRIGHT_MODELS").is_some_and(|m| Path::new(&m).is_dir());
-    let mut files: Vec<_> = std::fs::read_dir(dir.path().join("pipelines"))
+    // The shipped files themselves (nothing is written beside them); the script goes in a temp dir.
+    let dir = tempfile::tempdir().expect("temp dir");
+    let mut files: Vec<_> = std::fs::read_dir(live_support::root().join("pipelines"))
         .expect("pipelines")
         .flatten()
         .map(|e| e.path())
@@ -45,11 +45,6 @@ fn every_shipped_pipeline_opens_unedited_and_draws_what_render_draws() {
     assert!(files.len() >= 20, "the shipped pipelines: {files:?}");
     let mut checked = Vec::new();
     for file in &files {
-        let text = std::fs::read_to_string(file).expect("read");
-        if text.contains("textured") && !models {
-            println!("skipped {} (needs PIPEWRIGHT_MODELS)", file.display());
-            continue;
-        }
         // Paused: a pipeline that reads the clock or keeps textures renders headless exactly as in the window.
         let script = "clock pause\nframes 3\nexpect-unedited\nexpect-frame headless\nquit\n";
         let stdout = run_script(dir.path(), file, "64x36", script);
@@ -123,4 +118,42 @@ fn pointer_motion_without_a_button_runs_no_pipeline() {
     script.push_str("expect-runs 0\nexpect-frame headless\nquit\n");
     let stdout = run_script(dir.path(), &dir.path().join("pipelines/ssao_toon.ron"), "160x90", &script);
     assert!(stdout.contains("the pipeline ran 0 times since the mark"), "{stdout}");
+}
+
+/// Issue 28 item 8: every way an editor saves (rename into place, in place, delete + create, empty then full) is
+/// one reload, not two. Each save is followed by a pause long enough for a second reload to happen if one were
+/// coming; the terminal's reload lines are counted.
+#[test]
+#[ignore = "opens a window: needs a display (CI runs it under Xvfb with --include-ignored)"]
+fn every_save_style_reloads_once() {
+    let dir = project_copy();
+    let t = dir.path();
+    let shader = t.join("shaders/toon_lighting.wgsl");
+    let original = std::fs::read_to_string(&shader).expect("read");
+    let mut script = String::from("frames 2\n");
+    let styles = ["copy", "write", "recreate", "empty-then"];
+    // Each style twice: a second reload of one save depends on timing (the editor's two writes landing in two
+    // of the watcher's bursts), so more saves catch it more often.
+    for (i, style) in styles.iter().chain(&styles).enumerate() {
+        let version = t.join(format!("v{i}.wgsl"));
+        std::fs::write(&version, format!("{original}\n// save {i}\n")).expect("write");
+        script.push_str(&format!(
+            "{style} {} {}\nwait-reload 60\nexpect ok\nframes 2\nsleep 0.4\nframes 2\n",
+            version.display(),
+            shader.display()
+        ));
+    }
+    script.push_str("quit\n");
+    std::fs::write(t.join("script.txt"), &script).expect("write");
+    let result = Command::new(env!("CARGO_BIN_EXE_pipewright"))
+        .args(["run", &t.join("pipelines/ssao_toon.ron").display().to_string(), "--size", "96x54", "--script"])
+        .arg(t.join("script.txt"))
+        .output()
+        .expect("run pipewright");
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(result.status.success(), "{stderr}");
+    let reloads: Vec<&str> = stderr.lines().filter(|l| l.starts_with("reload ")).collect();
+    // The first line is the window's own first build (no change).
+    let after_saves: Vec<&&str> = reloads.iter().filter(|l| l.contains("toon_lighting.wgsl")).collect();
+    assert_eq!(after_saves.len(), 2 * styles.len(), "one reload per save: {reloads:#?}");
 }

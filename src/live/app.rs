@@ -365,6 +365,12 @@ impl Running {
 
     /// A reload came back from the worker: swap it in (or keep the error), watch what it read, go on.
     fn built(&mut self, done: ReloadDone) {
+        if done.skipped {
+            // Late events of a save the running pipeline already read: one reload per save, whatever the style.
+            self.session.finish_reload(done);
+            self.starter.ready(self.session.begin_reload(&[], Instant::now()), &*self.run_job);
+            return;
+        }
         self.reload_read = done.read.clone();
         // Latency counts from the scripted write when there was one, else from the watcher's first event.
         let noticed = done.noticed;

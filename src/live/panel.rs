@@ -83,6 +83,8 @@ pub struct PanelState {
     pub latency: Option<Latency>,
     /// The last [`FRAME_HISTORY`] frame times (ms) of frames that ran the pipeline, oldest first.
     pub history: VecDeque<f32>,
+    /// The viewer's range is to be set from the shown texture's values once it is drawn.
+    pub auto_range: bool,
     /// The pixel inspector: the pixel and its history table (or why there is none).
     pub inspected: Option<((u32, u32), String)>,
 }
@@ -382,6 +384,8 @@ fn viewer(ui: &mut egui::Ui, session: &LiveSession, state: &mut PanelState) -> O
             let viewable = texture.last.is_some() && !texture.format.is_depth() && !texture.format.is_uint();
             if viewable && ui.selectable_label(state.shown.as_deref() == Some(&texture.name), &texture.name).clicked() {
                 state.shown = Some(texture.name.clone());
+                // A float texture's values are rarely 0..1 (view depth is distance): its own range to start with.
+                state.auto_range = is_float(texture.format);
             }
         }
     });
@@ -397,6 +401,9 @@ fn viewer(ui: &mut egui::Ui, session: &LiveSession, state: &mut PanelState) -> O
         ui.label("range");
         ui.add(egui::DragValue::new(&mut state.mapping.lo).speed(0.01));
         ui.add(egui::DragValue::new(&mut state.mapping.hi).speed(0.01));
+        if ui.button("auto").on_hover_text("the shown texture's smallest and largest value").clicked() {
+            state.auto_range = true;
+        }
     });
     let levels = state
         .shown
@@ -417,4 +424,10 @@ fn viewer(ui: &mut egui::Ui, session: &LiveSession, state: &mut PanelState) -> O
         }
     });
     saved
+}
+
+/// Whether a format stores floats (its values need not lie in 0..1).
+pub fn is_float(format: Format) -> bool {
+    use Format::*;
+    matches!(format, R16Float | Rg16Float | Rgba16Float | R32Float | Rg32Float | Rgba32Float | Rg11b10Ufloat | Rgb9e5Ufloat)
 }

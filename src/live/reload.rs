@@ -57,6 +57,9 @@ pub struct ReloadJob {
     pub noticed: Instant,
     /// How long a failing load is retried while a changed file looks half-written ([`RETRY_WINDOW`]).
     pub retry_window: Duration,
+    /// The files as the last good reload read them: a burst whose files are all still so (the late events of a
+    /// save the last reload already read, e.g. the second half of an empty-then-full save) reloads nothing.
+    pub running_read: Vec<(PathBuf, FileState)>,
 }
 
 /// A new pipeline, built and ready to swap in.
@@ -93,6 +96,8 @@ pub struct ReloadDone {
     pub files: BTreeSet<PathBuf>,
     /// The new pipeline, or why there is none.
     pub result: Result<Built, Error>,
+    /// Nothing was read: every changed file is as the running pipeline read it (see [`ReloadJob::running_read`]).
+    pub skipped: bool,
 }
 
 /// Plans and builds `pipeline`, reusing `reuse`'s loaded scene when the plan reads the same attributes. The texture
@@ -170,6 +175,13 @@ impl ReloadJob {
     /// Runs the reload (on any thread), retrying while a changed file looks half-written.
     pub fn run(mut self, gpu: &Gpu) -> ReloadDone {
         let started = Instant::now();
+        if self.already_running() {
+            let read = self.running_read.clone();
+            let result = Err(Error::Usage("every changed file is as the running pipeline read it".into()));
+            let (cache, changed, noticed) = (self.cache, self.changed, self.noticed);
+            let (rebuild, files) = (started.elapsed(), BTreeSet::new());
+            return ReloadDone { cache, changed, noticed, read, rebuild, attempts: 0, files, result, skipped: true };
+        }
         let mut attempts = 0;
         let (files, result, read) = loop {
             attempts += 1;
@@ -192,7 +204,17 @@ impl ReloadJob {
             attempts,
             files,
             result,
+            skipped: false,
         }
+    }
+
+    /// Whether every changed file is, size and modification time, as the running pipeline's reload read it.
+    fn already_running(&self) -> bool {
+        !self.changed.is_empty()
+            && self.changed.iter().all(|changed| {
+                let now = file_state(changed);
+                now.is_some() && self.running_read.iter().any(|(path, read)| path == changed && *read == now)
+            })
     }
 
     fn attempt(&mut self, gpu: &Gpu) -> (BTreeSet<PathBuf>, Result<Built, Error>) {

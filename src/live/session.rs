@@ -95,6 +95,8 @@ pub struct LiveSession {
     pub reloads: u64,
     /// Counts executors swapped in (reloads, edits, resizes): tells a frame of the running one from an older one.
     generation: u64,
+    /// The changed files as the last good reload read them (see [`ReloadJob::running_read`]).
+    running_read: Vec<(PathBuf, reload::FileState)>,
     /// Pipeline executions so far, all executors together ([`LiveSession::run_frame`]): a redraw that changes no
     /// input of the pipeline runs none.
     pub runs: u64,
@@ -129,6 +131,7 @@ impl LiveSession {
             reloads: 0,
             generation: 0,
             runs: 0,
+            running_read: Vec::new(),
         })
     }
 
@@ -258,6 +261,7 @@ impl LiveSession {
             changed: self.dirty.iter().cloned().collect(),
             noticed,
             retry_window: reload::RETRY_WINDOW,
+            running_read: self.running_read.clone(),
         }
     }
 
@@ -270,11 +274,20 @@ impl LiveSession {
     /// scene's camera changed, the clock, and the uniform edits made meanwhile), else keeps the error.
     pub fn finish_reload(&mut self, done: ReloadDone) -> &ReloadOutcome {
         self.cache = done.cache;
+        if done.skipped {
+            // Those changes are what runs: nothing to count, swap or report.
+            for changed in &done.changed {
+                self.dirty.remove(changed);
+            }
+            let outcome = ReloadOutcome { ok: true, latency: Duration::ZERO, rebuild: done.rebuild, attempts: 0, changed: done.changed };
+            return self.last_reload.get_or_insert(outcome);
+        }
         self.reloads += 1;
         // A failed reload's changes count again at the next one (its mesh may still be the old one).
         self.dirty.extend(done.changed.iter().cloned());
         self.attempt_files = done.files;
         let ok = done.result.is_ok();
+        self.running_read = if ok { done.read.clone() } else { Vec::new() };
         match done.result {
             Ok(built) => self.swap_in(built),
             Err(error) => {

@@ -185,6 +185,20 @@ fn ron_options() -> ron::Options {
     ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
 }
 
+/// The mesh forms a scene object may have, for the message serde gives a mesh that matches none of them.
+pub const MESH_FORMS: &str = "`Obj(path: \"FILE.obj\")`, `Plane(size: (X, Z))`, `Cuboid(size: (X, Y, Z))`, \
+`Sphere(radius: R, segments: N, rings: N)`, `Torus(major_radius: R, minor_radius: R, segments: N, sides: N)`, \
+`Stairs(steps: N, size: (X, Y, Z))` or `ConcaveCorner(size: S)`, counts whole numbers";
+
+/// serde's message, with what to write where serde names only a type (an untagged enum matches no variant).
+fn explain_ron_message(message: String) -> String {
+    if message.contains("untagged enum MeshSpec") {
+        return format!("this is not a mesh: a mesh is one of {MESH_FORMS} (a field's value of the wrong type, e.g. \
+            `segments: oops`, fails every form)");
+    }
+    message
+}
+
 /// Parses the RON text of a registered file into `T`, with spans.
 pub fn parse_document<T: serde::de::DeserializeOwned>(
     file: FileId,
@@ -197,7 +211,7 @@ pub fn parse_document<T: serde::de::DeserializeOwned>(
         if end <= start {
             end = (start + 1).min(text.len());
         }
-        SpecError::Ron { message: error.code.to_string(), at: Span::new(file, start..end) }
+        SpecError::Ron { message: explain_ron_message(error.code.to_string()), at: Span::new(file, start..end) }
     })?;
     // `ron` accepted the text, so the span parser does too; an empty tree only costs precise locations.
     let tree = Node::parse(text).unwrap_or_else(Node::empty);

@@ -101,6 +101,11 @@ impl Compiler<'_> {
         let wgsl = shader.span(binding.span.clone());
         let name = at.spec.common.bind.get(&binding.name).unwrap_or(&binding.name);
         let Some(t) = tables.texture(name) else {
+            if let Some(hint) = bind_hint(&at.spec.common, &binding.name) {
+                let message = format!("the shader's `{}` is no texture of the file", binding.name);
+                self.invalid(wgsl, message, "declared here", Some(hint));
+                return None;
+            }
             let context = Some((self.span(&at.base.field("reads")), format!("pass `{}` reads these", at.name())));
             self.unknown("texture", name, wgsl, tables.texture_names(), context);
             return None;
@@ -130,4 +135,25 @@ impl Compiler<'_> {
         }
         Some(t)
     }
+}
+
+/// For a shader global that names no texture while the pass reads one the shader has no global for under its own
+/// name (`final_tex` for `final`, a WGSL reserved word): what to write in `bind`.
+fn bind_hint(pass: &crate::spec::PassCommon, global: &str) -> Option<String> {
+    if pass.bind.contains_key(global) {
+        return None;
+    }
+    let unbound: Vec<&String> = pass.reads.iter().filter(|r| !pass.bind.values().any(|v| v == *r)).collect();
+    let texture = unbound.iter().find(|r| global.starts_with(r.as_str()) || global.ends_with(r.as_str())).or(match unbound[..] {
+        [only] => Some(&unbound[0]).filter(|_| !only.is_empty()),
+        _ => None,
+    })?;
+    // naga knows WGSL's reserved words: a global of that name does not parse.
+    let declared = naga::front::wgsl::parse_str(&format!("var<private> {texture}: f32;"));
+    let reserved = if declared.is_err_and(|e| e.message().contains("reserved")) {
+        format!(" (`{texture}` is a reserved word in WGSL, so no shader global can have that name)")
+    } else {
+        String::new()
+    };
+    Some(format!("to bind texture `{texture}` to it, write `bind: {{\"{global}\": \"{texture}\"}}` on pass `{}`{reserved}", pass.name))
 }

@@ -87,6 +87,7 @@ impl Running {
         for action in actions {
             self.apply(action);
         }
+        self.auto_range();
 
         // Compose: the shown texture on the left, the panel on the right, into the offscreen frame; present it.
         let plan = self.session.plan();
@@ -114,6 +115,35 @@ impl Running {
             self.panel.smooth(timings.as_ref(), started.elapsed().as_secs_f64() * 1e3);
         }
         Ok(Continue::Yes)
+    }
+
+    /// Sets the viewer's range to the shown texture's smallest and largest finite value (of the shown channel, or
+    /// of r, g and b), once it has been drawn; asked for by the panel.
+    fn auto_range(&mut self) {
+        if !self.panel.auto_range || self.rendered != Some(self.session.generation()) {
+            return;
+        }
+        self.panel.auto_range = false;
+        let plan = self.session.plan();
+        let Some(id) = self.panel.shown.as_deref().and_then(|name| plan.texture_by_name(name)) else { return };
+        let Ok(physical) = plan.readable(id) else { return };
+        let level = self.panel.level.min(plan.physical[physical.0].mip_levels.saturating_sub(1));
+        let data = match self.session.executor().read_physical(&self.gpu, physical, level) {
+            Ok(data) => data,
+            Err(error) => {
+                self.panel.message = Some(format!("cannot read the texture for its range: {error}"));
+                return;
+            }
+        };
+        let channels: Vec<usize> = match self.panel.mapping_for(plan.textures[id.0].format).channel {
+            Some(c) => vec![usize::from(c)],
+            None => vec![0, 1, 2],
+        };
+        let values = data.texels.iter().flat_map(|t| channels.iter().map(move |&c| t[c])).filter(|v| v.is_finite());
+        let (lo, hi) = values.fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+        if lo < hi {
+            (self.panel.mapping.lo, self.panel.mapping.hi) = (lo, hi);
+        }
     }
 
     /// After the first frame of a reload's pipeline: write → first frame, with its parts, on the terminal and in
