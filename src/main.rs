@@ -580,7 +580,13 @@ struct RenderJob<'a> {
 }
 
 /// `render --probe X,Y`: the pixel history table (see [`pipewright::probe`]).
-fn probe_pixel(path: &Path, (sets, scene): (&[String], Option<&Path>), size: (u32, u32), at: (u32, u32), time: f32) -> Result<(), Error> {
+fn probe_pixel(
+    path: &Path,
+    (sets, scene): (&[String], Option<&Path>),
+    size: (u32, u32),
+    at: (u32, u32),
+    time: f32,
+) -> Result<(), Error> {
     let pipeline = load_with_sets(path, sets, scene)?;
     let gpu = Gpu::new()?;
     let history = pipewright::probe::pixel_history(&gpu, &pipeline, size, at, |executor| executor.time = time)?;

@@ -166,7 +166,10 @@ impl PixelHistory {
     /// format has.
     pub fn table(&self) -> String {
         let (w, h) = self.output_size;
-        let mut out = format!("pixel {},{} of the {w}×{h} output, after each pass that writes a texture:\n", self.at.0, self.at.1);
+        let mut out = format!(
+            "pixel {},{} of the {w}×{h} output, after each pass that writes a texture:\n",
+            self.at.0, self.at.1
+        );
         for row in &self.rows {
             let channels = row.format.channels().max(1) as usize;
             let values: Vec<String> = row.value[..channels].iter().map(|v| channel_text(row.format, *v)).collect();

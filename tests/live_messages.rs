@@ -14,8 +14,7 @@ fn a_mesh_that_matches_no_form_lists_the_forms_at_its_place() {
     let gpu = support::gpu();
     let dir = live_support::project_copy();
     let t = dir.path();
-    let mut session =
-        LiveSession::open(gpu, &t.join("pipelines/soak.ron"), (32, 18)).unwrap_or_else(|e| panic!("{e}"));
+    let mut session = LiveSession::open(gpu, &t.join("pipelines/soak.ron"), (32, 18)).unwrap_or_else(|e| panic!("{e}"));
     let scene = t.join("assets/scenes/with_mesh.ron");
     let text = std::fs::read_to_string(&scene).expect("read");
     let at = text.find("mesh: Obj(path: \"../meshes/box.obj\")").expect("the box's mesh");

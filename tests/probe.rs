@@ -51,7 +51,9 @@ fn rows(table: &str) -> Vec<Row> {
 fn stored(format: &str, samples: &FlatSamples, at: usize) -> String {
     match samples {
         FlatSamples::F16(v) => format!("{}", v[at]),
-        FlatSamples::F32(v) if format.contains("8Unorm") => format!("{:.4} ({})", v[at], (v[at] * 255.0).round() as u32),
+        FlatSamples::F32(v) if format.contains("8Unorm") => {
+            format!("{:.4} ({})", v[at], (v[at] * 255.0).round() as u32)
+        }
         FlatSamples::F32(v) => format!("{}", v[at]),
         FlatSamples::U32(v) => format!("{}", v[at]),
     }
@@ -90,7 +92,13 @@ fn the_pixel_history_of_the_papers_pipeline_equals_per_pass_read_backs() {
         for (index, name) in ["R", "G", "B", "A"].iter().take(row.channels.len()).enumerate() {
             let name = if row.format.starts_with("Depth") { "Z" } else { name };
             let (_, samples) = channels.iter().find(|(n, _)| n == name).unwrap_or_else(|| panic!("{name} in {file:?}"));
-            assert_eq!(row.channels[index], stored(&row.format, samples, at), "{}@{} channel {name}", row.texture, row.pass);
+            assert_eq!(
+                row.channels[index],
+                stored(&row.format, samples, at),
+                "{}@{} channel {name}",
+                row.texture,
+                row.pass
+            );
             compared += 1;
         }
     }

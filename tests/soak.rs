@@ -122,7 +122,10 @@ fn script(dir: &Path, saves: usize) -> (String, Counts) {
     let save =
         |out: &mut String, counts: &mut Counts, file: usize, text: &str, name: &str, valid: bool, rng: &mut Lcg| {
             let target = dir.join(files[file].path);
-            let source = variant(file, name, text);
+            // Every valid shader save is a text never seen before (what typing does): it compiles a new pipeline.
+            let fresh = format!("{text}\n// save {}\n", counts.total());
+            let new_text = valid && files[file].path.ends_with(".wgsl");
+            let source = variant(file, &format!("{name}-{}", counts.total()), if new_text { &fresh } else { text });
             let method = if !valid && text.is_empty() {
                 "truncate"
             } else if valid || rng.next(2) == 0 {
@@ -330,7 +333,8 @@ fn three_hundred_new_shader_texts_keep_memory_flat() {
     let save = |n: usize, session: &mut LiveSession| {
         // A new constant every time: a new text, a new module and a new pipeline for the lighting pass.
         let scale = format!("{:.6}", 1.0 - n as f64 * 1e-6);
-        let text = original.replace(LIGHTING_RETURN, &LIGHTING_RETURN.replace("u.light_color", &format!("u.light_color * {scale}")));
+        let text = original
+            .replace(LIGHTING_RETURN, &LIGHTING_RETURN.replace("u.light_color", &format!("u.light_color * {scale}")));
         std::fs::write(&shader, text).expect("write");
         let ok = session.reload(gpu, std::slice::from_ref(&shader), Instant::now()).ok;
         assert!(ok, "save {n}: {:?}", session.error);
@@ -360,4 +364,39 @@ fn three_hundred_new_shader_texts_keep_memory_flat() {
         per_save_kib <= NEW_TEXT_KIB_BOUND,
         "RSS grew {per_save_kib:.1} KiB per new shader text (bound {NEW_TEXT_KIB_BOUND}): {samples:?}"
     );
+}
+
+/// Most RSS may grow per new shader text on the CPU side alone (load, naga parse and validation, reflection,
+/// planning through one shader cache), KiB.
+const NEW_TEXT_COMPILE_KIB_BOUND: f64 = 4.0;
+
+/// The part of a new shader text's cost that is pipewright's own, without a device: loading the files, the shader
+/// cache (by path and text) and planning. A cache keyed by text that kept every text would grow here.
+#[test]
+fn three_hundred_new_shader_texts_compiled_without_a_device_keep_memory_flat() {
+    let dir = project_copy();
+    let t = dir.path();
+    let path = t.join("pipelines/soak.ron");
+    let shader = t.join("shaders/toon_lighting.wgsl");
+    let original = std::fs::read_to_string(&shader).expect("read");
+    let mut cache = pipewright::graph::ShaderCache::default();
+    let options = pipewright::graph::CompileOptions::new(96, 54);
+    let mut compile = |n: usize| {
+        let scale = format!("{:.6}", 1.0 - n as f64 * 1e-6);
+        let text = original
+            .replace(LIGHTING_RETURN, &LIGHTING_RETURN.replace("u.light_color", &format!("u.light_color * {scale}")));
+        std::fs::write(&shader, text).expect("write");
+        let pipeline = pipewright::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        pipeline.compile_with_cache(&options, &mut cache).unwrap_or_else(|e| panic!("{e}"));
+    };
+    for n in 0..NEW_TEXT_WARM_UP {
+        compile(n);
+    }
+    let start = rss_mib();
+    for n in NEW_TEXT_WARM_UP..NEW_TEXT_WARM_UP + NEW_TEXTS {
+        compile(n);
+    }
+    let per_save_kib = (rss_mib() - start) * 1024.0 / NEW_TEXTS as f64;
+    println!("{NEW_TEXTS} new shader texts compiled without a device: {per_save_kib:+.1} KiB per text");
+    assert!(per_save_kib <= NEW_TEXT_COMPILE_KIB_BOUND, "RSS grew {per_save_kib:.1} KiB per new text");
 }

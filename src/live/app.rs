@@ -136,6 +136,12 @@ struct Running {
     marks: scripted::Marks,
     /// Shift is held (Shift + click inspects a pixel).
     shift: bool,
+    /// This window asked for the redraw that comes next (one it did not ask for is the system's: an expose).
+    redraw_asked: bool,
+    /// The panel as last presented: a redraw that runs no pipeline and changes no shape presents nothing.
+    last_shapes: Vec<egui::epaint::ClippedShape>,
+    /// The viewer mapping last presented.
+    presented_mapping: crate::gpu::ViewMapping,
 }
 
 /// What a pipeline run reads from the window, the clock aside: a redraw with the same inputs runs nothing.
@@ -173,7 +179,7 @@ impl ApplicationHandler<UserEvent> for App {
         match event {
             UserEvent::Built(done) => running.built(*done),
         }
-        running.window.request_redraw();
+        running.ask_redraw();
     }
 
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
@@ -181,15 +187,15 @@ impl ApplicationHandler<UserEvent> for App {
         let response = running.egui_state.on_window_event(&running.window, &event);
         if !matches!(event, WindowEvent::RedrawRequested) {
             // Input, resize, focus...: draw the change. Without input and animation the window stays idle.
-            running.window.request_redraw();
+            running.ask_redraw();
         }
         match event {
             WindowEvent::CloseRequested => event_loop.exit(),
             WindowEvent::Resized(size) => running.resize(size.width, size.height),
-            WindowEvent::RedrawRequested => match running.frame(&self.options) {
+            WindowEvent::RedrawRequested => match running.redraw(&self.options) {
                 Ok(Continue::Yes) => {
                     if running.keep_drawing(&self.options) {
-                        running.window.request_redraw();
+                        running.ask_redraw();
                     }
                 }
                 Ok(Continue::No) => event_loop.exit(),
@@ -242,13 +248,13 @@ impl ApplicationHandler<UserEvent> for App {
     }
 
     fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
-        let Some(running) = &self.running else { return };
+        let Some(running) = &mut self.running else { return };
         if running.keep_drawing(&self.options) {
-            running.window.request_redraw();
+            running.ask_redraw();
         }
         // A script waiting for a reload sleeps until the reload's event or its deadline, then checks again.
         match running.waiting {
-            Some(deadline) if Instant::now() >= deadline => running.window.request_redraw(),
+            Some(deadline) if Instant::now() >= deadline => running.ask_redraw(),
             Some(deadline) => event_loop.set_control_flow(ControlFlow::WaitUntil(deadline)),
             None => event_loop.set_control_flow(ControlFlow::Wait),
         }
@@ -318,6 +324,9 @@ impl Running {
             scripted_events: Vec::new(),
             marks: scripted::Marks::default(),
             shift: false,
+            redraw_asked: false,
+            last_shapes: Vec::new(),
+            presented_mapping: crate::gpu::ViewMapping::default(),
             window,
             surface,
             gpu,
@@ -344,6 +353,12 @@ impl Running {
             pending_frames: 0,
             measure_from: None,
         })
+    }
+
+    /// Asks for a redraw (see `redraw_asked`).
+    fn ask_redraw(&mut self) {
+        self.redraw_asked = true;
+        self.window.request_redraw();
     }
 
     /// Whether a reload job is running.
@@ -484,7 +499,6 @@ impl Running {
             }
         });
     }
-
 }
 
 fn mib(bytes: f64) -> f64 {

@@ -6,9 +6,9 @@ use std::collections::VecDeque;
 
 use crate::gpu::FrameTimings;
 use crate::gpu::ViewMapping;
-use crate::spec::Format;
 use crate::live::clock::{Clock, ClockAction};
 use crate::live::session::{LiveSession, PassEdit};
+use crate::spec::Format;
 use crate::spec::UniformSpec;
 
 /// What the panel shows besides its own state: the session, the clock, the clock's `(time, frame)` of the last run.
@@ -127,27 +127,30 @@ pub fn ui(root: &mut egui::Ui, width: f32, view: &View, state: &mut PanelState) 
         // The body starts at the top and the error and notes sit below it, so neither moves a widget of the body.
         let status = status_height(ui.available_height(), session.error.is_some(), state.message.is_some());
         let body = (ui.available_height() - status).max(0.0);
-        egui::ScrollArea::vertical().id_salt("panel body").max_height(body).auto_shrink([false, false]).show(ui, |ui| {
-            clock(ui, view, &mut actions);
-            ui.separator();
-            passes(ui, session, state, &mut actions);
-            ui.separator();
-            uniforms(ui, session, &mut actions);
-            ui.separator();
-            if let Some(file) = viewer(ui, session, state) {
-                actions.push(Action::SaveShown(file));
-            }
-            ui.separator();
-            inspector(ui, state, &mut actions);
-            ui.separator();
-            timing(ui, session, state);
-            ui.separator();
-            if ui.button("Save order and values beside the file").clicked() {
-                actions.push(Action::SaveBeside);
-            }
-            ui.separator();
-            shortcuts(ui, &mut actions);
-        });
+        egui::ScrollArea::vertical().id_salt("panel body").max_height(body).auto_shrink([false, false]).show(
+            ui,
+            |ui| {
+                clock(ui, view, &mut actions);
+                ui.separator();
+                passes(ui, session, state, &mut actions);
+                ui.separator();
+                uniforms(ui, session, &mut actions);
+                ui.separator();
+                if let Some(file) = viewer(ui, session, state) {
+                    actions.push(Action::SaveShown(file));
+                }
+                ui.separator();
+                inspector(ui, state, &mut actions);
+                ui.separator();
+                timing(ui, session, state);
+                ui.separator();
+                if ui.button("Save order and values beside the file").clicked() {
+                    actions.push(Action::SaveBeside);
+                }
+                ui.separator();
+                shortcuts(ui, &mut actions);
+            },
+        );
         if let Some(error) = &session.error {
             ui.separator();
             error_box(ui, error, session.error_count);
@@ -174,7 +177,8 @@ fn clock(ui: &mut egui::Ui, view: &View, actions: &mut Vec<Action>) {
     ui.label(egui::RichText::new(format!("time {time:.3} s  frame {frame}  ({state})")).monospace());
     ui.horizontal(|ui| {
         let label = if view.clock.paused() { "resume" } else { "pause" };
-        for (text, action) in [(label, ClockAction::TogglePause), ("step", ClockAction::Step), ("reset", ClockAction::Reset)]
+        for (text, action) in
+            [(label, ClockAction::TogglePause), ("step", ClockAction::Step), ("reset", ClockAction::Reset)]
         {
             if ui.button(text).clicked() {
                 actions.push(Action::Clock(action));
@@ -216,7 +220,13 @@ fn frame_graph(ui: &mut egui::Ui, history: &VecDeque<f32>) {
         let bar_rect = egui::Rect::from_min_max(egui::pos2(x, rect.bottom() - h), egui::pos2(x + bar, rect.bottom()));
         painter.rect_filled(bar_rect, 0.0, egui::Color32::from_rgb(90, 170, 255));
     }
-    painter.text(rect.right_top(), egui::Align2::RIGHT_TOP, format!("{top:.0} ms"), egui::FontId::monospace(9.0), egui::Color32::GRAY);
+    painter.text(
+        rect.right_top(),
+        egui::Align2::RIGHT_TOP,
+        format!("{top:.0} ms"),
+        egui::FontId::monospace(9.0),
+        egui::Color32::GRAY,
+    );
 }
 
 /// The pixel inspector: Shift + click a pixel of the view; every texture after every pass that wrote it.
@@ -228,10 +238,10 @@ fn inspector(ui: &mut egui::Ui, state: &PanelState, actions: &mut Vec<Action>) {
             if ui.button("inspect again").clicked() {
                 actions.push(Action::Inspect(*x, *y));
             }
-            egui::ScrollArea::horizontal().id_salt("pixel history").show(ui, |ui| {
-                ui.add(egui::Label::new(egui::RichText::new(table).monospace().size(10.0)).extend())
-            })
-            .inner
+            egui::ScrollArea::horizontal()
+                .id_salt("pixel history")
+                .show(ui, |ui| ui.add(egui::Label::new(egui::RichText::new(table).monospace().size(10.0)).extend()))
+                .inner
         }
     };
 }
@@ -429,5 +439,8 @@ fn viewer(ui: &mut egui::Ui, session: &LiveSession, state: &mut PanelState) -> O
 /// Whether a format stores floats (its values need not lie in 0..1).
 pub fn is_float(format: Format) -> bool {
     use Format::*;
-    matches!(format, R16Float | Rg16Float | Rgba16Float | R32Float | Rg32Float | Rgba32Float | Rg11b10Ufloat | Rgb9e5Ufloat)
+    matches!(
+        format,
+        R16Float | Rg16Float | Rgba16Float | R32Float | Rg32Float | Rgba32Float | Rg11b10Ufloat | Rgb9e5Ufloat
+    )
 }

@@ -16,7 +16,7 @@
 //! | `wait-reload [SECONDS]` | wait (rendering) until a reload finished after the last file step; default 20 s |
 //! | `expect ok` | fail unless the last reload succeeded and no error is shown |
 //! | `expect error` | fail unless the panel shows exactly one distinct error, with a file:line:column |
-//! | `expect-frame headless` | fail unless the output equals a fresh headless render of the files on disk; remember it |
+//! | `expect-frame headless` | fail unless the output equals a fresh headless render of the files on disk at the last run's `time` and `frame`; remember it |
 //! | `expect-frame unchanged` / `expect-frame changed` | compare the output with the last remembered one |
 //! | `mark-memory` | remember process RSS and the driver's texture and buffer memory |
 //! | `expect-memory RSS_MIB GPU_MIB` | fail if RSS grew more than RSS_MIB, or GPU memory more than GPU_MIB, since the mark |

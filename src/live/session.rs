@@ -279,7 +279,13 @@ impl LiveSession {
             for changed in &done.changed {
                 self.dirty.remove(changed);
             }
-            let outcome = ReloadOutcome { ok: true, latency: Duration::ZERO, rebuild: done.rebuild, attempts: 0, changed: done.changed };
+            let outcome = ReloadOutcome {
+                ok: true,
+                latency: Duration::ZERO,
+                rebuild: done.rebuild,
+                attempts: 0,
+                changed: done.changed,
+            };
             return self.last_reload.get_or_insert(outcome);
         }
         self.reloads += 1;

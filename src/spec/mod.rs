@@ -193,8 +193,10 @@ pub const MESH_FORMS: &str = "`Obj(path: \"FILE.obj\")`, `Plane(size: (X, Z))`, 
 /// serde's message, with what to write where serde names only a type (an untagged enum matches no variant).
 fn explain_ron_message(message: String) -> String {
     if message.contains("untagged enum MeshSpec") {
-        return format!("this is not a mesh: a mesh is one of {MESH_FORMS} (a field's value of the wrong type, e.g. \
-            `segments: oops`, fails every form)");
+        return format!(
+            "this is not a mesh: a mesh is one of {MESH_FORMS} (a field's value of the wrong type, e.g. \
+            `segments: oops`, fails every form)"
+        );
     }
     message
 }

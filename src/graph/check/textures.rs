@@ -144,10 +144,12 @@ fn bind_hint(pass: &crate::spec::PassCommon, global: &str) -> Option<String> {
         return None;
     }
     let unbound: Vec<&String> = pass.reads.iter().filter(|r| !pass.bind.values().any(|v| v == *r)).collect();
-    let texture = unbound.iter().find(|r| global.starts_with(r.as_str()) || global.ends_with(r.as_str())).or(match unbound[..] {
-        [only] => Some(&unbound[0]).filter(|_| !only.is_empty()),
-        _ => None,
-    })?;
+    let texture = unbound.iter().find(|r| global.starts_with(r.as_str()) || global.ends_with(r.as_str())).or(
+        match unbound[..] {
+            [only] => Some(&unbound[0]).filter(|_| !only.is_empty()),
+            _ => None,
+        },
+    )?;
     // naga knows WGSL's reserved words: a global of that name does not parse.
     let declared = naga::front::wgsl::parse_str(&format!("var<private> {texture}: f32;"));
     let reserved = if declared.is_err_and(|e| e.message().contains("reserved")) {
@@ -155,5 +157,8 @@ fn bind_hint(pass: &crate::spec::PassCommon, global: &str) -> Option<String> {
     } else {
         String::new()
     };
-    Some(format!("to bind texture `{texture}` to it, write `bind: {{\"{global}\": \"{texture}\"}}` on pass `{}`{reserved}", pass.name))
+    Some(format!(
+        "to bind texture `{texture}` to it, write `bind: {{\"{global}\": \"{texture}\"}}` on pass `{}`{reserved}",
+        pass.name
+    ))
 }

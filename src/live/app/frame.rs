@@ -59,7 +59,13 @@ impl Running {
         timings
     }
 
-    pub(super) fn frame(&mut self, options: &LiveOptions) -> Result<Continue, Error> {
+    /// A redraw: the system's (an expose) always presents; this window's own presents only what changed.
+    pub(super) fn redraw(&mut self, options: &LiveOptions) -> Result<Continue, Error> {
+        let forced = !std::mem::replace(&mut self.redraw_asked, false);
+        self.frame(options, forced)
+    }
+
+    fn frame(&mut self, options: &LiveOptions, forced: bool) -> Result<Continue, Error> {
         if let Continue::No = self.run_script(options)? {
             return Ok(Continue::No);
         }
@@ -102,6 +108,14 @@ impl Running {
         };
         let width = self.surface.size().0 as f32 - PANEL_WIDTH;
         let level = self.panel.level.min(plan.physical[physical.0].mip_levels.saturating_sub(1));
+        // Nothing new to show (a hover that changes no widget): the window keeps what it shows.
+        let unchanged = !forced && !self.ran_this_frame && output.textures_delta.is_empty();
+        if unchanged && output.shapes == self.last_shapes && mapping == self.presented_mapping {
+            self.frames += 1;
+            return Ok(Continue::Yes);
+        }
+        self.last_shapes.clone_from(&output.shapes);
+        self.presented_mapping = mapping;
         let shown = Shown { executor: self.session.executor(), physical, level, mapping, width };
         let primitives = self.egui_ctx.tessellate(output.shapes, output.pixels_per_point);
         let mut textures = output.textures_delta;
@@ -210,8 +224,7 @@ impl Running {
             }
             Action::SaveShown(file) => {
                 let shown = (self.panel.shown.as_deref(), self.panel.level);
-                self.panel.message = Some(match crate::live::save::save_shown(&self.session, &self.gpu, shown, file)
-                {
+                self.panel.message = Some(match crate::live::save::save_shown(&self.session, &self.gpu, shown, file) {
                     Ok((path, note)) => format!("wrote {} ({note})", path.display()),
                     Err(e) => format!("not saved: {e}"),
                 })

@@ -45,7 +45,7 @@ impl Running {
             Shortcut::Fullscreen => Action::Fullscreen,
         };
         self.apply(action);
-        self.window.request_redraw();
+        self.ask_redraw();
     }
 
     /// Saves the window as `STEM.screenshot-N.png` beside the pipeline file, the first N not taken (never over a

@@ -169,7 +169,9 @@ impl Running {
             }
             Step::ExpectUnedited => {
                 let overlay = self.session.overlay();
-                if !overlay.uniforms.is_empty() || self.session.pipeline().loaded.doc.value.passes != self.session.file().passes {
+                if !overlay.uniforms.is_empty()
+                    || self.session.pipeline().loaded.doc.value.passes != self.session.file().passes
+                {
                     let names: Vec<&str> = overlay.uniforms.keys().map(String::as_str).collect();
                     return fail(format!("the panel holds edits nobody made: uniforms {names:?}"));
                 }
