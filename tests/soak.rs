@@ -314,8 +314,11 @@ fn a_hundred_reloads_good_and_bad_leave_gpu_objects_and_memory_where_they_were()
 const NEW_TEXT_WARM_UP: usize = 80;
 /// New shader texts measured after the warm-up (issue 28: at least 300).
 const NEW_TEXTS: usize = 300;
-/// Most RSS may grow per new shader text once warm, KiB.
-const NEW_TEXT_KIB_BOUND: f64 = 24.0;
+/// Most RSS may grow per new shader text once warm, KiB. Not flat: below pipewright (wgpu's and the driver's
+/// compile of each new pipeline) a new text costs about 115–125 KiB on Mesa 25.0.7's lavapipe (docs/live.md, "Memory
+/// over new shader texts"); pipewright's own side is bounded at 4 KiB by the test without a device. This bound
+/// catches a leak of ours the size of a pipeline or an executor per save on top of that.
+const NEW_TEXT_KIB_BOUND: f64 = 160.0;
 
 /// Issue 28 item 3: every save of a shader with text never seen before (what a person editing does) parses,
 /// validates and compiles a new pipeline. Memory must not grow with the number of texts: the caches keyed by text
@@ -348,7 +351,7 @@ fn three_hundred_new_shader_texts_keep_memory_flat() {
     let mut samples = Vec::new();
     for n in NEW_TEXT_WARM_UP..NEW_TEXT_WARM_UP + NEW_TEXTS {
         save(n, &mut session);
-        if (n + 1 - NEW_TEXT_WARM_UP) % 50 == 0 {
+        if (n + 1 - NEW_TEXT_WARM_UP).is_multiple_of(50) {
             gpu.wait_idle();
             samples.push(format!("{:.1}", rss_mib()));
         }
