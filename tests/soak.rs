@@ -27,6 +27,10 @@ const DEFAULT_SAVES: usize = 200;
 const WARM_UP_SAVES: usize = 12;
 /// Most the process RSS may grow from the mark to the end, MiB.
 const RSS_BOUND_MIB: f64 = 48.0;
+/// What each new shader text after the mark may add to that (every valid shader save is new text): below
+/// pipewright, a new text's pipelines cost memory that is not given back (docs/live.md, "Memory over new shader
+/// texts"; a scene pass's text compiles a vertex and a fragment stage), MiB.
+const RSS_PER_NEW_TEXT_MIB: f64 = 0.5;
 /// Most wgpu-hal's texture + buffer memory may grow from the mark to the end, MiB.
 const GPU_BOUND_MIB: f64 = 1.0;
 /// The lighting shader's last line (the reload test swaps it).
@@ -145,6 +149,9 @@ fn script(dir: &Path, saves: usize) -> (String, Counts) {
             };
             let _ = writeln!(out, "wait-reload 60\n{checks}");
             counts.add(files[file].path, method, valid);
+            if new_text && counts.total() > WARM_UP_SAVES {
+                counts.new_texts_after_mark += 1;
+            }
         };
     let mut marked = false;
     while counts.total() < saves {
@@ -162,7 +169,8 @@ fn script(dir: &Path, saves: usize) -> (String, Counts) {
         let text = files[file].valid[version[file]].clone();
         save(&mut out, &mut counts, file, &text, &format!("v{}", version[file]), true, &mut rng);
     }
-    let _ = writeln!(out, "expect-memory {RSS_BOUND_MIB} {GPU_BOUND_MIB}\nquit");
+    let rss_bound = RSS_BOUND_MIB + RSS_PER_NEW_TEXT_MIB * counts.new_texts_after_mark as f64;
+    let _ = writeln!(out, "expect-memory {rss_bound} {GPU_BOUND_MIB}\nquit");
     (out, counts)
 }
 
@@ -172,6 +180,8 @@ struct Counts {
     by_method: std::collections::BTreeMap<String, usize>,
     valid: usize,
     invalid: usize,
+    /// Valid shader saves (each a new text) after the memory mark.
+    new_texts_after_mark: usize,
 }
 
 impl Counts {
