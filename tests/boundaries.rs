@@ -383,7 +383,7 @@ mod module_graph {
 
 /// Cycles another branch removes: `live` belongs to the live-mode work (its reload ↔ session helpers move there).
 /// Each entry is the exact set of modules; a cycle that grows past it fails.
-const KNOWN_CYCLES: &[&[&str]] = &[&["live::reload", "live::session"]];
+const KNOWN_CYCLES: &[&[&str]] = &[];
 
 #[test]
 fn no_module_imports_one_that_imports_it_back() {
@@ -450,12 +450,13 @@ const MAY_USE: &[(&str, &[&str])] = &[
     ("output", &["fsio", "spec", "texture_data"]),
     ("request", &["diag", "spec"]),
     ("readout", &["crate", "gpu", "graph", "output", "request"]),
+    ("probe", &["crate", "gpu", "graph", "shader", "spec"]),
     ("check", &["crate", "diag", "graph", "limits", "mesh"]),
     ("scaffold", &["crate"]),
     ("reference", &["fsio", "output", "scene", "spec"]),
     ("bench", &["crate", "fsio", "gpu", "graph", "output", "process", "reference", "scene", "spec", "texture_data"]),
     ("hard_cases", &["bench", "crate", "fsio", "gpu", "graph", "output", "scene", "spec", "texture_data"]),
-    ("live", &["crate", "diag", "fsio", "gpu", "graph", "output", "process", "scene", "spec"]),
+    ("live", &["crate", "diag", "fsio", "gpu", "graph", "output", "probe", "process", "scene", "spec"]),
 ];
 
 #[test]

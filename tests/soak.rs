@@ -27,6 +27,10 @@ const DEFAULT_SAVES: usize = 200;
 const WARM_UP_SAVES: usize = 12;
 /// Most the process RSS may grow from the mark to the end, MiB.
 const RSS_BOUND_MIB: f64 = 48.0;
+/// What each new shader text after the mark may add to that (every valid shader save is new text): below
+/// pipewright, a new text's pipelines cost memory that is not given back (docs/live.md, "Memory over new shader
+/// texts"; a scene pass's text compiles a vertex and a fragment stage), MiB.
+const RSS_PER_NEW_TEXT_MIB: f64 = 0.5;
 /// Most wgpu-hal's texture + buffer memory may grow from the mark to the end, MiB.
 const GPU_BOUND_MIB: f64 = 1.0;
 /// The lighting shader's last line (the reload test swaps it).
@@ -122,7 +126,10 @@ fn script(dir: &Path, saves: usize) -> (String, Counts) {
     let save =
         |out: &mut String, counts: &mut Counts, file: usize, text: &str, name: &str, valid: bool, rng: &mut Lcg| {
             let target = dir.join(files[file].path);
-            let source = variant(file, name, text);
+            // Every valid shader save is a text never seen before (what typing does): it compiles a new pipeline.
+            let fresh = format!("{text}\n// save {}\n", counts.total());
+            let new_text = valid && files[file].path.ends_with(".wgsl");
+            let source = variant(file, &format!("{name}-{}", counts.total()), if new_text { &fresh } else { text });
             let method = if !valid && text.is_empty() {
                 "truncate"
             } else if valid || rng.next(2) == 0 {
@@ -142,6 +149,9 @@ fn script(dir: &Path, saves: usize) -> (String, Counts) {
             };
             let _ = writeln!(out, "wait-reload 60\n{checks}");
             counts.add(files[file].path, method, valid);
+            if new_text && counts.total() > WARM_UP_SAVES {
+                counts.new_texts_after_mark += 1;
+            }
         };
     let mut marked = false;
     while counts.total() < saves {
@@ -159,7 +169,8 @@ fn script(dir: &Path, saves: usize) -> (String, Counts) {
         let text = files[file].valid[version[file]].clone();
         save(&mut out, &mut counts, file, &text, &format!("v{}", version[file]), true, &mut rng);
     }
-    let _ = writeln!(out, "expect-memory {RSS_BOUND_MIB} {GPU_BOUND_MIB}\nquit");
+    let rss_bound = RSS_BOUND_MIB + RSS_PER_NEW_TEXT_MIB * counts.new_texts_after_mark as f64;
+    let _ = writeln!(out, "expect-memory {rss_bound} {GPU_BOUND_MIB}\nquit");
     (out, counts)
 }
 
@@ -169,6 +180,8 @@ struct Counts {
     by_method: std::collections::BTreeMap<String, usize>,
     valid: usize,
     invalid: usize,
+    /// Valid shader saves (each a new text) after the memory mark.
+    new_texts_after_mark: usize,
 }
 
 impl Counts {
@@ -304,4 +317,99 @@ fn a_hundred_reloads_good_and_bad_leave_gpu_objects_and_memory_where_they_were()
     );
     assert_eq!(after, counters, "the driver layer holds exactly what it held after warm-up");
     assert!(rss_after - rss <= RELOAD_RSS_BOUND_MIB, "RSS grew {:.1} MiB over 100 reloads", rss_after - rss);
+}
+
+/// Saves of new shader text before the memory is measured (caches and driver pools fill; the pipeline cache holds
+/// at most 64 pipelines, so it is full after this many saves).
+const NEW_TEXT_WARM_UP: usize = 80;
+/// New shader texts measured after the warm-up (issue 28: at least 300).
+const NEW_TEXTS: usize = 300;
+/// Most RSS may grow per new shader text once warm, KiB. Not flat: below pipewright (wgpu's and the driver's
+/// compile of each new pipeline) a new text costs about 115–125 KiB on Mesa 25.0.7's lavapipe (docs/live.md, "Memory
+/// over new shader texts"); pipewright's own side is bounded at 4 KiB by the test without a device. This bound
+/// catches a leak of ours the size of a pipeline or an executor per save on top of that.
+const NEW_TEXT_KIB_BOUND: f64 = 160.0;
+
+/// Issue 28 item 3: every save of a shader with text never seen before (what a person editing does) parses,
+/// validates and compiles a new pipeline. Memory must not grow with the number of texts: the caches keyed by text
+/// are bounded, and nothing else keeps an old text's shader alive. Each save is reloaded and drawn, as in the
+/// window; RSS is sampled after the warm-up and at the end.
+#[test]
+fn three_hundred_new_shader_texts_keep_memory_flat() {
+    let gpu = support::gpu();
+    let dir = project_copy();
+    let t = dir.path();
+    let mut session = LiveSession::open(gpu, &t.join("pipelines/soak.ron"), (96, 54)).unwrap_or_else(|e| panic!("{e}"));
+    let shader = t.join("shaders/toon_lighting.wgsl");
+    let original = std::fs::read_to_string(&shader).expect("read");
+    assert!(original.contains(LIGHTING_RETURN), "the lighting shader's return line is where the test edits");
+    let save = |n: usize, session: &mut LiveSession| {
+        // A new constant every time: a new text, a new module and a new pipeline for the lighting pass.
+        let scale = format!("{:.6}", 1.0 - n as f64 * 1e-6);
+        let text = original
+            .replace(LIGHTING_RETURN, &LIGHTING_RETURN.replace("u.light_color", &format!("u.light_color * {scale}")));
+        std::fs::write(&shader, text).expect("write");
+        let ok = session.reload(gpu, std::slice::from_ref(&shader), Instant::now()).ok;
+        assert!(ok, "save {n}: {:?}", session.error);
+        session.run_frame(gpu, pipewright::gpu::TimingMode::Off).unwrap_or_else(|e| panic!("{e}"));
+    };
+    for n in 0..NEW_TEXT_WARM_UP {
+        save(n, &mut session);
+    }
+    gpu.wait_idle();
+    let start = rss_mib();
+    let mut samples = Vec::new();
+    for n in NEW_TEXT_WARM_UP..NEW_TEXT_WARM_UP + NEW_TEXTS {
+        save(n, &mut session);
+        if (n + 1 - NEW_TEXT_WARM_UP).is_multiple_of(50) {
+            gpu.wait_idle();
+            samples.push(format!("{:.1}", rss_mib()));
+        }
+    }
+    gpu.wait_idle();
+    let end = rss_mib();
+    let per_save_kib = (end - start) * 1024.0 / NEW_TEXTS as f64;
+    println!(
+        "{NEW_TEXTS} new shader texts after {NEW_TEXT_WARM_UP}: RSS {start:.1} → {end:.1} MiB ({per_save_kib:+.1} KiB \
+         per save); every 50: {samples:?}"
+    );
+    assert!(
+        per_save_kib <= NEW_TEXT_KIB_BOUND,
+        "RSS grew {per_save_kib:.1} KiB per new shader text (bound {NEW_TEXT_KIB_BOUND}): {samples:?}"
+    );
+}
+
+/// Most RSS may grow per new shader text on the CPU side alone (load, naga parse and validation, reflection,
+/// planning through one shader cache), KiB.
+const NEW_TEXT_COMPILE_KIB_BOUND: f64 = 4.0;
+
+/// The part of a new shader text's cost that is pipewright's own, without a device: loading the files, the shader
+/// cache (by path and text) and planning. A cache keyed by text that kept every text would grow here.
+#[test]
+fn three_hundred_new_shader_texts_compiled_without_a_device_keep_memory_flat() {
+    let dir = project_copy();
+    let t = dir.path();
+    let path = t.join("pipelines/soak.ron");
+    let shader = t.join("shaders/toon_lighting.wgsl");
+    let original = std::fs::read_to_string(&shader).expect("read");
+    let mut cache = pipewright::graph::ShaderCache::default();
+    let options = pipewright::graph::CompileOptions::new(96, 54);
+    let mut compile = |n: usize| {
+        let scale = format!("{:.6}", 1.0 - n as f64 * 1e-6);
+        let text = original
+            .replace(LIGHTING_RETURN, &LIGHTING_RETURN.replace("u.light_color", &format!("u.light_color * {scale}")));
+        std::fs::write(&shader, text).expect("write");
+        let pipeline = pipewright::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        pipeline.compile_with_cache(&options, &mut cache).unwrap_or_else(|e| panic!("{e}"));
+    };
+    for n in 0..NEW_TEXT_WARM_UP {
+        compile(n);
+    }
+    let start = rss_mib();
+    for n in NEW_TEXT_WARM_UP..NEW_TEXT_WARM_UP + NEW_TEXTS {
+        compile(n);
+    }
+    let per_save_kib = (rss_mib() - start) * 1024.0 / NEW_TEXTS as f64;
+    println!("{NEW_TEXTS} new shader texts compiled without a device: {per_save_kib:+.1} KiB per text");
+    assert!(per_save_kib <= NEW_TEXT_COMPILE_KIB_BOUND, "RSS grew {per_save_kib:.1} KiB per new text");
 }

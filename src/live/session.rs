@@ -15,7 +15,7 @@ use std::time::{Duration, Instant};
 use super::overlay::Overlay;
 use super::reload::{self, Built, ReloadDone, ReloadJob, SceneReuse};
 use crate::diag::Sources;
-use crate::gpu::{Executor, Gpu};
+use crate::gpu::{Executor, FrameTimings, Gpu, GpuError, TimingMode};
 use crate::graph::{Builtin, FieldSource, Plan, ShaderCache};
 use crate::scene::Scene;
 use crate::spec::{CameraSpec, PipelineSpec, SpecPath, UniformSpec};
@@ -95,6 +95,11 @@ pub struct LiveSession {
     pub reloads: u64,
     /// Counts executors swapped in (reloads, edits, resizes): tells a frame of the running one from an older one.
     generation: u64,
+    /// The changed files as the last good reload read them (see [`ReloadJob::running_read`]).
+    running_read: Vec<(PathBuf, reload::FileState)>,
+    /// Pipeline executions so far, all executors together ([`LiveSession::run_frame`]): a redraw that changes no
+    /// input of the pipeline runs none.
+    pub runs: u64,
 }
 
 impl LiveSession {
@@ -125,7 +130,22 @@ impl LiveSession {
             last_reload: None,
             reloads: 0,
             generation: 0,
+            runs: 0,
+            running_read: Vec::new(),
         })
+    }
+
+    /// Runs the pipeline once (counted in [`LiveSession::runs`]).
+    pub fn run_frame(&mut self, gpu: &Gpu, mode: TimingMode) -> Result<Option<FrameTimings>, GpuError> {
+        self.runs += 1;
+        self.executor.render_frame(gpu, mode)
+    }
+
+    /// Puts the camera back where the scene file has it (no scene: the executor's default).
+    pub fn reset_camera(&mut self) {
+        if let Some(scene) = &self.scene {
+            self.executor.set_camera(scene.camera);
+        }
     }
 
     /// The pipeline file.
@@ -196,7 +216,7 @@ impl LiveSession {
         let at = loaded.doc.tree.locate(&SpecPath::root().field("uniforms").key(name).field("value"));
         let written = text.get(at).unwrap_or("");
         match self.file.uniforms.get(name) {
-            Some(file) if super::save::same_at_precision(written, file, &value) => {
+            Some(file) if crate::spec::edit::same_at_precision(written, file, &value) => {
                 self.overlay.uniforms.remove(name);
             }
             _ => {
@@ -241,6 +261,7 @@ impl LiveSession {
             changed: self.dirty.iter().cloned().collect(),
             noticed,
             retry_window: reload::RETRY_WINDOW,
+            running_read: self.running_read.clone(),
         }
     }
 
@@ -253,11 +274,26 @@ impl LiveSession {
     /// scene's camera changed, the clock, and the uniform edits made meanwhile), else keeps the error.
     pub fn finish_reload(&mut self, done: ReloadDone) -> &ReloadOutcome {
         self.cache = done.cache;
+        if done.skipped {
+            // Those changes are what runs: nothing to count, swap or report.
+            for changed in &done.changed {
+                self.dirty.remove(changed);
+            }
+            let outcome = ReloadOutcome {
+                ok: true,
+                latency: Duration::ZERO,
+                rebuild: done.rebuild,
+                attempts: 0,
+                changed: done.changed,
+            };
+            return self.last_reload.get_or_insert(outcome);
+        }
         self.reloads += 1;
         // A failed reload's changes count again at the next one (its mesh may still be the old one).
         self.dirty.extend(done.changed.iter().cloned());
         self.attempt_files = done.files;
         let ok = done.result.is_ok();
+        self.running_read = if ok { done.read.clone() } else { Vec::new() };
         match done.result {
             Ok(built) => self.swap_in(built),
             Err(error) => {
@@ -443,10 +479,4 @@ pub fn apply_edit(passes: &mut Vec<crate::spec::PassSpec>, edit: &PassEdit) -> R
         }
     }
     Ok(())
-}
-
-/// Whether two paths name the same file (canonically, when both exist).
-pub fn same_file(a: &Path, b: &Path) -> bool {
-    let canon = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
-    a == b || canon(a) == canon(b)
 }

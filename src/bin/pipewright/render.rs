@@ -15,8 +15,12 @@ pub struct RenderArgs {
     /// The pipeline file.
     pub pipeline: PathBuf,
     /// Where to write: `.png`, `.exr` or `.npy` (a buffer: `.npy`, `.json`, `.csv`).
-    #[arg(short, long, required_unless_present = "out_dir", conflicts_with = "out_dir")]
+    #[arg(short, long, required_unless_present_any = ["out_dir", "probe"], conflicts_with = "out_dir")]
     pub output: Option<PathBuf>,
+    /// Print the pixel history of output pixel X,Y instead of writing a file: every texture's value after every
+    /// pass that writes it, from one frame.
+    #[arg(long, value_name = "X,Y", value_parser = pipewright::probe::parse_pixel, conflicts_with_all = ["output", "out_dir"])]
+    pub probe: Option<(u32, u32)>,
     /// Output size, WIDTHxHEIGHT in pixels.
     #[arg(long, default_value = "1280x720", value_parser = parse_size)]
     pub size: (u32, u32),
@@ -76,7 +80,11 @@ impl RenderArgs {
             timings,
             time,
             fps,
+            probe,
         } = self;
+        if let Some(at) = probe {
+            return probe_pixel(&pipeline, (&sets, scene.as_deref()), size, at, time);
+        }
         let clock = (time, fps.map_or(0.0, |fps| 1.0 / fps));
         let format = match format {
             FileFormatArg::Exr => output::TextureFile::Exr,
@@ -92,6 +100,21 @@ impl RenderArgs {
         let job = RenderJob { sets: &sets, scene: scene.as_deref(), frames, timings, clock };
         render(&pipeline, &saves, size, &job)
     }
+}
+
+/// `render --probe X,Y`: the pixel history table (see [`pipewright::probe`]).
+fn probe_pixel(
+    path: &Path,
+    (sets, scene): (&[String], Option<&Path>),
+    size: (u32, u32),
+    at: (u32, u32),
+    time: f32,
+) -> Result<(), Error> {
+    let pipeline = load_with_sets(path, sets, scene)?;
+    let gpu = Gpu::new()?;
+    let history = pipewright::probe::pixel_history(&gpu, &pipeline, size, at, |executor| executor.time = time)?;
+    outln!("{}", history.table());
+    Ok(())
 }
 
 /// `render --format`.
