@@ -456,7 +456,7 @@ const MAY_USE: &[(&str, &[&str])] = &[
     ("reference", &["fsio", "output", "scene", "spec"]),
     ("bench", &["crate", "fsio", "gpu", "graph", "output", "process", "reference", "scene", "spec", "texture_data"]),
     ("hard_cases", &["bench", "crate", "fsio", "gpu", "graph", "output", "scene", "spec", "texture_data"]),
-    ("live", &["crate", "diag", "fsio", "gpu", "graph", "output", "probe", "process", "scene", "spec"]),
+    ("live", &["crate", "diag", "fsio", "gpu", "graph", "output", "probe", "process", "scene", "spec", "texture_data"]),
 ];
 
 #[test]
