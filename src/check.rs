@@ -56,7 +56,7 @@ pub fn error_json(path: &Path, error: &Error) -> serde_json::Value {
     match error {
         Error::File(report) => json_entry(path, false, &report.sources, &report.diagnostics),
         other => serde_json::json!({
-            "file": path,
+            "file": path.to_string_lossy(),
             "ok": false,
             "diagnostics": [{"severity": "error", "message": other.to_string()}],
         }),
@@ -95,5 +95,6 @@ fn json_entry(path: &Path, ok: bool, sources: &Sources, diagnostics: &[Diagnosti
             })
         })
         .collect();
-    serde_json::json!({"file": path, "ok": ok, "diagnostics": items})
+    // `to_string_lossy`: serde_json refuses a path that is not UTF-8, and the report must still be written.
+    serde_json::json!({"file": path.to_string_lossy(), "ok": ok, "diagnostics": items})
 }

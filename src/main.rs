@@ -379,6 +379,8 @@ fn parse_fps(text: &str) -> Result<f32, String> {
 
 fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
+    pipewright::process::install_panic_hook();
+    pipewright::fsio::write::ignore_file_size_signal();
     let cli = Cli::parse();
     pipewright::diag::set_color_mode(match cli.color {
         ColorArg::Auto => pipewright::diag::ColorMode::Auto,

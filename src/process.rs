@@ -1,4 +1,5 @@
-//! The process's own resource figures: its CPU time and its resident memory.
+//! The process's own resource figures (its CPU time and its resident memory), and its panic handling: a panic in a
+//! third-party crate caught by [`catch_panic`] becomes an error without a backtrace.
 //!
 //! CPU time: on a CPU adapter (lavapipe) the "GPU" work runs on this process's threads, so the CPU time the
 //! process spends over a frame is the work the frame cost, and it moves far less than wall-clock timestamps when other
@@ -58,4 +59,39 @@ mod tests {
         let during = process_rss().expect("VmRSS");
         assert!(during >= before + (48 << 20), "{before} -> {during} bytes with 64 MiB held ({})", block[12345]);
     }
+}
+
+thread_local! {
+    /// Whether this thread is inside [`catch_panic`] (the panic hook then prints nothing: the panic becomes an error).
+    static CATCHING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Installs a panic hook that stays silent for panics [`catch_panic`] turns into errors (a third-party crate's bug
+/// reported as our error, not as a backtrace) and keeps the previous hook for every other panic. The CLI calls it
+/// once at start.
+pub fn install_panic_hook() {
+    let previous = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        if !CATCHING.with(std::cell::Cell::get) {
+            previous(info);
+        }
+    }));
+}
+
+/// Runs `work`, turning a panic inside it into `Err(message)` (the panic's own text). For calls into third-party
+/// crates (naga's backends, wgpu) whose bugs must not end the process.
+pub fn catch_panic<T>(work: impl FnOnce() -> T) -> Result<T, String> {
+    let was = CATCHING.with(|c| c.replace(true));
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(work));
+    CATCHING.with(|c| c.set(was));
+    result.map_err(|panic| panic_message(panic.as_ref()))
+}
+
+/// The text of a panic payload (`&str` or `String`; "no message" otherwise).
+pub fn panic_message(panic: &(dyn std::any::Any + Send)) -> String {
+    panic
+        .downcast_ref::<&str>()
+        .map(|s| (*s).to_owned())
+        .or_else(|| panic.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "no message".to_owned())
 }

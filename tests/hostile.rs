@@ -475,3 +475,7 @@ fn a_two_vertex_face_is_a_warning_with_its_line() {
     assert!(result.status.success(), "{stderr}");
     assert!(stderr.contains("m.obj:5: face with 2 vertices ignored"), "{stderr}");
 }
+
+#[cfg(unix)]
+#[path = "hostile/round_two.rs"]
+mod round_two;

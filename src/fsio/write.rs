@@ -109,6 +109,8 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
     let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir).map_err(|e| io(&e))?;
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    ignore_file_size_signal();
+    remove_stale_temps(dir, &name);
     let mut temp =
         tempfile::Builder::new().prefix(&format!(".{name}.")).suffix(".tmp").tempfile_in(dir).map_err(|e| io(&e))?;
     temp.write_all(bytes).and_then(|()| temp.flush()).map_err(|e| io(&e))?;
@@ -122,6 +124,47 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
 }
 
 /// What `File::create` gives under the usual umask 022 (a temporary file is 0600).
+/// A temporary file of ours this old is left from a write that never finished (the process was killed); the next
+/// write beside it removes it. Far longer than any write takes, so a write in progress keeps its file.
+pub const STALE_TEMP_AGE: std::time::Duration = std::time::Duration::from_secs(600);
+
+/// Removes `.NAME.XXXXXX.tmp` files (the names [`write_atomic`] and [`write_new`] give their temporary files) in
+/// `dir` older than [`STALE_TEMP_AGE`]. Best effort: a file that cannot be removed stays.
+fn remove_stale_temps(dir: &Path, name: &str) {
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    let prefix = format!(".{name}.");
+    for entry in entries.flatten() {
+        let file_name = entry.file_name();
+        let Some(random) = file_name.to_str().and_then(|n| n.strip_prefix(&prefix)?.strip_suffix(".tmp")) else {
+            continue;
+        };
+        // tempfile's default: six ASCII letters and digits.
+        if random.len() != 6 || !random.bytes().all(|b| b.is_ascii_alphanumeric()) {
+            continue;
+        }
+        let stale = entry.metadata().ok().filter(std::fs::Metadata::is_file).and_then(|m| m.modified().ok());
+        if stale.and_then(|modified| modified.elapsed().ok()).is_some_and(|age| age > STALE_TEMP_AGE) {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
+}
+
+/// Ignores SIGXFSZ (once per process): past `ulimit -f` a write then fails with EFBIG, and the temporary file is
+/// removed, instead of the signal killing the process with the file left behind. [`write_atomic`] and [`write_new`]
+/// call it; the CLI calls it at start, since the driver writes its shader cache before any output.
+pub fn ignore_file_size_signal() {
+    #[cfg(unix)]
+    {
+        static ONCE: std::sync::Once = std::sync::Once::new();
+        ONCE.call_once(|| {
+            // SAFETY: SIG_IGN installs no handler code; SIGXFSZ is a valid signal on every Unix.
+            unsafe {
+                libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+            }
+        });
+    }
+}
+
 #[cfg(unix)]
 fn default_permissions() -> Option<std::fs::Permissions> {
     use std::os::unix::fs::PermissionsExt;
@@ -183,6 +226,8 @@ pub fn write_new(
     bytes: &[u8],
 ) -> Result<PathBuf, WriteError> {
     let io = |path: &Path, e: &dyn std::fmt::Display| WriteError::Io { path: path.to_owned(), message: e.to_string() };
+    ignore_file_size_signal();
+    remove_stale_temps(dir, "pipewright");
     let mut temp =
         tempfile::Builder::new().prefix(".pipewright.").suffix(".tmp").tempfile_in(dir).map_err(|e| io(dir, &e))?;
     temp.write_all(bytes).and_then(|()| temp.flush()).map_err(|e| io(dir, &e))?;

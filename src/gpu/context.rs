@@ -39,6 +39,14 @@ pub enum GpuError {
         /// wgpu's message.
         reason: String,
     },
+    /// wgpu (or the shader backend it runs) panicked while creating an object; the panic's text.
+    #[error("the GPU layer failed while creating {what} (a panic inside wgpu or naga, caught: a bug there): {message}")]
+    Panicked {
+        /// Which object (its label: the pass and its shader).
+        what: String,
+        /// The panic's message.
+        message: String,
+    },
     /// Something the plan needs that this device cannot do.
     #[error("{0}")]
     Unsupported(String),
@@ -325,11 +333,14 @@ impl Gpu {
         })
     }
 
-    /// Runs `create` inside a validation error scope; a validation failure becomes [`GpuError::Validation`].
+    /// Runs `create` inside a validation error scope; a validation failure becomes [`GpuError::Validation`], and a
+    /// panic inside wgpu or its shader backend (naga's SPIR-V writer runs at pipeline creation) [`GpuError::Panicked`].
     pub fn scoped<T>(&self, what: &str, create: impl FnOnce(&wgpu::Device) -> T) -> Result<T, GpuError> {
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let value = create(&self.device);
-        match pollster::block_on(scope.pop()) {
+        let value = crate::process::catch_panic(|| create(&self.device));
+        let popped = pollster::block_on(scope.pop());
+        let value = value.map_err(|message| GpuError::Panicked { what: what.to_owned(), message })?;
+        match popped {
             None => Ok(value),
             Some(error) => Err(GpuError::Validation { what: what.to_owned(), reason: error_text(&error) }),
         }

@@ -4,6 +4,7 @@
 //!
 //! May use: `diag`, `spec` (to read files). Knows nothing of passes or GPUs.
 
+mod backend;
 mod glsl;
 #[cfg(test)]
 mod glsl_tests;
@@ -76,6 +77,18 @@ pub enum ShaderError {
         /// The causes beneath the message.
         notes: Vec<String>,
     },
+    /// naga's SPIR-V backend (what `render` runs on Vulkan) failed or panicked on a module that validated.
+    #[error("{message}")]
+    Backend {
+        /// `WGSL` or `GLSL`.
+        language: &'static str,
+        /// What failed, with the backend's own message.
+        message: String,
+        /// Where (the expression the backend names, else the shader).
+        labels: Vec<(Span, String)>,
+        /// Why `check` says so, and what to do.
+        notes: Vec<String>,
+    },
     /// A shader the runner cannot run where the pipeline puts it (a GLSL shader in a Scene pass).
     #[error("{message}")]
     Unsupported {
@@ -98,12 +111,23 @@ impl ShaderError {
             ShaderError::Include(error @ (IncludeError::Malformed { at } | IncludeError::Cycle { at, .. })) => {
                 Diagnostic::error().with_message(error.to_string()).with_labels(vec![diag::primary(at, "here")])
             }
+            ShaderError::Include(error @ IncludeError::TooDeep { at, .. }) => Diagnostic::error()
+                .with_message(error.to_string())
+                .with_labels(vec![diag::primary(at, "one level too deep")])
+                .with_notes(vec!["help: include the files from one common file instead of from each other".into()]),
+            ShaderError::Include(error @ IncludeError::TooLarge { at, .. }) => Diagnostic::error()
+                .with_message(error.to_string())
+                .with_labels(vec![diag::primary(at, "this include passes the limit")]),
             ShaderError::Parse { language, message, labels, notes } => Diagnostic::error()
                 .with_message(format!("{language} parse error: {message}"))
                 .with_labels(to_labels(labels))
                 .with_notes(notes.clone()),
             ShaderError::Validation { language, message, labels, notes } => Diagnostic::error()
                 .with_message(format!("{language} validation error: {message}"))
+                .with_labels(to_labels(labels))
+                .with_notes(notes.clone()),
+            ShaderError::Backend { language, message, labels, notes } => Diagnostic::error()
+                .with_message(format!("{language} backend error: {message}"))
                 .with_labels(to_labels(labels))
                 .with_notes(notes.clone()),
             ShaderError::Unsupported { message, at, label, help } => Diagnostic::error()
@@ -179,9 +203,13 @@ pub fn from_expanded(path: &Path, source: ExpandedSource, language: Language) ->
         let worker = std::thread::Builder::new()
             .name("naga".into())
             .stack_size(NAGA_STACK_BYTES)
-            .spawn_scoped(scope, || parse_and_validate(&source, language));
+            .spawn_scoped(scope, || crate::process::catch_panic(|| parse_and_validate(&source, language)));
         match worker {
-            Ok(handle) => handle.join().unwrap_or_else(|panic| Err(naga_panicked(&source, language, panic.as_ref()))),
+            Ok(handle) => match handle.join() {
+                Ok(Ok(front)) => front,
+                Ok(Err(panic)) => Err(naga_panicked(&source, language, panic)),
+                Err(panic) => Err(naga_panicked(&source, language, crate::process::panic_message(panic.as_ref()))),
+            },
             Err(error) => Err(ShaderError::Parse {
                 language: language.name(),
                 message: format!("cannot start the shader compiler thread: {error}"),
@@ -194,12 +222,7 @@ pub fn from_expanded(path: &Path, source: ExpandedSource, language: Language) ->
     Ok(Shader { path: path.to_path_buf(), language, source, module, interface })
 }
 
-fn naga_panicked(source: &ExpandedSource, language: Language, panic: &(dyn std::any::Any + Send)) -> ShaderError {
-    let what = panic
-        .downcast_ref::<&str>()
-        .map(|s| (*s).to_owned())
-        .or_else(|| panic.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "no message".to_owned());
+fn naga_panicked(source: &ExpandedSource, language: Language, what: String) -> ShaderError {
     ShaderError::Parse {
         language: language.name(),
         message: format!("naga panicked on this shader: {what}"),
@@ -228,6 +251,7 @@ fn parse_and_validate(source: &ExpandedSource, language: Language) -> Result<(na
         }
         ShaderError::Validation { language: language.name(), message: error.as_inner().to_string(), labels, notes }
     })?;
+    backend::check_spirv(source, language, &module, &info)?;
     let interface = reflect(&module, &info, &source.text, language);
     Ok((module, interface))
 }

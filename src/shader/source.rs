@@ -1,6 +1,7 @@
 //! `#include` expansion with a source map, so that naga's spans in the expanded text point back into the file and
 //! line they came from.
 
+use std::collections::HashSet;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
@@ -47,7 +48,35 @@ pub enum IncludeError {
         /// The directive that closes the cycle.
         at: Span,
     },
+    /// Includes nested deeper than [`MAX_INCLUDE_DEPTH`].
+    #[error("#include nested more than {limit} deep (from {root})")]
+    TooDeep {
+        /// [`MAX_INCLUDE_DEPTH`].
+        limit: usize,
+        /// The shader the chain starts at.
+        root: String,
+        /// The directive one level too deep.
+        at: Span,
+    },
+    /// The expanded text would pass [`MAX_EXPANDED_BYTES`].
+    #[error("#include expands the shader past {limit} bytes (this file would bring it to {total})")]
+    TooLarge {
+        /// [`MAX_EXPANDED_BYTES`].
+        limit: usize,
+        /// The size with this file pasted in.
+        total: usize,
+        /// The directive that names the file.
+        at: Span,
+    },
 }
+
+/// Deepest `#include` nesting a shader may have (the shader itself is level 0). Far past any hand-written shader,
+/// and it bounds the expander's recursion.
+pub const MAX_INCLUDE_DEPTH: usize = 128;
+
+/// Most bytes a shader may have once its includes are pasted in: one shader file's own cap
+/// ([`crate::fsio::FileKind::Shader`]), so that many small includes cost no more than one large file.
+pub const MAX_EXPANDED_BYTES: usize = 16 << 20;
 
 impl ExpandedSource {
     /// Maps a byte range of the expanded text back to a file span. A range that straddles pieces is cut to the piece
@@ -70,12 +99,26 @@ impl ExpandedSource {
     }
 }
 
-/// Reads `path` and pastes in its `#include "..."` files (each once; paths relative to the including file).
+/// Reads `path` and pastes in its `#include "..."` files (each once; paths relative to the including file), at most
+/// [`MAX_INCLUDE_DEPTH`] deep and [`MAX_EXPANDED_BYTES`] in all. Linear in the number of files and their size: each
+/// file is read and canonicalized once, and the files seen and the chain being expanded are sets.
 pub fn expand(sources: &Sources, path: &Path, named_at: Option<Span>) -> Result<ExpandedSource, IncludeError> {
     let mut out = ExpandedSource { text: String::new(), segments: Vec::new(), root: 0, files: Vec::new() };
-    let mut stack = Vec::new();
-    out.root = expand_into(sources, path, named_at, &mut out, &mut stack)?;
+    let mut walk = Walk::default();
+    out.root = expand_into(sources, path, named_at, &mut out, &mut walk)?;
     Ok(out)
+}
+
+/// What the expander knows while it walks: every file pasted in (canonical), and the chain of files being expanded.
+#[derive(Default)]
+struct Walk {
+    seen: HashSet<PathBuf>,
+    stack: Vec<PathBuf>,
+    on_stack: HashSet<PathBuf>,
+}
+
+fn canonical(path: &Path) -> PathBuf {
+    std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf())
 }
 
 fn expand_into(
@@ -83,11 +126,18 @@ fn expand_into(
     path: &Path,
     named_at: Option<Span>,
     out: &mut ExpandedSource,
-    stack: &mut Vec<PathBuf>,
+    walk: &mut Walk,
 ) -> Result<FileId, IncludeError> {
-    let (file, text) = read_source(sources, path, named_at)?;
-    let canonical = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
-    stack.push(canonical);
+    let (file, text) = read_source(sources, path, named_at.clone())?;
+    let total = out.text.len() + text.len();
+    if total > MAX_EXPANDED_BYTES {
+        let at = named_at.unwrap_or_else(|| Span::new(file, 0..0));
+        return Err(IncludeError::TooLarge { limit: MAX_EXPANDED_BYTES, total, at });
+    }
+    let own = canonical(path);
+    walk.seen.insert(own.clone());
+    walk.on_stack.insert(own.clone());
+    walk.stack.push(own.clone());
     out.files.push(path.to_path_buf());
     let dir = path.parent().unwrap_or(Path::new("."));
     let mut offset = 0;
@@ -103,16 +153,18 @@ fn expand_into(
         let directive = Span::new(file, directive_start..line_start + line.trim_end().len());
         let target = parse_quoted(rest).ok_or(IncludeError::Malformed { at: directive.clone() })?;
         let target_path = crate::spec::resolve(dir, target);
-        let canonical = std::fs::canonicalize(&target_path).unwrap_or_else(|_| target_path.clone());
-        if stack.contains(&canonical) {
-            let mut chain: Vec<String> = stack.iter().map(|p| file_name(p)).collect();
-            chain.push(file_name(&canonical));
-            stack.pop();
+        let target_canonical = canonical(&target_path);
+        if walk.on_stack.contains(&target_canonical) {
+            let mut chain: Vec<String> = walk.stack.iter().map(|p| file_name(p)).collect();
+            chain.push(file_name(&target_canonical));
             return Err(IncludeError::Cycle { chain: chain.join(" → "), at: directive });
         }
-        let already = out.files.iter().any(|f| std::fs::canonicalize(f).unwrap_or_else(|_| f.clone()) == canonical);
-        if !already {
-            expand_into(sources, &target_path, Some(directive), out, stack)?;
+        if !walk.seen.contains(&target_canonical) {
+            if walk.stack.len() > MAX_INCLUDE_DEPTH {
+                let root = walk.stack.first().map(|p| file_name(p)).unwrap_or_default();
+                return Err(IncludeError::TooDeep { limit: MAX_INCLUDE_DEPTH, root, at: directive });
+            }
+            expand_into(sources, &target_path, Some(directive), out, walk)?;
             if !out.text.ends_with('\n') {
                 out.text.push('\n');
             }
@@ -122,7 +174,8 @@ fn expand_into(
             push(out, file, line_start + line.len() - 1, "\n");
         }
     }
-    stack.pop();
+    walk.stack.pop();
+    walk.on_stack.remove(&own);
     Ok(file)
 }
 

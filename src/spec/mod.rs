@@ -204,6 +204,27 @@ pub fn parse_document<T: serde::de::DeserializeOwned>(
     Ok(Document { value, file, path: path.to_path_buf(), tree })
 }
 
+/// A pipeline file's parse error as a report; a scene file's own fields (`camera`, `objects`) where a pipeline's
+/// belong get a note saying what the file looks like and how to check it.
+fn pipeline_parse_report(error: SpecError, sources: &Sources, path: &Path) -> Report {
+    let scene_field = matches!(&error, SpecError::Ron { message, .. }
+        if message.contains("field named `camera`") || message.contains("field named `objects`"));
+    let mut report = error.into_report(sources);
+    if scene_field && let Some(first) = report.diagnostics.first_mut() {
+        first.notes.push(
+            "this looks like a scene file (`camera`, `objects`), not a pipeline file: `check` and `render` take a \
+             pipeline"
+                .to_owned(),
+        );
+        let name = path.file_name().map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned());
+        first.notes.push(format!(
+            "help: check a pipeline that names it (`scene: File(\"{name}\")`), or render a pipeline with it: \
+             `pipewright render PIPELINE.ron --scene {name}`"
+        ));
+    }
+    report
+}
+
 /// Loads a pipeline file and its scene file (if any). Shaders are loaded by the graph compiler.
 pub fn load_pipeline(path: &Path) -> Result<LoadedPipeline, Report> {
     let sources = Sources::new();
@@ -213,7 +234,8 @@ pub fn load_pipeline(path: &Path) -> Result<LoadedPipeline, Report> {
 /// [`load_pipeline`] into an existing registry.
 pub fn load_pipeline_into(sources: &Sources, path: &Path) -> Result<LoadedPipeline, Report> {
     let (file, text) = read_source_as(sources, path, None, FileKind::Pipeline).map_err(|e| e.into_report(sources))?;
-    let doc: Document<PipelineSpec> = parse_document(file, path, &text).map_err(|e| e.into_report(sources))?;
+    let doc: Document<PipelineSpec> =
+        parse_document(file, path, &text).map_err(|e| pipeline_parse_report(e, sources, path))?;
     let scene = match &doc.value.scene {
         None => None,
         Some(SceneRef::Inline(spec)) => Some(SceneSource {
