@@ -10,6 +10,7 @@ mod glsl;
 mod glsl_tests;
 pub mod language;
 mod locate;
+pub mod memory;
 pub mod nesting;
 pub mod reflect;
 pub mod source;
@@ -251,6 +252,7 @@ fn parse_and_validate(source: &ExpandedSource, language: Language) -> Result<(na
         }
         ShaderError::Validation { language: language.name(), message: error.as_inner().to_string(), labels, notes }
     })?;
+    memory::check_invocation_memory(source, &module)?;
     backend::check_spirv(source, language, &module, &info)?;
     let interface = reflect(&module, &info, &source.text, language);
     Ok((module, interface))

@@ -260,3 +260,46 @@ fn a_scene_file_given_as_a_pipeline_says_so() {
     assert!(stderr.contains("this looks like a scene file (`camera`, `objects`), not a pipeline file"), "{stderr}");
     assert!(stderr.contains("`scene: File(\"scene.ron\")`") && stderr.contains("--scene scene.ron"), "{stderr}");
 }
+
+/// Row 4: a function-local or private array past `MAX_INVOCATION_VARIABLE_BYTES` (render grew past 2 GiB or ran for
+/// minutes on `array<f32, 100000000>`) is a `check` error at its declaration; one at the cap passes.
+#[test]
+fn huge_function_and_private_arrays_are_refused_at_their_declaration() {
+    let cap = pipewright::shader::memory::MAX_INVOCATION_VARIABLE_BYTES;
+    let project = Project::new();
+    let shader = |declaration: &str, local: bool| {
+        let (global, body) = if local {
+            (String::new(), format!("    {declaration}\n"))
+        } else {
+            (format!("{declaration}\n"), String::new())
+        };
+        format!(
+            "{global}@fragment\nfn main(@location(0) uv: vec2<f32>) -> @location(0) vec4<f32> {{\n{body}    a[0] = uv.x;\n    \
+             return vec4<f32>(a[0], uv, 1.0);\n}}\n"
+        )
+    };
+    project.write("arr.ron", &Project::pipeline("arr.wgsl"));
+    for (declaration, local, line) in [
+        ("var a: array<f32, 100000000>;", true, 3),
+        ("var a: array<f32, 1000000>;", true, 3),
+        ("var<private> a: array<f32, 1000000>;", false, 1),
+    ] {
+        project.write("arr.wgsl", &shader(declaration, local));
+        let result = measured(&[os("check"), project.path("arr.ron").as_os_str()], None);
+        result.within(Duration::from_secs(30), CHECK_MEMORY);
+        assert_eq!(result.code, Some(1), "{declaration}: {}", result.stderr);
+        let kind = if local { "function-local" } else { "private" };
+        let expected = format!("{kind} variable `a` needs");
+        assert!(
+            result.stderr.contains(&expected) && result.stderr.contains(&format!("more than the {cap}")),
+            "{}",
+            result.stderr
+        );
+        assert!(result.stderr.contains(&format!("arr.wgsl:{line}:")), "{declaration}: {}", result.stderr);
+    }
+    let at_cap = format!("var a: array<f32, {}>;", cap / 4);
+    project.write("arr.wgsl", &shader(&at_cap, true));
+    let result = measured(&[os("check"), project.path("arr.ron").as_os_str()], None);
+    result.within(Duration::from_secs(30), CHECK_MEMORY);
+    assert_eq!(result.code, Some(0), "{}", result.stderr);
+}
