@@ -48,6 +48,8 @@ fn measured(args: &[&OsStr], file_size_limit: Option<u64>) -> Measured {
         }
     }
     let started = Instant::now();
+    // Reaped by `wait4` below (which gives its rusage); `Child::wait` would find it gone.
+    #[allow(clippy::zombie_processes)]
     let mut child = command.spawn().expect("start pipewright");
     let pid = i32::try_from(child.id()).expect("pid");
     let (out_reader, err_reader) =
@@ -64,6 +66,7 @@ fn measured(args: &[&OsStr], file_size_limit: Option<u64>) -> Measured {
         }
         if started.elapsed() > super::CASE_LIMIT {
             let _ = child.kill();
+            let _ = child.wait();
             panic!("{args:?} did not finish within {:?}", super::CASE_LIMIT);
         }
         std::thread::sleep(Duration::from_millis(10));
