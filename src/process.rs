@@ -79,7 +79,7 @@ pub fn install_panic_hook() {
 }
 
 /// Runs `work`, turning a panic inside it into `Err(message)` (the panic's own text). For calls into third-party
-/// crates (naga's backends, wgpu) whose bugs must not end the process.
+/// crates (naga's backends, the GPU layer's) whose bugs must not end the process.
 pub fn catch_panic<T>(work: impl FnOnce() -> T) -> Result<T, String> {
     let was = CATCHING.with(|c| c.replace(true));
     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(work));

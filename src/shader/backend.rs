@@ -1,8 +1,9 @@
-//! The backend `render` runs, run by `check` too: on Vulkan (the backend the runner uses on Linux) wgpu hands the
-//! validated naga module to naga's SPIR-V writer, which can fail, or panic, on a module naga's validator accepts
-//! (naga 30's GLSL front end with a vector component passed as an `inout` argument, `pMod1(q.z, 2.5)`: "Expression
-//! [N] is not cached!"). Each entry point is written as wgpu-hal writes it (overrides processed, one entry point per
-//! module); an error or a panic becomes a [`ShaderError::Backend`] at the expression it names, where it names one.
+//! The backend `render` runs, run by `check` too: on Vulkan (the backend the runner uses on Linux) the GPU layer
+//! hands the validated naga module to naga's SPIR-V writer, which can fail, or panic, on a module naga's validator
+//! accepts (naga 30's GLSL front end with a vector component passed as an `inout` argument, `pMod1(q.z, 2.5)`:
+//! "Expression [N] is not cached!"). Each entry point is written as the Vulkan layer writes it (overrides processed,
+//! one entry point per module); an error or a panic becomes a [`ShaderError::Backend`] at the expression it names,
+//! where it names one.
 
 use naga::valid::ModuleInfo;
 
