@@ -36,6 +36,18 @@ pub enum ShaderError {
         /// The causes beneath the message.
         notes: Vec<String>,
     },
+    /// naga's SPIR-V backend (what `render` runs on Vulkan) failed or panicked on a module that validated.
+    #[error("{message}")]
+    Backend {
+        /// `WGSL` or `GLSL`.
+        language: &'static str,
+        /// What failed, with the backend's own message.
+        message: String,
+        /// Where (the expression the backend names, else the shader).
+        labels: Vec<(Span, String)>,
+        /// Why `check` says so, and what to do.
+        notes: Vec<String>,
+    },
     /// A shader the runner cannot run where the pipeline puts it (a GLSL shader in a Scene pass).
     #[error("{message}")]
     Unsupported {
@@ -58,12 +70,23 @@ impl ShaderError {
             ShaderError::Include(error @ (IncludeError::Malformed { at } | IncludeError::Cycle { at, .. })) => {
                 Diagnostic::error().with_message(error.to_string()).with_labels(vec![diag::primary(at, "here")])
             }
+            ShaderError::Include(error @ IncludeError::TooDeep { at, .. }) => Diagnostic::error()
+                .with_message(error.to_string())
+                .with_labels(vec![diag::primary(at, "one level too deep")])
+                .with_notes(vec!["help: include the files from one common file instead of from each other".into()]),
+            ShaderError::Include(error @ IncludeError::TooLarge { at, .. }) => Diagnostic::error()
+                .with_message(error.to_string())
+                .with_labels(vec![diag::primary(at, "this include passes the limit")]),
             ShaderError::Parse { language, message, labels, notes } => Diagnostic::error()
                 .with_message(format!("{language} parse error: {message}"))
                 .with_labels(to_labels(labels))
                 .with_notes(notes.clone()),
             ShaderError::Validation { language, message, labels, notes } => Diagnostic::error()
                 .with_message(format!("{language} validation error: {message}"))
+                .with_labels(to_labels(labels))
+                .with_notes(notes.clone()),
+            ShaderError::Backend { language, message, labels, notes } => Diagnostic::error()
+                .with_message(format!("{language} backend error: {message}"))
                 .with_labels(to_labels(labels))
                 .with_notes(notes.clone()),
             ShaderError::Unsupported { message, at, label, help } => Diagnostic::error()

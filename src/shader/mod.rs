@@ -4,12 +4,14 @@
 //!
 //! May use: `diag`, `spec` (to read files). Knows nothing of passes or GPUs.
 
+mod backend;
 mod error;
 mod glsl;
 #[cfg(test)]
 mod glsl_tests;
 pub mod language;
 mod locate;
+pub mod memory;
 pub mod nesting;
 pub mod reflect;
 pub mod source;
@@ -95,9 +97,13 @@ pub fn from_expanded(path: &Path, source: ExpandedSource, language: Language) ->
         let worker = std::thread::Builder::new()
             .name("naga".into())
             .stack_size(NAGA_STACK_BYTES)
-            .spawn_scoped(scope, || parse_and_validate(&source, language));
+            .spawn_scoped(scope, || crate::process::catch_panic(|| parse_and_validate(&source, language)));
         match worker {
-            Ok(handle) => handle.join().unwrap_or_else(|panic| Err(naga_panicked(&source, language, panic.as_ref()))),
+            Ok(handle) => match handle.join() {
+                Ok(Ok(front)) => front,
+                Ok(Err(panic)) => Err(naga_panicked(&source, language, panic)),
+                Err(panic) => Err(naga_panicked(&source, language, crate::process::panic_message(panic.as_ref()))),
+            },
             Err(error) => Err(ShaderError::Parse {
                 language: language.name(),
                 message: format!("cannot start the shader compiler thread: {error}"),
@@ -110,12 +116,7 @@ pub fn from_expanded(path: &Path, source: ExpandedSource, language: Language) ->
     Ok(Shader { path: path.to_path_buf(), language, source, module, interface })
 }
 
-fn naga_panicked(source: &ExpandedSource, language: Language, panic: &(dyn std::any::Any + Send)) -> ShaderError {
-    let what = panic
-        .downcast_ref::<&str>()
-        .map(|s| (*s).to_owned())
-        .or_else(|| panic.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "no message".to_owned());
+fn naga_panicked(source: &ExpandedSource, language: Language, what: String) -> ShaderError {
     ShaderError::Parse {
         language: language.name(),
         message: format!("naga panicked on this shader: {what}"),
@@ -144,6 +145,8 @@ fn parse_and_validate(source: &ExpandedSource, language: Language) -> Result<(na
         }
         ShaderError::Validation { language: language.name(), message: error.as_inner().to_string(), labels, notes }
     })?;
+    memory::check_invocation_memory(source, &module)?;
+    backend::check_spirv(source, language, &module, &info)?;
     let interface = reflect(&module, &info, &source.text, language);
     Ok((module, interface))
 }
