@@ -74,6 +74,24 @@ pub enum Error {
     /// A bad command-line value (`--set`, `--size`, `--ao`, `--sweep`...).
     #[error("{0}")]
     Usage(String),
+    /// A `--set` value (or a sweep's setting of a uniform) the uniform refuses.
+    #[error(transparent)]
+    Uniform(#[from] spec::overrides::UniformError),
+    /// A `--sweep`/`--vary` that does not parse, or a point's settings that do not apply.
+    #[cfg(feature = "bench")]
+    #[error(transparent)]
+    Sweep(#[from] bench::sweep::SweepError),
+    /// Two images of different sizes were compared (AO against its reference, FLIP).
+    #[cfg(feature = "bench")]
+    #[error(transparent)]
+    Metric(#[from] bench::metrics::MetricError),
+    /// What a bench, figure or tune refuses (no texture of the name asked, no scene, nothing to tune...).
+    #[cfg(feature = "bench")]
+    #[error(transparent)]
+    Bench(#[from] bench::BenchError),
+    /// `pipewright new` / the built-in pipeline: no directory to write into.
+    #[error(transparent)]
+    Scaffold(#[from] scaffold::ScaffoldError),
     /// Timings taken under different conditions (adapter, driver, uniform binding, build) were to be compared.
     #[error(transparent)]
     MixedTimings(#[from] gpu::MixedConditions),
@@ -171,7 +189,7 @@ impl Pipeline {
 
     /// Overrides a uniform value (`--set name=value`).
     pub fn set_uniform(&mut self, name: &str, value: &str) -> Result<(), Error> {
-        spec::overrides::set_uniform(&mut self.loaded.doc.value, name, value).map_err(Error::Usage)
+        Ok(spec::overrides::set_uniform(&mut self.loaded.doc.value, name, value)?)
     }
 
     /// Checks the file against its shaders and plans it.

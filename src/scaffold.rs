@@ -26,11 +26,28 @@ pub const FILES: &[(&str, &str)] = &[
     ("shaders/outline_paper.wgsl", include_str!("../shaders/outline_paper.wgsl")),
 ];
 
+/// Why `pipewright new` (or the built-in pipeline's copy) found no directory to write into.
+#[derive(Debug, thiserror::Error)]
+pub enum ScaffoldError {
+    /// The directory asked for exists.
+    #[error("{} already exists; `new` writes only into a new directory", dir.display())]
+    Exists {
+        /// The directory.
+        dir: PathBuf,
+    },
+    /// Every candidate directory under `root` is taken.
+    #[error("no free directory for the built-in pipeline under {}", root.display())]
+    NoFreeDirectory {
+        /// Where the copy was to go.
+        root: PathBuf,
+    },
+}
+
 /// Writes the embedded project into `dir`, which must not exist yet (`pipewright new`). Returns the pipeline's
 /// path in it.
 pub fn new_project(dir: &Path) -> Result<PathBuf, Error> {
     if dir.exists() || dir.symlink_metadata().is_ok() {
-        return Err(Error::Usage(format!("{} already exists; `new` writes only into a new directory", dir.display())));
+        return Err(ScaffoldError::Exists { dir: dir.to_path_buf() }.into());
     }
     write_files(dir)?;
     Ok(dir.join(DEFAULT_PIPELINE))
@@ -82,7 +99,7 @@ pub fn embedded_project(root: &Path) -> Result<PathBuf, Error> {
         write_files(&dir)?;
         return Ok(dir);
     }
-    Err(Error::Usage(format!("no free directory for the built-in pipeline under {}", root.display())))
+    Err(ScaffoldError::NoFreeDirectory { root: root.to_path_buf() }.into())
 }
 
 /// `path` when it exists; when it is the default pipeline's relative path and missing (run from another

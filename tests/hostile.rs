@@ -404,7 +404,7 @@ fn montage_sizes_and_float_headers_are_checked() {
             bytes.extend_from_slice(&word.to_le_bytes());
         }
         bytes.extend_from_slice(&[0; 16]);
-        let error = pipewright::output::FloatBuffer::from_bytes(&bytes).expect_err("corrupt header");
+        let error = pipewright::output::FloatBuffer::from_bytes(&bytes).expect_err("corrupt header").to_string();
         assert!(error.contains("channels") || error.contains("needs"), "{error}");
     }
 }

@@ -8,6 +8,7 @@
 
 use std::path::PathBuf;
 
+use super::BenchError;
 use super::metrics::{AoError, ao_error};
 use crate::gpu::{Gpu, TextureData};
 use crate::graph::CompileOptions;
@@ -86,11 +87,10 @@ pub fn ao_figure(gpu: &Gpu, options: &FigureOptions) -> Result<AoFigure, Error> 
         let mut renderer = Renderer::new(gpu, &pipeline, plan)?;
         renderer.render(gpu, options.frames.max(1), false)?;
         let label = path.file_stem().map_or_else(|| path.display().to_string(), |s| s.to_string_lossy().into_owned());
-        let id = renderer
-            .executor
-            .plan()
-            .texture_by_name(&options.ao)
-            .ok_or_else(|| Error::Usage(format!("{label}: no texture named `{}`", options.ao)))?;
+        let id = renderer.executor.plan().texture_by_name(&options.ao).ok_or_else(|| BenchError::At {
+            label: label.clone(),
+            source: Box::new(BenchError::NoTexture { name: options.ao.clone() }),
+        })?;
         // An AO of another size (one that lighting upsamples itself) is shown and judged as lighting reads it.
         let data = renderer.executor.read(gpu, id)?.read_as_lighting(options.size);
         let reference = match &mut reference {
@@ -99,16 +99,17 @@ pub fn ao_figure(gpu: &Gpu, options: &FigureOptions) -> Result<AoFigure, Error> 
                 let scene = renderer
                     .executor
                     .scene()
-                    .ok_or_else(|| Error::Usage(format!("{label}: the pipeline draws no scene, so there is no AO")))?;
+                    .ok_or_else(|| BenchError::NoScene { label: label.clone(), to_judge: false })?;
                 let camera = reference_camera(&scene.camera, options.size, cull);
                 &*reference.insert(trace_ao(&reference_scene(scene)?, &camera, &options.params, options.progress))
             }
         };
         let ao: Vec<f32> = data.texels.iter().map(|t| t[0]).collect();
-        let error = ao_error(&ao, reference).map_err(|e| Error::Usage(format!("{label}: {e}")))?;
+        let error = ao_error(&ao, reference)
+            .map_err(|e| BenchError::At { label: label.clone(), source: Box::new(e.into()) })?;
         columns.push(FigureColumn { label, ao, error });
     }
-    let reference = reference.ok_or_else(|| Error::Usage("the figure needs at least one pipeline".into()))?;
+    let reference = reference.ok_or(BenchError::NoPipeline)?;
     Ok(AoFigure { columns, reference })
 }
 

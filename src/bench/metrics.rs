@@ -110,16 +110,47 @@ fn rms(pairs: &[(f64, f64)], f: impl Fn(f64) -> f64) -> f64 {
     (pairs.iter().map(|&(x, y)| (f(x) - y).powi(2)).sum::<f64>() / pairs.len() as f64).sqrt()
 }
 
+/// Why two images could not be compared: their sizes differ.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum MetricError {
+    /// The AO has another pixel count than the reference.
+    #[error("AO has {got} pixels, the reference {width}×{height} has {expected}")]
+    AoPixels {
+        /// Pixels of the AO.
+        got: usize,
+        /// Reference width.
+        width: u32,
+        /// Reference height.
+        height: u32,
+        /// Pixels of the reference.
+        expected: usize,
+    },
+    /// An RGB8 image of another size than `width × height`.
+    #[error("FLIP needs two {width}×{height} RGB8 images ({expected} bytes), got {reference} and {actual}")]
+    FlipBytes {
+        /// Width asked for.
+        width: u32,
+        /// Height asked for.
+        height: u32,
+        /// Bytes that size needs.
+        expected: usize,
+        /// Bytes of the reference.
+        reference: usize,
+        /// Bytes of the other image.
+        actual: usize,
+    },
+}
+
 /// Compares `ao` (row-major, the reference's size; one value a pixel) with `reference` over its geometry pixels.
-pub fn ao_error(ao: &[f32], reference: &ReferenceImage) -> Result<AoError, String> {
+pub fn ao_error(ao: &[f32], reference: &ReferenceImage) -> Result<AoError, MetricError> {
     let expected = reference.ao.len();
     if ao.len() != expected {
-        return Err(format!(
-            "AO has {} pixels, the reference {}×{} has {expected}",
-            ao.len(),
-            reference.width,
-            reference.height
-        ));
+        return Err(MetricError::AoPixels {
+            got: ao.len(),
+            width: reference.width,
+            height: reference.height,
+            expected,
+        });
     }
     let mut pairs = Vec::with_capacity(expected);
     let mut non_finite = 0;
@@ -221,14 +252,16 @@ pub fn flip_rgb8(
     actual: &[u8],
     width: u32,
     height: u32,
-) -> Result<(FlipStats, nv_flip::FlipImageFloat), String> {
+) -> Result<(FlipStats, nv_flip::FlipImageFloat), MetricError> {
     let expected = width as usize * height as usize * 3;
     if reference.len() != expected || actual.len() != expected {
-        return Err(format!(
-            "FLIP needs two {width}×{height} RGB8 images ({expected} bytes), got {} and {}",
-            reference.len(),
-            actual.len()
-        ));
+        return Err(MetricError::FlipBytes {
+            width,
+            height,
+            expected,
+            reference: reference.len(),
+            actual: actual.len(),
+        });
     }
     let r = nv_flip::FlipImageRgb8::with_data(width, height, reference);
     let a = nv_flip::FlipImageRgb8::with_data(width, height, actual);

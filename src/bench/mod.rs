@@ -5,6 +5,7 @@
 //!
 //! May use: everything below the front ends (`graph`, `gpu`, `scene`, `output`, `reference`).
 
+mod error;
 pub mod error_map;
 pub mod figure;
 pub mod metrics;
@@ -18,3 +19,5 @@ pub mod run;
 pub mod summary;
 pub mod sweep;
 pub mod tune;
+
+pub use error::BenchError;

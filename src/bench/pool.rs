@@ -2,6 +2,7 @@
 //! when there is one, else the whole set's), the train split's beside it, the per-scene list, and the "no AO" rows
 //! judged against the same references.
 
+use super::BenchError;
 use super::metrics::{AoError, ao_error};
 use super::point::{BenchPoint, NO_AO, SceneError, Split};
 use super::references::{ReferenceKey, References};
@@ -51,9 +52,9 @@ pub(super) fn no_ao_rows(used: &[(ReferenceKey, Split)], references: &References
         let mut judged = Vec::new();
         for (key, split) in used.iter().filter(|(k, _)| k.size == *size) {
             let Some(reference) = references.get(key) else {
-                return Err(Error::Usage(format!("the reference {} was not kept", key.label())));
+                return Err(BenchError::NotKept { label: key.label() }.into());
             };
-            let error = ao_error(&vec![1.0; reference.ao.len()], reference).map_err(Error::Usage)?;
+            let error = ao_error(&vec![1.0; reference.ao.len()], reference)?;
             let mut row = BenchPoint::no_ao(error);
             row.per_scene = vec![SceneError { scene: key.name.clone(), split: *split, error }];
             judged.push(row);

@@ -4,6 +4,7 @@
 //! OBJ does), the image size, the samples per pixel, the radius, the seed and the primary rays' culling, plus a
 //! version of the tracer. A cache file that cannot be read back at that size is traced again and replaced.
 
+use crate::bench::BenchError;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -127,9 +128,8 @@ pub fn key_of(
             hash.write(file.to_string_lossy().as_bytes());
             continue;
         }
-        let bytes = fsio::read_bytes(file, fsio::FileKind::Obj).map_err(|source| {
-            Error::Usage(format!("cannot read {} to key its reference: {}", file.display(), source.reason()))
-        })?;
+        let bytes = fsio::read_bytes(file, fsio::FileKind::Obj)
+            .map_err(|source| BenchError::Key { file: file.clone(), reason: source.reason().to_string() })?;
         hash.write(&(bytes.len() as u64).to_le_bytes());
         hash.write(&bytes);
     }

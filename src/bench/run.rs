@@ -7,6 +7,7 @@
 
 use std::path::{Path, PathBuf};
 
+use super::BenchError;
 use super::metrics::{AoError, ao_error, flip_rgb8};
 use super::point::{BenchPoint, SceneError, Split};
 use super::pool::{no_ao_rows, pool_scenes};
@@ -110,15 +111,15 @@ pub fn configure(options: &BenchOptions) -> Result<Vec<(Point, Pipeline)>, Error
     for path in &options.pipelines {
         loaded.push((path.clone(), crate::load(path)?));
     }
-    let points = sweep::points(&loaded, &options.sweeps).map_err(Error::Usage)?;
+    let points = sweep::points(&loaded, &options.sweeps)?;
     let mut configured = Vec::new();
     for point in points {
         let mut pipeline = loaded
             .iter()
             .find(|(p, _)| p == &point.pipeline)
             .map(|(_, p)| p.clone())
-            .ok_or_else(|| Error::Usage(format!("sweep point {} names a pipeline not loaded", point.label())))?;
-        sweep::apply(&mut pipeline, &point.settings).map_err(Error::Usage)?;
+            .ok_or_else(|| BenchError::NotLoaded { label: point.label() })?;
+        sweep::apply(&mut pipeline, &point.settings)?;
         configured.push((point, pipeline));
     }
     Ok(configured)
@@ -285,7 +286,7 @@ fn prepare(
     let output = renderer.read_output(gpu)?;
     let label = point.label();
 
-    let no_scene = || Error::Usage(format!("{label}: the pipeline draws no scene, so there is no AO to judge"));
+    let no_scene = || BenchError::NoScene { label: label.to_owned(), to_judge: true };
     let scene = renderer.executor.scene().ok_or_else(no_scene)?;
     let source = pipeline.loaded.scene.as_ref().ok_or_else(no_scene)?;
     let key = reference_key(pipeline, source, scene, size, options, cull)?;
@@ -325,7 +326,7 @@ fn prepare(
     };
     let flip = match fed_ground_truth(gpu, fed, &options.ao, size, reference) {
         Ok(Some(truth)) => {
-            let (stats, _) = flip_rgb8(&rgb8(&truth), &rgb8(&output), size.0, size.1).map_err(Error::Usage)?;
+            let (stats, _) = flip_rgb8(&rgb8(&truth), &rgb8(&output), size.0, size.1)?;
             Some(stats)
         }
         Ok(None) => None,
@@ -409,7 +410,8 @@ fn judge(
     notes: &mut Vec<String>,
 ) -> Result<AoError, Error> {
     let values: Vec<f32> = ao.texels.iter().map(|t| t[0]).collect();
-    let error = ao_error(&values, reference).map_err(|e| Error::Usage(format!("{label}: `{name}`: {e}")))?;
+    let error = ao_error(&values, reference)
+        .map_err(|e| BenchError::At { label: format!("{label}: `{name}`"), source: Box::new(e.into()) })?;
     if error.non_finite > 0 {
         notes.push(format!("{label}: `{name}` has {} NaN or infinite geometry pixels (left out)", error.non_finite));
     }
@@ -432,7 +434,7 @@ fn read_ao(
         probe.read_output(gpu)?
     } else {
         let plan = renderer.executor.plan();
-        let id = plan.texture_by_name(name).ok_or_else(|| Error::Usage(format!("no texture named `{name}`")))?;
+        let id = plan.texture_by_name(name).ok_or_else(|| BenchError::NoTexture { name: name.to_owned() })?;
         renderer.executor.read(gpu, id)?
     };
     Ok(data)
@@ -464,7 +466,7 @@ fn without_ao(pipeline: &Pipeline, ao: &str, size: (u32, u32)) -> Result<Option<
         return Ok(None);
     }
     let Some(texture) = spec.textures.get_mut(name) else {
-        return Err(Error::Usage(format!("no texture named `{name}`")));
+        return Err(BenchError::NoTexture { name: name.to_owned() }.into());
     };
     texture.init = Some(TextureInit::Constant([1.0; 4]));
     for pass in &mut spec.passes {
@@ -483,7 +485,7 @@ fn without_ao(pipeline: &Pipeline, ao: &str, size: (u32, u32)) -> Result<Option<
 fn ao_passes(plan: &Plan, fed: Option<&Plan>, ao: &str) -> Result<Vec<String>, Error> {
     let Some(fed) = fed else {
         let name = ao.split('@').next().unwrap_or(ao);
-        let id = plan.texture_by_name(name).ok_or_else(|| Error::Usage(format!("no texture named `{name}`")))?;
+        let id = plan.texture_by_name(name).ok_or_else(|| BenchError::NoTexture { name: name.to_owned() })?;
         return Ok(plan.passes.iter().filter(|p| p.writes.contains(&id)).map(|p| p.name.clone()).collect());
     };
     let kept: Vec<&str> = fed.passes.iter().map(|p| p.name.as_str()).collect();
@@ -503,16 +505,18 @@ fn fed_ground_truth(
         return Ok(None);
     };
     let name = ao.split('@').next().unwrap_or(ao);
-    let id = plan.texture_by_name(name).ok_or_else(|| Error::Usage(format!("no texture named `{name}`")))?;
+    let id = plan.texture_by_name(name).ok_or_else(|| BenchError::NoTexture { name: name.to_owned() })?;
     if plan.textures[id.0].physical.is_empty() {
         return Ok(None);
     }
     let texture_size = plan.textures[id.0].size;
     if texture_size != size {
-        return Err(Error::Usage(format!(
-            "`{name}` is {}×{}, the reference {}×{}: the reference cannot stand in for it",
-            texture_size.0, texture_size.1, size.0, size.1
-        )));
+        return Err(BenchError::StandInSize {
+            name: name.to_owned(),
+            texture: [texture_size.0, texture_size.1],
+            reference: [size.0, size.1],
+        }
+        .into());
     }
     let mut renderer = Renderer::new(gpu, &fed, plan)?;
     renderer.executor.upload(gpu, id, &reference.ao_texels())?;

@@ -17,6 +17,76 @@ pub const FRAMES: &str = "frames";
 /// The most frames a point may render before it is judged (bounded time).
 pub const MAX_FRAMES: u32 = 1024;
 
+/// Why a `--sweep` was refused, or a point's settings could not be applied.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// No `=`.
+    #[error("expected NAME=a,b,c in `--sweep {text}` (e.g. ssao_samples=4,8)")]
+    Form {
+        /// The sweep as written (without its `STEM:`).
+        text: String,
+    },
+    /// No name, or no value.
+    #[error("`--sweep {text}` needs a name and at least one value")]
+    Empty {
+        /// The sweep as written (without its `STEM:`).
+        text: String,
+    },
+    /// A `scale` value outside (0, 8].
+    #[error("scale `{value}` must be a number in (0, 8]")]
+    Scale {
+        /// The value as written.
+        value: String,
+    },
+    /// A `frames` value outside 1..=[`MAX_FRAMES`].
+    #[error("frames `{value}` must be a whole number in 1..={MAX_FRAMES}")]
+    Frames {
+        /// The value as written.
+        value: String,
+    },
+    /// A `PASS.repeat` sweep value that is not a whole number.
+    #[error("`{name}` value `{value}` must be a whole number (0 disables the pass)")]
+    Repeat {
+        /// `PASS.repeat`.
+        name: String,
+        /// The value as written.
+        value: String,
+    },
+    /// A `PASS.repeat` setting that is not a whole number.
+    #[error("`{name}` value `{value}` is not a whole number")]
+    NotWhole {
+        /// `PASS.repeat`.
+        name: String,
+        /// The value as written.
+        value: String,
+    },
+    /// A `PASS.repeat` setting for a pass the file lacks.
+    #[error("no pass named `{pass}`")]
+    NoPass {
+        /// The pass.
+        pass: String,
+    },
+    /// A uniform setting the uniform refuses.
+    #[error(transparent)]
+    Uniform(#[from] crate::spec::overrides::UniformError),
+    /// The sweep applies to no pipeline file.
+    #[error("no pipeline{scope} has `{name}` (a uniform, PASS.repeat, `scale` or `frames`)")]
+    NoFile {
+        /// ` among files named `STEM`` when scoped, else empty.
+        scope: String,
+        /// The sweep's name.
+        name: String,
+    },
+    /// A point's settings failed on one file.
+    #[error("{}: {source}", path.display())]
+    InFile {
+        /// The pipeline file.
+        path: PathBuf,
+        /// Why.
+        source: Box<SweepError>,
+    },
+}
+
 /// What a sweep varies.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Axis {
@@ -47,7 +117,7 @@ pub struct Sweep {
 }
 
 /// Parses `NAME=a,b,c`.
-pub fn parse_sweep(text: &str) -> Result<Sweep, String> {
+pub fn parse_sweep(text: &str) -> Result<Sweep, SweepError> {
     let (only, rest) = match text.split_once('=').map(|(head, _)| head.split_once(':')) {
         Some(Some((stem, _))) => (Some(stem.trim().to_owned()), &text[stem.len() + 1..]),
         _ => (None, text),
@@ -57,34 +127,32 @@ pub fn parse_sweep(text: &str) -> Result<Sweep, String> {
     Ok(sweep)
 }
 
-fn parse_unscoped(text: &str) -> Result<Sweep, String> {
-    let (name, values) = text
-        .split_once('=')
-        .ok_or_else(|| format!("expected NAME=a,b,c in `--sweep {text}` (e.g. ssao_samples=4,8)"))?;
+fn parse_unscoped(text: &str) -> Result<Sweep, SweepError> {
+    let (name, values) = text.split_once('=').ok_or_else(|| SweepError::Form { text: text.to_owned() })?;
     let name = name.trim().to_owned();
     let values: Vec<String> = values.split(',').map(|v| v.trim().to_owned()).filter(|v| !v.is_empty()).collect();
     if name.is_empty() || values.is_empty() {
-        return Err(format!("`--sweep {text}` needs a name and at least one value"));
+        return Err(SweepError::Empty { text: text.to_owned() });
     }
     let axis = if name == SCALE {
         for v in &values {
             match v.parse::<f32>() {
                 Ok(s) if s.is_finite() && s > 0.0 && s <= 8.0 => {}
-                _ => return Err(format!("scale `{v}` must be a number in (0, 8]")),
+                _ => return Err(SweepError::Scale { value: v.clone() }),
             }
         }
         Axis::Scale
     } else if name == FRAMES {
         for v in &values {
             if !v.parse::<u32>().is_ok_and(|f| (1..=MAX_FRAMES).contains(&f)) {
-                return Err(format!("frames `{v}` must be a whole number in 1..={MAX_FRAMES}"));
+                return Err(SweepError::Frames { value: v.clone() });
             }
         }
         Axis::Frames
     } else if let Some(pass) = name.strip_suffix(".repeat") {
         for v in &values {
             if v.parse::<u32>().is_err() {
-                return Err(format!("`{name}` value `{v}` must be a whole number (0 disables the pass)"));
+                return Err(SweepError::Repeat { name, value: v.clone() });
             }
         }
         Axis::Repeat(pass.to_owned())
@@ -121,23 +189,24 @@ impl Point {
 
 /// Applies a point's settings other than `scale` and `frames` (which are not in the file) to a freshly loaded
 /// pipeline.
-pub fn apply(pipeline: &mut Pipeline, settings: &[(String, String)]) -> Result<(), String> {
+pub fn apply(pipeline: &mut Pipeline, settings: &[(String, String)]) -> Result<(), SweepError> {
     for (name, value) in settings {
         if name == SCALE || name == FRAMES {
             continue;
         }
         if let Some(pass) = name.strip_suffix(".repeat") {
-            let repeat: u32 = value.parse().map_err(|_| format!("`{name}` value `{value}` is not a whole number"))?;
+            let repeat: u32 =
+                value.parse().map_err(|_| SweepError::NotWhole { name: name.clone(), value: value.clone() })?;
             let spec = &mut pipeline.loaded.doc.value;
             let found = spec.passes.iter_mut().find(|p| p.common.name == pass);
-            let common = &mut found.ok_or_else(|| format!("no pass named `{pass}`"))?.common;
+            let common = &mut found.ok_or_else(|| SweepError::NoPass { pass: pass.to_owned() })?.common;
             // 0 disables the pass; any other count runs it that many times, enabling a pass the file disables.
             common.enabled = repeat > 0;
             if repeat > 0 {
                 common.repeat = repeat;
             }
         } else {
-            pipeline.set_uniform(name, value).map_err(|e| e.to_string())?;
+            crate::spec::overrides::set_uniform(&mut pipeline.loaded.doc.value, name, value)?;
         }
     }
     Ok(())
@@ -159,14 +228,11 @@ fn applies(path: &std::path::Path, pipeline: &Pipeline, sweep: &Sweep) -> bool {
 /// Every point: for each pipeline, the file as written, then the cross product of the crossed sweeps that apply to
 /// it (a sweep naming a uniform or pass the file lacks is left out for that file), then each value of each
 /// uncrossed sweep alone, without points equal to the file as written or to each other. Fails when a value is invalid for a file, or a sweep applies to no file.
-pub fn points(pipelines: &[(PathBuf, Pipeline)], sweeps: &[Sweep]) -> Result<Vec<Point>, String> {
+pub fn points(pipelines: &[(PathBuf, Pipeline)], sweeps: &[Sweep]) -> Result<Vec<Point>, SweepError> {
     for sweep in sweeps {
         if !pipelines.iter().any(|(path, p)| applies(path, p, sweep)) {
             let scope = sweep.only.as_ref().map(|s| format!(" among files named `{s}`")).unwrap_or_default();
-            return Err(format!(
-                "no pipeline{scope} has `{}` (a uniform, PASS.repeat, `scale` or `frames`)",
-                sweep.name
-            ));
+            return Err(SweepError::NoFile { scope, name: sweep.name.clone() });
         }
     }
     let mut out = Vec::new();
@@ -192,7 +258,8 @@ pub fn points(pipelines: &[(PathBuf, Pipeline)], sweeps: &[Sweep]) -> Result<Vec
         combos.insert(0, Vec::new());
         for settings in combos {
             let mut variant = pipeline.clone();
-            apply(&mut variant, &settings).map_err(|e| format!("{}: {e}", path.display()))?;
+            apply(&mut variant, &settings)
+                .map_err(|e| SweepError::InFile { path: path.clone(), source: Box::new(e) })?;
             let value = |name: &str| settings.iter().find(|(k, _)| k == name).map(|(_, v)| v.as_str());
             let scale = value(SCALE).and_then(|v| v.parse::<f32>().ok()).unwrap_or(1.0);
             let frames = value(FRAMES).and_then(|v| v.parse::<u32>().ok()).unwrap_or(1);
@@ -293,12 +360,13 @@ mod tests {
 
     #[test]
     fn a_sweep_no_file_has_is_an_error_and_out_of_range_values_are_refused() {
-        assert!(points(&[paper()], &[parse_sweep("nope=1").unwrap()]).unwrap_err().contains("no pipeline has"));
-        let elsewhere = points(&[paper()], &[parse_sweep("other:ssao_samples=4").unwrap()]).unwrap_err();
+        let nowhere = points(&[paper()], &[parse_sweep("nope=1").unwrap()]).unwrap_err().to_string();
+        assert!(nowhere.contains("no pipeline has"), "{nowhere}");
+        let elsewhere = points(&[paper()], &[parse_sweep("other:ssao_samples=4").unwrap()]).unwrap_err().to_string();
         assert!(elsewhere.contains("among files named `other`"), "{elsewhere}");
         let here = points(&[paper()], &[parse_sweep("ssao_toon:ssao_samples=4").unwrap()]).unwrap();
         assert_eq!(here.len(), 2);
-        let error = points(&[paper()], &[parse_sweep("ssao_samples=64").unwrap()]).unwrap_err();
+        let error = points(&[paper()], &[parse_sweep("ssao_samples=64").unwrap()]).unwrap_err().to_string();
         assert!(error.contains("ssao_samples"), "{error}");
     }
 }

@@ -66,7 +66,7 @@ impl Contract {
         let path: PathBuf = root.join(CONTRACT_FILE);
         let failed = |reason: String| HardCaseError::Contract { path: path.clone(), reason };
         let text = crate::fsio::read_text(&path, crate::fsio::FileKind::Scene).map_err(|e| failed(e.to_string()))?;
-        Self::parse(&text).map_err(failed)
+        Self::parse(&text).map_err(|e| failed(e.to_string()))
     }
 
     /// The known property covering a failure of `check` on `scene` by a pipeline whose plan runs `shaders`, if any.
@@ -75,9 +75,25 @@ impl Contract {
     }
 
     /// Parses the contract's RON text; the error names line and column.
-    pub fn parse(text: &str) -> Result<Self, String> {
-        ron::from_str(text).map_err(|e| format!("{}:{}: {}", e.span.start.line, e.span.start.col, e.code))
+    pub fn parse(text: &str) -> Result<Self, ContractSyntax> {
+        ron::from_str(text).map_err(|e| ContractSyntax {
+            line: e.span.start.line,
+            column: e.span.start.col,
+            message: e.code.to_string(),
+        })
     }
+}
+
+/// Where and why the contract's RON does not parse.
+#[derive(Debug, thiserror::Error)]
+#[error("{line}:{column}: {message}")]
+pub struct ContractSyntax {
+    /// 1-based line.
+    pub line: usize,
+    /// 1-based column.
+    pub column: usize,
+    /// RON's message.
+    pub message: String,
 }
 
 #[cfg(test)]
@@ -104,7 +120,8 @@ mod tests {
             "(ao: \"ao\", ao_range: [], shaded: \"lit\", view_depth: \"d\", length_uniforms: [], \
              known_properties: [], albedo: \"x\")",
         )
-        .expect_err("unknown field");
+        .expect_err("unknown field")
+        .to_string();
         assert!(error.starts_with("1:") && error.contains("albedo"), "{error}");
     }
 }

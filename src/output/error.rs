@@ -48,6 +48,45 @@ pub enum OutputError {
         /// The file.
         path: PathBuf,
         /// What is wrong with it.
-        reason: String,
+        reason: FloatBufferError,
+    },
+}
+
+/// Why bytes are not a float buffer, or two float buffers cannot be compared ([`super::FloatBuffer`]).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum FloatBufferError {
+    /// Shorter than the header, or not starting with the magic.
+    #[error("not a pipewright float buffer (bad magic)")]
+    Magic,
+    /// A channel count outside 1 to 4.
+    #[error("the header says {channels} channels; a float buffer has 1 to 4")]
+    Channels {
+        /// The count the header gives.
+        channels: u32,
+    },
+    /// The file's length is not what its header's shape needs.
+    #[error("{width}×{height}×{channels} needs {needed} bytes, file has {actual}")]
+    Length {
+        /// Width from the header.
+        width: u32,
+        /// Height from the header.
+        height: u32,
+        /// Channels from the header.
+        channels: u32,
+        /// Bytes the shape needs, in words (`more than 2^64` when it overflows).
+        needed: String,
+        /// Bytes the file has.
+        actual: usize,
+    },
+    /// Two buffers of different width, height or channel count were compared.
+    #[error(
+        "shape changed: golden {}×{}×{}, render {}×{}×{}",
+        golden[0], golden[1], golden[2], render[0], render[1], render[2]
+    )]
+    Shape {
+        /// Width, height and channels of the golden.
+        golden: [u32; 3],
+        /// Width, height and channels of the render.
+        render: [u32; 3],
     },
 }

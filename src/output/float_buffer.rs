@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use super::error::OutputError;
+use super::error::{FloatBufferError, OutputError};
 use crate::texture_data::TextureData;
 
 /// A read-back texture stored losslessly: magic `PWF32\0\0\0` (8 bytes), then width, height and channel count as
@@ -44,15 +44,15 @@ impl FloatBuffer {
     }
 
     /// Parses (see the type's doc).
-    pub fn from_bytes(bytes: &[u8]) -> Result<Self, String> {
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, FloatBufferError> {
         if bytes.len() < 20 || &bytes[..8] != FLOAT_MAGIC {
-            return Err("not a pipewright float buffer (bad magic)".into());
+            return Err(FloatBufferError::Magic);
         }
         let word =
             |i: usize| u32::from_le_bytes([bytes[8 + 4 * i], bytes[9 + 4 * i], bytes[10 + 4 * i], bytes[11 + 4 * i]]);
         let (width, height, channels) = (word(0), word(1), word(2));
         if !(1..=4).contains(&channels) {
-            return Err(format!("the header says {channels} channels; a float buffer has 1 to 4"));
+            return Err(FloatBufferError::Channels { channels });
         }
         let needed = u64::from(width)
             .checked_mul(u64::from(height))
@@ -61,7 +61,7 @@ impl FloatBuffer {
             .and_then(|n| n.checked_add(20));
         if needed != Some(bytes.len() as u64) {
             let needed = needed.map_or_else(|| "more than 2^64".to_owned(), |n| n.to_string());
-            return Err(format!("{width}×{height}×{channels} needs {needed} bytes, file has {}", bytes.len()));
+            return Err(FloatBufferError::Length { width, height, channels, needed, actual: bytes.len() });
         }
         let values = bytes[20..].chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
         Ok(Self { width, height, channels, values })
@@ -80,12 +80,12 @@ impl FloatBuffer {
 
     /// RMSE and largest absolute difference against `other` (same shape), NaN-aware: a NaN on one side only counts
     /// as an infinite error.
-    pub fn rmse(&self, other: &Self) -> Result<(f64, f64), String> {
+    pub fn rmse(&self, other: &Self) -> Result<(f64, f64), FloatBufferError> {
         if (self.width, self.height, self.channels) != (other.width, other.height, other.channels) {
-            return Err(format!(
-                "shape changed: golden {}×{}×{}, render {}×{}×{}",
-                self.width, self.height, self.channels, other.width, other.height, other.channels
-            ));
+            return Err(FloatBufferError::Shape {
+                golden: [self.width, self.height, self.channels],
+                render: [other.width, other.height, other.channels],
+            });
         }
         let mut sum = 0.0f64;
         let mut max = 0.0f64;

@@ -16,7 +16,7 @@ pub mod table;
 #[cfg(test)]
 mod tests;
 
-pub use error::OutputError;
+pub use error::{FloatBufferError, OutputError};
 pub use float_buffer::FloatBuffer;
 pub use mapping::{Mapping, auto_mapping, png_bytes, save_png, to_rgba8, write_png};
 pub use rgb8::Rgb8;

@@ -38,6 +38,12 @@ pub enum ReferenceError {
         /// Its triangles.
         object_triangles: u64,
     },
+    /// A float buffer read back as a reference has other than the 4 channels one is written with.
+    #[error("a reference has 4 channels (ao, depth, coverage, error), this file {channels}")]
+    Channels {
+        /// The buffer's channel count.
+        channels: u32,
+    },
 }
 
 fn gib(bytes: u64) -> String {

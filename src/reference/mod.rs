@@ -104,12 +104,9 @@ impl ReferenceImage {
     }
 
     /// Reads back what [`ReferenceImage::to_float_buffer`] wrote.
-    pub fn from_float_buffer(buffer: &FloatBuffer) -> Result<Self, String> {
+    pub fn from_float_buffer(buffer: &FloatBuffer) -> Result<Self, ReferenceError> {
         if buffer.channels != 4 {
-            return Err(format!(
-                "a reference has 4 channels (ao, depth, coverage, error), this file {}",
-                buffer.channels
-            ));
+            return Err(ReferenceError::Channels { channels: buffer.channels });
         }
         let channel = |c: usize| buffer.values.chunks_exact(4).map(|t| t[c]).collect::<Vec<f32>>();
         Ok(Self {

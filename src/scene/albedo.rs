@@ -32,7 +32,9 @@ pub(super) fn load(
         let span = source.span(&at.field("albedo"));
         Report::single(
             sources,
-            Diagnostic::error().with_message(message).with_labels(vec![diag::primary(&span, "this albedo texture")]),
+            Diagnostic::error()
+                .with_message(message.to_string())
+                .with_labels(vec![diag::primary(&span, "this albedo texture")]),
         )
     })?;
     files.push(full);

@@ -4,6 +4,49 @@
 use crate::limits::DeviceLimits;
 use crate::mesh::{AttributeNeeds, MeshData, ProceduralMesh};
 
+/// A mesh whose GPU buffers would pass the device's buffer limit.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum LimitError {
+    /// A procedural mesh, judged from its parameters.
+    #[error(
+        "this {kind} needs an index or vertex buffer of up to {bytes} bytes ({which}), above the {limit}-byte buffer \
+         limit of {device}"
+    )]
+    Procedural {
+        /// The shape's kind (`sphere`, `plane`...).
+        kind: &'static str,
+        /// Bytes of its largest buffer, at most.
+        bytes: u64,
+        /// `index buffer` or `vertex buffer`.
+        which: &'static str,
+        /// The device's buffer limit in bytes.
+        limit: u64,
+        /// The device, in words.
+        device: String,
+    },
+    /// A built or loaded mesh.
+    #[error(
+        "mesh `{name}` needs a {bytes}-byte {which} ({vertices} vertices, {triangles} triangles), above the \
+         {limit}-byte buffer limit of {device}"
+    )]
+    Mesh {
+        /// The mesh's name.
+        name: String,
+        /// Bytes of its largest buffer.
+        bytes: u64,
+        /// Which buffer.
+        which: &'static str,
+        /// Vertices.
+        vertices: usize,
+        /// Triangles.
+        triangles: usize,
+        /// The device's buffer limit in bytes.
+        limit: u64,
+        /// The device, in words.
+        device: String,
+    },
+}
+
 /// Bytes of the largest GPU buffer `mesh` needs (one vertex buffer per attribute, one index buffer), and which.
 pub fn largest_buffer(mesh: &MeshData, needs: AttributeNeeds) -> (u64, &'static str) {
     let vertices = mesh.positions.len() as u64;
@@ -20,7 +63,7 @@ pub fn largest_buffer(mesh: &MeshData, needs: AttributeNeeds) -> (u64, &'static 
 
 /// An error message when a procedural mesh's buffers could pass `limits.max_buffer_bytes`, from its parameters
 /// alone (before building it).
-pub fn check_procedural(mesh: &ProceduralMesh, limits: &DeviceLimits) -> Result<(), String> {
+pub fn check_procedural(mesh: &ProceduralMesh, limits: &DeviceLimits) -> Result<(), LimitError> {
     let (vertices, indices) = mesh.count_bounds();
     // Positions (and normals) take 12 bytes a vertex, UVs 8: the largest vertex buffer is 12 bytes a vertex.
     let per_vertex = 12;
@@ -32,26 +75,28 @@ pub fn check_procedural(mesh: &ProceduralMesh, limits: &DeviceLimits) -> Result<
     if bytes <= limits.max_buffer_bytes {
         return Ok(());
     }
-    Err(format!(
-        "this {} needs an index or vertex buffer of up to {bytes} bytes ({which}), above the {}-byte buffer limit of {}",
-        mesh.kind(),
-        limits.max_buffer_bytes,
-        limits.describe()
-    ))
+    Err(LimitError::Procedural {
+        kind: mesh.kind(),
+        bytes,
+        which,
+        limit: limits.max_buffer_bytes,
+        device: limits.describe(),
+    })
 }
 
 /// An error message when a buffer of `mesh` would pass `limits.max_buffer_bytes`.
-pub fn check_mesh(mesh: &MeshData, needs: AttributeNeeds, limits: &DeviceLimits) -> Result<(), String> {
+pub fn check_mesh(mesh: &MeshData, needs: AttributeNeeds, limits: &DeviceLimits) -> Result<(), LimitError> {
     let (bytes, which) = largest_buffer(mesh, needs);
     if bytes <= limits.max_buffer_bytes {
         return Ok(());
     }
-    Err(format!(
-        "mesh `{}` needs a {bytes}-byte {which} ({} vertices, {} triangles), above the {}-byte buffer limit of {}",
-        mesh.name,
-        mesh.positions.len(),
-        mesh.indices.len() / 3,
-        limits.max_buffer_bytes,
-        limits.describe()
-    ))
+    Err(LimitError::Mesh {
+        name: mesh.name.clone(),
+        bytes,
+        which,
+        vertices: mesh.positions.len(),
+        triangles: mesh.indices.len() / 3,
+        limit: limits.max_buffer_bytes,
+        device: limits.describe(),
+    })
 }

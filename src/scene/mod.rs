@@ -153,7 +153,7 @@ pub fn build_scene_within(
                 let loaded: Vec<MeshData> = match &object.mesh {
                     MeshSpec::Obj { path, crease_degrees } => {
                         let full = mesh_path(&source.dir, path)
-                            .map_err(|message| error(at.field("mesh"), message, "this mesh"))?;
+                            .map_err(|e| error(at.field("mesh"), e.to_string(), "this mesh"))?;
                         mesh_files.push(full.clone());
                         let options = ObjOptions { needs, crease_degrees: *crease_degrees };
                         let obj = crate::mesh::load_obj(&full, &options)
@@ -165,14 +165,15 @@ pub fn build_scene_within(
                     MeshSpec::Procedural(procedural) => {
                         if let Some(limits) = limits {
                             limits::check_procedural(procedural, limits)
-                                .map_err(|e| error(at.field("mesh"), e, "this mesh"))?;
+                                .map_err(|e| error(at.field("mesh"), e.to_string(), "this mesh"))?;
                         }
                         vec![procedural.build(needs).map_err(|e| error(at.field("mesh"), e.to_string(), "this mesh"))?]
                     }
                 };
                 if let Some(limits) = limits {
                     for mesh in &loaded {
-                        limits::check_mesh(mesh, needs, limits).map_err(|e| error(at.field("mesh"), e, "this mesh"))?;
+                        limits::check_mesh(mesh, needs, limits)
+                            .map_err(|e| error(at.field("mesh"), e.to_string(), "this mesh"))?;
                     }
                 }
                 let ids: Vec<MeshId> = loaded
@@ -331,15 +332,23 @@ fn mesh_file_error(sources: &Sources, mesh: diag::Span, error: crate::mesh::Mesh
     )
 }
 
-pub(crate) fn mesh_path(dir: &std::path::Path, path: &str) -> Result<std::path::PathBuf, String> {
+/// A mesh path under `models/` with no models folder set.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "`{prefix}` needs the environment variable PIPEWRIGHT_MODELS set to the shared models folder \
+     (e.g. PIPEWRIGHT_MODELS=../shared/models)"
+)]
+pub struct ModelsUnset {
+    /// The prefix that names the shared models folder.
+    pub prefix: &'static str,
+}
+
+pub(crate) fn mesh_path(dir: &std::path::Path, path: &str) -> Result<std::path::PathBuf, ModelsUnset> {
     let Some(rest) = path.strip_prefix(MODELS_PREFIX) else {
         return Ok(crate::spec::resolve(dir, path));
     };
     match std::env::var_os("PIPEWRIGHT_MODELS") {
         Some(models) if !models.is_empty() => Ok(crate::spec::resolve(std::path::Path::new(&models), rest)),
-        _ => Err(format!(
-            "`{MODELS_PREFIX}` needs the environment variable PIPEWRIGHT_MODELS set to the shared models folder \
-             (e.g. PIPEWRIGHT_MODELS=../shared/models)"
-        )),
+        _ => Err(ModelsUnset { prefix: MODELS_PREFIX }),
     }
 }

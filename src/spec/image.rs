@@ -17,6 +17,24 @@ use crate::fsio::FileKind;
 /// 8192² image is 1 GiB of f32 texels, held twice while converting.
 pub const MAX_IMAGE_SIDE: u32 = 8192;
 
+/// Why an image file could not be read or decoded.
+#[derive(Debug, thiserror::Error)]
+pub enum ImageError {
+    /// The bounded reader refused the file.
+    #[error(transparent)]
+    Read(#[from] crate::fsio::ReadError),
+    /// The `image` crate could not guess the format or decode it.
+    #[error("cannot {action} {}: {reason}", path.display())]
+    Codec {
+        /// `read` or `decode`.
+        action: &'static str,
+        /// The file.
+        path: PathBuf,
+        /// The codec's message.
+        reason: String,
+    },
+}
+
 /// A decoded image: row-major RGBA texels, top row first.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ImageTexels {
@@ -36,17 +54,20 @@ pub fn srgb_to_linear(c: f32) -> f32 {
 }
 
 /// Reads and decodes `path` (see the module docs); `srgb` decodes the colour channels to linear.
-pub fn decode_image(path: &Path, srgb: bool) -> Result<ImageTexels, String> {
-    let bytes = crate::fsio::read_bytes(path, FileKind::Image).map_err(|e| e.to_string())?;
+pub fn decode_image(path: &Path, srgb: bool) -> Result<ImageTexels, ImageError> {
+    let bytes = crate::fsio::read_bytes(path, FileKind::Image)?;
+    let codec = |action: &'static str| {
+        move |e: image::ImageError| ImageError::Codec { action, path: path.to_owned(), reason: e.to_string() }
+    };
     let mut reader = image::ImageReader::new(Cursor::new(bytes))
         .with_guessed_format()
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        .map_err(|e| ImageError::Codec { action: "read", path: path.to_owned(), reason: e.to_string() })?;
     let mut limits = image::Limits::default();
     limits.max_image_width = Some(MAX_IMAGE_SIDE);
     limits.max_image_height = Some(MAX_IMAGE_SIDE);
     limits.max_alloc = Some(1 << 30);
     reader.limits(limits);
-    let decoded = reader.decode().map_err(|e| format!("cannot decode {}: {e}", path.display()))?;
+    let decoded = reader.decode().map_err(codec("decode"))?;
     let rgba = decoded.into_rgba32f();
     let (width, height) = rgba.dimensions();
     let texels = rgba

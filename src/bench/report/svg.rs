@@ -24,22 +24,34 @@ const LOG_SPAN: f64 = 10.0;
 pub fn plot_svg(points: &[BenchPoint], path: &Path, title: &str) -> Result<(), crate::Error> {
     // Drawn into memory, then written atomically: a failed plot never leaves a truncated file.
     let mut svg = String::new();
-    draw_svg(points, path, title, &mut svg).map_err(|reason| crate::output::OutputError::Image {
+    draw_svg(points, path, title, &mut svg).map_err(|e| crate::output::OutputError::Image {
         action: "draw",
         path: path.to_path_buf(),
-        reason,
+        reason: e.reason,
     })?;
     Ok(crate::fsio::write_atomic(path, svg.as_bytes())?)
 }
 
-fn draw_svg(points: &[BenchPoint], path: &Path, title: &str, svg: &mut String) -> Result<(), String> {
+/// Why plotters could not draw the chart (its message).
+#[derive(Debug, thiserror::Error)]
+#[error("{reason}")]
+struct DrawError {
+    /// The plotters error, in words.
+    reason: String,
+}
+
+fn drawing(e: impl std::fmt::Display) -> DrawError {
+    DrawError { reason: e.to_string() }
+}
+
+fn draw_svg(points: &[BenchPoint], path: &Path, title: &str, svg: &mut String) -> Result<(), DrawError> {
     let skipped = unplottable(points);
     let drawn: Vec<usize> = (0..points.len()).filter(|&i| !skipped.contains(&i) && !points[i].is_no_ao).collect();
     let measured = points.iter().filter(|p| !p.is_no_ao).count();
     let no_ao = points.iter().find(|p| p.is_no_ao).map(|p| p.ao.rmse).filter(|e| e.is_finite());
 
     let root = SVGBackend::with_string(svg, PLOT_SIZE).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    root.fill(&WHITE).map_err(drawing)?;
     let (chart_area, footer) = root.split_vertically(PLOT_SIZE.1 - FOOTER_PX);
 
     let mut note = if measured == 0 {
@@ -61,9 +73,7 @@ fn draw_svg(points: &[BenchPoint], path: &Path, title: &str, svg: &mut String) -
     if cpu_timed > 0 {
         let _ = write!(note, " {cpu_timed} timed without GPU timestamps: compare with care.");
     }
-    footer
-        .draw(&Text::new(note, (12, 6), ("sans-serif", 16).into_font().color(&BLACK.mix(0.75))))
-        .map_err(|e| e.to_string())?;
+    footer.draw(&Text::new(note, (12, 6), ("sans-serif", 16).into_font().color(&BLACK.mix(0.75)))).map_err(drawing)?;
 
     let xs: Vec<f64> = drawn.iter().map(|&i| points[i].gpu_ms).collect();
     let ys: Vec<f64> = drawn.iter().map(|&i| points[i].ao.rmse).chain(no_ao).collect();
@@ -79,7 +89,7 @@ fn draw_svg(points: &[BenchPoint], path: &Path, title: &str, svg: &mut String) -
     } else {
         plot.draw(&chart_area, padded_linear(x_lo, x_hi), y_range, "GPU time per frame (ms)")?;
     }
-    root.present().map_err(|e| format!("writing {}: {e}", path.display()))
+    root.present().map_err(|e| DrawError { reason: format!("writing {}: {e}", path.display()) })
 }
 
 fn min_max(values: &[f64]) -> Option<(f64, f64)> {
@@ -123,12 +133,12 @@ impl Plot<'_> {
         x_range: X,
         y_range: Range<f64>,
         x_desc: &str,
-    ) -> Result<(), String>
+    ) -> Result<(), DrawError>
     where
         X: AsRangedCoord<Value = f64>,
         X::CoordDescType: ValueFormatter<f64>,
     {
-        let err = |e: DrawingAreaErrorKind<_>| e.to_string();
+        let err = |e: DrawingAreaErrorKind<_>| drawing(e);
         let mut chart = ChartBuilder::on(area)
             .caption(self.title, ("sans-serif", 28))
             .margin(16)

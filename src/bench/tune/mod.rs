@@ -10,6 +10,7 @@
 pub mod search;
 pub mod space;
 
+use crate::bench::BenchError;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -144,7 +145,7 @@ pub trait Observer {
 pub fn tune(gpu: &Gpu, options: &TuneOptions, observer: &mut dyn Observer) -> Result<Tuned, Error> {
     let base = crate::load(&options.pipeline)?;
     if options.train.is_empty() {
-        return Err(Error::Usage("tune needs at least one train scene".into()));
+        return Err(BenchError::NoTrainScene.into());
     }
     let mut references = References::new(options.reference_cache.clone());
     let loud = bench_options(options, &options.train, options.progress);
@@ -152,12 +153,11 @@ pub fn tune(gpu: &Gpu, options: &TuneOptions, observer: &mut dyn Observer) -> Re
     let plan = base.compile(&CompileOptions::new(options.size.0, options.size.1))?.plan;
     let (dims, notes) = space::dims(&base, &plan, &options.ao, &file.ao_passes);
     if dims.is_empty() {
-        return Err(Error::Usage(format!(
-            "nothing to tune in {}: its AO passes ({}) read no uniform with both `min` and `max`, none repeats over \
-             its own output, and the AO texture has no `size: Relative(..)`",
-            options.pipeline.display(),
-            file.ao_passes.join(", ")
-        )));
+        return Err(BenchError::NothingToTune {
+            pipeline: options.pipeline.clone(),
+            passes: file.ao_passes.join(", "),
+        }
+        .into());
     }
     let first = evaluation(1, Vec::new(), Ok(file), options.budget_ms, None);
     observer.searching(&dims, options.evaluations.max(1));
@@ -267,7 +267,7 @@ fn evaluate(
 ) -> Result<BenchPoint, Error> {
     let point = Point { pipeline: path.to_path_buf(), settings: settings.to_vec(), scale: 1.0, frames: 1 };
     let result = run_configured(gpu, &[(point, pipeline.clone())], bench, references)?;
-    result.points.into_iter().find(|p| !p.is_no_ao).ok_or_else(|| Error::Usage("the bench measured no point".into()))
+    result.points.into_iter().find(|p| !p.is_no_ao).ok_or(BenchError::NoPoint.into())
 }
 
 /// The file as written and the chosen point on the validation split, timed in the same rounds.
@@ -288,7 +288,7 @@ fn judge_validation(
     let mut points = run_configured(gpu, &configured, &bench, references)?.points.into_iter();
     match (points.next(), points.next()) {
         (Some(file), Some(chosen)) => Ok((file, chosen)),
-        _ => Err(Error::Usage("the validation bench measured fewer than two points".into())),
+        _ => Err(BenchError::FewValidationPoints.into()),
     }
 }
 
@@ -300,7 +300,7 @@ fn tuned_text(base: &Pipeline, tuned: &Pipeline, settings: &[(String, String)]) 
     let spec = &tuned.loaded.doc.value;
     let values: Vec<(String, UniformSpec)> =
         settings.iter().filter_map(|(name, _)| spec.uniforms.get(name).map(|u| (name.clone(), u.clone()))).collect();
-    let failed = |reason: String| Error::Usage(format!("cannot edit {}: {reason}", doc.path.display()));
+    let failed = |reason: String| BenchError::Edit { path: doc.path.clone(), reason };
     let edited = crate::spec::edit::edit_text(&text, &doc.path, &spec.passes, &values).map_err(failed)?;
     let scales: Vec<(String, f32)> = settings
         .iter()
@@ -310,7 +310,7 @@ fn tuned_text(base: &Pipeline, tuned: &Pipeline, settings: &[(String, String)]) 
     let reread: Document<PipelineSpec> =
         crate::spec::parse_document(0, &doc.path, &edited).map_err(|e| failed(e.to_string()))?;
     if reread.value != *spec {
-        return Err(failed("the edited text does not read back as the tuned values".into()));
+        return Err(failed("the edited text does not read back as the tuned values".into()).into());
     }
     Ok(edited)
 }

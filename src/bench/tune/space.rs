@@ -6,6 +6,7 @@
 //! bench counts as the AO's cost (`BenchPoint::ao_passes`). Nothing else is touched: lighting and outline uniforms,
 //! which the AO error cannot see, stay as written.
 
+use crate::bench::BenchError;
 use crate::bench::sweep;
 use crate::graph::{FieldSource, Plan};
 use crate::spec::{PipelineSpec, SizeSpec, UniformSpec};
@@ -212,14 +213,13 @@ fn same_as_file(dim: &Dim, value: &str, file: &PipelineSpec) -> bool {
 pub fn apply(base: &Pipeline, settings: &[(String, String)]) -> Result<Pipeline, Error> {
     let mut pipeline = base.clone();
     let (scales, others): (Vec<_>, Vec<_>) = settings.iter().cloned().partition(|(name, _)| name.ends_with(".scale"));
-    sweep::apply(&mut pipeline, &others).map_err(Error::Usage)?;
+    sweep::apply(&mut pipeline, &others)?;
     for (name, value) in scales {
         let texture = name.trim_end_matches(".scale");
         let scale: f32 =
-            value.parse().map_err(|_| Error::Usage(format!("`{name}` value `{value}` is not a number")))?;
+            value.parse().map_err(|_| BenchError::NotANumber { name: name.clone(), value: value.clone() })?;
         let spec = &mut pipeline.loaded.doc.value;
-        let found =
-            spec.textures.get_mut(texture).ok_or_else(|| Error::Usage(format!("no texture named `{texture}`")))?;
+        let found = spec.textures.get_mut(texture).ok_or_else(|| BenchError::NoTexture { name: texture.to_owned() })?;
         found.size = Some(SizeSpec::Relative(scale));
     }
     Ok(pipeline)

@@ -96,7 +96,7 @@ impl BenchArgs {
             .collect();
         let set = scene_set.map(|path| pipewright::spec::scene_set::load_scene_set(&path)).transpose();
         match (parsed, set) {
-            (Err(e), _) => Err(Error::Usage(e)),
+            (Err(e), _) => Err(Error::Sweep(e)),
             (_, Err(report)) => Err(Error::File(report)),
             (Ok(parsed), Ok(set)) => {
                 let baseline = baseline.unwrap_or_else(|| pipelines[0].clone());

@@ -119,7 +119,7 @@ pub fn load_with_sets(path: &Path, sets: &[String], scene: Option<&Path>) -> Res
         pipeline.replace_scene(scene)?;
     }
     for set in sets {
-        let (name, value) = pipewright::spec::overrides::parse_assignment(set).map_err(Error::Usage)?;
+        let (name, value) = pipewright::spec::overrides::parse_assignment(set)?;
         pipeline.set_uniform(&name, &value)?;
     }
     Ok(pipeline)
