@@ -5,19 +5,7 @@
 // what a far sample adds from a depth prefilter chain (gtao_chain.wgsl, with its texture and uniforms;
 // gtao_prefiltered.wgsl), or -2 where there is none (gtao_no_chain.wgsl: gtao.wgsl, gtao_temporal.wgsl).
 
-const PI: f32 = 3.14159265358979;
-const HALF_PI: f32 = 1.57079632679490;
-
-// A 4x4 ordered (Bayer) pattern in [0, 1): the slice rotation of a pixel, so every 4x4 block covers 16 rotations.
-fn bayer4(p: vec2<u32>) -> f32 {
-    let m = array<f32, 16>(0.0, 8.0, 2.0, 10.0, 12.0, 4.0, 14.0, 6.0, 3.0, 11.0, 1.0, 9.0, 15.0, 7.0, 13.0, 5.0);
-    return (m[(p.y % 4u) * 4u + (p.x % 4u)] + 0.5) / 16.0;
-}
-
-// Interleaved gradient noise (Jimenez 2014) in [0, 1): the step jitter.
-fn gradient_noise(p: vec2<f32>) -> f32 {
-    return fract(52.9829189 * fract(dot(p, vec2<f32>(0.06711056, 0.00583715))));
-}
+#include "slice_pattern.wgsl"
 
 // The cos(theta) of the surface point at G-buffer texel `qt` and view depth `z` if it counts for the horizon (see
 // `march`), else -2. `carried`: a point from the prefilter chain, tested against `side` and `max_slant` (its

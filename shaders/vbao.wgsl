@@ -84,20 +84,8 @@ struct Params {
 @group(0) @binding(2) var back_depth: texture_2d<f32>;
 @group(0) @binding(3) var ao: texture_storage_2d<r32float, write>;
 
-const PI: f32 = 3.14159265358979;
-const HALF_PI: f32 = 1.57079632679490;
+#include "slice_pattern.wgsl"
 const TAU: f32 = 6.28318530717959;
-
-// A 4x4 ordered (Bayer) pattern in [0, 1): the slice rotation of a pixel, so every 4x4 block covers 16 rotations.
-fn bayer4(p: vec2<u32>) -> f32 {
-    let m = array<f32, 16>(0.0, 8.0, 2.0, 10.0, 12.0, 4.0, 14.0, 6.0, 3.0, 11.0, 1.0, 9.0, 15.0, 7.0, 13.0, 5.0);
-    return (m[(p.y % 4u) * 4u + (p.x % 4u)] + 0.5) / 16.0;
-}
-
-// Interleaved gradient noise (Jimenez 2014) in [0, 1): the step jitter.
-fn gradient_noise(p: vec2<f32>) -> f32 {
-    return fract(52.9829189 * fract(dot(p, vec2<f32>(0.06711056, 0.00583715))));
-}
 
 // What one slice needs to turn a point into its sector: the slice frame (v, e), the projected unit normal n_p, gamma
 // and its sine and cosine, C at the lower edge and 1 / (C(edge1) - C(edge0)).
