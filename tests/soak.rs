@@ -356,8 +356,7 @@ fn three_hundred_new_shader_texts_keep_memory_flat() {
     for n in 0..NEW_TEXT_WARM_UP {
         save(n, &mut session);
     }
-    gpu.wait_idle();
-    let start = rss_mib();
+    let (counters, start) = (settled_counters(), rss_mib());
     let mut samples = Vec::new();
     for n in NEW_TEXT_WARM_UP..NEW_TEXT_WARM_UP + NEW_TEXTS {
         save(n, &mut session);
@@ -366,8 +365,11 @@ fn three_hundred_new_shader_texts_keep_memory_flat() {
             samples.push(format!("{:.1}", rss_mib()));
         }
     }
-    gpu.wait_idle();
-    let end = rss_mib();
+    let (after, end) = (settled_counters(), rss_mib());
+    // Every object wgpu-hal created for the old texts was destroyed again (the pipeline cache is full and evicts one
+    // pipeline per new one): what RSS still gains is kept inside the driver after `vkDestroyPipeline` (heaptrack
+    // puts every growing allocation below wgpu-hal's `create_render_pipeline`, docs/live.md).
+    assert_eq!(after, counters, "the driver layer holds exactly the objects it held after the warm-up");
     let per_save_kib = (end - start) * 1024.0 / NEW_TEXTS as f64;
     println!(
         "{NEW_TEXTS} new shader texts after {NEW_TEXT_WARM_UP}: RSS {start:.1} → {end:.1} MiB ({per_save_kib:+.1} KiB \
