@@ -77,6 +77,7 @@ struct Params {
     vbao_step_power: f32,
     vbao_min_elevation: f32,
     vbao_link_slope: f32,
+    vbao_max_thickness: f32,
 }
 
 @group(0) @binding(0) var<uniform> u: Params;
@@ -172,7 +173,10 @@ fn sample_interval(front: vec3<f32>, df: vec3<f32>, back: f32, p: vec3<f32>, s: 
     const NONE = vec2<f32>(1.0, 0.0);
     let z = -front.z;
     let front_len = length(front);
-    let to_back = select(u.vbao_thickness, (back - z) * front_len / max(z, 1e-30), back > z);
+    // A measured thickness is capped at vbao_max_thickness: behind the near wall of an open shell the nearest back
+    // face is its far wall, and the hollow between them is open (see the header).
+    let measured = min((back - z) * front_len / max(z, 1e-30), max(u.vbao_max_thickness, 0.0));
+    let to_back = select(u.vbao_thickness, measured, back > z);
     let seg = front * (max(to_back, 1e-6 * length(p)) / max(front_len, 1e-30));
     // front + l * seg within the ball: |df + l seg|^2 <= R^2, a quadratic in l.
     let radius = max(u.vbao_radius, 0.0);

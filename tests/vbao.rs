@@ -219,3 +219,58 @@ fn thin_plates_above_a_floor_occlude_only_what_is_behind_them() {
     assert!(skill >= 0.9, "skill {skill}");
     assert!(thick >= 2.0 * vbao, "a 4-unit-thick sheet ({thick}) should err far more than a thin one ({vbao})");
 }
+
+/// The raw AO (`ao@vbao`) of vbao_toon.ron at 160 × 90 on `scene` with the uniforms `sets`; `no_back_faces` disables
+/// the `backfaces` pass and starts `back_depth` at 0 (no back face under any pixel).
+fn raw_vbao(scene: &Path, sets: &[(&str, &str)], no_back_faces: bool) -> Vec<f32> {
+    let gpu = support::gpu();
+    let mut pipeline = pipewright::load(&root().join("pipelines/vbao_toon.ron")).unwrap_or_else(|e| panic!("{e}"));
+    for (name, value) in sets {
+        pipeline.set_uniform(name, value).unwrap_or_else(|e| panic!("{e}"));
+    }
+    if no_back_faces {
+        let off = [("backfaces.repeat".to_string(), "0".to_string())];
+        pipewright::bench::sweep::apply(&mut pipeline, &off).unwrap_or_else(|e| panic!("{e}"));
+        let back = pipeline.loaded.doc.value.textures.get_mut("back_depth").expect("back_depth");
+        back.init = Some(pipewright::spec::TextureInit::Constant([0.0; 4]));
+    }
+    pipeline.replace_scene(scene).unwrap_or_else(|e| panic!("{e}"));
+    let options = CompileOptions::new(160, 90).showing("ao@vbao").retaining(["view_depth"]);
+    let plan = pipeline.compile(&options).unwrap_or_else(|e| panic!("{e}")).plan;
+    let mut renderer = pipewright::Renderer::new(gpu, &pipeline, plan).unwrap_or_else(|e| panic!("{e}"));
+    renderer.render(gpu, 1, false).unwrap_or_else(|e| panic!("{e}"));
+    let depth = renderer.executor.plan().texture_by_name("view_depth").expect("view_depth");
+    let depth = renderer.executor.read(gpu, depth).unwrap_or_else(|e| panic!("{e}"));
+    let covered = depth.texels.iter().filter(|t| t[0] > 0.0).count();
+    assert!(covered > 160 * 90 / 3, "only {covered} geometry pixels");
+    let ao = renderer.read_output(gpu).unwrap_or_else(|e| panic!("{e}"));
+    ao.texels.iter().map(|t| t[0]).collect()
+}
+
+/// `vbao_max_thickness` caps the thickness measured from the back faces (behind an open shell's near wall the nearest
+/// back face is its far wall, and the hollow between them is not solid). On a closed box 0.3 thick floating 0.2 above
+/// a floor, with `vbao_thickness` 0: a cap of 0 makes every sample as thin as a sheet with no back face, so the raw AO
+/// is bit-identical to the same file with `back_depth` all 0; without the cap the box's measured thickness darkens
+/// the floor under it, so the two differ on many pixels (the check can tell a cap from none).
+#[test]
+fn a_thickness_cap_of_zero_is_the_same_as_no_back_faces() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let scene = dir.path().join("box.ron");
+    std::fs::write(
+        &scene,
+        "(camera: (eye: (2.4, 1.7, 3.0), target: (0.0, 0.3, 0.0), fov_y_degrees: 45.0, near: 0.05, far: 100.0),
+          light: (towards_light: (0.5, 1.0, 0.4)),
+          objects: [(mesh: Plane(size: (12.0, 12.0))),
+                    (mesh: Cuboid(size: (0.8, 0.3, 0.6)), transform: (translation: (0.0, 0.35, 0.0)))])",
+    )
+    .expect("write scene");
+    let thin = ("vbao_thickness", "0");
+    let no_back_faces = raw_vbao(&scene, &[thin], true);
+    let capped = raw_vbao(&scene, &[thin, ("vbao_max_thickness", "0")], false);
+    let uncapped = raw_vbao(&scene, &[thin], false);
+    assert!(no_back_faces.iter().chain(&capped).all(|a| a.is_finite()), "a non-finite AO pixel");
+    let differ = |a: &[f32], b: &[f32]| a.iter().zip(b).filter(|(x, y)| x != y).count();
+    assert_eq!(differ(&capped, &no_back_faces), 0, "a cap of 0 should read as no back faces at all");
+    let measured = differ(&uncapped, &no_back_faces);
+    assert!(measured > 100, "the box's measured thickness changed only {measured} pixels");
+}
