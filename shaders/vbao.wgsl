@@ -38,6 +38,12 @@
 // thickness relative to depth would thicken a table leg as the camera backs off); it scales with the scene as the
 // radius does (assets/hard-cases.ron lists both as lengths).
 //
+// A measured thickness is capped at `vbao_max_thickness` (view units; the files' 100 caps nothing at the scale of
+// their scenes). The cap exists for one class: an open shell (single-sided sheets, hollow, open to the floor: a car
+// body, shell_gap15) gives the nearest back face of its far wall, so the hollow between its walls counts as solid and
+// the floor under it reads far too dark (docs/speed-vs-error.md). A cap fixes that class and breaks closed solids
+// (a box on wheels, the fandisk): the two look the same in the depth and back-face buffers, so no file uses it.
+//
 // Thin solids sampled sparsely would leave gaps between their samples' segments (a 0.02 plate seen by 16 samples is
 // 16 slivers), so consecutive samples of one march that lie on one surface are linked: when the chord between their
 // front points lies within vbao_link_slope (a sine) of both their facet tangent planes, the bits of the hull of
