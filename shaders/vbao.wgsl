@@ -38,6 +38,12 @@
 // thickness relative to depth would thicken a table leg as the camera backs off); it scales with the scene as the
 // radius does (assets/hard-cases.ron lists both as lengths).
 //
+// A measured thickness is capped at `vbao_max_thickness` (view units; the files' 100 caps nothing at the scale of
+// their scenes). The cap exists for one class: an open shell (single-sided sheets, hollow, open to the floor: a car
+// body, shell_gap15) gives the nearest back face of its far wall, so the hollow between its walls counts as solid and
+// the floor under it reads far too dark (docs/speed-vs-error.md). A cap fixes that class and breaks closed solids
+// (a box on wheels, the fandisk): the two look the same in the depth and back-face buffers, so no file uses it.
+//
 // Thin solids sampled sparsely would leave gaps between their samples' segments (a 0.02 plate seen by 16 samples is
 // 16 slivers), so consecutive samples of one march that lie on one surface are linked: when the chord between their
 // front points lies within vbao_link_slope (a sine) of both their facet tangent planes, the bits of the hull of
@@ -77,6 +83,7 @@ struct Params {
     vbao_step_power: f32,
     vbao_min_elevation: f32,
     vbao_link_slope: f32,
+    vbao_max_thickness: f32,
 }
 
 @group(0) @binding(0) var<uniform> u: Params;
@@ -172,7 +179,10 @@ fn sample_interval(front: vec3<f32>, df: vec3<f32>, back: f32, p: vec3<f32>, s: 
     const NONE = vec2<f32>(1.0, 0.0);
     let z = -front.z;
     let front_len = length(front);
-    let to_back = select(u.vbao_thickness, (back - z) * front_len / max(z, 1e-30), back > z);
+    // A measured thickness is capped at vbao_max_thickness: behind the near wall of an open shell the nearest back
+    // face is its far wall, and the hollow between them is open (see the header).
+    let measured = min((back - z) * front_len / max(z, 1e-30), max(u.vbao_max_thickness, 0.0));
+    let to_back = select(u.vbao_thickness, measured, back > z);
     let seg = front * (max(to_back, 1e-6 * length(p)) / max(front_len, 1e-30));
     // front + l * seg within the ball: |df + l seg|^2 <= R^2, a quadratic in l.
     let radius = max(u.vbao_radius, 0.0);
