@@ -10,8 +10,16 @@ use super::viewer_blit::{ViewMapping, ViewerBlit};
 use super::{Executor, Gpu, GpuError, TextureData};
 use crate::graph::PhysicalId;
 
-/// The format of the composed frame (what egui and the viewer draw into; screenshots read it).
+/// The format of the composed frame (what egui and the viewer draw into; screenshots read it) when the surface's
+/// own format cannot be used for it.
 const FRAME_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
+/// The frame's format: the surface's when it is 8-bit RGBA or BGRA and the surface can be copied into (the present
+/// is then a copy, not a full-window draw: on a CPU adapter that is most of what a hover over the panel costs).
+fn frame_format(config: &wgpu::SurfaceConfiguration, caps: &wgpu::SurfaceCapabilities) -> Option<wgpu::TextureFormat> {
+    let copyable = matches!(config.format, wgpu::TextureFormat::Rgba8Unorm | wgpu::TextureFormat::Bgra8Unorm);
+    (copyable && caps.usages.contains(wgpu::TextureUsages::COPY_DST)).then_some(config.format)
+}
 
 /// What the panel drew this frame, tessellated by egui.
 pub struct PanelDraw<'a> {
@@ -33,6 +41,9 @@ pub struct Shown<'a> {
     pub mapping: ViewMapping,
     /// Width of the view (the panel takes the rest), pixels.
     pub width: f32,
+    /// Whether the view must be drawn again: `false` keeps what the offscreen frame holds on the left (nothing
+    /// there changed since the last draw: same texture content, level, mapping and width, no panel shape over it).
+    pub recompose: bool,
 }
 
 /// The offscreen frame: a texture the compose and panel draws target and the present draw reads.
@@ -46,9 +57,13 @@ pub struct WindowSurface {
     surface: wgpu::Surface<'static>,
     config: wgpu::SurfaceConfiguration,
     frame: Frame,
+    /// The frame's format; the present copies the frame when it is the surface's, and draws it otherwise.
+    frame_format: wgpu::TextureFormat,
     compose: ViewerBlit,
     present: ViewerBlit,
     egui: egui_wgpu::Renderer,
+    /// Whether the frame's view part holds a composed view (false for a new frame, after a resize).
+    composed: bool,
 }
 
 impl WindowSurface {
@@ -69,14 +84,19 @@ impl WindowSurface {
             config.format = *linear;
         }
         config.present_mode = wgpu::PresentMode::AutoVsync;
+        let copied = frame_format(&config, &caps);
+        if copied.is_some() {
+            config.usage |= wgpu::TextureUsages::COPY_DST;
+        }
+        let frame_format = copied.unwrap_or(FRAME_FORMAT);
         gpu.scoped("window surface", |d| surface.configure(d, &config))?;
-        let frame = Frame::new(&gpu, config.width, config.height)?;
-        let compose = ViewerBlit::new(&gpu, FRAME_FORMAT)?;
+        let frame = Frame::new(&gpu, config.width, config.height, frame_format)?;
+        let compose = ViewerBlit::new(&gpu, frame_format)?;
         let present = ViewerBlit::new(&gpu, config.format)?;
         let egui = gpu.scoped("egui renderer", |d| {
-            egui_wgpu::Renderer::new(d, FRAME_FORMAT, egui_wgpu::RendererOptions::default())
+            egui_wgpu::Renderer::new(d, frame_format, egui_wgpu::RendererOptions::default())
         })?;
-        Ok((gpu, Self { surface, config, frame, compose, present, egui }))
+        Ok((gpu, Self { surface, config, frame, frame_format, compose, present, egui, composed: false }))
     }
 
     /// The surface's size, pixels.
@@ -92,7 +112,8 @@ impl WindowSurface {
         self.config.width = width;
         self.config.height = height;
         gpu.scoped("window surface", |d| self.surface.configure(d, &self.config))?;
-        self.frame = Frame::new(gpu, width, height)?;
+        self.frame = Frame::new(gpu, width, height, self.frame_format)?;
+        self.composed = false;
         Ok(())
     }
 
@@ -102,8 +123,13 @@ impl WindowSurface {
         let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("window") });
         let (width, height) = self.size();
         let view = (0.0, 0.0, shown.width.max(1.0), height as f32);
-        let source = shown.executor.view(shown.physical, shown.level);
-        self.compose.draw(gpu, &mut encoder, source, &self.frame.view, view, shown.mapping)?;
+        // A hover over the panel changes the panel only: the view part of the frame is drawn again only when
+        // something over it changed (the panel's draw covers the panel part whole).
+        if shown.recompose || !self.composed {
+            let source = shown.executor.view(shown.physical, shown.level);
+            self.compose.draw(gpu, &mut encoder, source, &self.frame.view, view, shown.mapping)?;
+            self.composed = true;
+        }
         self.draw_panel(gpu, &mut encoder, panel);
         let surface_texture = match self.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(t) | wgpu::CurrentSurfaceTexture::Suboptimal(t) => Some(t),
@@ -114,11 +140,20 @@ impl WindowSurface {
             _ => None,
         };
         if let Some(texture) = &surface_texture {
-            let target = texture
-                .texture
-                .create_view(&wgpu::TextureViewDescriptor { label: Some("window surface"), ..Default::default() });
-            let full = (0.0, 0.0, width as f32, height as f32);
-            self.present.draw(gpu, &mut encoder, &self.frame.view, &target, full, ViewMapping::default())?;
+            if self.frame_format == self.config.format {
+                let extent = wgpu::Extent3d { width, height, depth_or_array_layers: 1 };
+                encoder.copy_texture_to_texture(
+                    self.frame.texture.as_image_copy(),
+                    texture.texture.as_image_copy(),
+                    extent,
+                );
+            } else {
+                let target = texture
+                    .texture
+                    .create_view(&wgpu::TextureViewDescriptor { label: Some("window surface"), ..Default::default() });
+                let full = (0.0, 0.0, width as f32, height as f32);
+                self.present.draw(gpu, &mut encoder, &self.frame.view, &target, full, ViewMapping::default())?;
+            }
         }
         gpu.queue.submit([encoder.finish()]);
         if let Some(texture) = surface_texture {
@@ -164,18 +199,22 @@ impl WindowSurface {
 
     /// Reads the composed frame (view + panel) back, as the last [`WindowSurface::draw`] left it.
     pub fn screenshot(&self, gpu: &Gpu) -> Result<TextureData, GpuError> {
-        super::readback::read_texture(
+        let mut data = super::readback::read_texture(
             gpu,
             &self.frame.texture,
             crate::spec::Format::Rgba8Unorm,
             (0, self.size()),
             "window",
-        )
+        )?;
+        if self.frame_format == wgpu::TextureFormat::Bgra8Unorm {
+            data.texels.iter_mut().for_each(|t| t.swap(0, 2));
+        }
+        Ok(data)
     }
 }
 
 impl Frame {
-    fn new(gpu: &Gpu, width: u32, height: u32) -> Result<Self, GpuError> {
+    fn new(gpu: &Gpu, width: u32, height: u32, format: wgpu::TextureFormat) -> Result<Self, GpuError> {
         gpu.scoped("window frame", |d| {
             let texture = d.create_texture(&wgpu::TextureDescriptor {
                 label: Some("window frame"),
@@ -183,7 +222,7 @@ impl Frame {
                 mip_level_count: 1,
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
-                format: FRAME_FORMAT,
+                format,
                 usage: wgpu::TextureUsages::RENDER_ATTACHMENT
                     | wgpu::TextureUsages::TEXTURE_BINDING
                     | wgpu::TextureUsages::COPY_SRC,

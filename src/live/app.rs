@@ -142,6 +142,8 @@ struct Running {
     last_shapes: Vec<egui::epaint::ClippedShape>,
     /// The viewer mapping last presented.
     presented_mapping: crate::gpu::ViewMapping,
+    /// The texture, level and view width the view part of the window was last drawn with.
+    presented_view: Option<(crate::graph::PhysicalId, u32, u32)>,
 }
 
 /// What a pipeline run reads from the window, the clock aside: a redraw with the same inputs runs nothing.
@@ -327,6 +329,7 @@ impl Running {
             redraw_asked: false,
             last_shapes: Vec::new(),
             presented_mapping: crate::gpu::ViewMapping::default(),
+            presented_view: None,
             window,
             surface,
             gpu,

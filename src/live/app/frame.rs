@@ -114,9 +114,17 @@ impl Running {
             self.frames += 1;
             return Ok(Continue::Yes);
         }
+        let view_key = (physical, level, width.to_bits());
+        let recompose = forced
+            || self.ran_this_frame
+            || mapping != self.presented_mapping
+            || self.presented_view != Some(view_key)
+            || shapes_over_view(&self.last_shapes, width)
+            || shapes_over_view(&output.shapes, width);
         self.last_shapes.clone_from(&output.shapes);
         self.presented_mapping = mapping;
-        let shown = Shown { executor: self.session.executor(), physical, level, mapping, width };
+        self.presented_view = Some(view_key);
+        let shown = Shown { executor: self.session.executor(), physical, level, mapping, width, recompose };
         let primitives = self.egui_ctx.tessellate(output.shapes, output.pixels_per_point);
         let mut textures = output.textures_delta;
         let panel = PanelDraw { primitives: &primitives, textures: &mut textures };
@@ -247,4 +255,13 @@ impl Running {
             }
         }
     }
+}
+
+/// Whether any of egui's shapes reaches into the view (left of `width`): a tooltip or note drawn over the view, or
+/// one that was and is gone, needs the view drawn again under it.
+fn shapes_over_view(shapes: &[egui::epaint::ClippedShape], width: f32) -> bool {
+    shapes.iter().any(|s| {
+        let r = s.shape.visual_bounding_rect().intersect(s.clip_rect);
+        r.is_positive() && r.min.x < width
+    })
 }
