@@ -257,21 +257,9 @@ const UNSUPPORTED: &[Unsupported] = &[
         shader: FILL,
     },
     Unsupported {
-        what: "Comparison samplers",
-        from: "    output:",
-        to: "    samplers: { \"shadow\": (filter: Linear, address: ClampToEdge, compare: LessEqual) },\n    output:",
-        shader: FILL,
-    },
-    Unsupported {
         what: "Anisotropic filtering",
         from: "    output:",
         to: "    samplers: { \"aniso\": (filter: Linear, address: Repeat, anisotropy: 16) },\n    output:",
-        shader: FILL,
-    },
-    Unsupported {
-        what: "A camera per pass",
-        from: r#"writes: ["c"])"#,
-        to: r#"writes: ["c"], camera: "top")"#,
         shader: FILL,
     },
     Unsupported {

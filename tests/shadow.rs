@@ -1,11 +1,12 @@
-//! Shadows with an analytic expectation: `pipelines/shadow_toon.ron` on a scene built so the answer follows from the
-//! geometry alone. A unit box floats 1.5 to 2.5 units over a floor, lit from straight above (`towards_light` +Y), so
-//! its shadow on the floor is exactly the square |x|, |z| ≤ 0.5 under it. The floor's normal is the light direction:
-//! n·l = 1, and the paper's intensity is saturate(ao (diffuse + ambient1) + specular + ambient2) quantised to
-//! quarters. Lit: ≥ 1.2 ao + 0.1 ≥ 1 for any ao ≥ 0.75, so 1 → the floor colour. In shadow the diffuse and specular
-//! terms vanish (shadow_strength 1): 0.2 ao + 0.1, in [0.25, 0.3] for ao in [0.75, 1] (the box is 1.5 units over the
-//! floor, three SSAO radii: the floor is open), quantised to 0.25 → a quarter of the floor colour.
-//! Floor points are projected to pixels with the scene's own camera, computed here with glam (not by the renderer).
+//! Shadows with an analytic expectation: `pipelines/shadow_toon.ron` (and `shadow_pcf.ron`, the same through a
+//! comparison sampler) on a scene built so the answer follows from the geometry alone. A unit box floats 1.5 to 2.5
+//! units over a floor, lit from straight above (`towards_light` +Y), so its shadow on the floor is exactly the square
+//! |x|, |z| ≤ 0.5 under it. The floor's normal is the light direction: n·l = 1, and the paper's intensity is
+//! saturate(ao (diffuse + ambient1) + specular + ambient2) quantised to quarters. Lit: ≥ 1.2 ao + 0.1 ≥ 1 for any ao ≥
+//! 0.75, so 1 → the floor colour. In shadow the diffuse and specular terms vanish (shadow_strength 1): 0.2 ao + 0.1, in
+//! [0.25, 0.3] for ao in [0.75, 1] (the box is 1.5 units over the floor, three SSAO radii: the floor is open),
+//! quantised to 0.25 → a quarter of the floor colour. Floor points are projected to pixels with the scene's own camera,
+//! computed here with glam (not by the renderer).
 
 mod support;
 
@@ -39,9 +40,21 @@ fn pixel(camera: &Camera, p: Vec3) -> (u32, u32) {
 
 #[test]
 fn the_floor_under_a_box_lit_from_above_is_in_shadow_and_the_rest_is_not() {
-    let original = support::pipelines_dir().join("shadow_toon.ron");
-    let text = std::fs::read_to_string(&original).expect("read shadow_toon.ron");
-    let start = text.find("scene: File(").expect("shadow_toon.ron names its scene file");
+    box_over_floor("shadow_toon.ron");
+}
+
+/// The same scene through `shadow_pcf.ron`, whose lighting compares through a comparison sampler (hardware PCF):
+/// the same expectations, since every point checked is further from the shadow's edge than the filter reaches.
+#[test]
+fn a_comparison_sampler_shadows_the_same_floor() {
+    box_over_floor("shadow_pcf.ron");
+}
+
+/// Renders `file` over the box-over-floor scene and checks the floor points in and out of the box's shadow.
+fn box_over_floor(file: &str) {
+    let original = support::pipelines_dir().join(file);
+    let text = std::fs::read_to_string(&original).unwrap_or_else(|e| panic!("read {file}: {e}"));
+    let start = text.find("scene: File(").expect("the pipeline names its scene file");
     let end = start + text[start..].find('\n').expect("line end");
     let edited = format!("{}{SCENE}{}", &text[..start], &text[end..]);
     let copy = support::TempPipeline::new(&original, "box-over-floor", &edited);

@@ -17,6 +17,8 @@ pub struct FrameValues {
     pub output_size: (u32, u32),
     /// Camera (a default one when the pipeline has no scene).
     pub camera: Camera,
+    /// Width / height of the camera's projection; `None`: the output's.
+    pub aspect: Option<f32>,
     /// Unit vector towards the light, world space.
     pub towards_light: Vec3,
     /// Light colour.
@@ -49,7 +51,7 @@ pub fn fill_block(
     copy: &CopyValues,
     out: &mut [u8],
 ) {
-    let aspect = frame.output_size.0 as f32 / frame.output_size.1.max(1) as f32;
+    let aspect = frame.aspect.unwrap_or(frame.output_size.0 as f32 / frame.output_size.1.max(1) as f32);
     let view = frame.camera.view();
     let proj = frame.camera.proj(aspect);
     for field in &block.fields {
@@ -203,6 +205,7 @@ mod tests {
             frame: 0,
             output_size: (64, 32),
             camera,
+            aspect: None,
             towards_light: Vec3::Y,
             light_color: Vec3::ONE,
             light: LightCamera::IDENTITY,

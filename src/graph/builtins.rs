@@ -165,11 +165,14 @@ pub enum Attribute {
     Normal,
     /// `uv: vec2<f32>`.
     Uv,
+    /// `instance: vec4<f32>`, per copy of an instanced object: its world offset in `xyz` and scale in `w` (world
+    /// position `w · (model · position) + xyz`); `(0, 0, 0, 1)` for an object drawn once.
+    Instance,
 }
 
 impl Attribute {
     /// Every attribute.
-    pub const ALL: [Attribute; 3] = [Attribute::Position, Attribute::Normal, Attribute::Uv];
+    pub const ALL: [Attribute; 4] = [Attribute::Position, Attribute::Normal, Attribute::Uv, Attribute::Instance];
 
     /// The WGSL input name.
     pub fn name(self) -> &'static str {
@@ -177,6 +180,7 @@ impl Attribute {
             Attribute::Position => "position",
             Attribute::Normal => "normal",
             Attribute::Uv => "uv",
+            Attribute::Instance => "instance",
         }
     }
 
@@ -185,7 +189,13 @@ impl Attribute {
         match self {
             Attribute::Position | Attribute::Normal => ValueType::Vec3F,
             Attribute::Uv => ValueType::Vec2F,
+            Attribute::Instance => ValueType::Vec4F,
         }
+    }
+
+    /// Whether it comes from the mesh (one value per vertex) rather than from the object's copies (per instance).
+    pub fn per_vertex(self) -> bool {
+        self != Attribute::Instance
     }
 
     /// The attribute of this name.

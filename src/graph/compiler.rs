@@ -30,7 +30,7 @@ pub fn default_samplers() -> Vec<(String, SamplerSpec)> {
         ("nearest_repeat", Filter::Nearest, AddressMode::Repeat),
     ]
     .into_iter()
-    .map(|(name, filter, address)| (name.to_owned(), SamplerSpec { filter, address }))
+    .map(|(name, filter, address)| (name.to_owned(), SamplerSpec { filter, address, compare: None }))
     .collect()
 }
 

@@ -199,6 +199,8 @@ pub struct SamplerBindingPlan {
     pub sampler: SamplerId,
     /// Whether it filters (a non-filtering binding type otherwise).
     pub filtering: bool,
+    /// A comparison sampler (`sampler_comparison`; the file gives its `compare`).
+    pub comparison: bool,
 }
 
 /// Which GPU textures one iteration of a pass reads and writes, and at which mip levels.
@@ -235,6 +237,8 @@ pub enum PlannedPassKind {
         attributes: Vec<(u32, Attribute)>,
         /// Where the shader's per-object albedo texture (`builtins::ALBEDO_TEXTURE`) binds, if it declares one.
         albedo: Option<crate::shader::reflect::Slot>,
+        /// The scene-file indices of the objects it draws (`objects`); `None`: every object.
+        objects: Option<Vec<usize>>,
     },
     /// A full-screen triangle.
     Fullscreen,
@@ -292,6 +296,9 @@ pub struct PlannedPass {
     pub blends: Vec<Blend>,
     /// The value each colour target is cleared to first, or `None` where the pass loads what it holds.
     pub clears: Vec<Option<[f64; 4]>>,
+    /// Its camera: an index into the scene's named cameras in name order (`Scene::cameras`); `None`: the scene's
+    /// `camera` (the one live mode orbits).
+    pub camera: Option<usize>,
 }
 
 impl PlannedPass {

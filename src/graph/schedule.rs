@@ -132,6 +132,7 @@ impl Compiler<'_> {
                     cull: *cull,
                     attributes: pass.attributes.clone(),
                     albedo: albedo.map(|t| t.slot),
+                    objects: pass.view.objects.clone(),
                 }
             }
             PassKind::Fullscreen => PlannedPassKind::Fullscreen,
@@ -184,6 +185,7 @@ impl Compiler<'_> {
             repeat,
             targets,
             target_size,
+            camera: pass.view.camera,
         }
     }
 }

@@ -55,7 +55,8 @@ fn triangle_counts(scene: &Scene) -> (u64, Option<(&str, u64)>) {
     let mut total = 0u64;
     let mut largest: Option<(&str, u64)> = None;
     for object in &scene.objects {
-        let count = scene.meshes.get(object.mesh.0).map_or(0, |m| m.indices.len() as u64 / 3);
+        let one = scene.meshes.get(object.mesh.0).map_or(0, |m| m.indices.len() as u64 / 3);
+        let count = one.saturating_mul(u64::from(object.copies()));
         total = total.saturating_add(count);
         if largest.is_none_or(|(_, most)| count > most) {
             largest = Some((&object.name, count));
@@ -80,18 +81,23 @@ pub fn check_reference_size(scene: &Scene) -> Result<(), ReferenceError> {
     })
 }
 
-/// Every object's triangles in world space (its model matrix applied), in index order, so the winding (and with it
-/// back-face culling) is the GPU's.
+/// Every object's triangles in world space (its model matrix applied, then each copy's `instance` placement), in
+/// index order, so the winding (and with it back-face culling) is the GPU's.
 pub fn scene_triangles(scene: &Scene) -> Vec<[Vec3; 3]> {
     let capacity = usize::try_from(triangle_counts(scene).0).unwrap_or(0);
     let mut triangles = Vec::with_capacity(capacity);
+    let once = [[0.0, 0.0, 0.0, 1.0]];
     for object in &scene.objects {
         let Some(mesh) = scene.meshes.get(object.mesh.0) else { continue };
-        let world: Vec<Vec3> = mesh.positions.iter().map(|p| object.model.transform_point3(Vec3::from(*p))).collect();
-        for face in mesh.indices.chunks_exact(3) {
-            let vertex = |i: u32| world.get(i as usize).copied();
-            if let (Some(a), Some(b), Some(c)) = (vertex(face[0]), vertex(face[1]), vertex(face[2])) {
-                triangles.push([a, b, c]);
+        let model: Vec<Vec3> = mesh.positions.iter().map(|p| object.model.transform_point3(Vec3::from(*p))).collect();
+        let copies: &[[f32; 4]] = if object.instances.is_empty() { &once } else { &object.instances };
+        for &[x, y, z, scale] in copies {
+            let world: Vec<Vec3> = model.iter().map(|p| *p * scale + Vec3::new(x, y, z)).collect();
+            for face in mesh.indices.chunks_exact(3) {
+                let vertex = |i: u32| world.get(i as usize).copied();
+                if let (Some(a), Some(b), Some(c)) = (vertex(face[0]), vertex(face[1]), vertex(face[2])) {
+                    triangles.push([a, b, c]);
+                }
             }
         }
     }

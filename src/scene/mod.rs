@@ -10,6 +10,7 @@ use codespan_reporting::diagnostic::Diagnostic;
 use glam::{EulerRot, Mat4, Quat, Vec3, Vec4};
 
 mod albedo;
+pub mod instances;
 pub mod light;
 pub mod limits;
 
@@ -81,6 +82,18 @@ pub struct SceneObject {
     pub color: Vec4,
     /// Index of its albedo texture in [`Scene::albedo_images`], if it names one.
     pub albedo: Option<usize>,
+    /// Index of the scene file's object it comes from (an OBJ of several meshes makes several objects).
+    pub source: usize,
+    /// Each copy's `(offset x, y, z, scale)` (the `instance` vertex input, `instances::placements`); empty for an
+    /// object drawn once, at its transform.
+    pub instances: Vec<[f32; 4]>,
+}
+
+impl SceneObject {
+    /// How many copies it draws (at least 1).
+    pub fn copies(&self) -> u32 {
+        self.instances.len().max(1) as u32
+    }
 }
 
 /// A loaded scene.
@@ -88,6 +101,8 @@ pub struct SceneObject {
 pub struct Scene {
     /// Camera.
     pub camera: Camera,
+    /// The scene file's named cameras (`cameras`), in name order (a pass's `camera` picks one).
+    pub cameras: Vec<(String, Camera)>,
     /// Unit vector towards the light, world space.
     pub towards_light: Vec3,
     /// Linear RGB.
@@ -206,6 +221,9 @@ pub fn build_scene_within(
         );
         let model = Mat4::from_scale_rotation_translation(Vec3::from(t.scale), rotation, Vec3::from(t.translation));
         let albedo = albedo::load(source, sources, &at, object, &mut albedo_images, &mut mesh_files)?;
+        let triangles = ids.iter().map(|id| meshes[id.0].indices.len() as u64 / 3).sum::<u64>();
+        let placements = instances::of_object(object, triangles)
+            .map_err(|e| error(at.field("instances"), e.to_string(), "these instances"))?;
         for id in &ids {
             if let Some(warned) = uvless.get_mut(&id.0) {
                 albedo::check_uvs(
@@ -226,12 +244,15 @@ pub fn build_scene_within(
             let base = object.name.clone().unwrap_or_else(|| format!("object{index}"));
             let name = if ids.len() > 1 { format!("{base}/{}", mesh.name) } else { base };
             let color = Vec4::new(rgb[0], rgb[1], rgb[2], 1.0);
-            objects.push(SceneObject { name, mesh: *id, model, color, albedo });
+            let instances = placements.clone();
+            objects.push(SceneObject { name, mesh: *id, model, color, albedo, source: index, instances });
         }
     }
     let light = fit_light(towards_light, &meshes, &objects);
+    let cameras = spec.cameras.iter().map(|(name, c)| (name.clone(), Camera::from_spec(c))).collect();
     Ok(Scene {
         camera: Camera::from_spec(&spec.camera),
+        cameras,
         towards_light: towards_light.normalize(),
         light_color: Vec3::from(spec.light.color),
         light,
@@ -251,34 +272,9 @@ fn check_camera_and_light(
 ) -> Result<Vec3, Report> {
     let spec = &source.spec;
     let root = SpecPath::root();
-    let c = &spec.camera;
-    let finite = |v: &[f32]| v.iter().all(|x| x.is_finite());
-    if !finite(&c.eye) || !finite(&c.target) || !finite(&c.up) || !c.fov_y_degrees.is_finite() {
-        return Err(error(root.field("camera"), "camera values must be finite".into(), "here"));
-    }
-    if !(c.near > 0.0 && c.far > c.near && c.far.is_finite()) {
-        return Err(error(
-            root.field("camera").field("near"),
-            format!("camera clip range must satisfy 0 < near < far (near {}, far {})", c.near, c.far),
-            "here",
-        ));
-    }
-    if !(c.fov_y_degrees > 0.0 && c.fov_y_degrees < 180.0) {
-        return Err(error(
-            root.field("camera").field("fov_y_degrees"),
-            "fov_y_degrees must be in (0, 180)".into(),
-            "here",
-        ));
-    }
-    let forward = Vec3::from(c.target) - Vec3::from(c.eye);
-    if forward.length_squared() < 1e-20
-        || forward.cross(Vec3::from(c.up)).length_squared() < 1e-20 * forward.length_squared()
-    {
-        return Err(error(
-            root.field("camera"),
-            "camera `eye` and `target` must differ, and `up` must not be parallel to the view direction".into(),
-            "here",
-        ));
+    check_camera(&spec.camera, root.field("camera"), error)?;
+    for (name, camera) in &spec.cameras {
+        check_camera(camera, root.field("cameras").key(name), error)?;
     }
     let towards_light = Vec3::from(spec.light.towards_light);
     if !towards_light.is_finite() || towards_light.length_squared() < 1e-20 {
@@ -291,13 +287,54 @@ fn check_camera_and_light(
     Ok(towards_light)
 }
 
+/// One camera's values (finite, 0 < near < far, fov in (0, 180), a usable view direction), at `at`.
+fn check_camera(
+    c: &CameraSpec,
+    at: SpecPath,
+    error: &impl Fn(SpecPath, String, &str) -> Report,
+) -> Result<(), Report> {
+    let finite = |v: &[f32]| v.iter().all(|x| x.is_finite());
+    if !finite(&c.eye) || !finite(&c.target) || !finite(&c.up) || !c.fov_y_degrees.is_finite() {
+        return Err(error(at, "camera values must be finite".into(), "here"));
+    }
+    if !(c.near > 0.0 && c.far > c.near && c.far.is_finite()) {
+        return Err(error(
+            at.field("near"),
+            format!("camera clip range must satisfy 0 < near < far (near {}, far {})", c.near, c.far),
+            "here",
+        ));
+    }
+    if !(c.fov_y_degrees > 0.0 && c.fov_y_degrees < 180.0) {
+        return Err(error(
+            at.field("fov_y_degrees"),
+            "fov_y_degrees must be in (0, 180)".into(),
+            "here",
+        ));
+    }
+    let forward = Vec3::from(c.target) - Vec3::from(c.eye);
+    if forward.length_squared() < 1e-20
+        || forward.cross(Vec3::from(c.up)).length_squared() < 1e-20 * forward.length_squared()
+    {
+        return Err(error(
+            at,
+            "camera `eye` and `target` must differ, and `up` must not be parallel to the view direction".into(),
+            "here",
+        ));
+    }
+    Ok(())
+}
+
 /// The light camera over the world-space corners of every object's bounding box.
 fn fit_light(towards_light: Vec3, meshes: &[Arc<MeshData>], objects: &[SceneObject]) -> LightCamera {
     let boxes: Vec<(Vec3, Vec3)> =
         meshes.iter().map(|m| light::mesh_bounds(&m.positions).unwrap_or_default()).collect();
+    let identity = [[0.0, 0.0, 0.0, 1.0]];
     let points = objects.iter().flat_map(|o| {
         let (lo, hi) = boxes[o.mesh.0];
-        light::corners(lo, hi).map(|c| o.model.transform_point3(c))
+        let copies: &[[f32; 4]] = if o.instances.is_empty() { &identity } else { &o.instances };
+        copies.iter().flat_map(move |&[x, y, z, scale]| {
+            light::corners(lo, hi).map(move |c| o.model.transform_point3(c) * scale + Vec3::new(x, y, z))
+        })
     });
     LightCamera::fit(towards_light, points)
 }

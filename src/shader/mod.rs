@@ -15,6 +15,7 @@ pub mod memory;
 pub mod nesting;
 pub mod reflect;
 pub mod source;
+pub mod usage;
 #[cfg(test)]
 mod tests;
 

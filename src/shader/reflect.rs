@@ -281,6 +281,10 @@ pub struct Interface {
     pub sampled_with: Vec<(String, String)>,
     /// Globals the runner cannot bind (arrayed, 3D or multisampled textures, storage structs...), with a reason.
     pub unsupported: Vec<(String, String, Range<usize>)>,
+    /// Samples and loads at a constant mip level (`super::usage`), checked against the texture's level count.
+    pub constant_levels: Vec<super::usage::ConstantLevel>,
+    /// Where a vertex stage takes `@builtin(instance_index)`, if one does (`super::usage`).
+    pub instance_index: Option<Range<usize>>,
 }
 
 impl Interface {
@@ -312,6 +316,8 @@ pub fn reflect(
         }
     }
     interface.sampled_with.sort();
+    interface.constant_levels = super::usage::constant_levels(module);
+    interface.instance_index = super::usage::instance_index_input(module, text);
     for (handle, global) in module.global_variables.iter() {
         // A GLSL block without an instance name (`uniform Params { .. };`) is a nameless global: named by its block.
         let name = global.name.clone().or_else(|| module.types[global.ty].name.clone()).unwrap_or_default();

@@ -6,6 +6,7 @@ pub mod edit;
 pub mod image;
 pub mod overrides;
 pub mod ron_tree;
+pub mod sampler;
 pub mod scene;
 pub mod scene_set;
 pub mod types;

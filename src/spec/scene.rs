@@ -1,5 +1,7 @@
 //! The scene file's schema: camera, light and objects, as plain values (the live camera orbit edits them).
 
+use std::collections::BTreeMap;
+
 use serde::Deserialize;
 
 use crate::mesh::ProceduralMesh;
@@ -10,6 +12,9 @@ use crate::mesh::ProceduralMesh;
 pub struct SceneSpec {
     /// The camera.
     pub camera: CameraSpec,
+    /// More cameras, by name: a pass picks one with `camera: "NAME"` (a second view: a probe, split screen).
+    #[serde(default)]
+    pub cameras: BTreeMap<String, CameraSpec>,
     /// The one directional light.
     #[serde(default)]
     pub light: LightSpec,
@@ -76,6 +81,25 @@ pub struct ObjectSpec {
     /// through the reserved global `albedo_map` at the mesh's UVs; objects without one read a 1×1 white texture.
     #[serde(default)]
     pub albedo: Option<String>,
+    /// Copies of the object drawn in one draw call: `@builtin(instance_index)` counts them, and the vertex input
+    /// `instance` holds each copy's placement (one copy when left out).
+    #[serde(default)]
+    pub instances: Option<Instances>,
+}
+
+/// Where the copies of an instanced object go. Each copy `i` gets `instance = (offset, scale)`: its world position
+/// is `scale · (model · position) + offset`.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+pub enum Instances {
+    /// `counts` copies along X, Y and Z, `spacing` world units apart and centred on the object: copy
+    /// `(ix, iy, iz)` (index `ix + nx · (iy + ny · iz)`) is offset by `(i_k − (n_k − 1) / 2) · spacing_k` on each
+    /// axis `k`, scale 1.
+    Grid {
+        /// Copies along X, Y and Z (each at least 1).
+        counts: [u32; 3],
+        /// World units between neighbouring copies on each axis.
+        spacing: [f32; 3],
+    },
 }
 
 /// Where an object's triangles come from.

@@ -5,6 +5,7 @@ use std::collections::BTreeMap;
 
 use serde::Deserialize;
 
+pub use super::sampler::{AddressMode, Compare, Filter, SamplerSpec};
 use super::scene::SceneSpec;
 
 /// A whole pipeline file.
@@ -233,37 +234,6 @@ pub enum UniformSpec {
     },
 }
 
-/// A sampler.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
-#[serde(deny_unknown_fields)]
-pub struct SamplerSpec {
-    /// Minification and magnification filter.
-    #[serde(default)]
-    pub filter: Filter,
-    /// Address mode on both axes.
-    #[serde(default)]
-    pub address: AddressMode,
-}
-
-/// Texture filter.
-#[allow(missing_docs)]
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
-pub enum Filter {
-    #[default]
-    Linear,
-    Nearest,
-}
-
-/// Texture address mode.
-#[allow(missing_docs)]
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
-pub enum AddressMode {
-    #[default]
-    ClampToEdge,
-    Repeat,
-    MirrorRepeat,
-}
-
 /// Face culling of a scene pass.
 #[allow(missing_docs)]
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
@@ -295,6 +265,8 @@ pub enum PassKind {
         clear: [f64; 4],
         /// Face culling.
         cull: Cull,
+        /// Only the scene objects of these names (every object when `None`).
+        objects: Option<Vec<String>>,
     },
     /// Runs a fragment shader over the written targets (the runner supplies the vertex stage).
     Fullscreen,
@@ -377,6 +349,9 @@ pub struct PassCommon {
     pub targets: BTreeMap<String, TargetState>,
     /// Which mip level it writes, and whether it runs once per level.
     pub mip: Mip,
+    /// A named camera of the scene (`cameras`) whose matrices the built-ins hold in this pass (`None`: the scene's
+    /// `camera`).
+    pub camera: Option<String>,
 }
 
 /// A value a pass gives one uniform member (`set: {"direction": Vec2((1.0, 0.0))}`); typed like [`UniformSpec`].
@@ -456,6 +431,10 @@ enum RawPass {
         clear: [f64; 4],
         #[serde(default)]
         cull: Cull,
+        #[serde(default)]
+        objects: Option<Vec<String>>,
+        #[serde(default)]
+        camera: Option<String>,
     },
     Fullscreen {
         name: String,
@@ -480,6 +459,8 @@ enum RawPass {
         load: Option<Load>,
         #[serde(default)]
         targets: BTreeMap<String, TargetState>,
+        #[serde(default)]
+        camera: Option<String>,
     },
     Compute {
         name: String,
@@ -499,6 +480,8 @@ enum RawPass {
         #[serde(default)]
         mip: Mip,
         dispatch: Dispatch,
+        #[serde(default)]
+        camera: Option<String>,
     },
 }
 
@@ -521,6 +504,8 @@ impl From<RawPass> for PassSpec {
                 depth,
                 clear,
                 cull,
+                objects,
+                camera,
             } => PassSpec {
                 common: PassCommon {
                     name,
@@ -535,8 +520,9 @@ impl From<RawPass> for PassSpec {
                     load,
                     targets,
                     mip,
+                    camera,
                 },
-                kind: PassKind::Scene { depth, clear, cull },
+                kind: PassKind::Scene { depth, clear, cull, objects },
             },
             RawPass::Fullscreen {
                 name,
@@ -551,6 +537,7 @@ impl From<RawPass> for PassSpec {
                 blend,
                 load,
                 targets,
+                camera,
             } => PassSpec {
                 common: PassCommon {
                     name,
@@ -565,10 +552,11 @@ impl From<RawPass> for PassSpec {
                     load,
                     targets,
                     mip,
+                    camera,
                 },
                 kind: PassKind::Fullscreen,
             },
-            RawPass::Compute { name, shader, reads, writes, bind, repeat, enabled, set, mip, dispatch } => PassSpec {
+            RawPass::Compute { name, shader, reads, writes, bind, repeat, enabled, set, mip, dispatch, camera } => PassSpec {
                 common: PassCommon {
                     name,
                     shader,
@@ -582,6 +570,7 @@ impl From<RawPass> for PassSpec {
                     load: None,
                     targets: BTreeMap::new(),
                     mip,
+                    camera,
                 },
                 kind: PassKind::Compute { dispatch },
             },

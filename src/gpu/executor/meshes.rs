@@ -25,6 +25,8 @@ fn attribute_bytes(mesh: &crate::mesh::MeshData, attribute: Attribute) -> Vec<u8
             Some(uvs) if uvs.len() == mesh.positions.len() => bytemuck::cast_slice(uvs).to_vec(),
             _ => vec![0u8; mesh.positions.len() * 8],
         },
+        // Per copy of an object, not per vertex: `upload_instances`.
+        Attribute::Instance => Vec::new(),
     }
 }
 
@@ -34,7 +36,7 @@ pub(super) fn upload_meshes(gpu: &Gpu, scene: &Scene, attributes: &[Attribute]) 
     let mut meshes = Vec::with_capacity(scene.meshes.len());
     for mesh in &scene.meshes {
         let mut vertex_buffers = HashMap::new();
-        for attribute in attributes {
+        for attribute in attributes.iter().filter(|a| a.per_vertex()) {
             let bytes = attribute_bytes(mesh, *attribute);
             let label = format!("{} {}", mesh.name, attribute.name());
             let buffer = gpu.scoped(&format!("vertex buffer `{label}`"), |d| {
@@ -57,6 +59,33 @@ pub(super) fn upload_meshes(gpu: &Gpu, scene: &Scene, attributes: &[Attribute]) 
         meshes.push(GpuMesh { vertex_buffers, index_buffer, index_count: mesh.indices.len() as u32 });
     }
     Ok(meshes)
+}
+
+/// One buffer per object of `scene` holding its copies' `instance` values (`(0, 0, 0, 1)` for an object drawn once),
+/// when the plan's scene shaders read `instance`; none otherwise.
+pub(super) fn upload_instances(
+    gpu: &Gpu,
+    scene: &Scene,
+    attributes: &[Attribute],
+) -> Result<Vec<wgpu::Buffer>, GpuError> {
+    use wgpu::util::DeviceExt;
+    if !attributes.contains(&Attribute::Instance) {
+        return Ok(Vec::new());
+    }
+    let once = [[0.0f32, 0.0, 0.0, 1.0]];
+    let mut buffers = Vec::with_capacity(scene.objects.len());
+    for object in &scene.objects {
+        let copies: &[[f32; 4]] = if object.instances.is_empty() { &once } else { &object.instances };
+        let label = format!("{} instances", object.name);
+        buffers.push(gpu.scoped(&format!("instance buffer `{label}`"), |d| {
+            d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(&label),
+                contents: bytemuck::cast_slice(copies),
+                usage: wgpu::BufferUsages::VERTEX,
+            })
+        })?);
+    }
+    Ok(buffers)
 }
 
 /// The meshes of a scene as uploaded, to hand to the next executor of the same scene (a reload that changed no scene

@@ -42,7 +42,7 @@ pub struct ResourceReport {
     pub textures: usize,
     /// Their bytes.
     pub texture_bytes: u64,
-    /// Vertex buffers (one per mesh and attribute the scene shaders read).
+    /// Vertex buffers (one per mesh and attribute the scene shaders read, and one per object for `instance`).
     pub vertex_buffers: usize,
     /// Their bytes.
     pub vertex_bytes: u64,
@@ -80,6 +80,8 @@ pub struct Executor {
     pub(super) buffers: Vec<Option<wgpu::Buffer>>,
     pub(super) passes: Vec<GpuPass>,
     pub(super) meshes: Vec<GpuMesh>,
+    /// Each scene object's `instance` vertex buffer (empty when no scene shader reads `instance`).
+    pub(super) instances: Vec<wgpu::Buffer>,
     pub(super) scene: Option<Scene>,
     pub(super) uniform_values: Vec<UniformSpec>,
     pub(super) timer: Option<TimestampRing>,

@@ -10,6 +10,8 @@
 
 mod buffers;
 mod compute;
+mod draws;
+mod levels;
 mod mips;
 mod outputs;
 mod pass;
@@ -34,6 +36,7 @@ use super::plan::{BufferBindingPlan, BufferId, SamplerBindingPlan, TextureId, Un
 use super::resolve::Tables;
 use crate::shader::{self, EntryPoint, Shader};
 use crate::spec::{PassSpec, SpecPath};
+pub(super) use draws::PassView;
 pub(super) use mips::PassMip;
 
 /// A pass after name resolution and shader checks, before culling: typed handles only.
@@ -66,6 +69,8 @@ pub(super) struct Checked {
     pub(super) mip: PassMip,
     /// Storage-buffer bindings.
     pub(super) buffers: Vec<BufferBindingPlan>,
+    /// Its camera and, for a scene pass, the objects it draws.
+    pub(super) view: PassView,
 }
 
 impl Checked {
@@ -136,6 +141,7 @@ impl Compiler<'_> {
         };
         let target_state = if at.is_compute() { Vec::new() } else { self.check_pass_state(&at, tables, &writes) };
         let mip = self.check_mip(&at, tables, &writes, &listed);
+        let view = self.check_view(&at);
 
         let path = crate::spec::resolve(self.pipeline.doc.dir(), &pass.common.shader);
         let shader = match cached_shader(cache, self.pipeline, path, at.shader_at.clone(), at.stages()) {
@@ -157,11 +163,17 @@ impl Compiler<'_> {
         let reads = self.check_textures(&at, tables, &shader, &listed, &storage);
         let buffers = self.check_buffers(&at, tables, &shader);
         let samplers = self.check_samplers(&at, tables, &shader, &reads);
+        let one_level: Vec<TextureId> = match &mip {
+            Some(m) if m.per_level() => listed.iter().copied().filter(|t| writes.contains(t)).collect(),
+            _ => Vec::new(),
+        };
+        self.check_constant_levels(&at, tables, &shader, &reads, &one_level);
         let (uniforms, used_uniforms) = self.check_uniforms(&at, tables, &shader);
         let mut attributes = Vec::new();
         if let Some((vertex, fragment)) = raster {
             if let Some(vertex) = vertex {
                 attributes = self.check_vertex_inputs(&at, &shader, vertex);
+                self.check_instancing(&at, &shader, &attributes, &view);
             }
             self.check_outputs(&at, tables, &shader, fragment, &writes);
         }
@@ -185,6 +197,7 @@ impl Compiler<'_> {
             target_state,
             mip,
             buffers,
+            view,
         })
     }
 

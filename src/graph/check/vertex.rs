@@ -1,5 +1,5 @@
 //! Vertex inputs of a scene pass: each `@location` input of the vertex stage is an attribute the runner provides
-//! (position, normal, uv), by name, with its type.
+//! (position, normal, uv; `instance`, per copy), by name, with its type.
 
 use super::pass::PassAt;
 use crate::graph::builtins::Attribute;
@@ -29,7 +29,7 @@ impl Compiler<'_> {
                     input.ty.wgsl()
                 ),
                 None => format!(
-                    "vertex input `{}` is not an attribute the runner provides (position, normal, uv)",
+                    "vertex input `{}` is not an attribute the runner provides (position, normal, uv, instance)",
                     input.name
                 ),
             };

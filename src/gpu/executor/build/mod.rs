@@ -23,7 +23,7 @@ use crate::gpu::formats::{encode_texels, init_texels, wgpu_format};
 use crate::gpu::timings::TimestampRing;
 use crate::graph::{PhysicalTexture, Plan, level_size};
 use crate::scene::Scene;
-use crate::spec::{AddressMode, Filter, TextureInit};
+use crate::spec::{AddressMode, Compare, Filter, TextureInit};
 use crate::texture_data::downsample;
 
 impl Executor {
@@ -52,6 +52,10 @@ impl Executor {
         let meshes = match (&scene, meshes) {
             (Some(scene), Some(given)) if plan.draws_scene && given.fits(scene, &plan.attributes) => given.meshes,
             (Some(scene), _) if plan.draws_scene => upload_meshes(gpu, scene, &plan.attributes)?,
+            _ => Vec::new(),
+        };
+        let instances = match &scene {
+            Some(scene) if plan.draws_scene => super::meshes::upload_instances(gpu, scene, &plan.attributes)?,
             _ => Vec::new(),
         };
         let fullscreen_vs = gpu.builtin_shader("fullscreen_vs", FULLSCREEN_VS)?;
@@ -83,7 +87,7 @@ impl Executor {
         Ok(Self {
             uniform_values: plan.uniforms.iter().map(|u| u.spec.clone()).collect(),
             camera: scene.as_ref().map_or_else(default_camera, |s| s.camera),
-            resources: resource_report(&plan, &passes, &meshes),
+            resources: resource_report(&plan, &passes, &meshes, &instances),
             labels: pass_labels(&plan),
             captures: Vec::new(),
             plan,
@@ -92,6 +96,7 @@ impl Executor {
             buffers,
             passes,
             meshes,
+            instances,
             scene,
             timer,
             in_flight: VecDeque::with_capacity(MAX_FRAMES_IN_FLIGHT),
@@ -211,12 +216,27 @@ fn create_samplers(gpu: &Gpu, plan: &Plan) -> Result<Vec<wgpu::Sampler>, GpuErro
                 address_mode_w: address,
                 mag_filter: filter,
                 min_filter: filter,
+                compare: spec.compare.map(compare_function),
                 ..Default::default()
             })
         })?;
         samplers.push(sampler);
     }
     Ok(samplers)
+}
+
+/// A comparison sampler's function as wgpu names it.
+fn compare_function(compare: Compare) -> wgpu::CompareFunction {
+    match compare {
+        Compare::Never => wgpu::CompareFunction::Never,
+        Compare::Less => wgpu::CompareFunction::Less,
+        Compare::LessEqual => wgpu::CompareFunction::LessEqual,
+        Compare::Equal => wgpu::CompareFunction::Equal,
+        Compare::GreaterEqual => wgpu::CompareFunction::GreaterEqual,
+        Compare::Greater => wgpu::CompareFunction::Greater,
+        Compare::NotEqual => wgpu::CompareFunction::NotEqual,
+        Compare::Always => wgpu::CompareFunction::Always,
+    }
 }
 
 /// Uploads the initial content (`init:`) of every texture that has one, into every mip level: an image's levels
@@ -273,7 +293,7 @@ pub(super) fn upload_texels(
 }
 
 /// Counts what [`Executor::new`] made (its own records, not the driver's).
-fn resource_report(plan: &Plan, passes: &[GpuPass], meshes: &[GpuMesh]) -> ResourceReport {
+fn resource_report(plan: &Plan, passes: &[GpuPass], meshes: &[GpuMesh], instances: &[wgpu::Buffer]) -> ResourceReport {
     let mut distinct = BTreeSet::new();
     let mut report = ResourceReport::default();
     for (index, physical) in plan.physical.iter().enumerate() {
@@ -288,6 +308,8 @@ fn resource_report(plan: &Plan, passes: &[GpuPass], meshes: &[GpuMesh]) -> Resou
         report.index_buffers += 1;
         report.index_bytes += mesh.index_buffer.size();
     }
+    report.vertex_buffers += instances.len();
+    report.vertex_bytes += instances.iter().map(wgpu::Buffer::size).sum::<u64>();
     for pass in passes {
         report.pipelines += 1;
         report.uniform_buffers += pass.blocks.len();

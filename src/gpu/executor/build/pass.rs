@@ -174,7 +174,11 @@ fn layout_entries(
         entries.entry(b.slot.group).or_default().push(super::buffers::layout_entry(b, visibility));
     }
     for s in &pass.samplers {
-        let ty = if s.filtering { wgpu::SamplerBindingType::Filtering } else { wgpu::SamplerBindingType::NonFiltering };
+        let ty = match (s.comparison, s.filtering) {
+            (true, _) => wgpu::SamplerBindingType::Comparison,
+            (false, true) => wgpu::SamplerBindingType::Filtering,
+            (false, false) => wgpu::SamplerBindingType::NonFiltering,
+        };
         entries.entry(s.slot.group).or_default().push(wgpu::BindGroupLayoutEntry {
             binding: s.slot.binding,
             visibility,

@@ -65,10 +65,10 @@ impl RenderDescription {
                 let vertex_attributes = attributes
                     .iter()
                     .map(|(location, attribute)| {
-                        let format = if *attribute == Attribute::Uv {
-                            wgpu::VertexFormat::Float32x2
-                        } else {
-                            wgpu::VertexFormat::Float32x3
+                        let format = match attribute {
+                            Attribute::Uv => wgpu::VertexFormat::Float32x2,
+                            Attribute::Instance => wgpu::VertexFormat::Float32x4,
+                            Attribute::Position | Attribute::Normal => wgpu::VertexFormat::Float32x3,
                         };
                         (*attribute, [wgpu::VertexAttribute { format, offset: 0, shader_location: *location }])
                     })
@@ -120,8 +120,16 @@ pub(super) fn render_pipeline(
         .iter()
         .map(|(attribute, attrs)| {
             Some(wgpu::VertexBufferLayout {
-                array_stride: if *attribute == Attribute::Uv { 8 } else { 12 },
-                step_mode: wgpu::VertexStepMode::Vertex,
+                array_stride: match attribute {
+                    Attribute::Uv => 8,
+                    Attribute::Instance => 16,
+                    Attribute::Position | Attribute::Normal => 12,
+                },
+                step_mode: if attribute.per_vertex() {
+                    wgpu::VertexStepMode::Vertex
+                } else {
+                    wgpu::VertexStepMode::Instance
+                },
                 attributes: attrs,
             })
         })

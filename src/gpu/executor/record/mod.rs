@@ -36,6 +36,7 @@ impl Executor {
             frame: self.frame,
             output_size: self.plan.output_size,
             camera: self.camera,
+            aspect: None,
             towards_light: self.scene.as_ref().map_or(glam::Vec3::Y, |s| s.towards_light),
             light_color: self.scene.as_ref().map_or(glam::Vec3::ONE, |s| s.light_color),
             light: self.scene.as_ref().map_or(crate::scene::LightCamera::IDENTITY, |s| s.light),
@@ -187,6 +188,17 @@ fn fill_copies(
     bytes: &mut Vec<u8>,
 ) {
     let plan_block = &pass.uniforms[block.plan_index];
+    // A pass with a named camera sees that camera, projected at its own targets' aspect.
+    let named = pass.camera.and_then(|c| scene.and_then(|s| s.cameras.get(c)));
+    let own;
+    let frame = match named {
+        Some((_, camera)) => {
+            let aspect = pass.target_size.0 as f32 / pass.target_size.1.max(1) as f32;
+            own = FrameValues { camera: *camera, aspect: Some(aspect), ..*frame };
+            &own
+        }
+        None => frame,
+    };
     let object_copies = if block.per_object { objects } else { 1 };
     let iteration_copies = if block.per_iteration { u64::from(pass.repeat) } else { 1 };
     bytes.clear();

@@ -2,7 +2,7 @@
 //! scene pass every object drawn with its copy of the per-object blocks.
 
 use super::super::objects::{Executor, GpuPass, MAX_DYNAMIC_BLOCKS, copy_index};
-use crate::graph::PlannedPassKind;
+use crate::graph::{Attribute, PlannedPassKind};
 
 /// wgpu's limit on colour attachments of a render pass.
 const MAX_COLOR_TARGETS: usize = 8;
@@ -64,26 +64,38 @@ impl Executor {
                     bind(&mut render_pass, gpu_pass, set, 0, iteration, objects);
                     render_pass.draw(0..3, 0..1);
                 }
-                PlannedPassKind::Scene { .. } => self.draw_scene(&mut render_pass, gpu_pass, set, iteration),
+                PlannedPassKind::Scene { .. } => self.draw_scene(&mut render_pass, gpu_pass, p, set, iteration),
                 PlannedPassKind::Compute { .. } => {}
             }
         }
     }
 
-    /// Draws every object of the scene with its copy of the per-object blocks.
-    fn draw_scene(&self, render_pass: &mut wgpu::RenderPass, gpu_pass: &GpuPass, set: usize, iteration: u32) {
+    /// Draws every object of the scene the pass draws (its `objects`, or all), each with its copy of the
+    /// per-object blocks and all its instances.
+    fn draw_scene(&self, render_pass: &mut wgpu::RenderPass, gpu_pass: &GpuPass, p: usize, set: usize, iteration: u32) {
         let Some(scene) = &self.scene else { return };
+        let subset = match &self.plan.passes[p].kind {
+            PlannedPassKind::Scene { objects: Some(subset), .. } => Some(subset),
+            _ => None,
+        };
         let objects = self.object_count();
         for (o, object) in scene.objects.iter().enumerate() {
+            if subset.is_some_and(|s| !s.contains(&object.source)) {
+                continue;
+            }
             bind(render_pass, gpu_pass, set, o as u64, iteration, objects);
             let mesh = &self.meshes[object.mesh.0];
             for (slot, attribute) in gpu_pass.attributes.iter().enumerate() {
-                if let Some(buffer) = mesh.vertex_buffers.get(attribute) {
+                let buffer = match attribute {
+                    Attribute::Instance => self.instances.get(o),
+                    _ => mesh.vertex_buffers.get(attribute),
+                };
+                if let Some(buffer) = buffer {
                     render_pass.set_vertex_buffer(slot as u32, buffer.slice(..));
                 }
             }
             render_pass.set_index_buffer(mesh.index_buffer.slice(..), wgpu::IndexFormat::Uint32);
-            render_pass.draw_indexed(0..mesh.index_count, 0, 0..1);
+            render_pass.draw_indexed(0..mesh.index_count, 0, 0..object.copies());
         }
     }
 }
