@@ -10,7 +10,8 @@ use pipewright::{Renderer, load};
 
 /// A scratch project with the fixture's shaders and a pipeline file.
 fn project(pipeline: &str) -> support::Project {
-    let project = support::Project::new(&[("ramp.wgsl", RAMP), ("compare.wgsl", COMPARE), ("positions.wgsl", POSITIONS)]);
+    let project =
+        support::Project::new(&[("ramp.wgsl", RAMP), ("compare.wgsl", COMPARE), ("positions.wgsl", POSITIONS)]);
     project.write("pipeline.ron", pipeline);
     project
 }
@@ -102,10 +103,9 @@ const REFERENCE: f32 = 0.4 + 0.25 / WIDTH as f32;
 
 #[test]
 fn a_comparison_sampler_compares_the_reference_with_each_texel_by_its_function() {
-    for (compare, holds) in [
-        ("GreaterEqual", (|r: f32, d: f32| r >= d) as fn(f32, f32) -> bool),
-        ("Less", |r, d| r < d),
-    ] {
+    for (compare, holds) in
+        [("GreaterEqual", (|r: f32, d: f32| r >= d) as fn(f32, f32) -> bool), ("Less", |r, d| r < d)]
+    {
         let text = compare_pipeline(&format!("(filter: Nearest, compare: {compare})"), REFERENCE, 0.0);
         let expected: Vec<f32> = (0..WIDTH).map(|i| f32::from(u8::from(holds(REFERENCE, ramp_depth(i))))).collect();
         assert_row(&render_row(&text), &expected, compare);
@@ -397,7 +397,9 @@ fn warnings_of(text: &str, shader: &str) -> Vec<String> {
 fn instance_index_in_a_pass_that_draws_one_copy_is_a_warning() {
     let warnings = warnings_of(&instanced_pipeline("", ""), POSITIONS);
     assert!(
-        warnings.iter().any(|w| w.contains("pass `draw` draws one copy of each object") && w.contains("instance_index")),
+        warnings
+            .iter()
+            .any(|w| w.contains("pass `draw` draws one copy of each object") && w.contains("instance_index")),
         "{warnings:?}"
     );
     // Drawing the instanced object, no warning.
@@ -426,6 +428,38 @@ fn unknown_cameras_objects_and_oversized_grids_are_refused_where_written() {
     let project = project(&instanced_pipeline(grid, ""));
     let pipeline = load(&project.path()).unwrap_or_else(|e| panic!("load: {e}"));
     let compiled = pipeline.compile(&CompileOptions::new(VIEW.0, VIEW.1)).unwrap_or_else(|e| panic!("compile: {e}"));
-    let error = pipeline.load_scene_within(&compiled.plan, None).err().expect("90 000 copies").to_string();
+    let error = pipeline.load_scene_within(&compiled.plan, None).expect_err("90 000 copies").to_string();
     assert_located(&error, "a grid of [300, 1, 300] copies is 90000; an object has 1..=65536 copies", &[grid]);
+}
+
+/// Writes the pass's `camera_position` and `fov_y`.
+const CAMERA_OUT: &str = "struct U { camera_position: vec3<f32>, fov_y: f32 }
+@group(0) @binding(0) var<uniform> u: U;
+@fragment
+fn main() -> @location(0) vec4<f32> { return vec4<f32>(u.camera_position, u.fov_y); }
+";
+
+#[test]
+fn a_fullscreen_pass_with_a_camera_sees_that_cameras_built_ins() {
+    // The scene pass is culled (the output is `cam`): the named camera alone makes the runner load the scene.
+    for (camera, expected) in [(r#", camera: "top""#, [0.0, 10.0, 0.0, 60f32.to_radians()])] {
+        let text = instanced_pipeline(GRID, "")
+            .replace(r#""pos": (format: Rgba32Float)"#, r#""pos": (format: Rgba32Float), "cam": (format: Rgba32Float)"#)
+            .replace(
+                "    ],\n    output: \"pos\",",
+                &format!(
+                    "        Fullscreen(name: \"cam\", shader: \"camera.wgsl\", writes: [\"cam\"]{camera}),\n    ],\n    \
+                     output: \"cam\","
+                ),
+            );
+        let project = project(&text);
+        project.write("camera.wgsl", CAMERA_OUT);
+        let data = support::render(support::gpu(), &project.path(), (8, 8), &support::Job::default())
+            .unwrap_or_else(|e| panic!("{e}"));
+        let got = data.at(3, 3);
+        assert!(
+            got.iter().zip(&expected).all(|(g, e)| (g - e).abs() < 1e-5),
+            "camera `{camera}`: {got:?}, expected {expected:?}"
+        );
+    }
 }

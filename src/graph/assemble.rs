@@ -70,7 +70,8 @@ impl Compiler<'_> {
             .collect::<BTreeSet<_>>()
             .into_iter()
             .collect();
-        let draws_scene = passes.iter().any(|p| matches!(p.kind, PlannedPassKind::Scene { .. }));
+        // A pass with a named camera needs the scene loaded for its matrices, whether or not a pass draws it.
+        let draws_scene = passes.iter().any(|p| matches!(p.kind, PlannedPassKind::Scene { .. }) || p.camera.is_some());
         if draws_scene && self.pipeline.scene.is_none() {
             self.errors.push(GraphError::Invalid {
                 message: "a scene pass needs a scene, and the pipeline names none".into(),

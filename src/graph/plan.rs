@@ -374,7 +374,7 @@ pub struct Plan {
     pub frame_end_copies: Vec<FrameEndCopy>,
     /// Vertex attributes any scene pass reads (what the mesh loader must produce).
     pub attributes: Vec<Attribute>,
-    /// Whether any pass draws the scene.
+    /// Whether any pass draws the scene or takes one of its named cameras (the scene is then loaded).
     pub draws_scene: bool,
     /// Textures the caller reads back after the frame ([`crate::graph::CompileOptions::retained`]): never
     /// memory-shared.

@@ -31,9 +31,7 @@ pub enum InstanceError {
         spacing: [f32; 3],
     },
     /// More triangles than [`MAX_INSTANCED_TRIANGLES`].
-    #[error(
-        "{copies} copies of {triangles} triangles are {total} triangles; an instanced object draws at most {max}"
-    )]
+    #[error("{copies} copies of {triangles} triangles are {total} triangles; an instanced object draws at most {max}")]
     Triangles {
         /// Copies.
         copies: u64,

@@ -288,11 +288,7 @@ fn check_camera_and_light(
 }
 
 /// One camera's values (finite, 0 < near < far, fov in (0, 180), a usable view direction), at `at`.
-fn check_camera(
-    c: &CameraSpec,
-    at: SpecPath,
-    error: &impl Fn(SpecPath, String, &str) -> Report,
-) -> Result<(), Report> {
+fn check_camera(c: &CameraSpec, at: SpecPath, error: &impl Fn(SpecPath, String, &str) -> Report) -> Result<(), Report> {
     let finite = |v: &[f32]| v.iter().all(|x| x.is_finite());
     if !finite(&c.eye) || !finite(&c.target) || !finite(&c.up) || !c.fov_y_degrees.is_finite() {
         return Err(error(at, "camera values must be finite".into(), "here"));
@@ -305,11 +301,7 @@ fn check_camera(
         ));
     }
     if !(c.fov_y_degrees > 0.0 && c.fov_y_degrees < 180.0) {
-        return Err(error(
-            at.field("fov_y_degrees"),
-            "fov_y_degrees must be in (0, 180)".into(),
-            "here",
-        ));
+        return Err(error(at.field("fov_y_degrees"), "fov_y_degrees must be in (0, 180)".into(), "here"));
     }
     let forward = Vec3::from(c.target) - Vec3::from(c.eye);
     if forward.length_squared() < 1e-20

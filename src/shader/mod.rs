@@ -15,9 +15,9 @@ pub mod memory;
 pub mod nesting;
 pub mod reflect;
 pub mod source;
-pub mod usage;
 #[cfg(test)]
 mod tests;
+pub mod usage;
 
 use std::path::{Path, PathBuf};
 

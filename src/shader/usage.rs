@@ -46,7 +46,9 @@ fn constant_value(
 ) -> Option<f64> {
     match &expressions[handle] {
         Expression::Literal(literal) => literal_value(*literal),
-        Expression::Constant(constant) => constant_value(module, &module.global_expressions, module.constants[*constant].init),
+        Expression::Constant(constant) => {
+            constant_value(module, &module.global_expressions, module.constants[*constant].init)
+        }
         Expression::As { expr, convert: Some(_), .. } => constant_value(module, expressions, *expr),
         _ => None,
     }

@@ -556,24 +556,26 @@ impl From<RawPass> for PassSpec {
                 },
                 kind: PassKind::Fullscreen,
             },
-            RawPass::Compute { name, shader, reads, writes, bind, repeat, enabled, set, mip, dispatch, camera } => PassSpec {
-                common: PassCommon {
-                    name,
-                    shader,
-                    reads,
-                    writes,
-                    bind,
-                    repeat,
-                    enabled,
-                    set,
-                    blend: Blend::Replace,
-                    load: None,
-                    targets: BTreeMap::new(),
-                    mip,
-                    camera,
-                },
-                kind: PassKind::Compute { dispatch },
-            },
+            RawPass::Compute { name, shader, reads, writes, bind, repeat, enabled, set, mip, dispatch, camera } => {
+                PassSpec {
+                    common: PassCommon {
+                        name,
+                        shader,
+                        reads,
+                        writes,
+                        bind,
+                        repeat,
+                        enabled,
+                        set,
+                        blend: Blend::Replace,
+                        load: None,
+                        targets: BTreeMap::new(),
+                        mip,
+                        camera,
+                    },
+                    kind: PassKind::Compute { dispatch },
+                }
+            }
         }
     }
 }

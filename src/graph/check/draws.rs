@@ -34,7 +34,8 @@ impl Compiler<'_> {
                 None if scene.is_none() => self.invalid(span, "a pass with a `camera` needs a scene", "here", None),
                 None => {
                     let declared = scene.filter(|s| !s.spec.cameras.is_empty());
-                    let context = declared.map(|s| (s.span(&SpecPath::root().field("cameras")), "the scene's cameras".into()));
+                    let context =
+                        declared.map(|s| (s.span(&SpecPath::root().field("cameras")), "the scene's cameras".into()));
                     self.unknown("camera", name, span, names.iter().copied(), context);
                 }
             }
@@ -58,7 +59,13 @@ impl Compiler<'_> {
     }
 
     /// The instancing warnings of a scene pass that draws the objects of `view`.
-    pub(super) fn check_instancing(&mut self, at: &PassAt, shader: &Shader, attributes: &[(u32, Attribute)], view: &PassView) {
+    pub(super) fn check_instancing(
+        &mut self,
+        at: &PassAt,
+        shader: &Shader,
+        attributes: &[(u32, Attribute)],
+        view: &PassView,
+    ) {
         let Some(scene) = self.pipeline.scene.as_ref() else { return };
         let drawn = drawn_objects(scene, view);
         let instanced = drawn.iter().copied().find(|&o| scene.spec.objects[o].instances.is_some());

@@ -59,9 +59,13 @@ impl Compiler<'_> {
         };
         let (message, wgsl_label, help) = if binding.comparison {
             (
-                format!("`{name}` is a `sampler_comparison` in the shader, but the file's sampler has no compare function"),
+                format!(
+                    "`{name}` is a `sampler_comparison` in the shader, but the file's sampler has no compare function"
+                ),
                 "declared `sampler_comparison` here",
-                format!("declare it in `samplers` with a compare function: `\"{name}\": (filter: Linear, compare: GreaterEqual)`"),
+                format!(
+                    "declare it in `samplers` with a compare function: `\"{name}\": (filter: Linear, compare: GreaterEqual)`"
+                ),
             )
         } else {
             (
