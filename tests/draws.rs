@@ -442,24 +442,18 @@ fn main() -> @location(0) vec4<f32> { return vec4<f32>(u.camera_position, u.fov_
 #[test]
 fn a_fullscreen_pass_with_a_camera_sees_that_cameras_built_ins() {
     // The scene pass is culled (the output is `cam`): the named camera alone makes the runner load the scene.
-    for (camera, expected) in [(r#", camera: "top""#, [0.0, 10.0, 0.0, 60f32.to_radians()])] {
-        let text = instanced_pipeline(GRID, "")
-            .replace(r#""pos": (format: Rgba32Float)"#, r#""pos": (format: Rgba32Float), "cam": (format: Rgba32Float)"#)
-            .replace(
-                "    ],\n    output: \"pos\",",
-                &format!(
-                    "        Fullscreen(name: \"cam\", shader: \"camera.wgsl\", writes: [\"cam\"]{camera}),\n    ],\n    \
-                     output: \"cam\","
-                ),
-            );
-        let project = project(&text);
-        project.write("camera.wgsl", CAMERA_OUT);
-        let data = support::render(support::gpu(), &project.path(), (8, 8), &support::Job::default())
-            .unwrap_or_else(|e| panic!("{e}"));
-        let got = data.at(3, 3);
-        assert!(
-            got.iter().zip(&expected).all(|(g, e)| (g - e).abs() < 1e-5),
-            "camera `{camera}`: {got:?}, expected {expected:?}"
+    let text = instanced_pipeline(GRID, "")
+        .replace(r#""pos": (format: Rgba32Float)"#, r#""pos": (format: Rgba32Float), "cam": (format: Rgba32Float)"#)
+        .replace(
+            "    ],\n    output: \"pos\",",
+            "        Fullscreen(name: \"cam\", shader: \"camera.wgsl\", writes: [\"cam\"], camera: \"top\"),\n    ],\n    \
+             output: \"cam\",",
         );
-    }
+    let project = project(&text);
+    project.write("camera.wgsl", CAMERA_OUT);
+    let data = support::render(support::gpu(), &project.path(), (8, 8), &support::Job::default())
+        .unwrap_or_else(|e| panic!("{e}"));
+    let got = data.at(3, 3);
+    let expected = [0.0, 10.0, 0.0, 60f32.to_radians()];
+    assert!(got.iter().zip(&expected).all(|(g, e)| (g - e).abs() < 1e-5), "{got:?}, expected {expected:?}");
 }
