@@ -17,6 +17,7 @@ pub mod reflect;
 pub mod source;
 #[cfg(test)]
 mod tests;
+pub mod usage;
 
 use std::path::{Path, PathBuf};
 
