@@ -16,6 +16,10 @@ pub enum LimitsSource {
 pub struct DeviceLimits {
     /// Largest width or height of a 2D texture, in pixels.
     pub max_texture_side: u32,
+    /// Most layers of a 2D-array texture (`maxTextureArrayLayers`).
+    pub max_texture_layers: u32,
+    /// Largest side (width, height or depth) of a 3D texture (`maxTextureDimension3D`).
+    pub max_texture_3d_side: u32,
     /// Largest buffer, in bytes (vertex and index buffers of meshes).
     pub max_buffer_bytes: u64,
     /// Most colour targets a pass may write.
@@ -51,13 +55,15 @@ impl Default for DeviceLimits {
 }
 
 impl DeviceLimits {
-    /// The WebGPU default limits (`maxTextureDimension2D` 8192, `maxBufferSize` 256 MiB, 8 colour attachments,
+    /// The WebGPU default limits (`maxTextureDimension2D` 8192, 256 array layers, 3D sides of 2048, `maxBufferSize` 256 MiB, 8 colour attachments,
     /// 16 sampled and 4 storage textures, 16 samplers and 8 storage buffers (of at most 128 MiB) per stage, 8 dynamic
     /// uniform buffers per layout, 4 bind groups, workgroups of at most 256×256×64 and 256 invocations, 65535
     /// workgroups per dispatch axis).
     pub fn webgpu_default() -> Self {
         Self {
             max_texture_side: 8192,
+            max_texture_layers: 256,
+            max_texture_3d_side: 2048,
             max_buffer_bytes: 256 << 20,
             max_color_attachments: 8,
             max_sampled_textures: 16,

@@ -166,6 +166,18 @@ impl Outputs {
                         let help = format!("levels are 0..={}", texture.mip_levels.max(1) - 1);
                         return Err(line.error(at, message, "no such level", Some(help)).into());
                     }
+                    let layers = crate::graph::dimension::layers(texture.dimension);
+                    if request.layer >= layers || (request.layer_given && request.pass.is_some()) {
+                        let message = match request.pass {
+                            Some(_) => format!("`{}`: a layer is saved at the end of the frame only", request.text),
+                            None => format!(
+                                "`{}` has {layers} layer(s); layer {} was asked for",
+                                texture.name, request.layer
+                            ),
+                        };
+                        let help = format!("layers are 0..={} (`NAME/LAYER`, no `@PASS`)", layers - 1);
+                        return Err(line.error(at, message, "no such layer", Some(help)).into());
+                    }
                     let problem = match &request.pass {
                         Some(pass) => plan.capture_point(id, pass, request.level).err().map(|e| e.to_string()),
                         None => plan.readable(id).err().map(|e| e.to_string()),
@@ -227,7 +239,10 @@ impl Outputs {
                 Item::Texture { request, .. } => {
                     let texels = match captures.get(index).copied().flatten() {
                         Some(capture) => executor.read_capture(gpu, capture)?,
-                        None => executor.read_level_bytes(gpu, texture_id(plan, &request.name)?, request.level)?,
+                        None => {
+                            let id = texture_id(plan, &request.name)?;
+                            executor.read_layer_bytes(gpu, id, request.level, request.layer)?
+                        }
                     };
                     (request.text.clone(), texels)
                 }

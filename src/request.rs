@@ -1,4 +1,4 @@
-//! What a caller asks to read back from a frame: textures (`NAME`, `NAME#LEVEL`, `NAME@PASS`, both) and storage
+//! What a caller asks to read back from a frame: textures (`NAME`, `NAME#LEVEL`, `NAME/LAYER`, `NAME@PASS`) and storage
 //! buffers (`NAME`), checked against the pipeline file before anything renders. A name that is the other kind (a
 //! buffer given to `--texture`, a texture to `--buffer`), an unknown name, pass or level is an error that points at
 //! the word on the command line, not at the file.
@@ -10,7 +10,7 @@ use codespan_reporting::diagnostic::Diagnostic;
 use crate::diag::{self, Report, Sources, Span};
 use crate::spec::PipelineSpec;
 
-/// One texture to read: its name, mip level and the pass it is taken after (`None`: the end of the frame).
+/// One texture to read: its name, mip level, layer and the pass it is taken after (`None`: the end of the frame).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct TextureRequest {
     /// As written (`ao#2@blur`).
@@ -21,17 +21,25 @@ pub struct TextureRequest {
     pub level: u32,
     /// Whether `#LEVEL` was written.
     pub level_given: bool,
+    /// The layer (array layer, cube face or 3D slice; 0 unless `/LAYER`).
+    pub layer: u32,
+    /// Whether `/LAYER` was written.
+    pub layer_given: bool,
     /// `@PASS`.
     pub pass: Option<String>,
 }
 
 impl TextureRequest {
-    /// Parses `NAME[#LEVEL][@PASS]` (`#` not followed by a number stays part of the name, as
+    /// Parses `NAME[#LEVEL][/LAYER][@PASS]` (`#` or `/` not followed by a number stays part of the name, as
     /// [`crate::graph::CompileOptions::showing`] reads it).
     pub fn parse(text: &str) -> Self {
         let (name, pass) = match text.split_once('@') {
             Some((name, pass)) => (name, Some(pass.to_owned())),
             None => (text, None),
+        };
+        let (name, layer) = match name.rsplit_once('/').map(|(n, l)| (n, l.parse::<u32>())) {
+            Some((n, Ok(layer))) => (n, Some(layer)),
+            _ => (name, None),
         };
         let (name, level) = match name.rsplit_once('#').map(|(n, l)| (n, l.parse::<u32>())) {
             Some((n, Ok(level))) => (n, Some(level)),
@@ -42,6 +50,8 @@ impl TextureRequest {
             name: name.to_owned(),
             level: level.unwrap_or(0),
             level_given: level.is_some(),
+            layer: layer.unwrap_or(0),
+            layer_given: layer.is_some(),
             pass,
         }
     }
@@ -49,8 +59,9 @@ impl TextureRequest {
     /// The file name `render --out-dir` gives it, with `extension`.
     pub fn file_name(&self, extension: &str) -> String {
         let level = if self.level_given { format!("-level{}", self.level) } else { String::new() };
+        let layer = if self.layer_given { format!("-layer{}", self.layer) } else { String::new() };
         let pass = self.pass.as_ref().map(|p| format!("-after-{p}")).unwrap_or_default();
-        format!("{}{level}{pass}.{extension}", self.name)
+        format!("{}{level}{layer}{pass}.{extension}", self.name)
     }
 }
 
@@ -202,6 +213,10 @@ mod tests {
             "`#` without a number is part of the name"
         );
         assert_eq!(TextureRequest::parse("ao").file_name("npy"), "ao.npy");
+        let face = TextureRequest::parse("sky#1/4");
+        assert_eq!((face.name.as_str(), face.level, face.layer, face.layer_given), ("sky", 1, 4, true));
+        assert_eq!(face.file_name("exr"), "sky-level1-layer4.exr");
+        assert_eq!(TextureRequest::parse("a/b").name, "a/b", "`/` without a number is part of the name");
     }
 
     #[test]

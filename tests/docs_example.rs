@@ -215,9 +215,9 @@ const UNSUPPORTED: &[Unsupported] = &[
         shader: FILL,
     },
     Unsupported {
-        what: "Cube maps, 3D textures, texture arrays",
+        what: "Cube-map arrays",
         from: "(format: Rgba8Unorm)",
-        to: "(format: Rgba8Unorm, dimension: Cube)",
+        to: "(format: Rgba8Unorm, dimension: CubeArray(2))",
         shader: FILL,
     },
     Unsupported {

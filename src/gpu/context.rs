@@ -240,6 +240,8 @@ impl Gpu {
         let device = self.device.limits();
         crate::limits::DeviceLimits {
             max_texture_side: device.max_texture_dimension_2d,
+            max_texture_layers: device.max_texture_array_layers,
+            max_texture_3d_side: device.max_texture_dimension_3d,
             max_buffer_bytes: device.max_buffer_size,
             max_color_attachments: device.max_color_attachments,
             max_sampled_textures: device.max_sampled_textures_per_shader_stage,

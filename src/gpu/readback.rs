@@ -25,7 +25,19 @@ pub fn read_texture_bytes(
     level: (u32, (u32, u32)),
     label: &str,
 ) -> Result<TexelBytes, GpuError> {
-    let staging = Staging::new(gpu, format, level, label)?;
+    read_layer_bytes(gpu, texture, format, level, 0, label)
+}
+
+/// [`read_texture_bytes`] of one layer (array layer, cube face or 3D slice) `layer`.
+pub fn read_layer_bytes(
+    gpu: &Gpu,
+    texture: &wgpu::Texture,
+    format: Format,
+    level: (u32, (u32, u32)),
+    layer: u32,
+    label: &str,
+) -> Result<TexelBytes, GpuError> {
+    let staging = Staging::new(gpu, format, level, label)?.at_layer(layer);
     let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
     staging.record_copy(&mut encoder, texture);
     gpu.queue.submit([encoder.finish()]);
@@ -38,6 +50,7 @@ pub(crate) struct Staging {
     buffer: wgpu::Buffer,
     format: Format,
     level: u32,
+    layer: u32,
     size: (u32, u32),
     padded: u32,
 }
@@ -67,14 +80,24 @@ impl Staging {
                 mapped_at_creation: false,
             })
         })?;
-        Ok(Self { buffer, format, level, size, padded })
+        Ok(Self { buffer, format, level, layer: 0, size, padded })
+    }
+
+    /// The same, copying layer (array layer, cube face or 3D slice) `layer` instead of layer 0.
+    pub(crate) fn at_layer(self, layer: u32) -> Self {
+        Self { layer, ..self }
     }
 
     /// Records the copy of the level out of `texture` (of the format and size this was made for).
     pub(crate) fn record_copy(&self, encoder: &mut wgpu::CommandEncoder, texture: &wgpu::Texture) {
         let aspect = if self.format.is_depth() { wgpu::TextureAspect::DepthOnly } else { wgpu::TextureAspect::All };
         encoder.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo { texture, mip_level: self.level, origin: wgpu::Origin3d::ZERO, aspect },
+            wgpu::TexelCopyTextureInfo {
+                texture,
+                mip_level: self.level,
+                origin: wgpu::Origin3d { x: 0, y: 0, z: self.layer },
+                aspect,
+            },
             wgpu::TexelCopyBufferInfo {
                 buffer: &self.buffer,
                 layout: wgpu::TexelCopyBufferLayout {

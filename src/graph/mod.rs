@@ -15,6 +15,7 @@ mod check;
 pub mod compile;
 mod compiler;
 mod cull;
+pub mod dimension;
 pub mod error;
 pub mod format;
 pub mod limits;

@@ -46,6 +46,7 @@ impl PingPong {
                 format: logical.format,
                 size: logical.size,
                 mip_levels: logical.mip_levels,
+                dimension: logical.dimension,
                 render_target: false,
                 sampled: false,
                 storage: false,

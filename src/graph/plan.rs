@@ -45,6 +45,8 @@ pub struct LogicalTexture {
     pub persistent: bool,
     /// Mip levels (at least 1).
     pub mip_levels: u32,
+    /// 2D, 2D array, cube map or 3D (`graph::dimension`).
+    pub dimension: crate::spec::Dimension,
     /// The GPU textures holding its versions (one, or two when it ping-pongs).
     pub physical: Vec<PhysicalId>,
     /// The GPU texture holding its content at the end of the frame (`None` when not allocated).
@@ -64,6 +66,8 @@ pub struct PhysicalTexture {
     pub size: (u32, u32),
     /// Mip levels (at least 1).
     pub mip_levels: u32,
+    /// 2D, 2D array, cube map or 3D (`graph::dimension`).
+    pub dimension: crate::spec::Dimension,
     /// Render target or depth attachment at some point.
     pub render_target: bool,
     /// Sampled by some pass.
@@ -77,9 +81,10 @@ pub struct PhysicalTexture {
 }
 
 impl PhysicalTexture {
-    /// Bytes of GPU memory over every mip level (texels × bytes per texel; no driver padding counted).
+    /// Bytes of GPU memory over every mip level and layer (texels × bytes per texel; no driver padding counted).
     pub fn bytes(&self) -> u64 {
-        (0..self.mip_levels).map(|level| level_bytes(self.size, self.format, level)).sum()
+        let layers = u64::from(super::dimension::layers(self.dimension));
+        (0..self.mip_levels).map(|level| level_bytes(self.size, self.format, level)).sum::<u64>() * layers
     }
 }
 
@@ -186,6 +191,8 @@ pub struct TextureBindingPlan {
     pub texture: TextureId,
     /// The sample type the shader declares.
     pub kind: TextureKind,
+    /// The view dimension the shader declares (the texture's).
+    pub view: crate::shader::ViewDimension,
     /// Whether the layout may say filterable (format allows it).
     pub filterable: bool,
 }
@@ -415,7 +422,7 @@ impl Plan {
     pub fn per_version_bytes(&self) -> u64 {
         let of_level = |id: TextureId, level: u32| {
             let texture = &self.textures[id.0];
-            level_bytes(texture.size, texture.format, level)
+            level_bytes(texture.size, texture.format, level) * u64::from(super::dimension::layers(texture.dimension))
         };
         let texture_bytes = |id: TextureId| (0..self.textures[id.0].mip_levels).map(|l| of_level(id, l)).sum::<u64>();
         let mut bytes = 0;

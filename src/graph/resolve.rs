@@ -91,6 +91,10 @@ impl Compiler<'_> {
         for (name, texture) in &spec.textures {
             let size = self.texture_size(name, texture);
             let mip_levels = self.mip_levels(name, texture, size);
+            if let Some(problem) = super::dimension::texture_problem(texture, size, &self.options.limits) {
+                let at = self.span(&SpecPath::root().field("textures").key(name).field("dimension"));
+                self.invalid(at, format!("texture `{name}` {problem}"), "here", None);
+            }
             textures.push(LogicalTexture {
                 name: name.clone(),
                 format: texture.format,
@@ -99,6 +103,7 @@ impl Compiler<'_> {
                 image: self.pipeline.images.get(name).cloned(),
                 persistent: texture.persistent,
                 mip_levels,
+                dimension: texture.dimension,
                 physical: Vec::new(),
                 last: None,
             });
@@ -250,6 +255,10 @@ impl Compiler<'_> {
         if output.is_none() {
             let at = self.span(&SpecPath::root().field("output"));
             self.unknown("texture", name, at, tables.texture_names(), None);
+        }
+        let problem = output.and_then(|t| super::dimension::output_problem(name, tables.textures[t.0].dimension));
+        if let Some((message, help)) = problem {
+            self.invalid(self.span(&SpecPath::root().field("output")), message, "the output", Some(help));
         }
         output
     }

@@ -156,6 +156,7 @@ impl Compiler<'_> {
                 slot: binding.slot,
                 texture: *t,
                 kind: binding.kind,
+                view: binding.view,
                 filterable: tables.textures[t.0].format.is_filterable() && binding.kind == TextureKind::Float,
             })
             .collect();

@@ -5,6 +5,7 @@
 //! May use: `diag`, `spec` (to read files). Knows nothing of passes or GPUs.
 
 mod backend;
+pub mod dimension;
 mod error;
 mod glsl;
 #[cfg(test)]
@@ -20,6 +21,7 @@ mod tests;
 
 use std::path::{Path, PathBuf};
 
+pub use dimension::ViewDimension;
 pub use error::ShaderError;
 pub use language::{Language, PassStages};
 pub use reflect::*;

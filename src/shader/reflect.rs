@@ -99,6 +99,8 @@ pub struct TextureBinding {
     pub slot: Slot,
     /// Sample type.
     pub kind: TextureKind,
+    /// View dimension (`texture_2d`, `texture_2d_array`, `texture_cube`, `texture_3d`).
+    pub view: super::ViewDimension,
     /// Byte range in the expanded source.
     pub span: Range<usize>,
 }
@@ -345,13 +347,16 @@ pub fn reflect(
                     ImageClass::Depth { multi: false } => Some(TextureKind::Depth),
                     _ => None,
                 };
-                match kind {
-                    Some(kind) if *dim == naga::ImageDimension::D2 && !arrayed => {
-                        interface.textures.push(TextureBinding { name, slot, kind, span });
+                let view = super::ViewDimension::from_naga(*dim, *arrayed);
+                match (kind, view) {
+                    (Some(kind), Some(view)) if view != super::ViewDimension::D3 || kind != TextureKind::Depth => {
+                        interface.textures.push(TextureBinding { name, slot, kind, view, span });
                     }
                     _ => interface.unsupported.push((
                         name,
-                        "only 2D, non-arrayed, single-sampled sampled, depth or storage textures are bound".into(),
+                        "only single-sampled 2D, 2D-array, cube or 3D sampled and depth textures and 2D storage \
+                         textures are bound"
+                            .into(),
                         span,
                     )),
                 }

@@ -60,6 +60,23 @@ pub struct TextureSpec {
     /// Mip levels (one when left out).
     #[serde(default)]
     pub mips: Option<Mips>,
+    /// One 2D image (the default), an array of them, a cube map or a 3D volume.
+    #[serde(default)]
+    pub dimension: Dimension,
+}
+
+/// The shape of a texture: its `size` is each layer's, face's or slice's width and height.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+pub enum Dimension {
+    /// One 2D image (`texture_2d`).
+    #[default]
+    D2,
+    /// This many 2D layers of one size (`texture_2d_array`).
+    D2Array(u32),
+    /// Six square faces (`texture_cube`), in WebGPU's order +X, −X, +Y, −Y, +Z, −Z.
+    Cube,
+    /// A volume this many slices deep (`texture_3d`).
+    D3(u32),
 }
 
 /// How many mip levels a texture has. Level `l` is `max(1, size >> l)` on each side.

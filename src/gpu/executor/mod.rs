@@ -14,7 +14,7 @@ mod views;
 pub use self::meshes::MeshBuffers;
 pub use self::objects::{CaptureId, Executor, FULLSCREEN_VS, FrameStats, MAX_FRAMES_IN_FLIGHT, ResourceReport};
 use super::context::{Gpu, GpuError};
-use super::readback::{TexelBytes, TextureData, read_texture_bytes};
+use super::readback::{TexelBytes, TextureData, read_layer_bytes};
 use crate::graph::{BufferId, PhysicalId, Plan, TextureId, level_size};
 use crate::scene::{Camera, Scene};
 use crate::spec::UniformSpec;
@@ -31,13 +31,14 @@ impl Executor {
     }
 
     /// Replaces the content of a logical texture's GPU texture(s) (level 0) with `texels` (row-major RGBA,
-    /// `width × height` of the texture), e.g. to feed a pass with data computed elsewhere. Only textures with initial content (never
+    /// `width × height` of the texture, times its layers, layer after layer), e.g. to feed a pass with data computed elsewhere. Only textures with initial content (never
     /// aliased, never written before they are read) keep it across frames; others are overwritten by their writer.
     pub fn upload(&self, gpu: &Gpu, texture: TextureId, texels: &[[f32; 4]]) -> Result<(), GpuError> {
         // The initial content goes first, so it cannot overwrite these texels later.
         self.write_initial_content(gpu)?;
         let logical = &self.plan.textures[texture.0];
-        let expected = logical.size.0 as usize * logical.size.1 as usize;
+        let layers = crate::graph::dimension::layers(logical.dimension) as usize;
+        let expected = logical.size.0 as usize * logical.size.1 as usize * layers;
         if texels.len() != expected {
             return Err(GpuError::Unsupported(format!(
                 "texture `{}` is {}×{} ({expected} texels), got {} texels",
@@ -164,15 +165,40 @@ impl Executor {
 
     /// Reads mip level `level` of a GPU texture back as the bytes it stores.
     pub fn read_physical_bytes(&self, gpu: &Gpu, physical: PhysicalId, level: u32) -> Result<TexelBytes, GpuError> {
+        self.read_physical_layer_bytes(gpu, physical, level, 0)
+    }
+
+    /// [`Executor::read_level_bytes`] of one layer (array layer, cube face or 3D slice).
+    pub fn read_layer_bytes(
+        &self,
+        gpu: &Gpu,
+        texture: TextureId,
+        level: u32,
+        layer: u32,
+    ) -> Result<TexelBytes, GpuError> {
+        let physical = self.plan.readable(texture).map_err(|e| GpuError::Unsupported(e.to_string()))?;
+        self.read_physical_layer_bytes(gpu, physical, level, layer)
+    }
+
+    /// Reads layer `layer` of mip level `level` of a GPU texture back as the bytes it stores.
+    pub fn read_physical_layer_bytes(
+        &self,
+        gpu: &Gpu,
+        physical: PhysicalId,
+        level: u32,
+        layer: u32,
+    ) -> Result<TexelBytes, GpuError> {
         self.write_initial_content(gpu)?;
         let p = &self.plan.physical[physical.0];
-        if level >= p.mip_levels.max(1) {
+        let layers = crate::graph::dimension::layers(p.dimension);
+        if level >= p.mip_levels.max(1) || layer >= layers {
             return Err(GpuError::Unsupported(format!(
-                "texture `{}` has {} mip level(s); level {level} does not exist",
+                "texture `{}` has {} mip level(s) and {layers} layer(s); level {level}, layer {layer} does not exist",
                 p.label, p.mip_levels
             )));
         }
-        read_texture_bytes(gpu, &self.textures[physical.0], p.format, (level, level_size(p.size, level)), &p.label)
+        let level = (level, level_size(p.size, level));
+        read_layer_bytes(gpu, &self.textures[physical.0], p.format, level, layer, &p.label)
     }
 
     /// Reads a storage buffer back as 32-bit little-endian words (`length × element bytes / 4` of them), as the last

@@ -1,8 +1,12 @@
-//! The views of every GPU texture: one over all its mip levels (what a pass samples) and one per level (what a
-//! render pass draws into, a storage binding binds, or a per-level pass samples alone). A texture with one level has
-//! one view serving both. Textures that alias share their allocation's views.
+//! The views of every GPU texture: one over all its mip levels and layers (what a pass samples, in the texture's
+//! view dimension) and one per level (what a render pass draws into, a storage binding binds, a per-level pass
+//! samples alone, and the viewer shows: of an array or a cube map, a 2D view of layer 0; of a 3D texture, the
+//! level's 3D view). A 2D texture with one level has one view serving both. Textures that alias share their
+//! allocation's views.
 
-use crate::graph::PhysicalId;
+use crate::graph::{PhysicalId, dimension};
+use crate::shader::ViewDimension;
+use crate::spec::Dimension;
 
 /// Views per GPU texture of the plan.
 pub(super) struct TextureViews {
@@ -12,28 +16,49 @@ pub(super) struct TextureViews {
     levels: Vec<Vec<wgpu::TextureView>>,
 }
 
+/// wgpu's name for a view dimension.
+pub(in crate::gpu) fn wgpu_view_dimension(view: ViewDimension) -> wgpu::TextureViewDimension {
+    match view {
+        ViewDimension::D2 => wgpu::TextureViewDimension::D2,
+        ViewDimension::D2Array => wgpu::TextureViewDimension::D2Array,
+        ViewDimension::Cube => wgpu::TextureViewDimension::Cube,
+        ViewDimension::D3 => wgpu::TextureViewDimension::D3,
+    }
+}
+
 impl TextureViews {
     /// No views yet.
     pub(super) fn with_capacity(count: usize) -> Self {
         Self { all: Vec::with_capacity(count), levels: Vec::with_capacity(count) }
     }
 
-    /// Makes the views of the next GPU texture, labelled `label` (and `label#mipN`).
+    /// Makes the views of the next GPU texture (of `dimension`), labelled `label` (and `label#mipN`).
     pub(super) fn make(
         texture: &wgpu::Texture,
         label: &str,
         mip_levels: u32,
+        dimension: Dimension,
     ) -> (wgpu::TextureView, Vec<wgpu::TextureView>) {
-        let all = texture.create_view(&wgpu::TextureViewDescriptor { label: Some(label), ..Default::default() });
-        let levels = if mip_levels <= 1 {
+        let all = texture.create_view(&wgpu::TextureViewDescriptor {
+            label: Some(label),
+            dimension: Some(wgpu_view_dimension(dimension::view_of(dimension))),
+            ..Default::default()
+        });
+        let levels = if mip_levels <= 1 && dimension == Dimension::D2 {
             vec![all.clone()]
         } else {
-            (0..mip_levels)
+            let (view, layers) = match dimension {
+                Dimension::D3(_) => (wgpu::TextureViewDimension::D3, None),
+                _ => (wgpu::TextureViewDimension::D2, Some(1)),
+            };
+            (0..mip_levels.max(1))
                 .map(|level| {
                     texture.create_view(&wgpu::TextureViewDescriptor {
                         label: Some(&format!("{label}#mip{level}")),
+                        dimension: Some(view),
                         base_mip_level: level,
                         mip_level_count: Some(1),
+                        array_layer_count: layers,
                         ..Default::default()
                     })
                 })

@@ -134,6 +134,13 @@ impl Compiler<'_> {
         } else {
             self.check_targets(&at, tables, &listed)
         };
+        for t in writes.iter().chain(depth.iter()) {
+            let texture = &tables.textures[t.0];
+            if let Some(message) = super::dimension::write_problem(at.name(), &texture.name, texture.dimension) {
+                let span = self.span(&SpecPath::root().field("textures").key(&texture.name).field("dimension"));
+                self.invalid(span, message, "this texture", Some("sample it in a later pass instead".into()));
+            }
+        }
         let target_state = if at.is_compute() { Vec::new() } else { self.check_pass_state(&at, tables, &writes) };
         let mip = self.check_mip(&at, tables, &writes, &listed);
 

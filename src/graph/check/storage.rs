@@ -157,7 +157,14 @@ impl Compiler<'_> {
             });
             return None;
         }
-        let format = tables.textures[t.0].format;
+        let (format, dimension) = (tables.textures[t.0].format, tables.textures[t.0].dimension);
+        if let Some(message) = crate::graph::dimension::storage_problem(name, dimension) {
+            let ron = self.span(&SpecPath::root().field("textures").key(name).field("dimension"));
+            let ron_label = crate::graph::dimension::written(dimension);
+            let wgsl_label = binding.wgsl();
+            self.errors.push(GraphError::Mismatch { message, ron, ron_label, wgsl, wgsl_label, help: None });
+            return None;
+        }
         self.check_storage_format(name, format, binding, wgsl).then_some(t)
     }
 

@@ -124,12 +124,27 @@ impl Compiler<'_> {
         let format = tables.textures[t.0].format;
         if !format.readable_as(binding.kind) {
             self.errors.push(GraphError::Mismatch {
-                message: format!("texture `{name}` is {format:?}, which a `{}` cannot read", binding.kind.wgsl()),
+                message: format!("texture `{name}` is {format:?}, which a `{}` cannot read", binding.wgsl()),
                 ron: self.span(&SpecPath::root().field("textures").key(name).field("format")),
                 ron_label: format!("{format:?}"),
                 wgsl,
-                wgsl_label: binding.kind.wgsl().into(),
-                help: Some(format!("declare it as `{}`", format.natural_kind().wgsl())),
+                wgsl_label: binding.wgsl(),
+                help: Some(format!(
+                    "declare it as `{}`",
+                    TextureBinding { kind: format.natural_kind(), ..binding.clone() }.wgsl()
+                )),
+            });
+            return None;
+        }
+        let dimension = tables.textures[t.0].dimension;
+        if let Some((message, help)) = crate::graph::dimension::binding_problem(name, dimension, binding) {
+            self.errors.push(GraphError::Mismatch {
+                message,
+                ron: self.span(&SpecPath::root().field("textures").key(name).field("dimension")),
+                ron_label: crate::graph::dimension::written(dimension),
+                wgsl: shader.span(binding.span.clone()),
+                wgsl_label: binding.wgsl(),
+                help: Some(help),
             });
             return None;
         }

@@ -21,9 +21,9 @@ use super::views::TextureViews;
 use crate::gpu::context::{Gpu, GpuError};
 use crate::gpu::formats::{encode_texels, init_texels, wgpu_format};
 use crate::gpu::timings::TimestampRing;
-use crate::graph::{PhysicalTexture, Plan, level_size};
+use crate::graph::{PhysicalTexture, Plan, dimension, level_size};
 use crate::scene::Scene;
-use crate::spec::{AddressMode, Filter, TextureInit};
+use crate::spec::{AddressMode, Dimension, Filter, TextureInit};
 use crate::texture_data::downsample;
 
 impl Executor {
@@ -110,8 +110,22 @@ impl Executor {
 
 /// Refuses a plan whose textures exceed the device's size limit, naming the texture.
 fn check_limits(gpu: &Gpu, plan: &Plan) -> Result<(), GpuError> {
-    let max = gpu.device.limits().max_texture_dimension_2d;
+    let limits = gpu.device.limits();
+    let (max, max_layers, max_3d) =
+        (limits.max_texture_dimension_2d, limits.max_texture_array_layers, limits.max_texture_dimension_3d);
     for physical in &plan.physical {
+        let layers = dimension::layers(physical.dimension);
+        let over = match physical.dimension {
+            Dimension::D3(_) => physical.size.0.max(physical.size.1).max(layers) > max_3d,
+            _ => layers > max_layers,
+        };
+        if over {
+            return Err(GpuError::Unsupported(format!(
+                "texture `{}` ({}) is over this device's limits ({max_layers} layers, 3D sides of {max_3d})",
+                physical.label,
+                dimension::written(physical.dimension)
+            )));
+        }
         if physical.size.0.max(physical.size.1) > max {
             return Err(GpuError::Unsupported(format!(
                 "texture `{}` is {}×{}, above this device's limit of {max} pixels per side",
@@ -170,17 +184,22 @@ fn create_textures(gpu: &Gpu, plan: &Plan) -> Result<(Vec<wgpu::Texture>, Textur
             usage |= wgpu::TextureUsages::STORAGE_BINDING;
         }
         let (texture, all, levels) = gpu.scoped(&format!("texture `{label}`"), |d| {
+            let (width, height) = physical.size;
+            let depth_or_array_layers = dimension::layers(physical.dimension);
             let texture = d.create_texture(&wgpu::TextureDescriptor {
                 label: Some(&label),
-                size: wgpu::Extent3d { width: physical.size.0, height: physical.size.1, depth_or_array_layers: 1 },
+                size: wgpu::Extent3d { width, height, depth_or_array_layers },
                 mip_level_count: physical.mip_levels.max(1),
                 sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
+                dimension: match physical.dimension {
+                    Dimension::D3(_) => wgpu::TextureDimension::D3,
+                    _ => wgpu::TextureDimension::D2,
+                },
                 format: wgpu_format(physical.format),
                 usage,
                 view_formats: &[],
             });
-            let (all, levels) = TextureViews::make(&texture, &label, physical.mip_levels);
+            let (all, levels) = TextureViews::make(&texture, &label, physical.mip_levels, physical.dimension);
             (texture, all, levels)
         })?;
         allocations.insert(allocation, (texture.clone(), all.clone(), levels.clone()));
@@ -225,16 +244,18 @@ pub(super) fn upload_init_content(gpu: &Gpu, plan: &Plan, textures: &[wgpu::Text
     for (index, physical) in plan.physical.iter().enumerate() {
         let Some(init) = &physical.init else { continue };
         let signed = matches!(init, TextureInit::RandomVectors { .. });
+        // Layers lie one after the other, as rows of one image `layers` times as tall (an image fills 2D only).
+        let layers = dimension::layers(physical.dimension);
         let mut texels = match &physical.image {
             Some(image) => image.texels.clone(),
-            None => init_texels(init, physical.size.0, physical.size.1),
+            None => init_texels(init, physical.size.0, physical.size.1 * layers),
         };
         for level in 0..physical.mip_levels.max(1) {
             let size = level_size(physical.size, level);
             if level > 0 {
                 texels = match &physical.image {
                     Some(_) => downsample(&texels, level_size(physical.size, level - 1), size),
-                    None => init_texels(init, size.0, size.1),
+                    None => init_texels(init, size.0, size.1 * layers),
                 };
             }
             upload_texels(gpu, physical, &textures[index], (level, size), &texels, signed)?;
@@ -243,7 +264,8 @@ pub(super) fn upload_init_content(gpu: &Gpu, plan: &Plan, textures: &[wgpu::Text
     Ok(())
 }
 
-/// Writes RGBA f32 `texels` into mip level `level` (of `size`) of `texture`, in its format.
+/// Writes RGBA f32 `texels` into mip level `level` (of `size`) of `texture`, in its format: every layer, one after
+/// the other.
 pub(super) fn upload_texels(
     gpu: &Gpu,
     physical: &PhysicalTexture,
@@ -267,7 +289,7 @@ pub(super) fn upload_texels(
             bytes_per_row: Some(size.0 * physical.format.bytes_per_texel()),
             rows_per_image: Some(size.1),
         },
-        wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
+        wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: dimension::layers(physical.dimension) },
     );
     Ok(())
 }

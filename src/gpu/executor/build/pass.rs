@@ -163,7 +163,7 @@ fn layout_entries(
             visibility,
             ty: wgpu::BindingType::Texture {
                 sample_type,
-                view_dimension: wgpu::TextureViewDimension::D2,
+                view_dimension: crate::gpu::executor::views::wgpu_view_dimension(t.view),
                 multisampled: false,
             },
             count: None,
