@@ -244,3 +244,177 @@ fn passes_write_2d_textures_only_and_a_volume_is_no_output() {
     assert!(error.contains("the output `v` is a 3D texture, which cannot be shown as one image"), "{error}");
     assert!(error.contains("render --texture v/SLICE"), "{error}");
 }
+
+/// A 5³ LUT whose entries are an irregular function of their indices (so interpolation between them is seen), in
+/// the `.cube` order: red fastest, then green, then blue.
+fn lut_entry(r: u32, g: u32, b: u32) -> [f32; 3] {
+    let h = |k: u32| ((r * 7 + g * 13 + b * 29 + k * 5) % 17) as f32 / 16.0;
+    [h(0), h(1), h(2)]
+}
+
+const LUT_N: u32 = 5;
+
+fn lut_text() -> String {
+    let mut text = format!("TITLE \"test\"\nLUT_3D_SIZE {LUT_N}\nDOMAIN_MIN 0.0 0.0 0.0\nDOMAIN_MAX 1.0 1.0 1.0\n");
+    for b in 0..LUT_N {
+        for g in 0..LUT_N {
+            for r in 0..LUT_N {
+                let [x, y, z] = lut_entry(r, g, b);
+                text.push_str(&format!("{x} {y} {z}\n"));
+            }
+        }
+    }
+    text
+}
+
+/// The trilinear lookup of `c` in the LUT, on the CPU: position `c · (N − 1)` along each axis, the eight entries
+/// around it weighted by the fractions.
+fn trilinear(c: [f32; 3]) -> [f32; 3] {
+    let last = (LUT_N - 1) as f32;
+    let axis = |v: f32| {
+        let p = v.clamp(0.0, 1.0) * last;
+        let i = (p.floor() as u32).min(LUT_N - 2);
+        (i, p - i as f32)
+    };
+    let ((r, fr), (g, fg), (b, fb)) = (axis(c[0]), axis(c[1]), axis(c[2]));
+    let mut out = [0.0; 3];
+    for (dr, wr) in [(0, 1.0 - fr), (1, fr)] {
+        for (dg, wg) in [(0, 1.0 - fg), (1, fg)] {
+            for (db, wb) in [(0, 1.0 - fb), (1, fb)] {
+                let e = lut_entry(r + dr, g + dg, b + db);
+                for k in 0..3 {
+                    out[k] += wr * wg * wb * e[k];
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The colour the ramp pass writes at pixel (x, y) of a 16×16 target.
+fn ramp(x: u32, y: u32) -> [f32; 3] {
+    [x as f32 / 15.0, y as f32 / 15.0, ((x * 3 + y * 5) % 16) as f32 / 15.0]
+}
+
+const RAMP: &str = "@fragment
+fn main(@builtin(position) p: vec4<f32>) -> @location(0) vec4<f32> {
+    let xy = vec2<u32>(p.xy);
+    return vec4<f32>(f32(xy.x) / 15.0, f32(xy.y) / 15.0, f32((xy.x * 3u + xy.y * 5u) % 16u) / 15.0, 1.0);
+}
+";
+
+#[test]
+fn the_lut_grade_matches_a_cpu_trilinear_lookup_of_the_cube_file() {
+    let project = support::Project::new(&[("ramp.wgsl", RAMP), ("test.cube", &lut_text())]);
+    let grade = support::root().join("shaders/lut_grade.wgsl");
+    project.write(
+        "pipeline.ron",
+        &format!(
+            r#"(
+    textures: {{
+        "lit":    (format: Rgba32Float),
+        "lut":    (format: Rgba16Float, dimension: D3({LUT_N}), init: Image(path: "test.cube")),
+        "graded": (format: Rgba32Float),
+    }},
+    uniforms: {{ "lut_strength": F32(value: 1.0) }},
+    passes: [
+        Fullscreen(name: "ramp", shader: "ramp.wgsl", writes: ["lit"]),
+        Fullscreen(name: "grade", shader: "{}", reads: ["lit", "lut"], writes: ["graded"]),
+    ],
+    output: "graded",
+)"#,
+            grade.display()
+        ),
+    );
+    let gpu = support::gpu();
+    let pipeline = load(&project.path()).unwrap_or_else(|e| panic!("load: {e}"));
+    let compiled = pipeline.compile(&CompileOptions::new(16, 16)).unwrap_or_else(|e| panic!("compile: {e}"));
+    let mut renderer = Renderer::new(gpu, &pipeline, compiled.plan).expect("renderer");
+    renderer.render(gpu, 1, false).expect("render");
+    let graded = renderer.read_output(gpu).expect("read");
+    let mut worst: f32 = 0.0;
+    for y in 0..16 {
+        for x in 0..16 {
+            let want = trilinear(ramp(x, y));
+            let got = graded.texels[(y * 16 + x) as usize];
+            for k in 0..3 {
+                worst = worst.max((got[k] - want[k]).abs());
+            }
+        }
+    }
+    // Filtering weights are fixed-point in Vulkan implementations (lavapipe: 8 fractional bits).
+    assert!(worst < 4e-3, "largest difference from the CPU trilinear lookup: {worst}");
+}
+
+#[test]
+fn a_cube_map_from_a_horizontal_cross_has_its_faces_in_webgpu_order() {
+    // A 4s × 3s cross (s = 2) whose every pixel encodes its own position; unused cells are grey.
+    let s = 2u32;
+    let mut cross = image::RgbaImage::new(4 * s, 3 * s);
+    for (x, y, p) in cross.enumerate_pixels_mut() {
+        *p = image::Rgba([(x * 30) as u8, (y * 40) as u8, 200, 255]);
+    }
+    let project = support::Project::new(&[(
+        "read.wgsl",
+        "@group(0) @binding(0) var sky: texture_cube<f32>;\n@group(0) @binding(1) var nearest_clamp: sampler;\n\
+         @fragment\nfn main() -> @location(0) vec4<f32> {\n    \
+         return textureSampleLevel(sky, nearest_clamp, vec3<f32>(1.0, 0.0, 0.0), 0.0);\n}\n",
+    )]);
+    cross.save(project.dir().join("cross.png")).expect("write the cross");
+    project.write(
+        "pipeline.ron",
+        r#"(
+    textures: {
+        "sky": (format: Rgba8Unorm, dimension: Cube, init: Image(path: "cross.png")),
+        "out": (format: Rgba8Unorm, size: Absolute(1, 1)),
+    },
+    passes: [Fullscreen(name: "read", shader: "read.wgsl", reads: ["sky"], writes: ["out"])],
+    output: "out",
+)"#,
+    );
+    let gpu = support::gpu();
+    let pipeline = load(&project.path()).unwrap_or_else(|e| panic!("load: {e}"));
+    let options = CompileOptions::new(1, 1).retaining(["sky"]);
+    let compiled = pipeline.compile(&options).unwrap_or_else(|e| panic!("compile: {e}"));
+    let plan = compiled.plan.clone();
+    let mut renderer = Renderer::new(gpu, &pipeline, compiled.plan).expect("renderer");
+    renderer.render(gpu, 1, false).expect("render");
+    let sky = plan.texture_by_name("sky").expect("sky");
+    assert_eq!(plan.textures[sky.0].size, (s, s), "the texture takes the face size");
+    // The cross's cells, column and row, for +X, −X, +Y, −Y, +Z, −Z.
+    let cells = [(2, 1), (0, 1), (1, 0), (1, 2), (1, 1), (3, 1)];
+    for (face, (column, row)) in cells.into_iter().enumerate() {
+        let read = renderer.executor.read_layer_bytes(gpu, sky, 0, face as u32).expect("face").decode();
+        for y in 0..s {
+            for x in 0..s {
+                let p = cross.get_pixel(column * s + x, row * s + y).0;
+                let want = [p[0], p[1], p[2], p[3]].map(|c| f32::from(c) / 255.0);
+                assert_eq!(read.texels[(y * s + x) as usize], want, "face {face} texel ({x}, {y})");
+            }
+        }
+    }
+}
+
+#[test]
+fn a_bad_lut_line_is_an_error_in_the_lut_file_and_the_depth_must_match() {
+    let project = support::Project::new(&[(
+        "read.wgsl",
+        "@group(0) @binding(0) var lut: texture_3d<f32>;\n@fragment\nfn main() -> @location(0) vec4<f32> {\n    \
+         return textureLoad(lut, vec3<i32>(0), 0);\n}\n",
+    )]);
+    let pipeline = |depth: u32| {
+        format!(
+            "(\n    textures: {{\n        \"lut\": (format: Rgba16Float, dimension: D3({depth}), init: Image(path: \
+             \"t.cube\")),\n        \"out\": (format: Rgba8Unorm),\n    }},\n    passes: [Fullscreen(name: \"read\", \
+             shader: \"read.wgsl\", reads: [\"lut\"], writes: [\"out\"])],\n    output: \"out\",\n)\n"
+        )
+    };
+    project.write("pipeline.ron", &pipeline(2));
+    project.write("t.cube", "LUT_3D_SIZE 2\n0 0 0\n1 0 0\n0 1 nope\n");
+    let error = support::compile_error(&project.path(), (4, 4));
+    assert!(error.contains("expected three finite numbers") && error.contains("t.cube:4:1"), "{error}");
+    assert!(error.contains("pipeline.ron:3:"), "the texture too: {error}");
+    project.write("t.cube", &lut_text());
+    let error = support::compile_error(&project.path(), (4, 4));
+    assert!(error.contains("is a 5³ LUT; write `dimension: D3(5)` (it says D3(2))"), "{error}");
+}

@@ -281,6 +281,7 @@ snapshot_tests!(
     gtao_temporal,
     gtao_toon,
     hiz,
+    lut_grade,
     outline_relative,
     phong,
     phong_ao,

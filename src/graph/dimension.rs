@@ -36,7 +36,8 @@ pub fn written(dimension: Dimension) -> String {
 }
 
 /// What is wrong with a texture's dimension given its `size`, content, mips and the device (`None`: nothing); the
-/// error belongs at its `dimension` field.
+/// error belongs at its `dimension` field. (An image's own shape, a cross or a LUT, is checked where it is read:
+/// `spec::layered`.)
 pub fn texture_problem(texture: &TextureSpec, (w, h): (u32, u32), limits: &DeviceLimits) -> Option<String> {
     let problem = match texture.dimension {
         Dimension::D2 => return None,
@@ -50,7 +51,9 @@ pub fn texture_problem(texture: &TextureSpec, (w, h): (u32, u32), limits: &Devic
             limits.describe()
         ),
         Dimension::D3(_) if texture.mips.is_some() => "a 3D texture has one mip level (no `mips`)".into(),
-        _ if matches!(texture.init, Some(TextureInit::Image { .. })) => "`init: Image` fills a 2D texture only".into(),
+        Dimension::D2Array(_) if matches!(texture.init, Some(TextureInit::Image { .. })) => {
+            "`init: Image` fills a 2D texture, a cube map (a horizontal cross) or a 3D texture (a `.cube` LUT)".into()
+        }
         _ => return None,
     };
     Some(format!("({}): {problem}", written(texture.dimension)))

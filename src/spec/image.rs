@@ -35,7 +35,8 @@ pub enum ImageError {
     },
 }
 
-/// A decoded image: row-major RGBA texels, top row first.
+/// A decoded image: row-major RGBA texels, top row first; a layered one (a cube map's faces, a LUT's slices) has its
+/// layers one after the other.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ImageTexels {
     /// The file it came from.
@@ -44,7 +45,9 @@ pub struct ImageTexels {
     pub width: u32,
     /// Height in pixels.
     pub height: u32,
-    /// `width × height` texels: [0, 1] for 8- and 16-bit files (after sRGB decoding when asked), as stored for HDR.
+    /// Layers (1 for a 2D image; 6 faces of a cube map; a 3D LUT's slices).
+    pub layers: u32,
+    /// `width × height × layers` texels: [0, 1] for 8- and 16-bit files (after sRGB decoding when asked), as stored for HDR.
     pub texels: Vec<[f32; 4]>,
 }
 
@@ -77,7 +80,7 @@ pub fn decode_image(path: &Path, srgb: bool) -> Result<ImageTexels, ImageError> 
             if srgb { [srgb_to_linear(r), srgb_to_linear(g), srgb_to_linear(b), a] } else { [r, g, b, a] }
         })
         .collect();
-    Ok(ImageTexels { path: path.to_owned(), width, height, texels })
+    Ok(ImageTexels { path: path.to_owned(), width, height, layers: 1, texels })
 }
 
 /// The image file of every texture that starts with one, resolved beside the pipeline file, by texture name.
@@ -111,18 +114,69 @@ pub fn load_images(
             );
         }
         sources.note_attempt(&path);
-        match decode_image(&path, srgb) {
+        let dimension = doc.value.textures.get(&name).map_or(super::Dimension::D2, |t| t.dimension);
+        match decode_layered(&path, srgb, dimension, sources) {
             Ok(image) => {
                 images.insert(name, Arc::new(image));
             }
-            Err(message) => errors.push(
+            Err(Failure::Message(message)) => errors.push(
                 Diagnostic::error()
                     .with_message(format!("texture `{name}`: {message}"))
                     .with_labels(vec![diag::primary(&doc.span(&at.field("init")), "this image")]),
             ),
+            Err(Failure::InFile(diagnostic)) => {
+                let label = diag::secondary(&doc.span(&at.field("init")), format!("texture `{name}` reads it"));
+                errors.push(diagnostic.with_labels(vec![label]));
+            }
         }
     }
     if errors.is_empty() { Ok(images) } else { Err(errors) }
+}
+
+/// Why an image texture's file gave no texels.
+enum Failure {
+    /// A message for the texture's `init`.
+    Message(String),
+    /// An error at a line of the file itself (a `.cube` LUT).
+    InFile(Diagnostic<FileId>),
+}
+
+/// The texels of `path` for a texture of `dimension`: a 2D image, a cube map's horizontal cross
+/// (`layered::cube_from_cross`), or a `.cube` LUT for a 3D texture whose depth must be the LUT's size.
+fn decode_layered(
+    path: &Path,
+    srgb: bool,
+    dimension: super::Dimension,
+    sources: &crate::diag::Sources,
+) -> Result<ImageTexels, Failure> {
+    use super::layered::{LutFailure, cube_from_cross, load_cube_lut};
+    match dimension {
+        super::Dimension::D3(depth) => {
+            if path.extension().is_none_or(|e| !e.eq_ignore_ascii_case("cube")) {
+                return Err(Failure::Message(format!(
+                    "a 3D texture's `Image` is a `.cube` LUT file; {} is not one",
+                    path.display()
+                )));
+            }
+            let lut = load_cube_lut(path, sources).map_err(|failure| match failure {
+                LutFailure::Read(message) => Failure::Message(message),
+                LutFailure::Parse(diagnostic) => Failure::InFile(diagnostic),
+            })?;
+            if lut.layers != depth {
+                let n = lut.layers;
+                return Err(Failure::Message(format!(
+                    "{} is a {n}³ LUT; write `dimension: D3({n})` (it says D3({depth}))",
+                    path.display()
+                )));
+            }
+            Ok(lut)
+        }
+        super::Dimension::Cube => {
+            let image = decode_image(path, srgb).map_err(|e| Failure::Message(e.to_string()))?;
+            cube_from_cross(&image).map_err(Failure::Message)
+        }
+        _ => decode_image(path, srgb).map_err(|e| Failure::Message(e.to_string())),
+    }
 }
 
 #[cfg(test)]

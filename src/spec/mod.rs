@@ -4,6 +4,7 @@
 
 pub mod edit;
 pub mod image;
+pub mod layered;
 pub mod overrides;
 pub mod ron_tree;
 pub mod scene;

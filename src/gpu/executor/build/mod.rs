@@ -244,7 +244,7 @@ pub(super) fn upload_init_content(gpu: &Gpu, plan: &Plan, textures: &[wgpu::Text
     for (index, physical) in plan.physical.iter().enumerate() {
         let Some(init) = &physical.init else { continue };
         let signed = matches!(init, TextureInit::RandomVectors { .. });
-        // Layers lie one after the other, as rows of one image `layers` times as tall (an image fills 2D only).
+        // Layers lie one after the other, as rows of one image `layers` times as tall (an image has its layers too).
         let layers = dimension::layers(physical.dimension);
         let mut texels = match &physical.image {
             Some(image) => image.texels.clone(),
@@ -254,7 +254,7 @@ pub(super) fn upload_init_content(gpu: &Gpu, plan: &Plan, textures: &[wgpu::Text
             let size = level_size(physical.size, level);
             if level > 0 {
                 texels = match &physical.image {
-                    Some(_) => downsample(&texels, level_size(physical.size, level - 1), size),
+                    Some(_) => downsample_layers(&texels, level_size(physical.size, level - 1), size, layers),
                     None => init_texels(init, size.0, size.1 * layers),
                 };
             }
@@ -262,6 +262,12 @@ pub(super) fn upload_init_content(gpu: &Gpu, plan: &Plan, textures: &[wgpu::Text
         }
     }
     Ok(())
+}
+
+/// [`downsample`] of each of `layers` layers (one after the other) from `from` to `to`.
+fn downsample_layers(texels: &[[f32; 4]], from: (u32, u32), to: (u32, u32), layers: u32) -> Vec<[f32; 4]> {
+    let per_layer = (from.0 * from.1) as usize;
+    texels.chunks(per_layer.max(1)).take(layers as usize).flat_map(|layer| downsample(layer, from, to)).collect()
 }
 
 /// Writes RGBA f32 `texels` into mip level `level` (of `size`) of `texture`, in its format: every layer, one after
