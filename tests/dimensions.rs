@@ -223,7 +223,7 @@ fn sizes_and_layer_counts_past_the_limits_are_refused_at_the_dimension() {
 }
 
 #[test]
-fn passes_write_2d_textures_only_and_a_volume_is_no_output() {
+fn a_layered_target_needs_layer_and_a_volume_is_no_output() {
     let project = support::Project::new(&[(
         "fill.wgsl",
         "@fragment\nfn main() -> @location(0) vec4<f32> {\n    return vec4<f32>(1.0);\n}\n",
@@ -234,7 +234,8 @@ fn passes_write_2d_textures_only_and_a_volume_is_no_output() {
          passes: [Fullscreen(name: \"fill\", shader: \"fill.wgsl\", writes: [\"faces\"])],\n    output: \"faces\",\n)\n",
     );
     let error = support::compile_error(&project.path(), (8, 8));
-    assert!(error.contains("pass `fill` writes `faces`, a Cube texture; passes write 2D textures only"), "{error}");
+    assert!(error.contains("pass `fill` writes `faces`, a Cube texture, but has no `layer`"), "{error}");
+    assert!(error.contains("give the pass `layer: At(n)` (one layer) or `layer: Each` (once per layer)"), "{error}");
     project.write(
         "pipeline.ron",
         "(\n    textures: {\"v\": (format: Rgba8Unorm, size: Absolute(4, 4), dimension: D3(2))},\n    \

@@ -37,6 +37,8 @@ pub struct CopyValues<'a> {
     pub iteration: u32,
     /// The mip level the iteration writes.
     pub level: u32,
+    /// The layer the iteration writes.
+    pub layer: u32,
     /// The object drawn (scene passes).
     pub object: Option<(u32, &'a SceneObject)>,
 }
@@ -75,6 +77,7 @@ pub fn fill_block(
                     Builtin::Mouse => put(out, at, bytemuck::bytes_of(&frame.mouse)),
                     Builtin::Iteration => put(out, at, bytemuck::bytes_of(&copy.iteration)),
                     Builtin::Level => put(out, at, bytemuck::bytes_of(&copy.level)),
+                    Builtin::Layer => put(out, at, bytemuck::bytes_of(&copy.layer)),
                     Builtin::View => mat(out, at, view),
                     Builtin::Proj => mat(out, at, proj),
                     Builtin::ViewProj => mat(out, at, proj * view),
@@ -208,7 +211,7 @@ mod tests {
             light: LightCamera::IDENTITY,
             mouse: [0.0; 4],
         };
-        let copy = CopyValues { target_size: (32, 16), iteration: 0, level: 0, object: None };
+        let copy = CopyValues { target_size: (32, 16), iteration: 0, level: 0, layer: 0, object: None };
         let mut out = vec![0xAAu8; size as usize];
         fill_block(&block, &uniforms, &frame, &copy, &mut out);
         let f32_at = |at: usize| f32::from_le_bytes(out[at..at + 4].try_into().expect("4 bytes"));

@@ -19,6 +19,7 @@ pub enum Builtin {
     Mouse,
     Iteration,
     Level,
+    Layer,
     View,
     Proj,
     ViewProj,
@@ -45,7 +46,7 @@ pub enum Builtin {
 
 impl Builtin {
     /// Every built-in, in documentation order.
-    pub const ALL: [Builtin; 29] = [
+    pub const ALL: [Builtin; 30] = [
         Builtin::Resolution,
         Builtin::InvResolution,
         Builtin::OutputResolution,
@@ -54,6 +55,7 @@ impl Builtin {
         Builtin::Mouse,
         Builtin::Iteration,
         Builtin::Level,
+        Builtin::Layer,
         Builtin::View,
         Builtin::Proj,
         Builtin::ViewProj,
@@ -88,6 +90,7 @@ impl Builtin {
             Builtin::Mouse => "mouse",
             Builtin::Iteration => "iteration",
             Builtin::Level => "level",
+            Builtin::Layer => "layer",
             Builtin::View => "view",
             Builtin::Proj => "proj",
             Builtin::ViewProj => "view_proj",
@@ -117,7 +120,9 @@ impl Builtin {
         match self {
             Builtin::Resolution | Builtin::InvResolution | Builtin::OutputResolution => ValueType::Vec2F,
             Builtin::Time | Builtin::Near | Builtin::Far | Builtin::FovY => ValueType::F32,
-            Builtin::Frame | Builtin::Iteration | Builtin::Level | Builtin::ObjectIndex => ValueType::U32,
+            Builtin::Frame | Builtin::Iteration | Builtin::Level | Builtin::Layer | Builtin::ObjectIndex => {
+                ValueType::U32
+            }
             Builtin::CameraPosition | Builtin::LightDirection | Builtin::LightDirectionView | Builtin::LightColor => {
                 ValueType::Vec3F
             }

@@ -1,5 +1,6 @@
 //! Stage 3, culling: backwards from the output, keep each pass that writes something a kept pass (or the output)
-//! needs (a texture with mips stays needed above a pass that writes it: each pass writes one level; a storage buffer
+//! needs (a texture with mips stays needed above a pass that writes it: each pass writes one level; so does a layered
+//! texture above a pass that writes some of its layers; a storage buffer
 //! stays needed above every pass that writes it, which writes some of its elements). Persistent textures read before they are written carry a need into the end of the previous frame, so the
 //! walk repeats until that set stops growing.
 
@@ -30,8 +31,13 @@ pub(super) fn needed(checked: &[Option<Checked>], resolved: &Resolved) -> Kept {
                 keep[index] = true;
             }
             if keep[index] {
-                // A pass writes one level of a texture with mips: the other levels are still needed.
-                for written in pass.written().filter(|t| textures[t.0].mip_levels == 1) {
+                // A pass writes one level of a texture with mips, or some layers of a layered one: the other levels
+                // and layers are still needed.
+                let whole = |t: &TextureId| {
+                    textures[t.0].mip_levels == 1
+                        && pass.layers.len() as u32 == super::dimension::layers(textures[t.0].dimension)
+                };
+                for written in pass.written().filter(whole) {
                     needed.remove(&written);
                 }
                 needed.extend(pass.read());

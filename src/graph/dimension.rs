@@ -4,7 +4,7 @@
 
 use crate::limits::DeviceLimits;
 use crate::shader::{TextureBinding, ViewDimension};
-use crate::spec::{Dimension, TextureInit, TextureSpec};
+use crate::spec::{Dimension, Layer, Mip, TextureInit, TextureSpec};
 
 /// Layers (array layers, cube faces, or 3D slices) of a texture of `dimension`.
 pub fn layers(dimension: Dimension) -> u32 {
@@ -71,11 +71,74 @@ pub fn output_problem(name: &str, dimension: Dimension) -> Option<(String, Strin
     }
 }
 
-/// Why a pass cannot draw or store into a texture of `dimension` (passes write 2D textures only).
-pub fn write_problem(pass: &str, name: &str, dimension: Dimension) -> Option<String> {
-    (dimension != Dimension::D2).then(|| {
-        format!("pass `{pass}` writes `{name}`, a {} texture; passes write 2D textures only", written(dimension))
-    })
+/// What a pass writes, for [`pass_layers`].
+pub struct Writer<'a> {
+    /// The pass's name.
+    pub pass: &'a str,
+    /// Its `layer` field.
+    pub layer: Option<Layer>,
+    /// Every texture it writes (colour targets, depth or storage), by name, with its dimension.
+    pub written: Vec<(&'a str, Dimension)>,
+    /// Whether it also samples one of them.
+    pub reads_written: bool,
+    /// Whether it is a raster (`Scene`, `Fullscreen`) pass.
+    pub raster: bool,
+    /// Its `repeat` and `mip`.
+    pub repeat: u32,
+    /// Its `mip`.
+    pub mip: Mip,
+}
+
+/// Why a pass cannot write as its `layer` says: the message and, when the fault is a texture's (a layered texture
+/// written without `layer`), that texture's name.
+pub struct LayerProblem {
+    /// What is wrong.
+    pub message: String,
+    /// The texture to point at instead of the pass's `layer`.
+    pub texture: Option<String>,
+}
+
+/// The layer each iteration of a pass writes, in order (one entry unless `layer: Each`), or why it cannot run.
+/// Without `layer` a pass writes 2D textures; with it, layered ones only (any of 2D array, cube, 3D): `At(n)` below
+/// every target's layer count, `Each` over one count, with no `repeat`, at level 0, not sampling what it writes.
+pub fn pass_layers(w: &Writer) -> Result<Vec<u32>, LayerProblem> {
+    let problem = |message: String| Err(LayerProblem { message, texture: None });
+    let Some(layer) = w.layer else {
+        return match w.written.iter().find(|(_, d)| *d != Dimension::D2) {
+            Some((name, d)) => Err(LayerProblem {
+                message: format!("pass `{}` writes `{name}`, a {} texture, but has no `layer`", w.pass, written(*d)),
+                texture: Some((*name).to_owned()),
+            }),
+            None => Ok(vec![0]),
+        };
+    };
+    if !w.raster {
+        return problem(format!("pass `{}`: a compute pass stores into 2D textures only (no `layer`)", w.pass));
+    }
+    if let Some((name, _)) = w.written.iter().find(|(_, d)| *d == Dimension::D2) {
+        return problem(format!("pass `{}` writes one layer, but `{name}` is a 2D texture", w.pass));
+    }
+    if w.reads_written || w.mip != Mip::Base {
+        return problem(format!(
+            "pass `{}` writes a layer: it cannot also read its targets or write a mip level",
+            w.pass
+        ));
+    }
+    let counts: Vec<u32> = w.written.iter().map(|(_, d)| layers(*d)).collect();
+    let fewest = counts.iter().copied().min().unwrap_or(1);
+    match layer {
+        Layer::At(n) if n >= fewest => {
+            problem(format!("pass `{}` writes layer {n}, but its targets have {fewest} layer(s)", w.pass))
+        }
+        Layer::At(n) => Ok(vec![n]),
+        Layer::Each if counts.iter().any(|c| *c != fewest) => {
+            problem(format!("the targets of pass `{}` have different layer counts: {counts:?}", w.pass))
+        }
+        Layer::Each if w.repeat != 1 => {
+            problem(format!("pass `{}` runs once per layer; it cannot also `repeat`", w.pass))
+        }
+        Layer::Each => Ok((0..fewest).collect()),
+    }
 }
 
 /// Why `binding` cannot sample texture `name` of `dimension` (its view dimension differs), with the declaration

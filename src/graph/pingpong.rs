@@ -78,6 +78,8 @@ impl PingPong {
         let per_level = pass.mip.per_level();
         let sets = if per_level {
             pass.mip.levels.len()
+        } else if pass.layers.len() > 1 {
+            pass.layers.len()
         } else if feedback.is_empty() || repeat == 1 {
             1
         } else {
@@ -115,7 +117,8 @@ impl PingPong {
                 state.insert(*t, 1 - now(&state, t));
             }
             let size = level_size(target_size, level);
-            targets.push(IterationTargets { reads, read_levels, writes, storage, storage_levels, level, size });
+            let layer = pass.layers[set % pass.layers.len()];
+            targets.push(IterationTargets { reads, read_levels, writes, storage, storage_levels, level, layer, size });
         }
         // After `repeat` iterations each feedback texture flipped `repeat` times.
         for t in &feedback {

@@ -223,6 +223,8 @@ pub struct IterationTargets {
     pub storage_levels: Vec<u32>,
     /// The mip level of the colour targets (and written storage textures) this iteration writes.
     pub level: u32,
+    /// The layer (array layer, cube face, 3D slice) of the targets this iteration writes (0 for 2D targets).
+    pub layer: u32,
     /// The size of the targets at that level: the `resolution` built-in.
     pub size: (u32, u32),
 }

@@ -121,7 +121,13 @@ impl Compiler<'_> {
         let spec = &self.pipeline.doc.value.passes[index];
         let target_size = pass.written().next().map_or(self.options.output_size, |t| tables.textures[t.0].size);
         // A pass that runs once per mip level repeats once per level (its `repeat` is 1).
-        let repeat = if pass.mip.per_level() { pass.mip.levels.len() as u32 } else { spec.common.repeat };
+        let repeat = if pass.mip.per_level() {
+            pass.mip.levels.len() as u32
+        } else if pass.layers.len() > 1 {
+            pass.layers.len() as u32 // once per layer (`layer: Each`; its `repeat` is 1)
+        } else {
+            spec.common.repeat
+        };
         let (targets, depth) = pingpong.plan_pass(&tables.textures, pass, repeat, target_size);
         let kind = match &spec.kind {
             PassKind::Scene { clear, cull, .. } => {

@@ -199,6 +199,7 @@ fn ping_pong_alternates_two_gpu_textures() {
             storage: vec![],
             storage_levels: vec![],
             level: 0,
+            layer: 0,
             size: (8, 8),
         };
         assert_eq!(plan.passes[0].targets, [set(vec![], vec![p0])]);

@@ -9,6 +9,7 @@ pub mod overrides;
 pub mod ron_tree;
 pub mod scene;
 pub mod scene_set;
+mod shape;
 pub mod types;
 pub mod validate;
 

@@ -6,6 +6,7 @@ use std::collections::BTreeMap;
 use serde::Deserialize;
 
 use super::scene::SceneSpec;
+pub use super::shape::{Dimension, Layer};
 
 /// A whole pipeline file.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -63,20 +64,6 @@ pub struct TextureSpec {
     /// One 2D image (the default), an array of them, a cube map or a 3D volume.
     #[serde(default)]
     pub dimension: Dimension,
-}
-
-/// The shape of a texture: its `size` is each layer's, face's or slice's width and height.
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
-pub enum Dimension {
-    /// One 2D image (`texture_2d`).
-    #[default]
-    D2,
-    /// This many 2D layers of one size (`texture_2d_array`).
-    D2Array(u32),
-    /// Six square faces (`texture_cube`), in WebGPU's order +X, −X, +Y, −Y, +Z, −Z.
-    Cube,
-    /// A volume this many slices deep (`texture_3d`).
-    D3(u32),
 }
 
 /// How many mip levels a texture has. Level `l` is `max(1, size >> l)` on each side.
@@ -394,6 +381,9 @@ pub struct PassCommon {
     pub targets: BTreeMap<String, TargetState>,
     /// Which mip level it writes, and whether it runs once per level.
     pub mip: Mip,
+    /// Which layer of its layered targets it writes, and whether it runs once per layer (raster passes; `None`:
+    /// it writes 2D textures).
+    pub layer: Option<Layer>,
 }
 
 /// A value a pass gives one uniform member (`set: {"direction": Vec2((1.0, 0.0))}`); typed like [`UniformSpec`].
@@ -462,6 +452,8 @@ enum RawPass {
         #[serde(default)]
         mip: Mip,
         #[serde(default)]
+        layer: Option<Layer>,
+        #[serde(default)]
         blend: Blend,
         #[serde(default)]
         load: Option<Load>,
@@ -491,6 +483,8 @@ enum RawPass {
         set: BTreeMap<String, PassValue>,
         #[serde(default)]
         mip: Mip,
+        #[serde(default)]
+        layer: Option<Layer>,
         #[serde(default)]
         blend: Blend,
         #[serde(default)]
@@ -532,6 +526,7 @@ impl From<RawPass> for PassSpec {
                 enabled,
                 set,
                 mip,
+                layer,
                 blend,
                 load,
                 targets,
@@ -552,6 +547,7 @@ impl From<RawPass> for PassSpec {
                     load,
                     targets,
                     mip,
+                    layer,
                 },
                 kind: PassKind::Scene { depth, clear, cull },
             },
@@ -565,6 +561,7 @@ impl From<RawPass> for PassSpec {
                 enabled,
                 set,
                 mip,
+                layer,
                 blend,
                 load,
                 targets,
@@ -582,6 +579,7 @@ impl From<RawPass> for PassSpec {
                     load,
                     targets,
                     mip,
+                    layer,
                 },
                 kind: PassKind::Fullscreen,
             },
@@ -599,6 +597,7 @@ impl From<RawPass> for PassSpec {
                     load: None,
                     targets: BTreeMap::new(),
                     mip,
+                    layer: None,
                 },
                 kind: PassKind::Compute { dispatch },
             },

@@ -14,6 +14,19 @@ pub(super) struct TextureViews {
     all: Vec<wgpu::TextureView>,
     /// One view per level, per GPU texture (for one level: the same view as `all`).
     levels: Vec<Vec<wgpu::TextureView>>,
+    /// Of a 2D array or cube map, a 2D view of level 0 per layer (what a `layer:` pass draws into); else empty.
+    layers: Vec<Vec<wgpu::TextureView>>,
+    /// Whether it is 3D: a `layer:` pass draws into a slice of its level view (`depth_slice`).
+    sliced: Vec<bool>,
+}
+
+/// The views of one GPU texture ([`TextureViews::make`]).
+#[derive(Clone)]
+pub(super) struct Made {
+    all: wgpu::TextureView,
+    levels: Vec<wgpu::TextureView>,
+    layers: Vec<wgpu::TextureView>,
+    sliced: bool,
 }
 
 /// wgpu's name for a view dimension.
@@ -29,16 +42,16 @@ pub(in crate::gpu) fn wgpu_view_dimension(view: ViewDimension) -> wgpu::TextureV
 impl TextureViews {
     /// No views yet.
     pub(super) fn with_capacity(count: usize) -> Self {
-        Self { all: Vec::with_capacity(count), levels: Vec::with_capacity(count) }
+        Self {
+            all: Vec::with_capacity(count),
+            levels: Vec::with_capacity(count),
+            layers: Vec::with_capacity(count),
+            sliced: Vec::with_capacity(count),
+        }
     }
 
     /// Makes the views of the next GPU texture (of `dimension`), labelled `label` (and `label#mipN`).
-    pub(super) fn make(
-        texture: &wgpu::Texture,
-        label: &str,
-        mip_levels: u32,
-        dimension: Dimension,
-    ) -> (wgpu::TextureView, Vec<wgpu::TextureView>) {
+    pub(super) fn make(texture: &wgpu::Texture, label: &str, mip_levels: u32, dimension: Dimension) -> Made {
         let all = texture.create_view(&wgpu::TextureViewDescriptor {
             label: Some(label),
             dimension: Some(wgpu_view_dimension(dimension::view_of(dimension))),
@@ -64,13 +77,38 @@ impl TextureViews {
                 })
                 .collect()
         };
-        (all, levels)
+        let layers = match dimension {
+            Dimension::D2Array(_) | Dimension::Cube => (0..dimension::layers(dimension))
+                .map(|layer| {
+                    texture.create_view(&wgpu::TextureViewDescriptor {
+                        label: Some(&format!("{label}/{layer}")),
+                        dimension: Some(wgpu::TextureViewDimension::D2),
+                        mip_level_count: Some(1),
+                        base_array_layer: layer,
+                        array_layer_count: Some(1),
+                        ..Default::default()
+                    })
+                })
+                .collect(),
+            _ => Vec::new(),
+        };
+        Made { all, levels, layers, sliced: matches!(dimension, Dimension::D3(_)) }
     }
 
     /// Adds the next GPU texture's views.
-    pub(super) fn push(&mut self, all: wgpu::TextureView, levels: Vec<wgpu::TextureView>) {
-        self.all.push(all);
-        self.levels.push(levels);
+    pub(super) fn push(&mut self, made: Made) {
+        self.all.push(made.all);
+        self.levels.push(made.levels);
+        self.layers.push(made.layers);
+        self.sliced.push(made.sliced);
+    }
+
+    /// What an iteration writing `level` and `layer` of `physical` draws into: the view, and the 3D slice.
+    pub(super) fn target(&self, physical: PhysicalId, level: u32, layer: u32) -> (&wgpu::TextureView, Option<u32>) {
+        match self.layers[physical.0].get(layer as usize) {
+            Some(view) => (view, None),
+            None => (self.level(physical, level), self.sliced[physical.0].then_some(layer)),
+        }
     }
 
     /// The view over every level of `physical`.

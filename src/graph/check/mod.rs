@@ -10,6 +10,7 @@
 
 mod buffers;
 mod compute;
+mod layers;
 mod mips;
 mod outputs;
 mod pass;
@@ -66,6 +67,8 @@ pub(super) struct Checked {
     pub(super) mip: PassMip,
     /// Storage-buffer bindings.
     pub(super) buffers: Vec<BufferBindingPlan>,
+    /// The layer each iteration writes, in order (`[0]` unless the pass has `layer`; one per layer for `Each`).
+    pub(super) layers: Vec<u32>,
 }
 
 impl Checked {
@@ -134,13 +137,8 @@ impl Compiler<'_> {
         } else {
             self.check_targets(&at, tables, &listed)
         };
-        for t in writes.iter().chain(depth.iter()) {
-            let texture = &tables.textures[t.0];
-            if let Some(message) = super::dimension::write_problem(at.name(), &texture.name, texture.dimension) {
-                let span = self.span(&SpecPath::root().field("textures").key(&texture.name).field("dimension"));
-                self.invalid(span, message, "this texture", Some("sample it in a later pass instead".into()));
-            }
-        }
+        let written: Vec<TextureId> = writes.iter().chain(depth.iter()).copied().collect();
+        let layers = self.check_layers(&at, tables, &written, &listed);
         let target_state = if at.is_compute() { Vec::new() } else { self.check_pass_state(&at, tables, &writes) };
         let mip = self.check_mip(&at, tables, &writes, &listed);
 
@@ -176,7 +174,7 @@ impl Compiler<'_> {
         if self.errors.len() > at.errors_before {
             return None;
         }
-        let mip = mip?;
+        let (mip, layers) = (mip?, layers?);
         Some(Checked {
             shader,
             reads,
@@ -191,6 +189,7 @@ impl Compiler<'_> {
             dispatch,
             target_state,
             mip,
+            layers,
             buffers,
         })
     }

@@ -17,7 +17,7 @@ use super::objects::{
     BlockBinding, Executor, FULLSCREEN_VS, FrameStats, GpuPass, MAX_FRAMES_IN_FLIGHT, ResourceReport, Shared,
     default_camera,
 };
-use super::views::TextureViews;
+use super::views::{Made, TextureViews};
 use crate::gpu::context::{Gpu, GpuError};
 use crate::gpu::formats::{encode_texels, init_texels, wgpu_format};
 use crate::gpu::timings::TimestampRing;
@@ -154,15 +154,14 @@ fn allocation_of(plan: &Plan, index: usize) -> usize {
 
 /// One wgpu texture per allocation; GPU textures that alias share its handle (wgpu handles are reference counted).
 fn create_textures(gpu: &Gpu, plan: &Plan) -> Result<(Vec<wgpu::Texture>, TextureViews), GpuError> {
-    type Made = (wgpu::Texture, wgpu::TextureView, Vec<wgpu::TextureView>);
-    let mut allocations: HashMap<usize, Made> = HashMap::new();
+    let mut allocations: HashMap<usize, (wgpu::Texture, Made)> = HashMap::new();
     let mut textures = Vec::with_capacity(plan.physical.len());
     let mut views = TextureViews::with_capacity(plan.physical.len());
     for (index, physical) in plan.physical.iter().enumerate() {
         let allocation = allocation_of(plan, index);
-        if let Some((texture, all, levels)) = allocations.get(&allocation) {
+        if let Some((texture, made)) = allocations.get(&allocation) {
             textures.push(texture.clone());
-            views.push(all.clone(), levels.clone());
+            views.push(made.clone());
             continue;
         }
         let label = plan
@@ -183,7 +182,7 @@ fn create_textures(gpu: &Gpu, plan: &Plan) -> Result<(Vec<wgpu::Texture>, Textur
         if storage {
             usage |= wgpu::TextureUsages::STORAGE_BINDING;
         }
-        let (texture, all, levels) = gpu.scoped(&format!("texture `{label}`"), |d| {
+        let (texture, made) = gpu.scoped(&format!("texture `{label}`"), |d| {
             let (width, height) = physical.size;
             let depth_or_array_layers = dimension::layers(physical.dimension);
             let texture = d.create_texture(&wgpu::TextureDescriptor {
@@ -199,11 +198,11 @@ fn create_textures(gpu: &Gpu, plan: &Plan) -> Result<(Vec<wgpu::Texture>, Textur
                 usage,
                 view_formats: &[],
             });
-            let (all, levels) = TextureViews::make(&texture, &label, physical.mip_levels, physical.dimension);
-            (texture, all, levels)
+            let made = TextureViews::make(&texture, &label, physical.mip_levels, physical.dimension);
+            (texture, made)
         })?;
-        allocations.insert(allocation, (texture.clone(), all.clone(), levels.clone()));
-        views.push(all, levels);
+        allocations.insert(allocation, (texture.clone(), made.clone()));
+        views.push(made);
         textures.push(texture);
     }
     Ok((textures, views))

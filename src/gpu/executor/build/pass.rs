@@ -109,6 +109,7 @@ fn uniform_blocks(shared: &Shared, pass: &PlannedPass) -> Result<Vec<GpuBlock>, 
             Builtin::Level | Builtin::Resolution | Builtin::InvResolution => {
                 pass.targets.windows(2).any(|w| w[0].level != w[1].level)
             }
+            Builtin::Layer => pass.targets.windows(2).any(|w| w[0].layer != w[1].layer),
             _ => false,
         };
         let per_iteration =

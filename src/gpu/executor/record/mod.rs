@@ -199,7 +199,13 @@ fn fill_copies(
                 None
             };
             let targets = pass.iteration(iteration);
-            let copy = CopyValues { target_size: targets.size, iteration, level: targets.level, object: scene_object };
+            let copy = CopyValues {
+                target_size: targets.size,
+                iteration,
+                level: targets.level,
+                layer: targets.layer,
+                object: scene_object,
+            };
             let start = (block.stride * copy_index(block, object, iteration, objects)) as usize;
             fill_block(plan_block, uniforms, frame, &copy, &mut bytes[start..start + plan_block.size as usize]);
         }

@@ -34,16 +34,17 @@ impl Executor {
                     Some([r, g, b, a]) => wgpu::LoadOp::Clear(wgpu::Color { r: *r, g: *g, b: *b, a: *a }),
                     None => wgpu::LoadOp::Load,
                 };
+                let (view, depth_slice) = self.views.target(*w, targets.level, targets.layer);
                 *slot = Some(wgpu::RenderPassColorAttachment {
-                    view: self.views.level(*w, targets.level),
-                    depth_slice: None,
+                    view,
+                    depth_slice,
                     resolve_target: None,
                     ops: wgpu::Operations { load, store: wgpu::StoreOp::Store },
                 });
             }
             let depth_stencil_attachment = match &pass.kind {
                 PlannedPassKind::Scene { depth: Some(d), .. } => Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: self.views.level(*d, 0),
+                    view: self.views.target(*d, 0, targets.layer).0,
                     depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(0.0), store: wgpu::StoreOp::Store }),
                     stencil_ops: None,
                 }),
