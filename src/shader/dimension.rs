@@ -40,16 +40,3 @@ impl ViewDimension {
         }
     }
 }
-
-impl super::TextureBinding {
-    /// The global's WGSL type (`texture_cube<f32>`, `texture_depth_2d_array`).
-    pub fn wgsl(&self) -> String {
-        let scalar = match self.kind {
-            super::TextureKind::Float => Some("f32"),
-            super::TextureKind::Uint => Some("u32"),
-            super::TextureKind::Sint => Some("i32"),
-            super::TextureKind::Depth => None,
-        };
-        self.view.wgsl(scalar)
-    }
-}

@@ -100,9 +100,22 @@ pub struct TextureBinding {
     /// Sample type.
     pub kind: TextureKind,
     /// View dimension (`texture_2d`, `texture_2d_array`, `texture_cube`, `texture_3d`).
-    pub view: super::ViewDimension,
+    pub view: super::dimension::ViewDimension,
     /// Byte range in the expanded source.
     pub span: Range<usize>,
+}
+
+impl TextureBinding {
+    /// The global's WGSL type (`texture_cube<f32>`, `texture_depth_2d_array`).
+    pub fn wgsl(&self) -> String {
+        let scalar = ["f32", "u32", "i32"];
+        self.view.wgsl(match self.kind {
+            TextureKind::Float => Some(scalar[0]),
+            TextureKind::Uint => Some(scalar[1]),
+            TextureKind::Sint => Some(scalar[2]),
+            TextureKind::Depth => None,
+        })
+    }
 }
 
 /// What a shader does with a storage texture (`texture_storage_2d<FORMAT, ACCESS>`).
@@ -347,9 +360,11 @@ pub fn reflect(
                     ImageClass::Depth { multi: false } => Some(TextureKind::Depth),
                     _ => None,
                 };
-                let view = super::ViewDimension::from_naga(*dim, *arrayed);
+                let view = super::dimension::ViewDimension::from_naga(*dim, *arrayed);
                 match (kind, view) {
-                    (Some(kind), Some(view)) if view != super::ViewDimension::D3 || kind != TextureKind::Depth => {
+                    (Some(kind), Some(view))
+                        if view != super::dimension::ViewDimension::D3 || kind != TextureKind::Depth =>
+                    {
                         interface.textures.push(TextureBinding { name, slot, kind, view, span });
                     }
                     _ => interface.unsupported.push((

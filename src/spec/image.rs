@@ -169,11 +169,25 @@ fn decode_layered(
                     path.display()
                 )));
             }
-            Ok(lut)
+            Ok(ImageTexels {
+                path: path.to_owned(),
+                width: lut.side,
+                height: lut.side,
+                layers: lut.layers,
+                texels: lut.texels,
+            })
         }
         super::Dimension::Cube => {
             let image = decode_image(path, srgb).map_err(|e| Failure::Message(e.to_string()))?;
-            cube_from_cross(&image).map_err(Failure::Message)
+            let faces = cube_from_cross(image.width, image.height, &image.texels)
+                .map_err(|e| Failure::Message(format!("{}: {e}", path.display())))?;
+            Ok(ImageTexels {
+                path: path.to_owned(),
+                width: faces.side,
+                height: faces.side,
+                layers: 6,
+                texels: faces.texels,
+            })
         }
         _ => decode_image(path, srgb).map_err(|e| Failure::Message(e.to_string())),
     }

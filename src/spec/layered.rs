@@ -1,17 +1,27 @@
 //! Image content of layered textures: a cube map from one image laid out as a horizontal cross, and a 3D texture
-//! from a `.cube` colour lookup table (the Adobe / Resolve text format). Both become [`ImageTexels`] with their
+//! from a `.cube` colour lookup table (the Adobe / Resolve text format). Both give [`Layers`]: texels with the
 //! layers one after the other (faces in WebGPU's order +X, −X, +Y, −Y, +Z, −Z; slices along blue).
 
 use std::path::Path;
 
 use codespan_reporting::diagnostic::Diagnostic;
 
-use super::image::ImageTexels;
 use crate::diag::{self, FileId, Sources, Span};
 
 /// Largest `LUT_3D_SIZE` a `.cube` file may declare (WebGPU's guaranteed 3D side is 2048; 256³ texels is 1 GiB of
 /// f32, so this bounds memory well before it).
 pub const MAX_LUT_SIZE: u32 = 256;
+
+/// Square layers of texels, one after the other: `side × side × layers` RGBA texels, top row first.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Layers {
+    /// Width and height of each layer.
+    pub side: u32,
+    /// How many layers.
+    pub layers: u32,
+    /// The texels.
+    pub texels: Vec<[f32; 4]>,
+}
 
 /// Where each face of a cube map lies in a horizontal cross (column, row in face sizes; 4 × 3 faces):
 /// ```text
@@ -22,32 +32,31 @@ pub const MAX_LUT_SIZE: u32 = 256;
 /// seen from inside, each face upright as WebGPU samples it (so no face is flipped or turned).
 pub const CROSS: [(u32, u32); 6] = [(2, 1), (0, 1), (1, 0), (1, 2), (1, 1), (3, 1)];
 
-/// The six faces of a horizontal-cross image (4 × 3 square faces), or why it is not one.
-pub fn cube_from_cross(image: &ImageTexels) -> Result<ImageTexels, String> {
-    let side = image.width / 4;
-    if side == 0 || image.width != 4 * side || image.height != 3 * side {
+/// The six faces of a horizontal-cross image of `width × height` `texels` (4 × 3 square faces), or why it is not
+/// one.
+pub fn cube_from_cross(width: u32, height: u32, texels: &[[f32; 4]]) -> Result<Layers, String> {
+    let side = width / 4;
+    if side == 0 || width != 4 * side || height != 3 * side {
         return Err(format!(
-            "a cube map's image is a horizontal cross of 4 × 3 square faces (width 4·s, height 3·s); {} is {}×{}",
-            image.path.display(),
-            image.width,
-            image.height
+            "a cube map's image is a horizontal cross of 4 × 3 square faces (width 4·s, height 3·s), not {width}×{height}"
         ));
     }
+    let source = texels;
     let mut texels = Vec::with_capacity((side * side * 6) as usize);
     for (column, row) in CROSS {
         for y in 0..side {
-            let start = ((row * side + y) * image.width + column * side) as usize;
-            texels.extend_from_slice(&image.texels[start..start + side as usize]);
+            let start = ((row * side + y) * width + column * side) as usize;
+            texels.extend_from_slice(&source[start..start + side as usize]);
         }
     }
-    Ok(ImageTexels { path: image.path.clone(), width: side, height: side, layers: 6, texels })
+    Ok(Layers { side, layers: 6, texels })
 }
 
 /// Parses a `.cube` 3D LUT (`LUT_3D_SIZE N`, optional `TITLE`, `DOMAIN_MIN`/`DOMAIN_MAX` of 0 0 0 and 1 1 1, `#`
 /// comments, then N³ lines `r g b` with red changing fastest, then green, then blue) into an N×N×N texture:
 /// texel (x, y, z) is the entry for red index x, green y, blue z; alpha 1. `file` is the text's id in `sources`;
 /// an error points at its line.
-pub fn parse_cube_lut(path: &Path, text: &str, file: FileId) -> Result<ImageTexels, Diagnostic<FileId>> {
+pub fn parse_cube_lut(path: &Path, text: &str, file: FileId) -> Result<Layers, Diagnostic<FileId>> {
     let error = |range: std::ops::Range<usize>, message: String, label: &str| {
         Diagnostic::error().with_message(message).with_labels(vec![diag::primary(&Span::new(file, range), label)])
     };
@@ -103,12 +112,12 @@ pub fn parse_cube_lut(path: &Path, text: &str, file: FileId) -> Result<ImageTexe
         let message = format!("LUT_3D_SIZE {n} needs {} entries; the file has {}", n * n * n, texels.len());
         return Err(error(text.len()..text.len(), message, "the file ends here"));
     }
-    Ok(ImageTexels { path: path.to_owned(), width: n, height: n, layers: n, texels })
+    Ok(Layers { side: n, layers: n, texels })
 }
 
 /// Reads a `.cube` file through the bounded reader, registers it in `sources` (its errors point at its lines) and
 /// parses it; a read error is a message for the texture's `init`.
-pub fn load_cube_lut(path: &Path, sources: &Sources) -> Result<ImageTexels, LutFailure> {
+pub fn load_cube_lut(path: &Path, sources: &Sources) -> Result<Layers, LutFailure> {
     let text =
         crate::fsio::read_text(path, crate::fsio::FileKind::Image).map_err(|e| LutFailure::Read(e.to_string()))?;
     let file = sources.add(path, text.as_str());
@@ -127,7 +136,7 @@ pub enum LutFailure {
 mod tests {
     use super::*;
 
-    fn parse(text: &str) -> Result<ImageTexels, String> {
+    fn parse(text: &str) -> Result<Layers, String> {
         let sources = Sources::new();
         let file = sources.add(Path::new("t.cube"), text);
         parse_cube_lut(Path::new("t.cube"), text, file).map_err(|d| d.message)
@@ -140,7 +149,7 @@ mod tests {
             text.push_str(&format!("{} {} {}\n", i & 1, (i >> 1) & 1, i as f32 / 10.0));
         }
         let lut = parse(&text).expect("parses");
-        assert_eq!((lut.width, lut.height, lut.layers), (2, 2, 2));
+        assert_eq!((lut.side, lut.layers), (2, 2));
         // Texel (x=1, y=0, z=1) is entry 1 + 0·2 + 1·4 = 5.
         assert_eq!(lut.texels[5], [1.0, 0.0, 0.5, 1.0]);
         assert!(parse("LUT_3D_SIZE 2\n0 0 0\n").unwrap_err().contains("needs 8 entries; the file has 1"));
