@@ -282,6 +282,7 @@ snapshot_tests!(
     gtao_toon,
     hiz,
     instanced,
+    lut_grade,
     outline_relative,
     phong,
     phong_ao,

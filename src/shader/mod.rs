@@ -5,6 +5,7 @@
 //! May use: `diag`, `spec` (to read files). Knows nothing of passes or GPUs.
 
 mod backend;
+pub mod dimension;
 mod error;
 mod glsl;
 #[cfg(test)]
@@ -21,6 +22,7 @@ pub mod usage;
 
 use std::path::{Path, PathBuf};
 
+pub use dimension::ViewDimension;
 pub use error::ShaderError;
 pub use language::{Language, PassStages};
 pub use reflect::*;

@@ -99,8 +99,23 @@ pub struct TextureBinding {
     pub slot: Slot,
     /// Sample type.
     pub kind: TextureKind,
+    /// View dimension (`texture_2d`, `texture_2d_array`, `texture_cube`, `texture_3d`).
+    pub view: super::dimension::ViewDimension,
     /// Byte range in the expanded source.
     pub span: Range<usize>,
+}
+
+impl TextureBinding {
+    /// The global's WGSL type (`texture_cube<f32>`, `texture_depth_2d_array`).
+    pub fn wgsl(&self) -> String {
+        let scalar = ["f32", "u32", "i32"];
+        self.view.wgsl(match self.kind {
+            TextureKind::Float => Some(scalar[0]),
+            TextureKind::Uint => Some(scalar[1]),
+            TextureKind::Sint => Some(scalar[2]),
+            TextureKind::Depth => None,
+        })
+    }
 }
 
 /// What a shader does with a storage texture (`texture_storage_2d<FORMAT, ACCESS>`).
@@ -351,13 +366,18 @@ pub fn reflect(
                     ImageClass::Depth { multi: false } => Some(TextureKind::Depth),
                     _ => None,
                 };
-                match kind {
-                    Some(kind) if *dim == naga::ImageDimension::D2 && !arrayed => {
-                        interface.textures.push(TextureBinding { name, slot, kind, span });
+                let view = super::dimension::ViewDimension::from_naga(*dim, *arrayed);
+                match (kind, view) {
+                    (Some(kind), Some(view))
+                        if view != super::dimension::ViewDimension::D3 || kind != TextureKind::Depth =>
+                    {
+                        interface.textures.push(TextureBinding { name, slot, kind, view, span });
                     }
                     _ => interface.unsupported.push((
                         name,
-                        "only 2D, non-arrayed, single-sampled sampled, depth or storage textures are bound".into(),
+                        "only single-sampled 2D, 2D-array, cube or 3D sampled and depth textures and 2D storage \
+                         textures are bound"
+                            .into(),
                         span,
                     )),
                 }

@@ -4,11 +4,13 @@
 
 pub mod edit;
 pub mod image;
+pub mod layered;
 pub mod overrides;
 pub mod ron_tree;
 pub mod sampler;
 pub mod scene;
 pub mod scene_set;
+mod shape;
 pub mod types;
 pub mod validate;
 

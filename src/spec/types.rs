@@ -7,6 +7,7 @@ use serde::Deserialize;
 
 pub use super::sampler::{AddressMode, Compare, Filter, SamplerSpec};
 use super::scene::SceneSpec;
+pub use super::shape::{Dimension, Layer};
 
 /// A whole pipeline file.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -61,6 +62,9 @@ pub struct TextureSpec {
     /// Mip levels (one when left out).
     #[serde(default)]
     pub mips: Option<Mips>,
+    /// One 2D image (the default), an array of them, a cube map or a 3D volume.
+    #[serde(default)]
+    pub dimension: Dimension,
 }
 
 /// How many mip levels a texture has. Level `l` is `max(1, size >> l)` on each side.
@@ -352,6 +356,9 @@ pub struct PassCommon {
     /// A named camera of the scene (`cameras`) whose matrices the built-ins hold in this pass (`None`: the scene's
     /// `camera`).
     pub camera: Option<String>,
+    /// Which layer of its layered targets it writes, and whether it runs once per layer (raster passes; `None`:
+    /// it writes 2D textures).
+    pub layer: Option<Layer>,
 }
 
 /// A value a pass gives one uniform member (`set: {"direction": Vec2((1.0, 0.0))}`); typed like [`UniformSpec`].
@@ -420,6 +427,8 @@ enum RawPass {
         #[serde(default)]
         mip: Mip,
         #[serde(default)]
+        layer: Option<Layer>,
+        #[serde(default)]
         blend: Blend,
         #[serde(default)]
         load: Option<Load>,
@@ -453,6 +462,8 @@ enum RawPass {
         set: BTreeMap<String, PassValue>,
         #[serde(default)]
         mip: Mip,
+        #[serde(default)]
+        layer: Option<Layer>,
         #[serde(default)]
         blend: Blend,
         #[serde(default)]
@@ -498,6 +509,7 @@ impl From<RawPass> for PassSpec {
                 enabled,
                 set,
                 mip,
+                layer,
                 blend,
                 load,
                 targets,
@@ -521,6 +533,7 @@ impl From<RawPass> for PassSpec {
                     targets,
                     mip,
                     camera,
+                    layer,
                 },
                 kind: PassKind::Scene { depth, clear, cull, objects },
             },
@@ -534,6 +547,7 @@ impl From<RawPass> for PassSpec {
                 enabled,
                 set,
                 mip,
+                layer,
                 blend,
                 load,
                 targets,
@@ -553,6 +567,7 @@ impl From<RawPass> for PassSpec {
                     targets,
                     mip,
                     camera,
+                    layer,
                 },
                 kind: PassKind::Fullscreen,
             },
@@ -572,6 +587,7 @@ impl From<RawPass> for PassSpec {
                         targets: BTreeMap::new(),
                         mip,
                         camera,
+                        layer: None,
                     },
                     kind: PassKind::Compute { dispatch },
                 }

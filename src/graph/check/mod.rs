@@ -12,6 +12,7 @@ mod buffers;
 mod compute;
 mod draws;
 mod levels;
+mod layers;
 mod mips;
 mod outputs;
 mod pass;
@@ -71,6 +72,8 @@ pub(super) struct Checked {
     pub(super) buffers: Vec<BufferBindingPlan>,
     /// Its camera and, for a scene pass, the objects it draws.
     pub(super) view: PassView,
+    /// The layer each iteration writes, in order (`[0]` unless the pass has `layer`; one per layer for `Each`).
+    pub(super) layers: Vec<u32>,
 }
 
 impl Checked {
@@ -139,6 +142,8 @@ impl Compiler<'_> {
         } else {
             self.check_targets(&at, tables, &listed)
         };
+        let written: Vec<TextureId> = writes.iter().chain(depth.iter()).copied().collect();
+        let layers = self.check_layers(&at, tables, &written, &listed);
         let target_state = if at.is_compute() { Vec::new() } else { self.check_pass_state(&at, tables, &writes) };
         let mip = self.check_mip(&at, tables, &writes, &listed);
         let view = self.check_view(&at);
@@ -181,7 +186,7 @@ impl Compiler<'_> {
         if self.errors.len() > at.errors_before {
             return None;
         }
-        let mip = mip?;
+        let (mip, layers) = (mip?, layers?);
         Some(Checked {
             shader,
             reads,
@@ -196,6 +201,7 @@ impl Compiler<'_> {
             dispatch,
             target_state,
             mip,
+            layers,
             buffers,
             view,
         })

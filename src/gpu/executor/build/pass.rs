@@ -109,6 +109,7 @@ fn uniform_blocks(shared: &Shared, pass: &PlannedPass) -> Result<Vec<GpuBlock>, 
             Builtin::Level | Builtin::Resolution | Builtin::InvResolution => {
                 pass.targets.windows(2).any(|w| w[0].level != w[1].level)
             }
+            Builtin::Layer => pass.targets.windows(2).any(|w| w[0].layer != w[1].layer),
             _ => false,
         };
         let per_iteration =
@@ -163,7 +164,7 @@ fn layout_entries(
             visibility,
             ty: wgpu::BindingType::Texture {
                 sample_type,
-                view_dimension: wgpu::TextureViewDimension::D2,
+                view_dimension: crate::gpu::executor::views::wgpu_view_dimension(t.view),
                 multisampled: false,
             },
             count: None,
