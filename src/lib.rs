@@ -258,6 +258,7 @@ impl Renderer {
             if frame > 0 {
                 self.executor.time += self.frame_seconds;
             }
+            self.executor.time_delta = self.frame_seconds;
             if let Some(t) = self.executor.render(gpu, timed)? {
                 timings.push(t);
             }

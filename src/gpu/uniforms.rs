@@ -11,8 +11,12 @@ use crate::spec::UniformSpec;
 pub struct FrameValues {
     /// Seconds since start.
     pub time: f32,
+    /// Seconds from the previous frame to this one (the `time_delta` built-in).
+    pub time_delta: f32,
     /// Frame index.
     pub frame: u32,
+    /// The `date` built-in: year, month (0-based), day (1-based), seconds since midnight (Shadertoy's `iDate`).
+    pub date: [f32; 4],
     /// Output size in pixels.
     pub output_size: (u32, u32),
     /// Camera (a default one when the pipeline has no scene).
@@ -71,7 +75,9 @@ pub fn fill_block(
                         vec2(out, at, Vec2::new(frame.output_size.0 as f32, frame.output_size.1 as f32))
                     }
                     Builtin::Time => put(out, at, bytemuck::bytes_of(&frame.time)),
+                    Builtin::TimeDelta => put(out, at, bytemuck::bytes_of(&frame.time_delta)),
                     Builtin::Frame => put(out, at, bytemuck::bytes_of(&frame.frame)),
+                    Builtin::Date => put(out, at, bytemuck::bytes_of(&frame.date)),
                     Builtin::Mouse => put(out, at, bytemuck::bytes_of(&frame.mouse)),
                     Builtin::Iteration => put(out, at, bytemuck::bytes_of(&copy.iteration)),
                     Builtin::Level => put(out, at, bytemuck::bytes_of(&copy.level)),
@@ -200,7 +206,9 @@ mod tests {
         };
         let frame = FrameValues {
             time: 0.0,
+            time_delta: 0.0,
             frame: 0,
+            date: [2000.0, 0.0, 1.0, 0.0],
             output_size: (64, 32),
             camera,
             towards_light: Vec3::Y,

@@ -15,8 +15,10 @@ pub enum Builtin {
     InvResolution,
     OutputResolution,
     Time,
+    TimeDelta,
     Frame,
     Mouse,
+    Date,
     Iteration,
     Level,
     View,
@@ -45,13 +47,15 @@ pub enum Builtin {
 
 impl Builtin {
     /// Every built-in, in documentation order.
-    pub const ALL: [Builtin; 29] = [
+    pub const ALL: [Builtin; 31] = [
         Builtin::Resolution,
         Builtin::InvResolution,
         Builtin::OutputResolution,
         Builtin::Time,
+        Builtin::TimeDelta,
         Builtin::Frame,
         Builtin::Mouse,
+        Builtin::Date,
         Builtin::Iteration,
         Builtin::Level,
         Builtin::View,
@@ -84,6 +88,8 @@ impl Builtin {
             Builtin::InvResolution => "inv_resolution",
             Builtin::OutputResolution => "output_resolution",
             Builtin::Time => "time",
+            Builtin::TimeDelta => "time_delta",
+            Builtin::Date => "date",
             Builtin::Frame => "frame",
             Builtin::Mouse => "mouse",
             Builtin::Iteration => "iteration",
@@ -116,12 +122,12 @@ impl Builtin {
     pub fn ty(self) -> ValueType {
         match self {
             Builtin::Resolution | Builtin::InvResolution | Builtin::OutputResolution => ValueType::Vec2F,
-            Builtin::Time | Builtin::Near | Builtin::Far | Builtin::FovY => ValueType::F32,
+            Builtin::Time | Builtin::TimeDelta | Builtin::Near | Builtin::Far | Builtin::FovY => ValueType::F32,
             Builtin::Frame | Builtin::Iteration | Builtin::Level | Builtin::ObjectIndex => ValueType::U32,
             Builtin::CameraPosition | Builtin::LightDirection | Builtin::LightDirectionView | Builtin::LightColor => {
                 ValueType::Vec3F
             }
-            Builtin::BaseColor | Builtin::Mouse => ValueType::Vec4F,
+            Builtin::BaseColor | Builtin::Mouse | Builtin::Date => ValueType::Vec4F,
             Builtin::View
             | Builtin::Proj
             | Builtin::ViewProj

@@ -58,6 +58,7 @@ impl ShaderCache {
         }
         let source = shader::expand(sources, path, named_at.clone())?;
         let language = shader::language::language(path, stages, named_at.as_ref(), &Span::new(source.root, 0..0))?;
+        let source = shader::wrap_shadertoy(sources, path, source, language);
         let shader = match self.entries.get(path) {
             Some(entry) if entry.shader.source.text == source.text && entry.shader.language == language => {
                 let old = &entry.shader;

@@ -121,9 +121,36 @@ impl ClockAction {
     }
 }
 
+/// The `date` built-in of a wall-clock instant, in UTC: year, month (0-based), day of the month (1-based), seconds
+/// since midnight (Shadertoy's `iDate`, which is local time there).
+pub fn wall_clock_date(now: std::time::SystemTime) -> [f32; 4] {
+    let seconds = now.duration_since(std::time::UNIX_EPOCH).map_or(0.0, |d| d.as_secs_f64());
+    let days = (seconds / 86_400.0).floor() as i64;
+    // Howard Hinnant's days-to-civil (proleptic Gregorian), from 1970-01-01.
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let day = doy - (153 * mp + 2) / 5 + 1;
+    let month = if mp < 10 { mp + 3 } else { mp - 9 };
+    let year = yoe + era * 400 + i64::from(month <= 2);
+    [year as f32, (month - 1) as f32, day as f32, (seconds - days as f64 * 86_400.0) as f32]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// 2024-02-29 13:00:30 UTC is 1709211630 s after the epoch (`date -u -d @1709211630`); 1970-01-01 is day 0.
+    #[test]
+    fn the_wall_clock_date_is_shadertoy_s_idate_in_utc() {
+        let at = |s: u64| wall_clock_date(std::time::UNIX_EPOCH + Duration::from_secs(s));
+        assert_eq!(at(1_709_211_630), [2024.0, 1.0, 29.0, 46_830.0]);
+        assert_eq!(at(0), [1970.0, 0.0, 1.0, 0.0]);
+        assert_eq!(at(951_782_400), [2000.0, 1.0, 29.0, 0.0], "2000-02-29, a leap day of a century year");
+    }
 
     #[test]
     fn time_is_wall_clock_minus_pauses_and_steps_move_one_frame() {

@@ -27,9 +27,29 @@ pub(super) fn parse(source: &ExpandedSource, stage: ShaderStage) -> Result<naga:
             labels.push((Span::new(source.root, 0..0), "naga gives no position for this error".to_owned()));
         }
         let more = labels.len() - 1;
-        let notes = if more > 0 { vec![format!("{more} more error(s) labelled below the first")] } else { Vec::new() };
+        let mut notes = if more > 0 { vec![format!("{more} more error(s) labelled below the first")] } else { Vec::new() };
+        let ranges: Vec<Range<usize>> = errors.errors.iter().filter_map(|e| e.meta.to_range()).collect();
+        add_rewrite_hints(source, &ranges, &mut labels, &mut notes);
         ShaderError::Parse { language: "GLSL", message, labels, notes }
     })
+}
+
+/// Help for each construct naga's GLSL front end cannot read ([`super::shadertoy::text_hints`]) on a line an error
+/// points at (`ranges`, of the expanded text): a label at the construct and the rewrite as a note.
+pub(super) fn add_rewrite_hints(
+    source: &ExpandedSource,
+    ranges: &[Range<usize>],
+    labels: &mut Vec<(Span, String)>,
+    notes: &mut Vec<String>,
+) {
+    let line_of = |offset: usize| source.text.get(..offset).map_or(0, |t| t.matches('\n').count());
+    let lines: Vec<usize> = ranges.iter().map(|r| line_of(r.start)).collect();
+    for (range, help) in super::shadertoy::text_hints(&source.text) {
+        if lines.contains(&line_of(range.start)) {
+            labels.push((source.map(range), "naga cannot read this".to_owned()));
+            notes.push(format!("help: {help}"));
+        }
+    }
 }
 
 /// naga's message, with the token an `InvalidToken` found quoted from the source (naga prints its internal form,
@@ -98,7 +118,7 @@ fn combined_sampler_error(source: &ExpandedSource, (range, ty): (Range<usize>, &
 }
 
 /// `text` with every `//` and `/* */` comment blanked to spaces, newlines and byte offsets kept.
-fn without_comments(text: &str) -> String {
+pub(super) fn without_comments(text: &str) -> String {
     let bytes = text.as_bytes();
     let mut out = Vec::with_capacity(bytes.len());
     let mut i = 0;
@@ -131,7 +151,7 @@ fn word_at(text: &str, start: usize, len: usize) -> bool {
 
 /// The first whole-word `word` in `code` for which `after` holds of its start and of the text that follows it
 /// (leading white space trimmed).
-fn find_word_then(code: &str, word: &str, after: impl Fn(usize, &str) -> bool) -> Option<Range<usize>> {
+pub(super) fn find_word_then(code: &str, word: &str, after: impl Fn(usize, &str) -> bool) -> Option<Range<usize>> {
     let mut from = 0;
     while let Some(found) = code[from..].find(word) {
         let start = from + found;

@@ -1,6 +1,7 @@
 //! The naga front: WGSL or GLSL with `#include`s is expanded, parsed (WGSL by naga's WGSL front end, GLSL by its
 //! GLSL front end with the stage the extension or the pass names: `language`, `glsl`), validated and reflected;
-//! naga's diagnostics are mapped back to the file and line each piece came from.
+//! naga's diagnostics are mapped back to the file and line each piece came from. A Shadertoy paste (`mainImage`,
+//! no `main`) is read inside a generated wrapper (`shadertoy`).
 //!
 //! May use: `diag`, `spec` (to read files). Knows nothing of passes or GPUs.
 
@@ -14,6 +15,7 @@ mod locate;
 pub mod memory;
 pub mod nesting;
 pub mod reflect;
+pub mod shadertoy;
 pub mod source;
 #[cfg(test)]
 mod tests;
@@ -75,7 +77,15 @@ pub fn load_shader_for(
 ) -> Result<Shader, ShaderError> {
     let source = expand(sources, path, named_at.clone())?;
     let language = language::language(path, stages, named_at.as_ref(), &Span::new(source.root, 0..0))?;
-    from_expanded(path, source, language)
+    from_expanded(path, wrap_shadertoy(sources, path, source, language), language)
+}
+
+/// A GLSL fragment shader that is a Shadertoy paste ([`shadertoy::is_raw`]) inside its wrapper; any other as it is.
+pub fn wrap_shadertoy(sources: &Sources, path: &Path, source: ExpandedSource, language: Language) -> ExpandedSource {
+    match language == Language::Glsl(naga::ShaderStage::Fragment) && shadertoy::is_raw(&source.text) {
+        true => shadertoy::wrap(sources, path, source),
+        false => source,
+    }
 }
 
 /// Parses (in `language`), validates and reflects an already expanded shader (the part
@@ -142,6 +152,10 @@ fn parse_and_validate(source: &ExpandedSource, language: Language) -> Result<(na
             error.spans().map(|(span, label)| (source.map(span.to_range().unwrap_or(0..0)), label.clone())).collect();
         if labels.is_empty() {
             labels.push(locate::unspanned_validation(source, language, error.as_inner()));
+        }
+        if language != Language::Wgsl {
+            let ranges: Vec<_> = error.spans().filter_map(|(span, _)| span.to_range()).collect();
+            glsl::add_rewrite_hints(source, &ranges, &mut labels, &mut notes);
         }
         ShaderError::Validation { language: language.name(), message: error.as_inner().to_string(), labels, notes }
     })?;

@@ -99,6 +99,24 @@ impl ExpandedSource {
     }
 }
 
+impl ExpandedSource {
+    /// This text between `before` and `after`, both from the generated file `generated` (whose text is `before`
+    /// followed by `after`; `after` should start on a new line): a wrapper around a shader (the Shadertoy prologue and `main`) that keeps every span of
+    /// the shader's own text pointing into its own files.
+    pub fn wrapped(self, generated: FileId, before: &str, after: &str) -> ExpandedSource {
+        let mut out = ExpandedSource { text: String::new(), segments: Vec::new(), root: self.root, files: self.files };
+        push(&mut out, generated, 0, before);
+        let shift = out.text.len();
+        out.text.push_str(&self.text);
+        out.segments.extend(self.segments.into_iter().map(|s| Segment {
+            expanded: s.expanded.start + shift..s.expanded.end + shift,
+            ..s
+        }));
+        push(&mut out, generated, before.len(), after);
+        out
+    }
+}
+
 /// Reads `path` and pastes in its `#include "..."` files (each once; paths relative to the including file), at most
 /// [`MAX_INCLUDE_DEPTH`] deep and [`MAX_EXPANDED_BYTES`] in all. Linear in the number of files and their size: each
 /// file is read and canonicalized once, and the files seen and the chain being expanded are sets.

@@ -8,6 +8,7 @@ pub mod overrides;
 pub mod ron_tree;
 pub mod scene;
 pub mod scene_set;
+pub mod shadertoy;
 pub mod types;
 pub mod validate;
 
@@ -248,10 +249,14 @@ pub fn load_pipeline(path: &Path) -> Result<LoadedPipeline, Report> {
 }
 
 /// [`load_pipeline`] into an existing registry.
+/// A Shadertoy paste (`.glsl`) or project (`Shadertoy(...)`) is read as the pipeline it stands for
+/// ([`shadertoy`]).
 pub fn load_pipeline_into(sources: &Sources, path: &Path) -> Result<LoadedPipeline, Report> {
-    let (file, text) = read_source_as(sources, path, None, FileKind::Pipeline).map_err(|e| e.into_report(sources))?;
-    let doc: Document<PipelineSpec> =
+    let (file, text, path) = pipeline_text(sources, path)?;
+    let path = path.as_path();
+    let mut doc: Document<PipelineSpec> =
         parse_document(file, path, &text).map_err(|e| pipeline_parse_report(e, sources, path))?;
+    add_unbound_channel(&mut doc.value);
     let scene = match &doc.value.scene {
         None => None,
         Some(SceneRef::Inline(spec)) => Some(SceneSource {
@@ -276,6 +281,42 @@ pub fn load_pipeline_into(sources: &Sources, path: &Path) -> Result<LoadedPipeli
     let images =
         image::load_images(&doc, sources).map_err(|diagnostics| Report { diagnostics, sources: sources.clone() })?;
     Ok(LoadedPipeline { doc, scene, sources: sources.clone(), images })
+}
+
+/// The pipeline text at `path`, its file and the path it is registered under: the file itself, or the pipeline a
+/// Shadertoy paste or project stands for (registered beside it).
+fn pipeline_text(sources: &Sources, path: &Path) -> Result<(FileId, String, PathBuf), Report> {
+    if shadertoy::is_paste(path) {
+        // Read here too, so a missing file is an error at the command line's path, not at the generated pass.
+        read_source(sources, path, None).map_err(|e| e.into_report(sources))?;
+        let text = shadertoy::paste_pipeline(path);
+        let generated = shadertoy::generated_path(path);
+        return Ok((sources.add(&generated, text.as_str()), text, generated));
+    }
+    let (file, text) = read_source_as(sources, path, None, FileKind::Pipeline).map_err(|e| e.into_report(sources))?;
+    if !shadertoy::is_project(&text) {
+        return Ok((file, text, path.to_path_buf()));
+    }
+    let project: Document<shadertoy::ProjectSpec> = parse_document(file, path, &text).map_err(|e| e.into_report(sources))?;
+    let text = shadertoy::project_pipeline(&project)
+        .map_err(|diagnostics| Report { diagnostics, sources: sources.clone() })?;
+    let generated = shadertoy::generated_path(path);
+    Ok((sources.add(&generated, text.as_str()), text, generated))
+}
+
+/// The 1×1 zero texture an empty Shadertoy channel reads, when a pass names it and the file does not.
+fn add_unbound_channel(spec: &mut PipelineSpec) {
+    let named = spec.passes.iter().any(|p| p.common.reads.iter().any(|r| r == shadertoy::UNBOUND_TEXTURE));
+    if named && !spec.textures.contains_key(shadertoy::UNBOUND_TEXTURE) {
+        let texture = TextureSpec {
+            format: Format::Rgba8Unorm,
+            size: Some(SizeSpec::Absolute(1, 1)),
+            init: Some(TextureInit::Constant([0.0; 4])),
+            persistent: false,
+            mips: None,
+        };
+        spec.textures.insert(shadertoy::UNBOUND_TEXTURE.to_owned(), texture);
+    }
 }
 
 /// Reads and parses a scene file; `named_at` is where a pipeline file names it (for a missing-file error).

@@ -500,6 +500,19 @@ enum RawPass {
         mip: Mip,
         dispatch: Dispatch,
     },
+    /// A Shadertoy shader as pasted (`mainImage`): a Fullscreen pass whose channels bind `iChannel0` … `iChannel3`.
+    Shadertoy {
+        name: String,
+        shader: String,
+        #[serde(default)]
+        writes: Vec<String>,
+        #[serde(default)]
+        channels: Vec<Option<super::shadertoy::ChannelSpec>>,
+        #[serde(default)]
+        buffer: bool,
+        #[serde(default = "yes")]
+        enabled: bool,
+    },
 }
 
 impl From<RawPass> for PassSpec {
@@ -585,6 +598,26 @@ impl From<RawPass> for PassSpec {
                 },
                 kind: PassKind::Compute { dispatch },
             },
+            RawPass::Shadertoy { name, shader, writes, channels, buffer, enabled } => {
+                let (reads, bind, set) = super::shadertoy::pass_bindings(&channels, buffer);
+                PassSpec {
+                    common: PassCommon {
+                        name,
+                        shader,
+                        reads,
+                        writes,
+                        bind,
+                        repeat: 1,
+                        enabled,
+                        set,
+                        blend: Blend::Replace,
+                        load: None,
+                        targets: BTreeMap::new(),
+                        mip: Mip::Base,
+                    },
+                    kind: PassKind::Fullscreen,
+                }
+            }
         }
     }
 }

@@ -91,6 +91,11 @@ pub struct Executor {
     pub frame: u32,
     /// Seconds, for the `time` built-in.
     pub time: f32,
+    /// Seconds since the previous frame, for the `time_delta` built-in (headless: 1/`--fps`, else 0).
+    pub time_delta: f32,
+    /// The `date` built-in (year, 0-based month, day, seconds since midnight); `None`: 2000-01-01 at `time`
+    /// seconds past midnight, so headless renders are reproducible (live mode sets the wall clock's).
+    pub date: Option<[f32; 4]>,
     /// The `mouse` built-in (see [`Executor::set_mouse`]).
     pub(super) mouse: [f32; 4],
     pub(super) camera: Camera,

@@ -1,4 +1,5 @@
-//! Samplers: each sampler global of the shader binds the pipeline sampler of its name; comparison samplers are
+//! Samplers: each sampler global of the shader binds the pipeline sampler of its name (or the one `bind` names);
+//! comparison samplers are
 //! refused. A filtering sampler that the shader samples a non-filterable float texture with (`R32Float` and
 //! friends; naga's sampling pairs) is an error naming the texture's format in the file and the texture and sampler
 //! in the shader: the device would refuse the pipeline with a vaguer message and no file.
@@ -34,7 +35,8 @@ impl Compiler<'_> {
                 });
                 continue;
             }
-            match tables.samplers.iter().position(|(n, _)| n == &binding.name) {
+            let wanted = at.spec.common.bind.get(&binding.name).unwrap_or(&binding.name);
+            match tables.samplers.iter().position(|(n, _)| n == wanted) {
                 Some(s) => plans.push(SamplerBindingPlan {
                     slot: binding.slot,
                     sampler: SamplerId(s),
@@ -42,7 +44,7 @@ impl Compiler<'_> {
                 }),
                 None => {
                     let names = tables.samplers.iter().map(|(n, _)| n.as_str());
-                    self.unknown("sampler", &binding.name, wgsl, names, None);
+                    self.unknown("sampler", wanted, wgsl, names, None);
                 }
             }
         }
@@ -60,6 +62,7 @@ impl Compiler<'_> {
     ) {
         for (texture_global, sampler_global) in &shader.interface.sampled_with {
             let Some((binding, t)) = bound.iter().find(|(b, _)| &b.name == texture_global) else { continue };
+            let sampler_global = at.spec.common.bind.get(sampler_global).unwrap_or(sampler_global);
             let filtering = tables.samplers.iter().any(|(n, s)| n == sampler_global && s.filter == Filter::Linear);
             let texture = &tables.textures[t.0];
             let format = texture.format;

@@ -49,10 +49,11 @@ impl Compiler<'_> {
             if !interface.textures.iter().any(|t| &t.name == wgsl_name)
                 && !interface.storage_textures.iter().any(|t| &t.name == wgsl_name)
                 && !interface.storage_buffers.iter().any(|b| &b.name == wgsl_name)
+                && !interface.samplers.iter().any(|s| &s.name == wgsl_name)
             {
                 self.errors.push(GraphError::Invalid {
                     message: format!(
-                        "`bind` renames `{wgsl_name}`, but the shader declares no texture or buffer of that name"
+                        "`bind` renames `{wgsl_name}`, but the shader declares no texture, buffer or sampler of that name"
                     ),
                     at: self.span(&at.base.field("bind").key_name(wgsl_name)),
                     label: "here".into(),

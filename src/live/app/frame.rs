@@ -33,6 +33,9 @@ impl Running {
         let executor = self.session.executor_mut();
         // The running executor may be new since the last frame (a reload): it gets the pointer and clock here.
         executor.set_mouse(self.pointer.value());
+        let previous = self.drawn.map_or(time, |d| d.time);
+        executor.time_delta = (time - previous).max(0.0);
+        executor.date = Some(super::super::clock::wall_clock_date(std::time::SystemTime::now()));
         executor.time = time;
         executor.frame = frame;
         // Timestamps go into the executor's ring; figures of an earlier frame show up once the GPU finished it.

@@ -98,6 +98,8 @@ impl Executor {
             collected: Vec::new(),
             frame: 0,
             time: 0.0,
+            time_delta: 0.0,
+            date: None,
             mouse: [0.0; 4],
             stats: FrameStats::default(),
             // Written by the first frame, on the thread that renders: a queue write here would wait for the frame

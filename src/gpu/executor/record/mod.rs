@@ -33,7 +33,9 @@ impl Executor {
         let encode_started = Instant::now();
         let frame_values = FrameValues {
             time: self.time,
+            time_delta: self.time_delta,
             frame: self.frame,
+            date: self.date.unwrap_or([2000.0, 0.0, 1.0, self.time]),
             output_size: self.plan.output_size,
             camera: self.camera,
             towards_light: self.scene.as_ref().map_or(glam::Vec3::Y, |s| s.towards_light),

@@ -1,0 +1,328 @@
+//! Shadertoy in pipeline terms: the `Shadertoy` pass kind (a Fullscreen pass whose channels bind the wrapper's
+//! `iChannelN` textures and samplers), and the two files that stand for a whole pipeline — a raw `.glsl` paste, and
+//! a `Shadertoy(buffers: [...], image: (...))` project of Buffer A–D and an Image — each turned into the text of an
+//! ordinary pipeline file (registered as `NAME (as a pipeline)` beside it), so that `check`, `render`, `plan` and
+//! live mode read them through the one loader.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use codespan_reporting::diagnostic::Diagnostic;
+use serde::Deserialize;
+
+use super::{Document, PassValue, SpecPath};
+use crate::diag::{self, FileId};
+
+/// How many channels Shadertoy gives a pass (`iChannel0` … `iChannel3`).
+pub const CHANNELS: usize = 4;
+
+/// The uniform-block member of the wrapper that says it runs a Buffer (1) or the Image (0).
+pub const BUFFER_MEMBER: &str = "shadertoy_buffer";
+
+/// The texture an empty channel binds: 1×1, zero (added to the pipeline by the loader when a pass names it).
+pub const UNBOUND_TEXTURE: &str = "shadertoy_unbound";
+
+/// The texture global of channel `n` in the wrapper.
+pub fn channel_texture(n: usize) -> String {
+    format!("iChannel{n}_texture")
+}
+
+/// The sampler global of channel `n` in the wrapper.
+pub fn channel_sampler(n: usize) -> String {
+    format!("iChannel{n}_sampler")
+}
+
+/// Shadertoy's channel filter.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+pub enum ChannelFilter {
+    /// Linear within the nearest mip level of a texture with mips (Shadertoy's trilinear `mipmap`: not yet).
+    #[default]
+    Mipmap,
+    /// Bilinear.
+    Linear,
+    /// The nearest texel.
+    Nearest,
+}
+
+/// Shadertoy's channel wrap.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+pub enum ChannelWrap {
+    /// Repeats the texture (Shadertoy's default for textures).
+    #[default]
+    Repeat,
+    /// Clamps to the edge texels.
+    Clamp,
+}
+
+/// The pipeline sampler (of the default set) a channel's filter and wrap name.
+pub fn sampler_name(filter: ChannelFilter, wrap: ChannelWrap) -> &'static str {
+    match (filter, wrap) {
+        (ChannelFilter::Nearest, ChannelWrap::Clamp) => "nearest_clamp",
+        (ChannelFilter::Nearest, ChannelWrap::Repeat) => "nearest_repeat",
+        (_, ChannelWrap::Clamp) => "linear_clamp",
+        (_, ChannelWrap::Repeat) => "linear_repeat",
+    }
+}
+
+/// One channel of a `Shadertoy` pass in a pipeline file: a pipeline texture and how it is sampled.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ChannelSpec {
+    /// The pipeline texture.
+    pub texture: String,
+    /// The filter (default `Mipmap`).
+    #[serde(default)]
+    pub filter: ChannelFilter,
+    /// The wrap (default `Repeat`).
+    #[serde(default)]
+    pub wrap: ChannelWrap,
+}
+
+/// The reads, binds and values of a `Shadertoy` pass with these channels (`None`: an empty channel, which reads
+/// [`UNBOUND_TEXTURE`]); `buffer` says whether it is a Buffer (alpha kept, rows stored bottom first).
+pub fn pass_bindings(
+    channels: &[Option<ChannelSpec>],
+    buffer: bool,
+) -> (Vec<String>, BTreeMap<String, String>, BTreeMap<String, PassValue>) {
+    let mut reads: Vec<String> = Vec::new();
+    let mut bind = BTreeMap::new();
+    for n in 0..CHANNELS {
+        let (texture, sampler) = match channels.get(n).and_then(Option::as_ref) {
+            Some(channel) => (channel.texture.clone(), sampler_name(channel.filter, channel.wrap)),
+            None => (UNBOUND_TEXTURE.to_owned(), "nearest_clamp"),
+        };
+        if !reads.contains(&texture) {
+            reads.push(texture.clone());
+        }
+        bind.insert(channel_texture(n), texture);
+        bind.insert(channel_sampler(n), sampler.to_owned());
+    }
+    let set = BTreeMap::from([(BUFFER_MEMBER.to_owned(), PassValue::Bool(buffer))]);
+    (reads, bind, set)
+}
+
+/// What a pipeline file's path is: a pipeline, a Shadertoy paste, or a Shadertoy project.
+pub fn is_paste(path: &Path) -> bool {
+    path.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("glsl"))
+}
+
+/// Whether RON `text` is a Shadertoy project (its first token, past comments, is `Shadertoy`).
+pub fn is_project(text: &str) -> bool {
+    let mut rest = text;
+    loop {
+        rest = rest.trim_start();
+        if let Some(after) = rest.strip_prefix("//") {
+            rest = after.split_once('\n').map_or("", |(_, r)| r);
+        } else if let Some(after) = rest.strip_prefix("/*") {
+            rest = after.split_once("*/").map_or("", |(_, r)| r);
+        } else {
+            return rest.strip_prefix("Shadertoy").is_some_and(|r| r.trim_start().starts_with('('));
+        }
+    }
+}
+
+/// The path a generated pipeline is registered under (never a file on disk; relative paths resolve beside it).
+pub fn generated_path(path: &Path) -> PathBuf {
+    let mut name = path.file_name().map(|n| n.to_os_string()).unwrap_or_default();
+    name.push(" (as a pipeline)");
+    path.with_file_name(name)
+}
+
+/// The pipeline text a raw paste at `path` runs as: one Image pass writing an `Rgba8Unorm` output, no channels.
+pub fn paste_pipeline(path: &Path) -> String {
+    let shader = path.file_name().map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned());
+    let mut text = format!("// pipewright runs the Shadertoy paste {shader} as this pipeline.\n(\n    textures: {{\n");
+    text.push_str("        \"image\": (format: Rgba8Unorm),\n");
+    text.push_str("    },\n    passes: [\n");
+    let _ = writeln!(text, "        Shadertoy(name: \"image\", shader: {}, writes: [\"image\"]),", quoted(&shader));
+    text.push_str("    ],\n    output: \"image\",\n)\n");
+    text
+}
+
+/// `value` as a RON string literal.
+pub fn quoted(value: &str) -> String {
+    let mut out = String::from("\"");
+    for c in value.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            '\n' => out.push_str("\\n"),
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
+}
+
+/// A Shadertoy project: Buffer A–D (run in this order every frame) and the Image.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(rename = "Shadertoy", deny_unknown_fields)]
+pub struct ProjectSpec {
+    /// The buffers, in the order they run.
+    #[serde(default)]
+    pub buffers: Vec<BufferPassSpec>,
+    /// The Image pass: what is shown or saved.
+    pub image: ImagePassSpec,
+}
+
+/// A Buffer pass of a project: its name (`A` … `D`, or any), shader, channels and texel format.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BufferPassSpec {
+    /// The name channels use (`Buffer: "A"`).
+    pub name: String,
+    /// The shader (`mainImage`, as pasted), relative to the project file.
+    pub shader: String,
+    /// `iChannel0` … `iChannel3`.
+    #[serde(default)]
+    pub channels: Vec<Option<ProjectChannel>>,
+    /// The buffer's texel format: `Rgba32Float` (default, as Shadertoy's) or `Rgba16Float` (filterable).
+    #[serde(default = "float32")]
+    pub format: super::Format,
+}
+
+fn float32() -> super::Format {
+    super::Format::Rgba32Float
+}
+
+/// The Image pass of a project.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ImagePassSpec {
+    /// The shader, relative to the project file.
+    pub shader: String,
+    /// `iChannel0` … `iChannel3`.
+    #[serde(default)]
+    pub channels: Vec<Option<ProjectChannel>>,
+}
+
+/// A channel of a project pass: a buffer (`(buffer: "A")`) or an image file (`(image: "tex.png")`), and how it
+/// is sampled (defaults: a buffer `Nearest` and `Clamp`, an image `Mipmap` and `Repeat`).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ProjectChannel {
+    /// A buffer of the project, by name.
+    #[serde(default)]
+    pub buffer: Option<String>,
+    /// An image file (PNG, JPEG or HDR), relative to the project file.
+    #[serde(default)]
+    pub image: Option<String>,
+    /// The filter.
+    #[serde(default)]
+    pub filter: Option<ChannelFilter>,
+    /// The wrap.
+    #[serde(default)]
+    pub wrap: Option<ChannelWrap>,
+}
+
+/// The pipeline text of a project, or its errors (each located in the project file).
+pub fn project_pipeline(doc: &Document<ProjectSpec>) -> Result<String, Vec<Diagnostic<FileId>>> {
+    let project = &doc.value;
+    let mut errors = Vec::new();
+    let root = SpecPath::root();
+    let names: Vec<&str> = project.buffers.iter().map(|b| b.name.as_str()).collect();
+    for (i, buffer) in project.buffers.iter().enumerate() {
+        let at = root.field("buffers").index(i);
+        if names[..i].contains(&buffer.name.as_str()) || buffer.name == "image" || buffer.name == UNBOUND_TEXTURE {
+            errors.push(error(doc, &at.field("name"), format!("buffer name `{}` is taken", buffer.name), None));
+        }
+        if !matches!(buffer.format, super::Format::Rgba32Float | super::Format::Rgba16Float) {
+            let message = format!("a buffer is `Rgba32Float` or `Rgba16Float`, not `{:?}`", buffer.format);
+            errors.push(error(doc, &at.field("format"), message, None));
+        }
+    }
+    let mut images: Vec<String> = Vec::new();
+    let mut passes = String::new();
+    for (i, buffer) in project.buffers.iter().enumerate() {
+        let at = root.field("buffers").index(i);
+        let channels = resolve_channels(doc, &at, &buffer.channels, &names, &mut images, &mut errors);
+        passes.push_str(&pass_text(&buffer.name, &buffer.shader, &buffer.name, &channels, true));
+    }
+    let at = root.field("image");
+    let channels = resolve_channels(doc, &at, &project.image.channels, &names, &mut images, &mut errors);
+    passes.push_str(&pass_text("image", &project.image.shader, "image", &channels, false));
+    if !errors.is_empty() {
+        return Err(errors);
+    }
+    let mut text = String::from("// pipewright runs this Shadertoy project as this pipeline.\n(\n    textures: {\n");
+    for buffer in &project.buffers {
+        let _ = writeln!(text, "        {}: (format: {:?}, persistent: true),", quoted(&buffer.name), buffer.format);
+    }
+    for image in &images {
+        let _ = writeln!(text, "        {}: (format: Rgba8Unorm, init: Image(path: {}), mips: Full),", quoted(image), quoted(image));
+    }
+    text.push_str("        \"image\": (format: Rgba8Unorm),\n");
+    let _ = write!(text, "    }},\n    passes: [\n{passes}    ],\n    output: \"image\",\n)\n");
+    Ok(text)
+}
+
+fn pass_text(name: &str, shader: &str, writes: &str, channels: &[Option<ChannelSpec>], buffer: bool) -> String {
+    let channels: Vec<String> = channels
+        .iter()
+        .map(|c| match c {
+            Some(c) => format!("(texture: {}, filter: {:?}, wrap: {:?})", quoted(&c.texture), c.filter, c.wrap),
+            None => "None".to_owned(),
+        })
+        .collect();
+    format!(
+        "        Shadertoy(name: {}, shader: {}, writes: [{}], buffer: {buffer}, channels: [{}]),\n",
+        quoted(name),
+        quoted(shader),
+        quoted(writes),
+        channels.join(", ")
+    )
+}
+
+fn resolve_channels(
+    doc: &Document<ProjectSpec>,
+    at: &SpecPath,
+    channels: &[Option<ProjectChannel>],
+    buffers: &[&str],
+    images: &mut Vec<String>,
+    errors: &mut Vec<Diagnostic<FileId>>,
+) -> Vec<Option<ChannelSpec>> {
+    if channels.len() > CHANNELS {
+        let message = format!("a pass has {CHANNELS} channels (iChannel0 … iChannel3), not {}", channels.len());
+        errors.push(error(doc, &at.field("channels"), message, None));
+    }
+    let mut out = Vec::new();
+    for (n, channel) in channels.iter().enumerate().take(CHANNELS) {
+        let Some(channel) = channel else {
+            out.push(None);
+            continue;
+        };
+        let here = at.field("channels").index(n);
+        let spec = match (&channel.buffer, &channel.image) {
+            (Some(name), None) => {
+                if !buffers.contains(&name.as_str()) {
+                    let help = diag::did_you_mean(name, buffers.iter().copied()).map(|m| format!("did you mean `{m}`?"));
+                    errors.push(error(doc, &here.field("buffer"), format!("no buffer `{name}` in this project"), help));
+                }
+                let filter = channel.filter.unwrap_or(ChannelFilter::Nearest);
+                ChannelSpec { texture: name.clone(), filter, wrap: channel.wrap.unwrap_or(ChannelWrap::Clamp) }
+            }
+            (None, Some(path)) => {
+                if !images.contains(path) {
+                    images.push(path.clone());
+                }
+                let (filter, wrap) = (channel.filter.unwrap_or_default(), channel.wrap.unwrap_or_default());
+                ChannelSpec { texture: path.clone(), filter, wrap }
+            }
+            _ => {
+                let message = "a channel names one input: `(buffer: \"A\")` or `(image: \"file.png\")`".to_owned();
+                errors.push(error(doc, &here, message, None));
+                continue;
+            }
+        };
+        out.push(Some(spec));
+    }
+    out
+}
+
+fn error(doc: &Document<ProjectSpec>, at: &SpecPath, message: String, help: Option<String>) -> Diagnostic<FileId> {
+    Diagnostic::error()
+        .with_message(message)
+        .with_labels(vec![diag::primary(&doc.span(at), "here")])
+        .with_notes(help.into_iter().map(|h| format!("help: {h}")).collect())
+}
