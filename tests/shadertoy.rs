@@ -213,8 +213,10 @@ fn a_buffer_a_feedback_counter_matches_the_cpu_sum() {
         for (i, texel) in rgba8(&out).iter().enumerate() {
             let row = (i as u32 / SIZE.0) as f32;
             let g = (SIZE.1 as f32 - row - 0.5) / SIZE.1 as f32;
-            let expected = [(sum * 255.0).round() as u8, (g * 255.0).round() as u8];
-            assert_eq!([texel[0], texel[1]], expected, "image pixel {i} after {frames} frames");
+            // g of a row centre may fall on a half step of 1/255 (17.5/21): its rounding is the driver's, within 1.
+            let g_step = (f32::from(texel[1]) - g * 255.0).abs();
+            assert_eq!(texel[0], (sum * 255.0).round() as u8, "image pixel {i} after {frames} frames");
+            assert!(g_step <= 0.5 + 1e-3, "image pixel {i}: g {} for {}", texel[1], g * 255.0);
         }
     }
 }

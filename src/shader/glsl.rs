@@ -35,7 +35,8 @@ pub(super) fn parse(source: &ExpandedSource, stage: ShaderStage) -> Result<naga:
 }
 
 /// Help for each construct naga's GLSL front end cannot read ([`super::shadertoy::text_hints`]) on a line an error
-/// points at (`ranges`, of the expanded text): a label at the construct and the rewrite as a note.
+/// points at (`ranges`, of the expanded text): the construct becomes the first (primary) label, so the message's
+/// location is the line to rewrite, and the rewrite is a note.
 pub(super) fn add_rewrite_hints(
     source: &ExpandedSource,
     ranges: &[Range<usize>],
@@ -46,7 +47,7 @@ pub(super) fn add_rewrite_hints(
     let lines: Vec<usize> = ranges.iter().map(|r| line_of(r.start)).collect();
     for (range, help) in super::shadertoy::text_hints(&source.text) {
         if lines.contains(&line_of(range.start)) {
-            labels.push((source.map(range), "naga cannot read this".to_owned()));
+            labels.insert(0, (source.map(range), "naga's GLSL front end cannot read this".to_owned()));
             notes.push(format!("help: {help}"));
         }
     }
