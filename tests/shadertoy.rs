@@ -17,9 +17,20 @@ const SIZE: (u32, u32) = (37, 21);
 /// Renders `path` for `frames` frames starting at `time` (1/60 s a frame), returning the output and, when asked,
 /// the final version of one more texture.
 fn render(path: &Path, frames: u32, time: f32, texture: Option<&str>) -> (TextureData, Option<TextureData>) {
+    render_at(path, SIZE, frames, time, texture)
+}
+
+/// [`render`] at `size`.
+fn render_at(
+    path: &Path,
+    size: (u32, u32),
+    frames: u32,
+    time: f32,
+    texture: Option<&str>,
+) -> (TextureData, Option<TextureData>) {
     let gpu = support::gpu();
     let pipeline = pipewright::load(path).unwrap_or_else(|e| panic!("{e}"));
-    let mut options = CompileOptions::new(SIZE.0, SIZE.1);
+    let mut options = CompileOptions::new(size.0, size.1);
     if let Some(name) = texture {
         options = options.retaining([name]);
     }
@@ -287,4 +298,21 @@ fn live_mode_opens_a_paste() {
     let live = session.executor().read_output(gpu).unwrap_or_else(|e| panic!("{e}"));
     let (headless, _) = render(&path, 1, 0.0, None);
     assert_eq!(rgba8(&live), rgba8(&headless));
+}
+
+/// The shipped examples (`pipelines/shadertoy/`): the paste writes alpha 0 and shows opaque, and moves with time;
+/// the project's Buffer A keeps its trail, so far more pixels are lit after 60 frames than after one.
+#[test]
+fn the_shipped_shadertoy_examples_run() {
+    let dir = support::pipelines_dir().join("shadertoy");
+    let (at0, _) = render(&dir.join("rings.glsl"), 1, 0.0, None);
+    let (at1, _) = render(&dir.join("rings.glsl"), 1, 1.0, None);
+    assert!(rgba8(&at0).iter().all(|t| t[3] == 255), "shown opaque");
+    assert_ne!(rgba8(&at0), rgba8(&at1), "it moves");
+    let lit = |frames| {
+        let (out, _) = render_at(&dir.join("trail.ron"), (96, 54), frames, 0.0, None);
+        rgba8(&out).iter().filter(|t| t[..3].iter().any(|c| *c > 8)).count()
+    };
+    let (one, many) = (lit(1), lit(60));
+    assert!(one > 0 && many > 5 * one, "{one} lit pixels after 1 frame, {many} after 60");
 }

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use codespan_reporting::diagnostic::Diagnostic;
 use serde::Deserialize;
 
-use super::{Document, PassValue, SpecPath};
+use super::{Blend, Document, Mip, PassCommon, PassKind, PassSpec, PassValue, SpecPath};
 use crate::diag::{self, FileId};
 
 /// How many channels Shadertoy gives a pass (`iChannel0` … `iChannel3`).
@@ -79,12 +79,17 @@ pub struct ChannelSpec {
     pub wrap: ChannelWrap,
 }
 
-/// The reads, binds and values of a `Shadertoy` pass with these channels (`None`: an empty channel, which reads
-/// [`UNBOUND_TEXTURE`]); `buffer` says whether it is a Buffer (alpha kept, rows stored bottom first).
-pub fn pass_bindings(
+/// A `Shadertoy` pass as the Fullscreen pass it is: its channels (`None`: an empty channel, which reads
+/// [`UNBOUND_TEXTURE`]) bind the wrapper's textures and samplers, and `buffer` (a Buffer: alpha kept, rows stored
+/// bottom first) is the wrapper's [`BUFFER_MEMBER`].
+pub fn pass_spec(
+    name: String,
+    shader: String,
+    writes: Vec<String>,
     channels: &[Option<ChannelSpec>],
     buffer: bool,
-) -> (Vec<String>, BTreeMap<String, String>, BTreeMap<String, PassValue>) {
+    enabled: bool,
+) -> PassSpec {
     let mut reads: Vec<String> = Vec::new();
     let mut bind = BTreeMap::new();
     for n in 0..CHANNELS {
@@ -99,7 +104,21 @@ pub fn pass_bindings(
         bind.insert(channel_sampler(n), sampler.to_owned());
     }
     let set = BTreeMap::from([(BUFFER_MEMBER.to_owned(), PassValue::Bool(buffer))]);
-    (reads, bind, set)
+    let common = PassCommon {
+        name,
+        shader,
+        reads,
+        writes,
+        bind,
+        repeat: 1,
+        enabled,
+        set,
+        blend: Blend::Replace,
+        load: None,
+        targets: BTreeMap::new(),
+        mip: Mip::Base,
+    };
+    PassSpec { common, kind: PassKind::Fullscreen }
 }
 
 /// What a pipeline file's path is: a pipeline, a Shadertoy paste, or a Shadertoy project.
@@ -325,4 +344,63 @@ fn error(doc: &Document<ProjectSpec>, at: &SpecPath, message: String, help: Opti
         .with_message(message)
         .with_labels(vec![diag::primary(&doc.span(at), "here")])
         .with_notes(help.into_iter().map(|h| format!("help: {h}")).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn project(text: &str) -> (crate::diag::Sources, Result<String, Vec<Diagnostic<FileId>>>) {
+        let sources = crate::diag::Sources::new();
+        let file = sources.add(Path::new("toy.ron"), text);
+        let doc = super::super::parse_document::<ProjectSpec>(file, Path::new("toy.ron"), text)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let pipeline = project_pipeline(&doc);
+        (sources, pipeline)
+    }
+
+    #[test]
+    fn a_project_is_told_from_a_pipeline_by_its_first_token() {
+        assert!(is_project("// a comment\n/* and another */ Shadertoy (image: (shader: \"i.glsl\"))"));
+        assert!(!is_project("(passes: [], output: \"x\") // Shadertoy("));
+        assert!(!is_project("// Shadertoy(\n(passes: [])"));
+        assert!(is_paste(Path::new("a/b.GLSL")) && !is_paste(Path::new("b.frag")));
+        assert_eq!(quoted("a\"b\\c"), "\"a\\\"b\\\\c\"");
+    }
+
+    /// The generated text is an ordinary pipeline: buffers persistent, images with mips, the Image last.
+    #[test]
+    fn a_project_becomes_a_pipeline_of_shadertoy_passes() {
+        let text = "Shadertoy(buffers: [(name: \"A\", shader: \"a.glsl\", channels: [(buffer: \"A\"), None, \
+                    (image: \"t.png\", wrap: Clamp)])], image: (shader: \"i.glsl\", channels: [(buffer: \"A\")]))";
+        let (_sources, pipeline) = project(text);
+        let pipeline = pipeline.unwrap_or_else(|e| panic!("{e:?}"));
+        let sources = crate::diag::Sources::new();
+        let file = sources.add(Path::new("generated"), pipeline.as_str());
+        let doc = super::super::parse_document::<super::super::PipelineSpec>(file, Path::new("g"), &pipeline);
+        let spec = doc.unwrap_or_else(|e| panic!("{e}\n{pipeline}")).value;
+        assert!(spec.textures["A"].persistent && spec.textures["A"].format == super::super::Format::Rgba32Float);
+        assert_eq!(spec.textures["t.png"].mips, Some(super::super::Mips::Full));
+        let names: Vec<&str> = spec.passes.iter().map(|p| p.common.name.as_str()).collect();
+        assert_eq!(names, ["A", "image"]);
+        let a = &spec.passes[0].common;
+        assert_eq!(a.reads, ["A", UNBOUND_TEXTURE, "t.png"]);
+        assert_eq!(a.bind["iChannel0_sampler"], "nearest_clamp", "a buffer: Nearest, Clamp");
+        assert_eq!(a.bind["iChannel2_sampler"], "linear_clamp", "an image: Mipmap, wrap as asked");
+        assert_eq!(a.bind["iChannel3_texture"], UNBOUND_TEXTURE);
+        assert_eq!(a.set[BUFFER_MEMBER], PassValue::Bool(true));
+        assert_eq!(spec.passes[1].common.set[BUFFER_MEMBER], PassValue::Bool(false));
+        assert_eq!(spec.output, "image");
+    }
+
+    #[test]
+    fn an_unknown_buffer_is_located_in_the_project_with_a_suggestion() {
+        let text = "Shadertoy(\n    buffers: [(name: \"A\", shader: \"a.glsl\")],\n    image: (shader: \"i.glsl\", channels: [(buffer: \"a\")]),\n)";
+        let (sources, pipeline) = project(text);
+        let diagnostics = pipeline.expect_err("no buffer `a`");
+        let rendered = sources.render(&diagnostics);
+        assert!(rendered.contains("no buffer `a` in this project"), "{rendered}");
+        assert!(rendered.contains("toy.ron:3:51"), "at the name: {rendered}");
+        assert!(rendered.contains("did you mean `A`?"), "{rendered}");
+    }
 }

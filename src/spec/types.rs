@@ -504,7 +504,6 @@ enum RawPass {
     Shadertoy {
         name: String,
         shader: String,
-        #[serde(default)]
         writes: Vec<String>,
         #[serde(default)]
         channels: Vec<Option<super::shadertoy::ChannelSpec>>,
@@ -599,24 +598,7 @@ impl From<RawPass> for PassSpec {
                 kind: PassKind::Compute { dispatch },
             },
             RawPass::Shadertoy { name, shader, writes, channels, buffer, enabled } => {
-                let (reads, bind, set) = super::shadertoy::pass_bindings(&channels, buffer);
-                PassSpec {
-                    common: PassCommon {
-                        name,
-                        shader,
-                        reads,
-                        writes,
-                        bind,
-                        repeat: 1,
-                        enabled,
-                        set,
-                        blend: Blend::Replace,
-                        load: None,
-                        targets: BTreeMap::new(),
-                        mip: Mip::Base,
-                    },
-                    kind: PassKind::Fullscreen,
-                }
+                super::shadertoy::pass_spec(name, shader, writes, &channels, buffer, enabled)
             }
         }
     }
