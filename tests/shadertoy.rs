@@ -174,8 +174,7 @@ fn i_channel_resolution_is_each_channel_s_size() {
 }
 ";
     let show = "void mainImage(out vec4 o, in vec2 p) { o = texture(iChannel0, p / iResolution.xy) / 64.0; }\n";
-    let project =
-        support::Project::new(&[("toy.ron", project_file), ("sizes.glsl", sizes), ("show.glsl", show)]);
+    let project = support::Project::new(&[("toy.ron", project_file), ("sizes.glsl", sizes), ("show.glsl", show)]);
     write_ramp(project.dir());
     let (_, a) = render(&project.dir().join("toy.ron"), 1, 0.0, Some("A"));
     let a = rgba32(&a.expect("A"));
@@ -292,8 +291,7 @@ fn live_mode_opens_a_paste() {
     let project = support::Project::new(&[("toy.glsl", TOY)]);
     let path = project.dir().join("toy.glsl");
     let gpu = support::gpu();
-    let mut session =
-        pipewright::live::session::LiveSession::open(gpu, &path, SIZE).unwrap_or_else(|e| panic!("{e}"));
+    let mut session = pipewright::live::session::LiveSession::open(gpu, &path, SIZE).unwrap_or_else(|e| panic!("{e}"));
     session.run_frame(gpu, pipewright::gpu::TimingMode::Off).unwrap_or_else(|e| panic!("{e}"));
     let live = session.executor().read_output(gpu).unwrap_or_else(|e| panic!("{e}"));
     let (headless, _) = render(&path, 1, 0.0, None);

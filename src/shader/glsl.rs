@@ -27,7 +27,8 @@ pub(super) fn parse(source: &ExpandedSource, stage: ShaderStage) -> Result<naga:
             labels.push((Span::new(source.root, 0..0), "naga gives no position for this error".to_owned()));
         }
         let more = labels.len() - 1;
-        let mut notes = if more > 0 { vec![format!("{more} more error(s) labelled below the first")] } else { Vec::new() };
+        let mut notes =
+            if more > 0 { vec![format!("{more} more error(s) labelled below the first")] } else { Vec::new() };
         let ranges: Vec<Range<usize>> = errors.errors.iter().filter_map(|e| e.meta.to_range()).collect();
         add_rewrite_hints(source, &ranges, &mut labels, &mut notes);
         ShaderError::Parse { language: "GLSL", message, labels, notes }

@@ -12,7 +12,7 @@ use super::glsl::{entry_span, find_word_then, without_comments};
 use super::source::ExpandedSource;
 use crate::diag::Sources;
 
-pub use crate::spec::shadertoy::{BUFFER_MEMBER, CHANNELS, channel_sampler, channel_texture};
+pub use crate::spec::channels::{BUFFER_MEMBER, CHANNELS, channel_sampler, channel_texture};
 
 /// Whether `text` is a Shadertoy shader as pasted: it defines `mainImage` and neither `main` nor `#version`.
 pub fn is_raw(text: &str) -> bool {

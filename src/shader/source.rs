@@ -108,10 +108,11 @@ impl ExpandedSource {
         push(&mut out, generated, 0, before);
         let shift = out.text.len();
         out.text.push_str(&self.text);
-        out.segments.extend(self.segments.into_iter().map(|s| Segment {
-            expanded: s.expanded.start + shift..s.expanded.end + shift,
-            ..s
-        }));
+        out.segments.extend(
+            self.segments
+                .into_iter()
+                .map(|s| Segment { expanded: s.expanded.start + shift..s.expanded.end + shift, ..s }),
+        );
         push(&mut out, generated, before.len(), after);
         out
     }

@@ -2,6 +2,7 @@
 //!
 //! May use: `diag`. Knows nothing of shaders, graphs or GPUs.
 
+pub mod channels;
 pub mod edit;
 pub mod image;
 pub mod overrides;
@@ -297,7 +298,8 @@ fn pipeline_text(sources: &Sources, path: &Path) -> Result<(FileId, String, Path
     if !shadertoy::is_project(&text) {
         return Ok((file, text, path.to_path_buf()));
     }
-    let project: Document<shadertoy::ProjectSpec> = parse_document(file, path, &text).map_err(|e| e.into_report(sources))?;
+    let project: Document<shadertoy::ProjectSpec> =
+        parse_document(file, path, &text).map_err(|e| e.into_report(sources))?;
     let text = shadertoy::project_pipeline(&project)
         .map_err(|diagnostics| Report { diagnostics, sources: sources.clone() })?;
     let generated = shadertoy::generated_path(path);

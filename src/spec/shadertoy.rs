@@ -4,122 +4,16 @@
 //! ordinary pipeline file (registered as `NAME (as a pipeline)` beside it), so that `check`, `render`, `plan` and
 //! live mode read them through the one loader.
 
-use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use codespan_reporting::diagnostic::Diagnostic;
 use serde::Deserialize;
 
-use super::{Blend, Document, Mip, PassCommon, PassKind, PassSpec, PassValue, SpecPath};
+use super::{Document, SpecPath};
 use crate::diag::{self, FileId};
 
-/// How many channels Shadertoy gives a pass (`iChannel0` … `iChannel3`).
-pub const CHANNELS: usize = 4;
-
-/// The uniform-block member of the wrapper that says it runs a Buffer (1) or the Image (0).
-pub const BUFFER_MEMBER: &str = "shadertoy_buffer";
-
-/// The texture an empty channel binds: 1×1, zero (added to the pipeline by the loader when a pass names it).
-pub const UNBOUND_TEXTURE: &str = "shadertoy_unbound";
-
-/// The texture global of channel `n` in the wrapper.
-pub fn channel_texture(n: usize) -> String {
-    format!("iChannel{n}_texture")
-}
-
-/// The sampler global of channel `n` in the wrapper.
-pub fn channel_sampler(n: usize) -> String {
-    format!("iChannel{n}_sampler")
-}
-
-/// Shadertoy's channel filter.
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
-pub enum ChannelFilter {
-    /// Linear within the nearest mip level of a texture with mips (Shadertoy's trilinear `mipmap`: not yet).
-    #[default]
-    Mipmap,
-    /// Bilinear.
-    Linear,
-    /// The nearest texel.
-    Nearest,
-}
-
-/// Shadertoy's channel wrap.
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
-pub enum ChannelWrap {
-    /// Repeats the texture (Shadertoy's default for textures).
-    #[default]
-    Repeat,
-    /// Clamps to the edge texels.
-    Clamp,
-}
-
-/// The pipeline sampler (of the default set) a channel's filter and wrap name.
-pub fn sampler_name(filter: ChannelFilter, wrap: ChannelWrap) -> &'static str {
-    match (filter, wrap) {
-        (ChannelFilter::Nearest, ChannelWrap::Clamp) => "nearest_clamp",
-        (ChannelFilter::Nearest, ChannelWrap::Repeat) => "nearest_repeat",
-        (_, ChannelWrap::Clamp) => "linear_clamp",
-        (_, ChannelWrap::Repeat) => "linear_repeat",
-    }
-}
-
-/// One channel of a `Shadertoy` pass in a pipeline file: a pipeline texture and how it is sampled.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct ChannelSpec {
-    /// The pipeline texture.
-    pub texture: String,
-    /// The filter (default `Mipmap`).
-    #[serde(default)]
-    pub filter: ChannelFilter,
-    /// The wrap (default `Repeat`).
-    #[serde(default)]
-    pub wrap: ChannelWrap,
-}
-
-/// A `Shadertoy` pass as the Fullscreen pass it is: its channels (`None`: an empty channel, which reads
-/// [`UNBOUND_TEXTURE`]) bind the wrapper's textures and samplers, and `buffer` (a Buffer: alpha kept, rows stored
-/// bottom first) is the wrapper's [`BUFFER_MEMBER`].
-pub fn pass_spec(
-    name: String,
-    shader: String,
-    writes: Vec<String>,
-    channels: &[Option<ChannelSpec>],
-    buffer: bool,
-    enabled: bool,
-) -> PassSpec {
-    let mut reads: Vec<String> = Vec::new();
-    let mut bind = BTreeMap::new();
-    for n in 0..CHANNELS {
-        let (texture, sampler) = match channels.get(n).and_then(Option::as_ref) {
-            Some(channel) => (channel.texture.clone(), sampler_name(channel.filter, channel.wrap)),
-            None => (UNBOUND_TEXTURE.to_owned(), "nearest_clamp"),
-        };
-        if !reads.contains(&texture) {
-            reads.push(texture.clone());
-        }
-        bind.insert(channel_texture(n), texture);
-        bind.insert(channel_sampler(n), sampler.to_owned());
-    }
-    let set = BTreeMap::from([(BUFFER_MEMBER.to_owned(), PassValue::Bool(buffer))]);
-    let common = PassCommon {
-        name,
-        shader,
-        reads,
-        writes,
-        bind,
-        repeat: 1,
-        enabled,
-        set,
-        blend: Blend::Replace,
-        load: None,
-        targets: BTreeMap::new(),
-        mip: Mip::Base,
-    };
-    PassSpec { common, kind: PassKind::Fullscreen }
-}
+pub use super::channels::*;
 
 /// What a pipeline file's path is: a pipeline, a Shadertoy paste, or a Shadertoy project.
 pub fn is_paste(path: &Path) -> bool {
@@ -269,7 +163,12 @@ pub fn project_pipeline(doc: &Document<ProjectSpec>) -> Result<String, Vec<Diagn
         let _ = writeln!(text, "        {}: (format: {:?}, persistent: true),", quoted(&buffer.name), buffer.format);
     }
     for image in &images {
-        let _ = writeln!(text, "        {}: (format: Rgba8Unorm, init: Image(path: {}), mips: Full),", quoted(image), quoted(image));
+        let _ = writeln!(
+            text,
+            "        {}: (format: Rgba8Unorm, init: Image(path: {}), mips: Full),",
+            quoted(image),
+            quoted(image)
+        );
     }
     text.push_str("        \"image\": (format: Rgba8Unorm),\n");
     let _ = write!(text, "    }},\n    passes: [\n{passes}    ],\n    output: \"image\",\n)\n");
@@ -315,7 +214,8 @@ fn resolve_channels(
         let spec = match (&channel.buffer, &channel.image) {
             (Some(name), None) => {
                 if !buffers.contains(&name.as_str()) {
-                    let help = diag::did_you_mean(name, buffers.iter().copied()).map(|m| format!("did you mean `{m}`?"));
+                    let help =
+                        diag::did_you_mean(name, buffers.iter().copied()).map(|m| format!("did you mean `{m}`?"));
                     errors.push(error(doc, &here.field("buffer"), format!("no buffer `{name}` in this project"), help));
                 }
                 let filter = channel.filter.unwrap_or(ChannelFilter::Nearest);

@@ -506,7 +506,7 @@ enum RawPass {
         shader: String,
         writes: Vec<String>,
         #[serde(default)]
-        channels: Vec<Option<super::shadertoy::ChannelSpec>>,
+        channels: Vec<Option<super::channels::ChannelSpec>>,
         #[serde(default)]
         buffer: bool,
         #[serde(default = "yes")]
@@ -598,7 +598,25 @@ impl From<RawPass> for PassSpec {
                 kind: PassKind::Compute { dispatch },
             },
             RawPass::Shadertoy { name, shader, writes, channels, buffer, enabled } => {
-                super::shadertoy::pass_spec(name, shader, writes, &channels, buffer, enabled)
+                // The wrapper's channel globals bound; `buffer` is its Buffer/Image switch.
+                let (reads, bind) = super::channels::bindings(&channels);
+                let set = BTreeMap::from([(super::channels::BUFFER_MEMBER.to_owned(), PassValue::Bool(buffer))]);
+                let (blend, load, targets, mip) = (Blend::Replace, None, BTreeMap::new(), Mip::Base);
+                let common = PassCommon {
+                    name,
+                    shader,
+                    reads,
+                    writes,
+                    bind,
+                    repeat: 1,
+                    enabled,
+                    set,
+                    blend,
+                    load,
+                    targets,
+                    mip,
+                };
+                PassSpec { common, kind: PassKind::Fullscreen }
             }
         }
     }
