@@ -249,6 +249,7 @@ fn error(doc: &Document<ProjectSpec>, at: &SpecPath, message: String, help: Opti
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::spec::PassValue;
 
     fn project(text: &str) -> (crate::diag::Sources, Result<String, Vec<Diagnostic<FileId>>>) {
         let sources = crate::diag::Sources::new();
