@@ -18,7 +18,8 @@ pub use crate::spec::channels::{BUFFER_MEMBER, CHANNELS, channel_sampler, channe
 pub fn is_raw(text: &str) -> bool {
     let code = without_comments(text);
     let defines_main_image = find_word_then(&code, "mainImage", |_, rest| rest.starts_with('(')).is_some();
-    defines_main_image && entry_span(text) == (0..0) && find_word_then(&code, "version", |_, _| true).is_none()
+    let has_version = code.lines().any(|line| line.trim_start().starts_with("#version"));
+    defines_main_image && entry_span(text) == (0..0) && !has_version
 }
 
 /// The path the wrapper of the shader at `path` is registered under (never a file on disk).
