@@ -494,6 +494,18 @@ enum RawPass {
         #[serde(default)]
         camera: Option<String>,
     },
+    /// A Shadertoy shader as pasted (`mainImage`): a Fullscreen pass whose channels bind `iChannel0` … `iChannel3`.
+    Shadertoy {
+        name: String,
+        shader: String,
+        writes: Vec<String>,
+        #[serde(default)]
+        channels: Vec<Option<super::channels::ChannelSpec>>,
+        #[serde(default)]
+        buffer: bool,
+        #[serde(default = "yes")]
+        enabled: bool,
+    },
 }
 
 impl From<RawPass> for PassSpec {
@@ -591,6 +603,29 @@ impl From<RawPass> for PassSpec {
                     },
                     kind: PassKind::Compute { dispatch },
                 }
+            }
+            RawPass::Shadertoy { name, shader, writes, channels, buffer, enabled } => {
+                // The wrapper's channel globals bound; `buffer` is its Buffer/Image switch.
+                let (reads, bind) = super::channels::bindings(&channels);
+                let set = BTreeMap::from([(super::channels::BUFFER_MEMBER.to_owned(), PassValue::Bool(buffer))]);
+                let (blend, load, targets, mip) = (Blend::Replace, None, BTreeMap::new(), Mip::Base);
+                let common = PassCommon {
+                    name,
+                    shader,
+                    reads,
+                    writes,
+                    bind,
+                    repeat: 1,
+                    enabled,
+                    set,
+                    blend,
+                    load,
+                    targets,
+                    mip,
+                    camera: None,
+                    layer: None,
+                };
+                PassSpec { common, kind: PassKind::Fullscreen }
             }
         }
     }

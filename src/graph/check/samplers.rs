@@ -1,4 +1,4 @@
-//! Samplers: each sampler global of the shader binds the pipeline sampler of its name; a `sampler_comparison`
+//! Samplers: each sampler global of the shader binds the pipeline sampler of its name (or the one `bind` names); a `sampler_comparison`
 //! binds only a sampler with a `compare` function and a `sampler` only one without (both sides located). A filtering sampler that the shader samples a non-filterable float texture with (`R32Float` and
 //! friends; naga's sampling pairs) is an error naming the texture's format in the file and the texture and sampler
 //! in the shader: the device would refuse the pipeline with a vaguer message and no file.
@@ -23,7 +23,8 @@ impl Compiler<'_> {
         let mut plans = Vec::new();
         for binding in &shader.interface.samplers {
             let wgsl = shader.span(binding.span.clone());
-            match tables.samplers.iter().position(|(n, _)| n == &binding.name) {
+            let wanted = at.spec.common.bind.get(&binding.name).unwrap_or(&binding.name);
+            match tables.samplers.iter().position(|(n, _)| n == wanted) {
                 Some(s) => {
                     let spec = tables.samplers[s].1;
                     if binding.comparison != spec.compare.is_some() {
@@ -39,7 +40,7 @@ impl Compiler<'_> {
                 }
                 None => {
                     let names = tables.samplers.iter().map(|(n, _)| n.as_str());
-                    self.unknown("sampler", &binding.name, wgsl, names, None);
+                    self.unknown("sampler", wanted, wgsl, names, None);
                 }
             }
         }
@@ -94,6 +95,7 @@ impl Compiler<'_> {
     ) {
         for (texture_global, sampler_global) in &shader.interface.sampled_with {
             let Some((binding, t)) = bound.iter().find(|(b, _)| &b.name == texture_global) else { continue };
+            let sampler_global = at.spec.common.bind.get(sampler_global).unwrap_or(sampler_global);
             let filtering = tables.samplers.iter().any(|(n, s)| n == sampler_global && s.filter == Filter::Linear);
             let texture = &tables.textures[t.0];
             let format = texture.format;
