@@ -40,6 +40,12 @@ pub struct DeviceLimits {
     pub max_workgroup_invocations: u32,
     /// Most workgroups one dispatch may have on each axis.
     pub max_workgroups_per_dimension: u32,
+    /// Largest `@binding(n)` + 1 in one bind group (`maxBindingsPerBindGroup`).
+    pub max_bindings_per_bind_group: u32,
+    /// Most vertex attributes, and the largest vertex-input `@location` + 1 (`maxVertexAttributes`).
+    pub max_vertex_attributes: u32,
+    /// The largest inter-stage `@location` + 1: vertex outputs, fragment inputs (`maxInterStageShaderVariables`).
+    pub max_inter_stage_variables: u32,
     /// Where these limits came from.
     pub source: LimitsSource,
 }
@@ -54,7 +60,7 @@ impl DeviceLimits {
     /// The WebGPU default limits (`maxTextureDimension2D` 8192, `maxBufferSize` 256 MiB, 8 colour attachments,
     /// 16 sampled and 4 storage textures, 16 samplers and 8 storage buffers (of at most 128 MiB) per stage, 8 dynamic
     /// uniform buffers per layout, 4 bind groups, workgroups of at most 256×256×64 and 256 invocations, 65535
-    /// workgroups per dispatch axis).
+    /// workgroups per dispatch axis, bindings 0..1000 per group, 16 vertex attributes and 16 inter-stage locations).
     pub fn webgpu_default() -> Self {
         Self {
             max_texture_side: 8192,
@@ -70,6 +76,9 @@ impl DeviceLimits {
             max_workgroup_size: [256, 256, 64],
             max_workgroup_invocations: 256,
             max_workgroups_per_dimension: 65535,
+            max_bindings_per_bind_group: 1000,
+            max_vertex_attributes: 16,
+            max_inter_stage_variables: 16,
             source: LimitsSource::WebGpuDefault,
         }
     }

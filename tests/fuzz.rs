@@ -1,5 +1,6 @@
 //! Mutation fuzzing on stable Rust, no GPU: pipeline files (spec parse + graph compile + scene), WGSL (include
-//! expansion, naga, reflection), OBJ/MTL files and scene files, each seeded from the files the repository ships.
+//! expansion, naga, reflection), OBJ/MTL files and scene files, each seeded from the files the repository ships;
+//! GLSL shaders, compute passes with storage declarations, image headers and live scripts (`fuzz/more.rs`).
 //! Mutations: byte flips, truncations, deletions, splices from other seeds, repeated ranges, huge / NaN / infinite
 //! numbers, deep nesting, `#include` cycles.
 //!
@@ -260,7 +261,14 @@ enum Target {
     Shader,
     Obj,
     Scene,
+    Glsl,
+    Compute,
+    Image,
+    Script,
 }
+
+#[path = "fuzz/more.rs"]
+mod more;
 
 impl Target {
     fn name(self) -> &'static str {
@@ -269,6 +277,10 @@ impl Target {
             Target::Shader => "shader (include + naga + reflection)",
             Target::Obj => "OBJ + MTL",
             Target::Scene => "scene file + meshes",
+            Target::Glsl => "GLSL shader (.frag, .comp)",
+            Target::Compute => "compute pass (storage textures + buffers)",
+            Target::Image => "image header (PNG, JPEG, HDR init)",
+            Target::Script => "live script",
         }
     }
 
@@ -286,6 +298,15 @@ impl Target {
                 all.extend(seeds(&workspace.path("assets/scenes/hard"), "ron"));
                 all
             }
+            Target::Glsl => {
+                let mut all = seeds(&workspace.path("shaders"), "frag");
+                all.extend(seeds(&workspace.path("shaders"), "glsl"));
+                all.push(more::GLSL_COMPUTE_SEED.as_bytes().to_vec());
+                all
+            }
+            Target::Compute => more::COMPUTE_SEEDS.iter().map(|s| s.as_bytes().to_vec()).collect(),
+            Target::Image => more::image_seeds(),
+            Target::Script => more::SCRIPT_SEEDS.iter().map(|s| s.as_bytes().to_vec()).collect(),
         }
     }
 
@@ -370,6 +391,10 @@ impl Target {
                     Err(error) => report(error),
                 }
             }
+            Target::Glsl => more::glsl(workspace, input),
+            Target::Compute => more::compute(workspace, input),
+            Target::Image => more::image(workspace, input),
+            Target::Script => more::script(workspace, input),
         }
     }
 }
@@ -444,7 +469,17 @@ fn mutated_inputs_never_panic_hang_or_lose_their_location() {
     let seed = std::env::var("PIPEWRIGHT_FUZZ_SEED").ok().and_then(|n| n.parse().ok()).unwrap_or(15);
     let mut all_findings = Vec::new();
     let started = Instant::now();
-    for target in [Target::Pipeline, Target::Shader, Target::Obj, Target::Scene] {
+    let targets = [
+        Target::Pipeline,
+        Target::Shader,
+        Target::Obj,
+        Target::Scene,
+        Target::Glsl,
+        Target::Compute,
+        Target::Image,
+        Target::Script,
+    ];
+    for target in targets {
         let (classes, findings, slowest) = campaign(target, cases, seed);
         let total: usize = classes.values().sum::<usize>() + findings.len();
         println!("{}: {total} cases, slowest {slowest:.2?}, {} broken rules", target.name(), findings.len());
@@ -456,7 +491,7 @@ fn mutated_inputs_never_panic_hang_or_lose_their_location() {
         assert!(classes.keys().any(|c| c.starts_with("error")), "{}: no case failed: {classes:?}", target.name());
         all_findings.extend(findings);
     }
-    println!("{} targets × {cases} cases in {:.1?} (seed {seed})", 4, started.elapsed());
+    println!("{} targets × {cases} cases in {:.1?} (seed {seed})", targets.len(), started.elapsed());
     let saved = save(&all_findings);
     assert!(saved.is_empty(), "{} broken rules:\n{}", saved.len(), saved.join("\n"));
 }

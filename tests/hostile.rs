@@ -479,3 +479,6 @@ fn a_two_vertex_face_is_a_warning_with_its_line() {
 #[cfg(unix)]
 #[path = "hostile/round_two.rs"]
 mod round_two;
+
+#[path = "hostile/round_three.rs"]
+mod round_three;

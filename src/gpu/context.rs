@@ -66,6 +66,13 @@ pub enum GpuError {
         /// Why.
         reason: String,
     },
+    /// The device went away (a driver timeout on a runaway shader, a GPU reset, `Device::destroy`): nothing on it
+    /// runs any more.
+    #[error("the GPU device was lost ({reason}); nothing more can run on it")]
+    DeviceLost {
+        /// What wgpu said: the reason and its message.
+        reason: String,
+    },
 }
 
 /// The install hint printed with a missing adapter.
@@ -158,6 +165,8 @@ pub struct Gpu {
     pub storage_uniforms: bool,
     /// Pipelines reused across executor builds (see [`super::pipeline_cache`]).
     pub(crate) pipelines: super::pipeline_cache::PipelineCache,
+    /// Why the device was lost, once wgpu reported it (its device-lost callback).
+    lost: Arc<Mutex<Option<String>>>,
 }
 
 impl Gpu {
@@ -211,7 +220,16 @@ impl Gpu {
                 list.push(error.to_string());
             }
         }));
+        let lost = Arc::new(Mutex::new(None));
+        let lost_sink = lost.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            log::error!("GPU device lost: {reason:?}: {message}");
+            if let Ok(mut slot) = lost_sink.lock() {
+                *slot = Some(format!("{reason:?}: {message}"));
+            }
+        });
         Ok(Self {
+            lost,
             _instance: instance,
             adapter,
             device,
@@ -256,7 +274,34 @@ impl Gpu {
             ],
             max_workgroup_invocations: device.max_compute_invocations_per_workgroup,
             max_workgroups_per_dimension: device.max_compute_workgroups_per_dimension,
+            max_bindings_per_bind_group: device.max_bindings_per_bind_group,
+            max_vertex_attributes: device.max_vertex_attributes,
+            max_inter_stage_variables: device.max_inter_stage_shader_variables,
             source: crate::limits::LimitsSource::Adapter(self.info.name.clone()),
+        }
+    }
+
+    /// Why the device was lost, once wgpu has said so (`None` while it is usable).
+    pub fn lost(&self) -> Option<String> {
+        self.lost.lock().ok().and_then(|slot| slot.clone())
+    }
+
+    /// Destroys the device, as a driver reset would (live mode's `lose-device` script step, tests): everything on
+    /// it fails from now on with [`GpuError::DeviceLost`].
+    pub fn destroy_device(&self) {
+        self.device.destroy();
+        if let Ok(mut slot) = self.lost.lock() {
+            slot.get_or_insert_with(|| "Destroyed: destroy_device".to_owned());
+        }
+    }
+
+    /// [`GpuError::DeviceLost`] once the device is lost. Polls the device first without waiting: wgpu reports a
+    /// loss from its maintenance, and a destroyed device says so only there.
+    pub fn check_lost(&self) -> Result<(), GpuError> {
+        let _ = self.device.poll(wgpu::PollType::Poll);
+        match self.lost() {
+            Some(reason) => Err(GpuError::DeviceLost { reason }),
+            None => Ok(()),
         }
     }
 
@@ -336,6 +381,7 @@ impl Gpu {
     /// Runs `create` inside a validation error scope; a validation failure becomes [`GpuError::Validation`], and a
     /// panic inside wgpu or its shader backend (naga's SPIR-V writer runs at pipeline creation) [`GpuError::Panicked`].
     pub fn scoped<T>(&self, what: &str, create: impl FnOnce(&wgpu::Device) -> T) -> Result<T, GpuError> {
+        self.check_lost()?;
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let value = crate::process::catch_panic(|| create(&self.device));
         let popped = pollster::block_on(scope.pop());

@@ -97,6 +97,12 @@ pub fn encode_texels(format: Format, texels: &[[f32; 4]], signed: bool) -> Resul
                     out.extend_from_slice(&(c.max(0.0) as u32).to_le_bytes());
                 }
             }
+            Format::Bgra8Unorm | Format::Rgb10a2Unorm | Format::Rg11b10Ufloat | Format::Rgb9e5Ufloat => {
+                // The packed and swizzled formats: texture_data's encoder (the inverse of the read-back decoder).
+                let texel = if signed { texel.map(|c| c * 0.5 + 0.5) } else { *texel };
+                let data = crate::texture_data::TextureData { width: 1, height: 1, format, texels: vec![texel] };
+                out.extend_from_slice(&data.encode().bytes);
+            }
             other => return Err(format!("initial content is not supported for {other:?} textures")),
         }
     }
@@ -117,6 +123,45 @@ mod tests {
             let wgpu_size = wgpu_format(format).block_copy_size(None).expect("a colour format has a copy size");
             assert_eq!(wgpu_size, format.bytes_per_texel(), "{format:?}");
         }
+    }
+
+    /// The compiler's rule for `init` content (`Format::takes_init`, checked by `check`) is what the upload can
+    /// encode, for every format a pipeline can declare.
+    #[test]
+    fn init_content_is_encoded_for_exactly_the_formats_check_accepts() {
+        use Format::*;
+        let all = [
+            R8Unorm,
+            Rg8Unorm,
+            Rgba8Unorm,
+            Rgba8UnormSrgb,
+            Bgra8Unorm,
+            R16Float,
+            Rg16Float,
+            Rgba16Float,
+            R32Float,
+            Rg32Float,
+            Rgba32Float,
+            R32Uint,
+            Rgba32Uint,
+            Rgb10a2Unorm,
+            Rg11b10Ufloat,
+            Rgb9e5Ufloat,
+            Depth32Float,
+            Depth24Plus,
+            Depth16Unorm,
+        ];
+        for format in all {
+            let encoded = encode_texels(format, &[[0.25, 0.5, 1.0, 1.0]], false);
+            assert_eq!(encoded.is_ok(), format.takes_init(), "{format:?}");
+            if let Ok(bytes) = encoded {
+                assert_eq!(bytes.len(), format.bytes_per_texel() as usize, "{format:?}");
+            }
+        }
+        // 0.25, 0.5, 1.0 are exact in the shared exponent of Rgb9e5 (2^-8 steps): the decoder gives them back.
+        let bytes = encode_texels(Rgb9e5Ufloat, &[[0.25, 0.5, 1.0, 1.0]], false).expect("encodes");
+        let back = crate::texture_data::TexelBytes { width: 1, height: 1, format: Rgb9e5Ufloat, bytes }.decode();
+        assert_eq!(back.texels[0], [0.25, 0.5, 1.0, 1.0]);
     }
 
     /// The compiler's storage and blending rules (`graph::format`, no wgpu there) agree with what wgpu guarantees

@@ -135,10 +135,12 @@ fn map_for_reading(gpu: &Gpu, buffer: &wgpu::Buffer, label: &str) -> Result<(), 
     buffer.map_async(wgpu::MapMode::Read, .., move |result| {
         let _ = sender.send(result);
     });
-    gpu.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| error(e.to_string()))?;
+    let polled = gpu.device.poll(wgpu::PollType::wait_indefinitely());
+    gpu.check_lost()?;
+    polled.map_err(|e| error(e.to_string()))?;
     match receiver.recv() {
         Ok(Ok(())) => Ok(()),
-        Ok(Err(e)) => Err(error(e.to_string())),
+        Ok(Err(e)) => Err(gpu.check_lost().err().unwrap_or_else(|| error(e.to_string()))),
         Err(_) => Err(error("map callback dropped".into())),
     }
 }

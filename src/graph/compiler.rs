@@ -53,6 +53,9 @@ pub struct CompileOptions {
     pub retained: Vec<String>,
     /// The device limits to check against (default: WebGPU's; see `graph::limits`).
     pub limits: DeviceLimits,
+    /// Lift the frame's work budget ([`crate::graph::FRAME_WORK_BUDGET`], `--allow-long-frames`). Options
+    /// start with the process-wide default ([`crate::graph::set_allow_long_frames`]), false unless set.
+    pub allow_long_frames: bool,
 }
 
 impl CompileOptions {
@@ -66,6 +69,7 @@ impl CompileOptions {
             reuse: true,
             retained: Vec::new(),
             limits: Default::default(),
+            allow_long_frames: super::check::work::long_frames_allowed(),
         }
     }
 

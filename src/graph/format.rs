@@ -50,6 +50,12 @@ impl Format {
         matches!(self, Format::Depth32Float | Format::Depth24Plus | Format::Depth16Unorm)
     }
 
+    /// Can take `init` content (uploaded by a copy): every colour format; a depth texture's content comes only from
+    /// the depth tests of a `Scene` pass (WebGPU copies into no depth format but `Depth16Unorm`, the runner into none).
+    pub fn takes_init(self) -> bool {
+        !self.is_depth()
+    }
+
     /// Can be a colour render target.
     pub fn is_color_renderable(self) -> bool {
         // Rg11b10Ufloat renders only with the optional device feature RG11B10UFLOAT_RENDERABLE, which the runner

@@ -29,6 +29,7 @@ mod tests;
 pub use builtins::{Attribute, Builtin};
 pub use cache::ShaderCache;
 pub use capture::{CaptureError, CapturePoint};
+pub use check::work::{FRAME_WORK_BUDGET, long_frames_allowed, set_allow_long_frames};
 pub use compile::{Compiled, compile, compile_with_cache};
 pub use compiler::{CompileOptions, default_samplers, uniform_type};
 pub use error::{GraphError, ReadError, Warning};

@@ -89,6 +89,13 @@ impl Compiler<'_> {
         let spec = &self.pipeline.doc.value;
         let mut textures = Vec::new();
         for (name, texture) in &spec.textures {
+            if texture.init.is_some() && !texture.format.takes_init() {
+                let at = self.span(&SpecPath::root().field("textures").key(name).field("init"));
+                let message = format!("texture `{name}`: a {:?} texture cannot take `init` content", texture.format);
+                let help = "a depth texture is written by the depth test of a Scene pass: drop `init`, or give the \
+                            content to a colour texture (R32Float) and sample that";
+                self.invalid(at, message, "here", Some(help.into()));
+            }
             let size = self.texture_size(name, texture);
             let mip_levels = self.mip_levels(name, texture, size);
             textures.push(LogicalTexture {

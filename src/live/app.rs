@@ -66,7 +66,16 @@ pub fn run(options: LiveOptions) -> Result<(), Error> {
     // Frames are drawn on a change (input, reload, panel edit), continuously only while something animates.
     event_loop.set_control_flow(ControlFlow::Wait);
     let mut app = App { options, proxy: event_loop.create_proxy(), running: None, failure: None };
-    event_loop.run_app(&mut app).map_err(|e| window_error("window event loop failed", e))?;
+    // The window system's crate unwraps its connection (winit's X11 backend, when the X server goes away): a panic
+    // out of the event loop ends live mode with a message, not a backtrace. The window, surface and device are left
+    // as they are (dropping them would talk to the lost display again); the process is ending.
+    match crate::process::catch_panic(|| event_loop.run_app(&mut app)) {
+        Ok(result) => result.map_err(|e| window_error("window event loop failed", e))?,
+        Err(panic) => {
+            std::mem::forget(app);
+            return Err(window_error("the window system failed (did the display go away?)", panic));
+        }
+    }
     match app.failure {
         Some(failure) => Err(failure),
         None => Ok(()),
@@ -244,6 +253,11 @@ impl ApplicationHandler<UserEvent> for App {
                 running.session.executor_mut().set_camera(camera);
             }
             _ => {}
+        }
+        // A lost device (a driver reset, the `lose-device` step) ends live mode with that error.
+        if let Some(reason) = self.running.as_ref().and_then(|r| r.gpu.lost()) {
+            self.failure = Some(crate::gpu::GpuError::DeviceLost { reason }.into());
+            event_loop.exit();
         }
     }
 

@@ -31,7 +31,12 @@
 //! | `expect-runs N` | fail if the pipeline ran more than N times since `mark-runs` |
 //! | `expect-unedited` | fail if the panel holds any edit (a uniform value or a pass change) |
 //! | `mark-cpu` / `print-cpu` | remember / print the process's CPU time since, as a share of one core |
+//! | `lose-device` | destroy the GPU device, as a driver reset would: live mode ends with that error |
 //! | `quit` | close the window |
+//!
+//! A file step reads SRC as the kind of file DST is, by DST's extension (`.ron` a pipeline, `.obj`, `.mtl`, an image,
+//! anything else a shader), through the bounded reader with that kind's cap: a FIFO, a device or an oversized SRC is
+//! an error at once; and it writes only a regular DST (or creates one).
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -127,6 +132,8 @@ pub enum Step {
     MarkCpu,
     /// Print the CPU share since the mark.
     PrintCpu,
+    /// Destroy the GPU device (a test of device loss).
+    LoseDevice,
     /// Close.
     Quit,
 }
@@ -150,11 +157,8 @@ impl Step {
         let io = |path: &Path, source: std::io::Error| Error::Io { action: "write", path: path.to_path_buf(), source };
         match self {
             Step::Save(kind, from, to) => {
-                let text = std::fs::read(from).map_err(|source| Error::Io {
-                    action: "read",
-                    path: from.to_path_buf(),
-                    source,
-                })?;
+                let text = crate::fsio::read_bytes(from, source_kind(to)).map_err(crate::fsio::TextError::from)?;
+                require_regular_target(to)?;
                 match kind {
                     SaveKind::Rename => {
                         let tmp = to.with_extension("tmp-save");
@@ -175,11 +179,39 @@ impl Step {
                     }
                 }
             }
-            Step::Truncate(path) => write_in_place(path, b"")?,
+            Step::Truncate(path) => {
+                require_regular_target(path)?;
+                write_in_place(path, b"")?
+            }
             Step::Delete(path) => std::fs::remove_file(path).map_err(|e| io(path, e))?,
             _ => {}
         }
         Ok(())
+    }
+}
+
+/// What a copy's source is read as (its cap and refusals, [`crate::fsio::read_bytes`]): the kind of file its
+/// destination is, by extension (a shader's cap for anything else).
+fn source_kind(to: &Path) -> crate::fsio::FileKind {
+    use crate::fsio::FileKind;
+    let extension = to.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
+    match extension.as_deref() {
+        Some("ron") => FileKind::Pipeline,
+        Some("obj") => FileKind::Obj,
+        Some("mtl") => FileKind::Mtl,
+        Some("png" | "jpg" | "jpeg" | "hdr") => FileKind::Image,
+        _ => FileKind::Shader,
+    }
+}
+
+/// A file step writes only a regular file (or creates one): opening a FIFO to write blocks until a reader comes, and
+/// a device takes whatever is written.
+fn require_regular_target(path: &Path) -> Result<(), Error> {
+    match crate::fsio::read::require_regular(path) {
+        Err(crate::fsio::ReadError::NotRegular { what, .. }) => {
+            Err(crate::fsio::WriteError::NotRegular { path: path.to_path_buf(), what }.into())
+        }
+        _ => Ok(()),
     }
 }
 
@@ -266,6 +298,7 @@ fn parse_step(words: &[&str]) -> Result<Step, String> {
         ["expect-unedited"] => Ok(Step::ExpectUnedited),
         ["mark-cpu"] => Ok(Step::MarkCpu),
         ["print-cpu"] => Ok(Step::PrintCpu),
+        ["lose-device"] => Ok(Step::LoseDevice),
         ["quit"] => Ok(Step::Quit),
         [step, ..] if KNOWN.contains(step) => Err(format!("wrong arguments for `{step}`")),
         [step, ..] => Err(format!("unknown step `{step}`")),
@@ -298,6 +331,7 @@ const KNOWN: &[&str] = &[
     "expect-unedited",
     "mark-cpu",
     "print-cpu",
+    "lose-device",
     "quit",
 ];
 

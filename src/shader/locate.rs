@@ -90,6 +90,40 @@ pub(super) fn unspanned_validation(
     }
 }
 
+/// The `@location(N)` attribute (GLSL: `location = N`) that declares `name`: the first with that number whose
+/// declaration (up to the next `,`, `;`, brace, `->` or location) names `name`, else the first with that number.
+pub(super) fn location_attribute(text: &str, location: u32, name: &str) -> Option<std::ops::Range<usize>> {
+    let is_ident = |c: char| c.is_alphanumeric() || c == '_';
+    let mut first = None;
+    let mut from = 0;
+    while let Some(found) = text[from..].find("location") {
+        let start = from + found;
+        from = start + "location".len();
+        if text[..start].chars().next_back().is_some_and(is_ident) {
+            continue;
+        }
+        let rest = text[from..].trim_start();
+        let Some(open) = rest.strip_prefix('(').or_else(|| rest.strip_prefix('=')) else { continue };
+        let digits = open.trim_start();
+        let len = digits.find(|c: char| !c.is_ascii_digit()).unwrap_or(digits.len());
+        if digits[..len].parse::<u32>().ok() != Some(location) {
+            continue;
+        }
+        let end = text.len() - digits.len() + len;
+        let begin = if text[..start].ends_with('@') { start - 1 } else { start };
+        let range = begin..end + usize::from(text[end..].starts_with(')'));
+        // The declaration it heads: up to the next separator or location.
+        let after = &text[range.end..];
+        let stops = [",", ";", "{", "}", "->", "location"];
+        let cut = stops.iter().filter_map(|stop| after.find(stop)).min().unwrap_or(after.len());
+        if !name.is_empty() && find_word(&after[..cut], "", name).is_some() {
+            return Some(range);
+        }
+        first.get_or_insert(range);
+    }
+    first
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -100,5 +134,15 @@ mod tests {
         assert_eq!(find_word(text, "fn ", "main"), Some(18..22));
         assert_eq!(&text[first_image_call(text).unwrap()], "textureSample");
         assert_eq!(find_word(text, "fn ", "absent"), None);
+    }
+
+    #[test]
+    fn finds_the_location_attribute_of_a_name() {
+        let text = "struct V { @location(3) a: f32, @location(3) b: f32 }\nlayout(location = 31) in vec2 uv;";
+        assert_eq!(&text[location_attribute(text, 3, "b").unwrap()], "@location(3)");
+        assert_eq!(location_attribute(text, 3, "b").unwrap().start, 32);
+        assert_eq!(&text[location_attribute(text, 31, "uv").unwrap()], "location = 31");
+        assert_eq!(location_attribute(text, 3, "zz").unwrap().start, 11);
+        assert_eq!(location_attribute(text, 4, "a"), None);
     }
 }

@@ -47,6 +47,13 @@ impl Shader {
     pub fn span(&self, range: std::ops::Range<usize>) -> Span {
         self.source.map(range)
     }
+
+    /// The file span of the `@location(location)` attribute that declares input or output `name` of `entry` (the
+    /// entry point's `fn` when it cannot be found).
+    pub fn location_span(&self, entry: &EntryPoint, location: u32, name: &str) -> Span {
+        let range = locate::location_attribute(&self.source.text, location, name).unwrap_or(entry.span.clone());
+        self.source.map(range)
+    }
 }
 
 /// Stack of the thread naga parses and validates on: naga recurses once per nested expression, and the main

@@ -9,11 +9,11 @@ use std::time::{Duration, Instant};
 use super::{FULLSCREEN_SHADER, Project, fails_with, root};
 
 /// What a measured run of the CLI gave.
-struct Measured {
-    code: Option<i32>,
+pub(super) struct Measured {
+    pub(super) code: Option<i32>,
     signal: Option<i32>,
-    stdout: String,
-    stderr: String,
+    pub(super) stdout: String,
+    pub(super) stderr: String,
     /// The child's own peak resident set, bytes.
     max_rss: u64,
     elapsed: Duration,
@@ -21,7 +21,7 @@ struct Measured {
 
 impl Measured {
     /// Asserts the run ended by itself (no signal, no panic) within `time` and `memory` bytes.
-    fn within(&self, time: Duration, memory: u64) -> &Self {
+    pub(super) fn within(&self, time: Duration, memory: u64) -> &Self {
         assert!(self.signal.is_none(), "killed by signal {:?}: {}", self.signal, self.stderr);
         assert!(!self.stderr.contains("panicked"), "{}", self.stderr);
         assert!(self.elapsed < time, "took {:?}, bound {time:?}: {}", self.elapsed, self.stderr);
@@ -31,7 +31,7 @@ impl Measured {
 }
 
 /// Runs the CLI with `args`; `file_size_limit` sets `ulimit -f` (bytes) in the child. Killed past 60 s.
-fn measured(args: &[&OsStr], file_size_limit: Option<u64>) -> Measured {
+pub(super) fn measured(args: &[&OsStr], file_size_limit: Option<u64>) -> Measured {
     use std::os::unix::process::CommandExt;
     let mut command = Command::new(env!("CARGO_BIN_EXE_pipewright"));
     command.current_dir(root()).args(args).stdin(Stdio::null()).stdout(Stdio::piped()).stderr(Stdio::piped());
@@ -96,10 +96,10 @@ fn read_all(mut pipe: impl Read + Send + 'static) -> std::thread::JoinHandle<Str
     })
 }
 
-const CHECK_MEMORY: u64 = 512 << 20;
-const RENDER_MEMORY: u64 = 1 << 30;
+pub(super) const CHECK_MEMORY: u64 = 512 << 20;
+pub(super) const RENDER_MEMORY: u64 = 1 << 30;
 
-fn os(text: &str) -> &OsStr {
+pub(super) fn os(text: &str) -> &OsStr {
     OsStr::new(text)
 }
 

@@ -46,6 +46,10 @@ struct Cli {
     /// Colour diagnostics: auto (only on a terminal, and not when NO_COLOR is set), always or never.
     #[arg(long, global = true, value_enum, default_value_t = ColorArg::Auto)]
     color: ColorArg,
+    /// Lift the budget on the work of a frame (shader invocations, see docs/pipeline-format.md) for render, check,
+    /// run, bench and the other commands that compile a pipeline.
+    #[arg(long, global = true)]
+    allow_long_frames: bool,
 }
 
 /// `--color`.
@@ -110,6 +114,7 @@ fn main() -> ExitCode {
         ColorArg::Always => pipewright::diag::ColorMode::Always,
         ColorArg::Never => pipewright::diag::ColorMode::Never,
     });
+    pipewright::graph::set_allow_long_frames(cli.allow_long_frames);
     let result = match cli.command {
         None => run::run_default(),
         Some(Command::Run(args)) => args.run(),

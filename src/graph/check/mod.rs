@@ -20,6 +20,7 @@ mod targets;
 mod textures;
 mod uniforms;
 mod vertex;
+pub mod work;
 
 use std::sync::Arc;
 
@@ -114,6 +115,7 @@ impl Compiler<'_> {
         for (index, pass) in passes.iter().enumerate() {
             checked.push(if pass.common.enabled { self.check_pass(index, pass, tables, cache) } else { None });
         }
+        self.check_frame_work(tables, &checked);
         checked
     }
 
@@ -163,6 +165,7 @@ impl Compiler<'_> {
             if let Some(vertex) = vertex {
                 attributes = self.check_vertex_inputs(&at, &shader, vertex);
             }
+            self.check_interstage(&at, &shader, vertex, fragment);
             self.check_outputs(&at, tables, &shader, fragment, &writes);
         }
 
@@ -248,7 +251,7 @@ impl Compiler<'_> {
     fn check_binding_limits(&mut self, at: &PassAt, shader: &Shader) {
         let limits = &self.options.limits;
         let interface = &shader.interface;
-        let mut slots = interface
+        let slots = interface
             .textures
             .iter()
             .map(|t| (t.slot, &t.span))
@@ -257,11 +260,15 @@ impl Compiler<'_> {
             .chain(interface.uniforms.iter().map(|u| (u.slot, &u.span)))
             .chain(interface.storage_buffers.iter().map(|b| (b.slot, &b.span)));
         let mut over = Vec::new();
-        if let Some((slot, span)) = slots.find(|(slot, _)| slot.group >= limits.max_bind_groups) {
+        if let Some((slot, span)) = slots.clone().find(|(slot, _)| slot.group >= limits.max_bind_groups) {
             over.push((
                 format!("uses @group({}); groups 0..{} exist", slot.group, limits.max_bind_groups),
                 span.clone(),
             ));
+        }
+        let max_binding = limits.max_bindings_per_bind_group;
+        if let Some((slot, span)) = slots.clone().find(|(slot, _)| slot.binding >= max_binding) {
+            over.push((format!("uses @binding({}); bindings 0..{max_binding} exist", slot.binding), span.clone()));
         }
         let counted: [(usize, u32, &str, Option<&std::ops::Range<usize>>); 2] = [
             (

@@ -78,6 +78,10 @@ impl Running {
         self.sync_shown();
         self.ran_this_frame = false;
         let timings = self.run_pipeline(started);
+        if self.gpu.lost().is_some() {
+            // Nothing more can be drawn on this device: live mode ends after this event.
+            return Ok(Continue::Yes);
+        }
 
         // The panel.
         let mut input = self.egui_state.take_egui_input(&self.window);
@@ -120,8 +124,13 @@ impl Running {
         let primitives = self.egui_ctx.tessellate(output.shapes, output.pixels_per_point);
         let mut textures = output.textures_delta;
         let panel = PanelDraw { primitives: &primitives, textures: &mut textures };
-        if let Err(error) = self.surface.draw(&self.gpu, &self.window, shown, panel) {
-            self.panel.message = Some(format!("cannot draw the window: {error}"));
+        // egui's renderer panics on a device that went away before wgpu reported it: that is a lost device too.
+        let drawn = crate::process::catch_panic(|| self.surface.draw(&self.gpu, &self.window, shown, panel));
+        match drawn {
+            Ok(Ok(())) => {}
+            Ok(Err(error)) => self.panel.message = Some(format!("cannot draw the window: {error}")),
+            Err(_) if self.gpu.check_lost().is_err() => return Ok(Continue::Yes),
+            Err(panic) => return Err(Error::Window { what: "cannot draw the window", reason: panic }),
         }
         self.frames += 1;
         self.report_latency(started);

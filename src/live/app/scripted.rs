@@ -50,6 +50,11 @@ impl Running {
                     }
                 }
                 Step::Quit => return Ok(Continue::No),
+                Step::LoseDevice => {
+                    println!("lose-device: destroying the GPU device");
+                    self.gpu.destroy_device();
+                    return Ok(Continue::Yes);
+                }
                 // What reads the output waits for the running pipeline's first frame (a reload may have just
                 // swapped in a pipeline that has not drawn yet).
                 step @ (Step::ExpectFrame(_) | Step::SaveOutput(_) | Step::Screenshot(_))

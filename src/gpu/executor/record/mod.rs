@@ -26,6 +26,7 @@ impl Executor {
     /// [`MAX_FRAMES_IN_FLIGHT`] frames ahead of the GPU: before submitting a frame it waits for the one that many
     /// frames back (a no-op while the GPU keeps up), so work queued on the device stays bounded.
     pub fn render_frame(&mut self, gpu: &Gpu, mode: TimingMode) -> Result<Option<FrameTimings>, GpuError> {
+        gpu.check_lost()?;
         self.throttle(gpu)?;
         self.write_initial_content(gpu)?;
         let slot = self.timing_slot(gpu, mode)?;
