@@ -304,7 +304,7 @@ impl Target {
                 all.push(more::GLSL_COMPUTE_SEED.as_bytes().to_vec());
                 all
             }
-            Target::Compute => more::COMPUTE_SEEDS.iter().map(|s| s.as_bytes().to_vec()).collect(),
+            Target::Compute => more::compute_seeds(),
             Target::Image => more::image_seeds(),
             Target::Script => more::SCRIPT_SEEDS.iter().map(|s| s.as_bytes().to_vec()).collect(),
         }

@@ -12,7 +12,7 @@ use super::{Outcome, Workspace, class, located};
 const COMPUTE_PIPELINE: &str = r#"(
     textures: {
         "values": (format: R32Float, init: Constant((1.0, 0.0, 0.0, 1.0))),
-        "ao": (format: R32Float),
+        "ao": (format: R32Float, persistent: true),
         "drawn": (format: R32Float, size: Absolute(16, 1)),
     },
     buffers: { "hist": (element: U32, length: 16) },
@@ -29,8 +29,19 @@ const DRAW: &str = "@group(0) @binding(0) var<storage, read> hist: array<u32, 16
 @location(0) vec4<f32> {\n    return vec4<f32>(f32(hist[u32(p.x)]) + textureLoad(ao, vec2<u32>(0u), 0).r, 0.0, 0.0, \
 1.0);\n}\n";
 
+/// A comment block heading each compute seed: like the repository's shaders, most bytes of a seed are prose, so that
+/// many mutations leave a shader that still compiles and the checks after parsing are reached.
+const PROSE: &str = "// A compute pass of the fuzzer: it reads `values`, counts into `hist` and stores into `ao`\n\
+// through `ao_out`; one invocation per texel of `values`, in workgroups of 64 invocations. The pipeline binds\n\
+// the storage texture as `ao` (R32Float) and the buffer as `hist` (16 u32); a later pass draws both.\n";
+
+/// The compute seeds, each headed by [`PROSE`].
+pub fn compute_seeds() -> Vec<Vec<u8>> {
+    COMPUTE_SEEDS.iter().map(|s| format!("{PROSE}{s}").into_bytes()).collect()
+}
+
 /// Seeds of the compute target: storage textures, storage buffers, atomics, workgroup sizes.
-pub const COMPUTE_SEEDS: [&str; 2] = [
+const COMPUTE_SEEDS: [&str; 2] = [
     "@group(0) @binding(0) var values: texture_2d<f32>;\n\
 @group(0) @binding(1) var<storage, read_write> hist: array<atomic<u32>, 16>;\n\
 @group(0) @binding(2) var ao_out: texture_storage_2d<r32float, write>;\n\

@@ -14,9 +14,9 @@ use crate::graph::plan::level_size;
 use crate::graph::resolve::Tables;
 use crate::spec::{Dispatch, PassKind, PassSpec, SpecPath};
 
-/// Shader invocations a frame may run (2³⁴, about 17 billion): about 8 300 full-screen passes at 1920×1080, or
-/// several seconds of lavapipe. Every shipped pipeline at 1920×1080 needs well under a hundredth of it (the largest,
-/// `docs/pipeline-format.md` says which, is below 2³⁰).
+/// Shader invocations a frame may run (2³⁴, about 17 billion): about 8 300 full-screen passes at 1920×1080. The
+/// largest shipped pipeline needs 64,564,224 at 1920×1080 (about 2²⁶), so the budget leaves it a factor of 266, and
+/// refuses what runs for minutes (`Groups(65535, 65535, 64)` of one invocation each: 2.7·10¹¹).
 pub const FRAME_WORK_BUDGET: u64 = 1 << 34;
 
 /// The default of [`crate::graph::CompileOptions::allow_long_frames`] for options made after it is set (the CLI sets it
