@@ -110,8 +110,10 @@ pub(super) fn location_attribute(text: &str, location: u32, name: &str) -> Optio
             continue;
         }
         let end = text.len() - digits.len() + len;
-        let begin = if text[..start].ends_with('@') { start - 1 } else { start };
-        let range = begin..end + usize::from(text[end..].starts_with(')'));
+        // WGSL's `@location(N)` with its parenthesis; GLSL's `location = N` inside `layout(..)`.
+        let wgsl = text[..start].ends_with('@');
+        let begin = if wgsl { start - 1 } else { start };
+        let range = begin..end + usize::from(wgsl && text[end..].starts_with(')'));
         // The declaration it heads: up to the next separator or location.
         let after = &text[range.end..];
         let stops = [",", ";", "{", "}", "->", "location"];
