@@ -263,7 +263,15 @@ fn compare_function(compare: Compare) -> wgpu::CompareFunction {
 /// are its box-filtered reductions (`texture_data::downsample`), other content is made at each level's size.
 pub(super) fn upload_init_content(gpu: &Gpu, plan: &Plan, textures: &[wgpu::Texture]) -> Result<(), GpuError> {
     for (index, physical) in plan.physical.iter().enumerate() {
-        let Some(init) = &physical.init else { continue };
+        let Some(init) = &physical.init else {
+            // wgpu counts a render pass into one slice of a 3D texture as initialising the whole level, so the slices
+            // no pass writes would keep whatever the memory held: zero them once (a 3D texture has one level).
+            if let Dimension::D3(depth) = physical.dimension {
+                let zeros = vec![[0.0; 4]; (physical.size.0 * physical.size.1 * depth) as usize];
+                upload_texels(gpu, physical, &textures[index], (0, physical.size), &zeros, false)?;
+            }
+            continue;
+        };
         let signed = matches!(init, TextureInit::RandomVectors { .. });
         // Layers lie one after the other, as rows of one image `layers` times as tall (an image has its layers too).
         let layers = dimension::layers(physical.dimension);
