@@ -266,43 +266,12 @@ fn prepare(
     notes: &mut Vec<String>,
 ) -> Result<(Prepared, ReferenceKey), Error> {
     let size = scaled(options.size, point.scale);
-    // `--ao NAME` / `--raw-ao NAME` are read after the frame: retain them (`NAME@PASS` renders a probe of its own).
-    let read_back = [Some(&options.ao), options.raw_ao.as_ref()].into_iter().flatten().filter(|n| !n.contains('@'));
-    let plan = pipeline.compile(&CompileOptions::new(size.0, size.1).retaining(read_back))?.plan;
-    let cull = plan.scene_cull().unwrap_or(Cull::Back);
     let stem = point.pipeline.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned());
-    // A file that cannot be fed its AO from outside still gets its error judged (a missing AO texture fails below,
-    // where it is read); it loses the FLIP comparison and counts the AO's writers as its AO passes.
-    let fed = without_ao(pipeline, &options.ao, size).unwrap_or_else(|error| {
-        let note = format!("{stem}: no toon comparison with ground-truth AO: {error}");
-        if !notes.contains(&note) {
-            notes.push(note);
-        }
-        None
-    });
-    let ao_passes = ao_passes(&plan, fed.as_ref().map(|(_, plan)| plan), &options.ao)?;
-    let mut renderer = Renderer::new(gpu, pipeline, plan)?;
-    renderer.render(gpu, point.frames.max(1), false)?;
-    let output = renderer.read_output(gpu)?;
+    let drawn = draw(gpu, pipeline, point, size, &stem, options, notes)?;
     let label = point.label();
+    let (key, reference) = reference_for(pipeline, &drawn, size, &label, options, references)?;
 
-    let no_scene = || BenchError::NoScene { label: label.to_owned(), to_judge: true };
-    let scene = renderer.executor.scene().ok_or_else(no_scene)?;
-    let source = pipeline.loaded.scene.as_ref().ok_or_else(no_scene)?;
-    let key = reference_key(pipeline, source, scene, size, options, cull)?;
-    let (reference, _) = references.get_or_trace(&key, || {
-        if options.progress {
-            eprintln!(
-                "tracing the reference at {}×{} ({} spp, radius {})",
-                size.0, size.1, options.spp, options.radius
-            );
-        }
-        let camera = reference_camera(&scene.camera, size, cull);
-        Ok(trace_ao(&reference_scene(scene)?, &camera, &params_of(options), options.progress))
-    })?;
-    let reference: &ReferenceImage = reference;
-
-    let ao = read_ao(gpu, pipeline, &renderer, &options.ao, (size, point.frames))?;
+    let ao = read_ao(gpu, pipeline, &drawn.renderer, &options.ao, (size, point.frames))?;
     let ao = at_output_size(ao, size, &stem, &options.ao, notes);
     let error = judge(&ao, reference, &label, &options.ao, notes)?;
     let judged_ao = match options.error_maps {
@@ -311,44 +280,37 @@ fn prepare(
     };
     let raw_ao = match &options.raw_ao {
         Some(name) if has_pass_of(pipeline, name) => {
-            let raw = read_ao(gpu, pipeline, &renderer, name, (size, point.frames))?;
+            let raw = read_ao(gpu, pipeline, &drawn.renderer, name, (size, point.frames))?;
             let raw = at_output_size(raw, size, &stem, name, notes);
             Some(judge(&raw, reference, &label, name, notes)?)
         }
         Some(name) => {
-            let note = format!("{label}: no raw AO (`{name}` names a pass this file does not have)");
-            if !notes.contains(&note) {
-                notes.push(note);
-            }
+            note_once(notes, format!("{label}: no raw AO (`{name}` names a pass this file does not have)"));
             None
         }
         None => None,
     };
-    let flip = match fed_ground_truth(gpu, fed, &options.ao, size, reference) {
+    let flip = match fed_ground_truth(gpu, drawn.fed, &options.ao, size, reference) {
         Ok(Some(truth)) => {
-            let (stats, _) = flip_rgb8(&rgb8(&truth), &rgb8(&output), size.0, size.1)?;
+            let (stats, _) = flip_rgb8(&rgb8(&truth), &rgb8(&drawn.output), size.0, size.1)?;
             Some(stats)
         }
         Ok(None) => None,
         Err(error) => {
-            let note = format!("{stem}: no toon comparison with ground-truth AO: {error}");
-            if !notes.contains(&note) {
-                notes.push(note);
-            }
+            note_once(notes, format!("{stem}: no toon comparison with ground-truth AO: {error}"));
             None
         }
     };
-    let pipeline_name = stem;
     let point = BenchPoint {
         label,
-        pipeline: pipeline_name,
+        pipeline: stem,
         settings: point.settings.clone(),
         is_paper: same_file(&point.pipeline, &options.baseline) && point.settings.is_empty(),
         is_no_ao: false,
         // Filled in by the timing rounds.
         gpu_ms: f64::NAN,
         gpu_ms_spread: (f64::NAN, f64::NAN),
-        ao_passes,
+        ao_passes: drawn.ao_passes,
         ao_ms: f64::NAN,
         ao_ms_spread: (f64::NAN, f64::NAN),
         rounds: 0,
@@ -363,7 +325,80 @@ fn prepare(
         flip_mean: flip.map(|f| f64::from(f.mean)),
         flip_p99: flip.map(|f| f64::from(f.p99)),
     };
-    Ok((Prepared { renderer, point, judged_ao }, key))
+    Ok((Prepared { renderer: drawn.renderer, point, judged_ao }, key))
+}
+
+/// A point built and rendered once, before it is judged.
+struct Drawn {
+    renderer: Renderer,
+    /// The frame's output image.
+    output: TextureData,
+    /// The same file with its AO fed from outside (for the toon comparison), when it can be.
+    fed: Option<(Pipeline, Plan)>,
+    /// The passes whose time is the AO's.
+    ao_passes: Vec<String>,
+    /// The scene's face culling, which the reference's camera follows.
+    cull: Cull,
+}
+
+/// Compiles `pipeline` at `size` keeping the AO textures to read back, and renders `point.frames` frames.
+fn draw(
+    gpu: &Gpu,
+    pipeline: &Pipeline,
+    point: &Point,
+    size: (u32, u32),
+    stem: &str,
+    options: &BenchOptions,
+    notes: &mut Vec<String>,
+) -> Result<Drawn, Error> {
+    // `--ao NAME` / `--raw-ao NAME` are read after the frame: retain them (`NAME@PASS` renders a probe of its own).
+    let read_back = [Some(&options.ao), options.raw_ao.as_ref()].into_iter().flatten().filter(|n| !n.contains('@'));
+    let plan = pipeline.compile(&CompileOptions::new(size.0, size.1).retaining(read_back))?.plan;
+    let cull = plan.scene_cull().unwrap_or(Cull::Back);
+    // A file that cannot be fed its AO from outside still gets its error judged (a missing AO texture fails below,
+    // where it is read); it loses the FLIP comparison and counts the AO's writers as its AO passes.
+    let fed = without_ao(pipeline, &options.ao, size).unwrap_or_else(|error| {
+        note_once(notes, format!("{stem}: no toon comparison with ground-truth AO: {error}"));
+        None
+    });
+    let ao_passes = ao_passes(&plan, fed.as_ref().map(|(_, plan)| plan), &options.ao)?;
+    let mut renderer = Renderer::new(gpu, pipeline, plan)?;
+    renderer.render(gpu, point.frames.max(1), false)?;
+    let output = renderer.read_output(gpu)?;
+    Ok(Drawn { renderer, output, fed, ao_passes, cull })
+}
+
+/// The reference `drawn` is judged against, traced (and kept in `references`) the first time it is asked for.
+fn reference_for<'r>(
+    pipeline: &Pipeline,
+    drawn: &Drawn,
+    size: (u32, u32),
+    label: &str,
+    options: &BenchOptions,
+    references: &'r mut References,
+) -> Result<(ReferenceKey, &'r ReferenceImage), Error> {
+    let no_scene = || BenchError::NoScene { label: label.to_owned(), to_judge: true };
+    let scene = drawn.renderer.executor.scene().ok_or_else(no_scene)?;
+    let source = pipeline.loaded.scene.as_ref().ok_or_else(no_scene)?;
+    let key = reference_key(pipeline, source, scene, size, options, drawn.cull)?;
+    let (reference, _) = references.get_or_trace(&key, || {
+        if options.progress {
+            eprintln!(
+                "tracing the reference at {}×{} ({} spp, radius {})",
+                size.0, size.1, options.spp, options.radius
+            );
+        }
+        let camera = reference_camera(&scene.camera, size, drawn.cull);
+        Ok(trace_ao(&reference_scene(scene)?, &camera, &params_of(options), options.progress))
+    })?;
+    Ok((key, reference))
+}
+
+/// Adds `note` unless it is there already.
+fn note_once(notes: &mut Vec<String>, note: String) {
+    if !notes.contains(&note) {
+        notes.push(note);
+    }
 }
 
 fn params_of(options: &BenchOptions) -> AoParams {

@@ -79,6 +79,18 @@ fn mark(status: Status) -> &'static str {
 
 impl fmt::Display for SuiteReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        self.write_summary(f)?;
+        self.write_scenes(f)?;
+        self.write_contract(f)?;
+        write_checks(f)?;
+        self.write_known_properties(f)?;
+        self.write_tables(f)
+    }
+}
+
+impl SuiteReport {
+    /// The title, how to regenerate the report, and the counts of the run.
+    fn write_summary(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let (w, h) = self.size;
         writeln!(f, "# Hard cases: numerical stability of every pipeline\n")?;
         writeln!(
@@ -105,7 +117,11 @@ impl fmt::Display for SuiteReport {
         if !self.skipped.is_empty() {
             writeln!(f, "Not run (PIPEWRIGHT_MODELS unset): {}.\n", self.skipped.join(", "))?;
         }
+        Ok(())
+    }
 
+    /// The scenes of the suite, and how the scale and translation variants and the plane checks are made.
+    fn write_scenes(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(f, "## Scenes (`assets/scenes/hard/`)\n")?;
         writeln!(f, "| scene | provokes | length scale | checked plane |\n|---|---|---|---|")?;
         for s in HARD_SCENES {
@@ -126,8 +142,11 @@ impl fmt::Display for SuiteReport {
              camera), minus a {}-pixel margin next to anything else.\n",
             self.contract.length_uniforms.join("`, `"),
             checks::PLANE_MARGIN_PX,
-        )?;
+        )
+    }
 
+    /// What the suite reads from a pipeline's plan by name (`assets/hard-cases.ron`).
+    fn write_contract(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let c = &self.contract;
         writeln!(
             f,
@@ -140,14 +159,11 @@ impl fmt::Display for SuiteReport {
             c.ao_range.join("`, `"),
             c.shaded,
             c.view_depth,
-        )?;
-        writeln!(f, "## Checks and bounds\n")?;
-        writeln!(f, "| check | measures | bound | where the bound comes from |\n|---|---|---|---|")?;
-        for c in Check::ALL {
-            writeln!(f, "| {} | {} | {} | {} |", c.header(), c.measures(), bound_text(c), bound_source(c))?;
-        }
-        writeln!(f)?;
+        )
+    }
 
+    /// The known properties of the paper's method, each with the variant that fixes it.
+    fn write_known_properties(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(f, "## Known properties of the paper's method\n")?;
         for k in &self.contract.known_properties {
             let checks: Vec<&str> = k.checks.iter().map(|c| c.header()).collect();
@@ -164,8 +180,11 @@ impl fmt::Display for SuiteReport {
                 self.pipelines_where(|shaders| k.fixed_in(shaders)),
             )?;
         }
-        writeln!(f)?;
+        writeln!(f)
+    }
 
+    /// The table: one per scene, in the order the run met them, a row per pipeline and a column per check.
+    fn write_tables(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(f, "## The table\n")?;
         writeln!(
             f,
@@ -178,27 +197,42 @@ impl fmt::Display for SuiteReport {
             }
         }
         for scene in scenes {
-            let plane = self.cases.iter().find(|c| c.scene == scene).map_or(0, |c| c.plane_pixels);
-            let note = if plane > 0 { format!(" ({plane} plane pixels)") } else { String::new() };
-            writeln!(f, "### `{scene}`{note}\n")?;
-            write!(f, "| pipeline |")?;
-            for c in Check::ALL {
-                write!(f, " {} |", c.header())?;
-            }
-            write!(f, "\n|---|")?;
-            for _ in Check::ALL {
-                write!(f, "---|")?;
-            }
-            writeln!(f)?;
-            for case in self.cases.iter().filter(|c| c.scene == scene) {
-                write!(f, "| `{}` |", case.pipeline)?;
-                for r in &case.checks {
-                    write!(f, " {}{} |", figure(r.check, r.value), mark(r.status))?;
-                }
-                writeln!(f)?;
-            }
-            writeln!(f)?;
+            self.write_scene_table(f, scene)?;
         }
         Ok(())
     }
+
+    /// One scene's table.
+    fn write_scene_table(&self, f: &mut fmt::Formatter<'_>, scene: &str) -> fmt::Result {
+        let plane = self.cases.iter().find(|c| c.scene == scene).map_or(0, |c| c.plane_pixels);
+        let note = if plane > 0 { format!(" ({plane} plane pixels)") } else { String::new() };
+        writeln!(f, "### `{scene}`{note}\n")?;
+        write!(f, "| pipeline |")?;
+        for c in Check::ALL {
+            write!(f, " {} |", c.header())?;
+        }
+        write!(f, "\n|---|")?;
+        for _ in Check::ALL {
+            write!(f, "---|")?;
+        }
+        writeln!(f)?;
+        for case in self.cases.iter().filter(|c| c.scene == scene) {
+            write!(f, "| `{}` |", case.pipeline)?;
+            for r in &case.checks {
+                write!(f, " {}{} |", figure(r.check, r.value), mark(r.status))?;
+            }
+            writeln!(f)?;
+        }
+        writeln!(f)
+    }
+}
+
+/// The checks with their bounds and where each bound comes from.
+fn write_checks(f: &mut fmt::Formatter<'_>) -> fmt::Result {
+    writeln!(f, "## Checks and bounds\n")?;
+    writeln!(f, "| check | measures | bound | where the bound comes from |\n|---|---|---|---|")?;
+    for c in Check::ALL {
+        writeln!(f, "| {} | {} | {} | {} |", c.header(), c.measures(), bound_text(c), bound_source(c))?;
+    }
+    writeln!(f)
 }
