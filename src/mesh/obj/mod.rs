@@ -10,29 +10,20 @@
 mod canonical;
 mod materials;
 mod model;
+mod options;
 mod scan;
 mod text;
 mod warnings;
 
 use std::path::{Path, PathBuf};
 
-use super::{AttributeNeeds, MeshData, MeshError, MeshWarning};
+use super::{MeshData, MeshError, MeshWarning};
 use materials::{load_libraries, warn_unknown_materials};
 use model::Model;
+pub use options::ObjOptions;
 use scan::Scan;
 use text::decode;
 use warnings::Warnings;
-
-/// How a file is loaded.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ObjOptions {
-    /// Which attributes to read or compute; the rest are neither parsed nor kept.
-    pub needs: AttributeNeeds,
-    /// When normals are computed (the file has none, or `needs.normals` and some faces lack them), faces meeting
-    /// at more than this angle in degrees (0..=180) keep a hard edge; `None` smooths everything. Normals read
-    /// from the file are used as they are.
-    pub crease_degrees: Option<f32>,
-}
 
 /// The meshes of one OBJ file and the problems that did not stop loading it.
 #[derive(Clone, Debug, Default, PartialEq)]

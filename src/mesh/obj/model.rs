@@ -5,7 +5,7 @@ use std::path::Path;
 
 use super::super::validate::{bounding_diagonal_squared, is_degenerate, is_unit};
 use super::super::{MeshData, compute_normals};
-use super::ObjOptions;
+use super::options::ObjOptions;
 use super::scan::{NONE, Plan};
 use super::warnings::Warnings;
 
