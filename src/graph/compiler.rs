@@ -5,6 +5,7 @@
 
 use std::path::PathBuf;
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::cache::ShaderCache;
 use super::error::{GraphError, Warning};
@@ -69,7 +70,7 @@ impl CompileOptions {
             reuse: true,
             retained: Vec::new(),
             limits: Default::default(),
-            allow_long_frames: super::check::work::long_frames_allowed(),
+            allow_long_frames: long_frames_allowed(),
         }
     }
 
@@ -163,4 +164,18 @@ pub fn uniform_type(spec: &UniformSpec) -> ValueType {
         UniformSpec::Vec3 { .. } => ValueType::Vec3F,
         UniformSpec::Vec4 { .. } | UniformSpec::Color { .. } => ValueType::Vec4F,
     }
+}
+
+/// The default of [`crate::graph::CompileOptions::allow_long_frames`] for options made after it is set (the CLI sets it
+/// once for `--allow-long-frames`).
+static ALLOW_LONG_FRAMES: AtomicBool = AtomicBool::new(false);
+
+/// Sets the process-wide default of [`crate::graph::CompileOptions::allow_long_frames`].
+pub fn set_allow_long_frames(allow: bool) {
+    ALLOW_LONG_FRAMES.store(allow, Ordering::Relaxed);
+}
+
+/// The process-wide default of [`crate::graph::CompileOptions::allow_long_frames`].
+pub fn long_frames_allowed() -> bool {
+    ALLOW_LONG_FRAMES.load(Ordering::Relaxed)
 }

@@ -7,12 +7,13 @@ pub mod edit;
 pub mod image;
 pub mod layered;
 pub mod overrides;
+mod raw_pass;
 pub mod ron_tree;
 pub mod sampler;
 pub mod scene;
 pub mod scene_set;
-mod shape;
 pub mod shadertoy;
+mod shape;
 pub mod types;
 pub mod validate;
 

@@ -11,8 +11,8 @@
 mod buffers;
 mod compute;
 mod draws;
-mod levels;
 mod layers;
+mod levels;
 mod mips;
 mod outputs;
 mod pass;

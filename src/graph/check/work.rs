@@ -6,8 +6,6 @@
 //! pass whose work crosses the budget; `--allow-long-frames` ([`crate::graph::CompileOptions::allow_long_frames`])
 //! lifts it.
 
-use std::sync::atomic::{AtomicBool, Ordering};
-
 use super::Checked;
 use crate::graph::compiler::Compiler;
 use crate::graph::plan::level_size;
@@ -18,20 +16,6 @@ use crate::spec::{Dispatch, PassKind, PassSpec, SpecPath};
 /// largest shipped pipeline needs 64,564,224 at 1920×1080 (about 2²⁶), so the budget leaves it a factor of 266, and
 /// refuses what runs for minutes (`Groups(65535, 65535, 64)` of one invocation each: 2.7·10¹¹).
 pub const FRAME_WORK_BUDGET: u64 = 1 << 34;
-
-/// The default of [`crate::graph::CompileOptions::allow_long_frames`] for options made after it is set (the CLI sets it
-/// once for `--allow-long-frames`).
-static ALLOW_LONG_FRAMES: AtomicBool = AtomicBool::new(false);
-
-/// Sets the process-wide default of [`crate::graph::CompileOptions::allow_long_frames`].
-pub fn set_allow_long_frames(allow: bool) {
-    ALLOW_LONG_FRAMES.store(allow, Ordering::Relaxed);
-}
-
-/// The process-wide default of [`crate::graph::CompileOptions::allow_long_frames`].
-pub fn long_frames_allowed() -> bool {
-    ALLOW_LONG_FRAMES.load(Ordering::Relaxed)
-}
 
 impl Compiler<'_> {
     /// The frame's work against [`FRAME_WORK_BUDGET`]: an error at the first pass that brings it past.

@@ -135,7 +135,7 @@ impl Running {
         let primitives = self.egui_ctx.tessellate(output.shapes, output.pixels_per_point);
         let mut textures = output.textures_delta;
         let panel = PanelDraw { primitives: &primitives, textures: &mut textures };
-        // egui's renderer panics on a device that went away before wgpu reported it: that is a lost device too.
+        // egui's renderer panics on a device that went away before the GPU layer reported it: that is a lost device too.
         let drawn = crate::process::catch_panic(|| self.surface.draw(&self.gpu, &self.window, shown, panel));
         match drawn {
             Ok(Ok(())) => {}
