@@ -5,7 +5,7 @@
 // Outputs, in `writes` order: @location(0) `view_depth` (R32Float) = positive linear view depth -z_view, 0 on the
 // background (clear value); @location(1) `normals` (Rgba16Float) = view-space unit normal in xyz, w = 1 on geometry
 // (0 on the background); @location(2) `albedo` (Rgba8Unorm) = the object's `base_color`.
-// Inputs: vertex `position`, `normal`, `instance`; built-ins `proj`, `view` (frame), `model`, `normal_view`,
+// Inputs: vertex `position`, `normal`, `instance`; built-ins `proj`, `view` (frame), `model_view`, `normal_view`,
 // `base_color` (object). A uniform scale keeps normals' directions, so `normal_view` serves every copy.
 // The interpolated normal is renormalised with a guard and falls back to the face normal from screen derivatives of
 // the view position. No tunable constants.
@@ -18,7 +18,7 @@ struct Frame {
 }
 
 struct Object {
-    model: mat4x4<f32>,
+    model_view: mat4x4<f32>,
     normal_view: mat4x4<f32>,
     base_color: vec4<f32>,
 }
@@ -35,8 +35,12 @@ struct VsOut {
 @vertex
 fn vs_main(@location(0) position: vec3<f32>, @location(1) normal: vec3<f32>, @location(2) instance: vec4<f32>)
     -> VsOut {
-    let world = instance.w * (obj.model * vec4<f32>(position, 1.0)).xyz + instance.xyz;
-    let p = frame.view * vec4<f32>(world, 1.0);
+    // In view space and camera-relative, as gbuffer.wgsl's `model_view` (precise far from the origin):
+    // view · (w·(model·p) + o) = w·(model_view·p) + view·(o, 0) + (1 − w)·t, t the view's translation. A copy at
+    // o = 0, w = 1 (an object without `instances`) is placed bit for bit as gbuffer.wgsl places it.
+    let local = (obj.model_view * vec4<f32>(position, 1.0)).xyz;
+    let offset = (frame.view * vec4<f32>(instance.xyz, 0.0)).xyz + (1.0 - instance.w) * frame.view[3].xyz;
+    let p = vec4<f32>(instance.w * local + offset, 1.0);
     var out: VsOut;
     out.clip = frame.proj * p;
     out.view_pos = p.xyz;
