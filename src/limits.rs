@@ -50,6 +50,9 @@ pub struct DeviceLimits {
     pub max_vertex_attributes: u32,
     /// The largest inter-stage `@location` + 1: vertex outputs, fragment inputs (`maxInterStageShaderVariables`).
     pub max_inter_stage_variables: u32,
+    /// Most bytes one sample of a pass's colour targets may take together (`maxColorAttachmentBytesPerSample`,
+    /// counted as [`crate::spec::Format::target_byte_cost`] says).
+    pub max_color_attachment_bytes_per_sample: u32,
     /// Where these limits came from.
     pub source: LimitsSource,
 }
@@ -85,6 +88,7 @@ impl DeviceLimits {
             max_bindings_per_bind_group: 1000,
             max_vertex_attributes: 16,
             max_inter_stage_variables: 16,
+            max_color_attachment_bytes_per_sample: 32,
             source: LimitsSource::WebGpuDefault,
         }
     }

@@ -279,6 +279,7 @@ impl Gpu {
             max_bindings_per_bind_group: device.max_bindings_per_bind_group,
             max_vertex_attributes: device.max_vertex_attributes,
             max_inter_stage_variables: device.max_inter_stage_shader_variables,
+            max_color_attachment_bytes_per_sample: device.max_color_attachment_bytes_per_sample,
             source: crate::limits::LimitsSource::Adapter(self.info.name.clone()),
         }
     }

@@ -56,6 +56,26 @@ impl Format {
         !self.is_depth()
     }
 
+    /// What one sample of this format costs among a pass's colour targets and how that cost is aligned (WebGPU's
+    /// render-target pixel byte cost and component alignment, checked against `maxColorAttachmentBytesPerSample`);
+    /// `None` for a format that is no colour target.
+    pub fn target_byte_cost(self) -> Option<(u32, u32)> {
+        use Format::*;
+        match self {
+            R8Unorm => Some((1, 1)),
+            Rg8Unorm => Some((2, 1)),
+            // 4 bytes a texel, 8 in WebGPU's table.
+            Rgba8Unorm | Rgba8UnormSrgb | Bgra8Unorm => Some((8, 1)),
+            R16Float => Some((2, 2)),
+            Rg16Float => Some((4, 2)),
+            Rgba16Float => Some((8, 2)),
+            R32Float | R32Uint => Some((4, 4)),
+            Rg32Float | Rgb10a2Unorm => Some((8, 4)),
+            Rgba32Float | Rgba32Uint => Some((16, 4)),
+            Rg11b10Ufloat | Rgb9e5Ufloat | Depth32Float | Depth24Plus | Depth16Unorm => None,
+        }
+    }
+
     /// Can be a colour render target.
     pub fn is_color_renderable(self) -> bool {
         // Rg11b10Ufloat renders only with the optional device feature RG11B10UFLOAT_RENDERABLE, which the runner

@@ -342,3 +342,48 @@ fn with_display<T>(display: &str, work: impl FnOnce() -> T) -> T {
     unsafe { std::env::set_var("DISPLAY", display) };
     work()
 }
+
+/// `check` ⊇ `render` for the bytes a sample of a pass's colour targets take: three `Rgba32Float` targets (48
+/// bytes) passed `check` and failed `render` in wgpu's pipeline validation; `check` now refuses them at the pass's
+/// `writes` with the count and the limit, and `render` stops at the same error. Two of them (32 bytes) still render.
+#[test]
+fn colour_targets_past_the_bytes_per_sample_limit_are_a_check_error() {
+    let project = Project::new();
+    let shader = "struct Out { @location(0) a: vec4<f32>, @location(1) b: vec4<f32>, @location(2) c: vec4<f32> }\n\
+                  @fragment\nfn main(@location(0) uv: vec2<f32>) -> Out {\n    return Out(vec4(uv, 0.0, 1.0), \
+                  vec4(1.0), vec4(0.5));\n}\n";
+    project.write("three.wgsl", shader);
+    let target = "(format: Rgba32Float, size: Absolute(4, 4))";
+    let pipeline = format!(
+        "(textures: {{ \"a\": {target}, \"b\": {target}, \"c\": {target} }},\n passes: [Fullscreen(name: \"p\", \
+         shader: \"three.wgsl\", writes: [\"a\", \"b\", \"c\"])], output: \"a\")\n"
+    );
+    project.write("three.ron", &pipeline);
+    check_fails_with(
+        &project,
+        "three.ron",
+        &["the colour targets of pass `p` take 48 bytes a sample, above 32", "three.ron:2:"],
+    );
+    let out = project.path("three.png");
+    let result = measured(&[os("render"), project.path("three.ron").as_os_str(), os("-o"), out.as_os_str()], None);
+    result.within(Duration::from_secs(60), RENDER_MEMORY);
+    assert_eq!(result.code, Some(1), "{}", result.stderr);
+    assert!(
+        result.stderr.contains("48 bytes a sample") && !result.stderr.contains("Validation Error"),
+        "{}",
+        result.stderr
+    );
+
+    let two = shader.replace(", @location(2) c: vec4<f32>", "").replace(", \n                  vec4(0.5)", "");
+    let two = two.replace(", vec4(0.5))", ")");
+    project.write("two.wgsl", &two);
+    let pipeline = format!(
+        "(textures: {{ \"a\": {target}, \"b\": {target} }},\n passes: [Fullscreen(name: \"p\", shader: \"two.wgsl\", \
+         writes: [\"a\", \"b\"])], output: \"a\")\n"
+    );
+    project.write("two.ron", &pipeline);
+    let out = project.path("two.png");
+    let result = measured(&[os("render"), project.path("two.ron").as_os_str(), os("-o"), out.as_os_str()], None);
+    result.within(Duration::from_secs(60), RENDER_MEMORY);
+    assert_eq!(result.code, Some(0), "two Rgba32Float targets (32 bytes) render: {}", result.stderr);
+}

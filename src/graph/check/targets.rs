@@ -56,7 +56,28 @@ impl Compiler<'_> {
                 Some("give every target of one pass the same size class".into()),
             );
         }
+        self.check_target_bytes(at, tables, &writes);
         (writes, depth)
+    }
+
+    /// The bytes one sample of the colour targets takes, in `writes` (location) order with each format's alignment,
+    /// against the device's `maxColorAttachmentBytesPerSample` (as wgpu counts it when the pipeline is made).
+    fn check_target_bytes(&mut self, at: &PassAt, tables: &Tables, writes: &[TextureId]) {
+        let costs = writes.iter().filter_map(|t| tables.textures[t.0].format.target_byte_cost());
+        let total = costs.fold(0u32, |total, (cost, align)| total.next_multiple_of(align) + cost);
+        let max = self.options.limits.max_color_attachment_bytes_per_sample;
+        if total > max {
+            self.invalid(
+                self.span(&at.base.field("writes")),
+                format!(
+                    "the colour targets of pass `{}` take {total} bytes a sample, above {max} ({})",
+                    at.name(),
+                    self.options.limits.describe()
+                ),
+                "these targets",
+                Some("use smaller formats (Rgba16Float for Rgba32Float) or split the pass in two".into()),
+            );
+        }
     }
 
     fn check_colour_targets(&mut self, at: &PassAt, tables: &Tables) -> Vec<TextureId> {
