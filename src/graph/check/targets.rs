@@ -61,7 +61,7 @@ impl Compiler<'_> {
     }
 
     /// The bytes one sample of the colour targets takes, in `writes` (location) order with each format's alignment,
-    /// against the device's `maxColorAttachmentBytesPerSample` (as wgpu counts it when the pipeline is made).
+    /// against the device's `maxColorAttachmentBytesPerSample` (as WebGPU counts it when the pipeline is made).
     fn check_target_bytes(&mut self, at: &PassAt, tables: &Tables, writes: &[TextureId]) {
         let costs = writes.iter().filter_map(|t| tables.textures[t.0].format.target_byte_cost());
         let total = costs.fold(0u32, |total, (cost, align)| total.next_multiple_of(align) + cost);
