@@ -113,6 +113,32 @@ pub fn encode_texels(format: Format, texels: &[[f32; 4]], signed: bool) -> Resul
 mod tests {
     use super::*;
 
+    /// Every format a pipeline can declare.
+    const ALL_FORMATS: [Format; 19] = {
+        use Format::*;
+        [
+            R8Unorm,
+            Rg8Unorm,
+            Rgba8Unorm,
+            Rgba8UnormSrgb,
+            Bgra8Unorm,
+            R16Float,
+            Rg16Float,
+            Rgba16Float,
+            R32Float,
+            Rg32Float,
+            Rgba32Float,
+            R32Uint,
+            Rgba32Uint,
+            Rgb10a2Unorm,
+            Rg11b10Ufloat,
+            Rgb9e5Ufloat,
+            Depth32Float,
+            Depth24Plus,
+            Depth16Unorm,
+        ]
+    };
+
     #[test]
     fn depth_and_colour_formats_map_to_their_wgpu_twins() {
         assert_eq!(wgpu_format(Format::Depth32Float), wgpu::TextureFormat::Depth32Float);
@@ -130,28 +156,7 @@ mod tests {
     #[test]
     fn init_content_is_encoded_for_exactly_the_formats_check_accepts() {
         use Format::*;
-        let all = [
-            R8Unorm,
-            Rg8Unorm,
-            Rgba8Unorm,
-            Rgba8UnormSrgb,
-            Bgra8Unorm,
-            R16Float,
-            Rg16Float,
-            Rgba16Float,
-            R32Float,
-            Rg32Float,
-            Rgba32Float,
-            R32Uint,
-            Rgba32Uint,
-            Rgb10a2Unorm,
-            Rg11b10Ufloat,
-            Rgb9e5Ufloat,
-            Depth32Float,
-            Depth24Plus,
-            Depth16Unorm,
-        ];
-        for format in all {
+        for format in ALL_FORMATS {
             let encoded = encode_texels(format, &[[0.25, 0.5, 1.0, 1.0]], false);
             assert_eq!(encoded.is_ok(), format.takes_init(), "{format:?}");
             if let Ok(bytes) = encoded {
@@ -168,29 +173,7 @@ mod tests {
     /// without optional features, for every format a pipeline can declare.
     #[test]
     fn storage_formats_agree_with_wgpu_guarantees() {
-        use Format::*;
-        let all = [
-            R8Unorm,
-            Rg8Unorm,
-            Rgba8Unorm,
-            Rgba8UnormSrgb,
-            Bgra8Unorm,
-            R16Float,
-            Rg16Float,
-            Rgba16Float,
-            R32Float,
-            Rg32Float,
-            Rgba32Float,
-            R32Uint,
-            Rgba32Uint,
-            Rgb10a2Unorm,
-            Rg11b10Ufloat,
-            Rgb9e5Ufloat,
-            Depth32Float,
-            Depth24Plus,
-            Depth16Unorm,
-        ];
-        for format in all {
+        for format in ALL_FORMATS {
             let features = wgpu_format(format).guaranteed_format_features(wgpu::Features::empty());
             let storage = features.allowed_usages.contains(wgpu::TextureUsages::STORAGE_BINDING);
             let read_write = features.flags.contains(wgpu::TextureFormatFeatureFlags::STORAGE_READ_WRITE);
